@@ -17,5 +17,6 @@ install_headers(
   'dpsym/detail/dps_kernel.hpp',
   'dpsym/detail/errors.hpp',
   'dpsym/detail/exact_sum.hpp',
+  'dpsym/detail/fp.hpp',
   'dpsym/detail/names.hpp',
   preserve_path: true)

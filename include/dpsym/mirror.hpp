@@ -235,9 +235,11 @@ struct UnifiedModel {
     // removed by Newton's method (cv::omnidir::undistortPoints iterates a
     // fixed point 20 times), then lifted to the sphere as omnidir does, on the
     // visible side of the fold); NaN where the point is not the image of any
-    // direction (possible for xi > 1). Exact where the distortion is
-    // invertible (r (1 + k1 r^2 + k2 r^4) still growing), as calibrations are
-    // over their image.
+    // direction: past the fold of the sphere (possible for xi > 1), or past
+    // the radius where the distortion r (1 + k1 r^2 + k2 r^4) stops growing
+    // (strong barrel distortion): project() never lands there from the
+    // distortion's invertible part, so no direction is returned rather than
+    // a wrong one.
     cv::Vec3d unproject(const cv::Point2d& p) const {
         const double yd = (p.y - K(1, 2)) / K(1, 1);
         const double xd = (p.x - K(0, 2) - K(0, 1) * yd) / K(0, 0);
@@ -260,6 +262,7 @@ struct UnifiedModel {
                 yu -= dy;
                 if (std::abs(dx) + std::abs(dy) < 1e-15 * (1 + std::abs(xu) + std::abs(yu))) break;
             }
+            if (!distortionInverted(xu, yu, xd, yd)) return {detail::kNaN, detail::kNaN, detail::kNaN};
         }
         const double r2 = xu * xu + yu * yu;
         const double disc = 1 + r2 * (1 - xi * xi);
@@ -267,6 +270,26 @@ struct UnifiedModel {
         const double zs = (-xi * r2 + std::sqrt(disc)) / (r2 + 1);  // omnidir's root of the lifting quadric
         return {xu * (zs + xi), yu * (zs + xi), zs};
     }
+    // Whether (xu, yu) is the preimage of (xd, yd) on the invertible part of
+    // the distortion: Newton converged there (the residual is rounding only)
+    // and the radial distortion grows all the way from the centre to it,
+    // d/dr [r (1 + k1 r^2 + k2 r^4)] = 1 + 3 k1 s + 5 k2 s^2 > 0 for s = r^2
+    // in [0, xu^2 + yu^2] (a quadratic in s: its ends and its vertex).
+    bool distortionInverted(double xu, double yu, double xd, double yd) const {
+        const double k1 = D[0], k2 = D[1], p1 = D[2], p2 = D[3];
+        const double r2 = xu * xu + yu * yu, g = 1 + k1 * r2 + k2 * r2 * r2;
+        const double ex = xu * g + 2 * p1 * xu * yu + p2 * (r2 + 2 * xu * xu) - xd;
+        const double ey = yu * g + p1 * (r2 + 2 * yu * yu) + 2 * p2 * xu * yu - yd;
+        if (!(std::abs(ex) + std::abs(ey) <= 1e-10 * (1 + std::abs(xd) + std::abs(yd)))) return false;
+        auto slope = [&](double s) { return 1 + 3 * k1 * s + 5 * k2 * s * s; };
+        if (!(slope(r2) > 0)) return false;
+        if (k2 > 0) {
+            const double vertex = -3 * k1 / (10 * k2);
+            if (vertex > 0 && vertex < r2 && !(slope(vertex) > 0)) return false;
+        }
+        return true;
+    }
+
     std::pair<double, double> unprojectAngles(const cv::Point2d& p) const {
         const cv::Vec3d d = unproject(p);
         if (!std::isfinite(d[2])) return {detail::kNaN, detail::kNaN};

@@ -9,7 +9,8 @@
 //  * "L_i = I[x - i], R_i = I[x + i]"; for wrap the index is taken modulo W
 //    (mathematical modulo, always in [0, W)).
 //  * "T(l, r) = |L_l - R_r|", summed over channels 0, 1, 2 in that order,
-//    everything in double.
+//    everything in double; each operation rounded on its own (the test
+//    programs are compiled with -ffp-contract=off, tests/meson.build).
 //  * "n = min(R, x, W-1-x)" for clip, "n = min(R, floor(W/2))" for wrap.
 //  * Custom mask "M[l][r]": row l, column r of the CV_8UC1 matrix
 //    (M.at<uchar>(l, r)); cells outside the matrix are invalid.
@@ -32,7 +33,14 @@
 #include <utility>
 #include <vector>
 
-namespace dpsym_test {
+// The namespace can be renamed so that one test program can hold two copies
+// of the reference compiled with different floating-point flags
+// (test_fp_contract.cpp) without the linker merging their inline functions.
+#ifndef DPSYM_TEST_REF_NS
+#define DPSYM_TEST_REF_NS dpsym_test
+#endif
+
+namespace DPSYM_TEST_REF_NS {
 
 struct RefPixel {
   int pl, pr;
@@ -194,4 +202,4 @@ inline void refSymmetry(const cv::Mat& src, const dpsym::SymmetryParams& p, cv::
   }
 }
 
-}  // namespace dpsym_test
+}  // namespace DPSYM_TEST_REF_NS

@@ -78,7 +78,8 @@ TEST(HyperbolicMirror, ProjectIsTheSpecFormula) {
   cv::RNG rng(11);
   for (int i = 0; i < 2000; ++i) {
     const double a = rng.uniform(5.0, 60.0), b = rng.uniform(5.0, 60.0), f = rng.uniform(100.0, 1500.0);
-    const HyperbolicMirror m = makeMirror(a, b, f, rng.uniform(50.0, 600.0), rng.uniform(50.0, 400.0));
+    const double u0 = rng.uniform(50.0, 600.0), v0 = rng.uniform(50.0, 400.0);
+    const HyperbolicMirror m = makeMirror(a, b, f, u0, v0);
     // world points around the mirror, seen from the focus below asin(xi) - 2 degrees
     const double c = m.c(), dist = rng.uniform(50.0, 5000.0), theta = rng.uniform(-kPi, kPi);
     const double phi = rng.uniform(-85.0, std::asin(m.xi()) * 180 / kPi - 2) * kPi / 180;
@@ -101,7 +102,8 @@ TEST(HyperbolicMirror, SpecFormulaEqualsUnifiedModelWithConvertedXiGamma) {
     const double u0 = rng.uniform(100.0, 500.0), v0 = rng.uniform(100.0, 400.0);
     const HyperbolicMirror m = makeMirror(a, b, f, u0, v0);
     const double c = std::sqrt(a * a + b * b);
-    const cv::Vec3d P(rng.uniform(-3000.0, 3000.0), rng.uniform(-3000.0, 3000.0), rng.uniform(-3000.0, 3000.0));
+    const double X = rng.uniform(-3000.0, 3000.0), Y = rng.uniform(-3000.0, 3000.0), Z = rng.uniform(-3000.0, 3000.0);
+    const cv::Vec3d P(X, Y, Z);
     const double Zc = P[2] - c, dist = std::sqrt(P[0] * P[0] + P[1] * P[1] + Zc * Zc);
     const double xi = 2 * b * c / (b * b + c * c);
     if (Zc / dist > xi - 0.01) continue;  // not visible (or nearly at infinity)
@@ -154,12 +156,16 @@ TEST(HyperbolicMirror, InvisibleWhereSinPhiAtLeastXi) {
 TEST(UnifiedModel, ProjectIsTheMeiModel) {
   cv::RNG rng(21);
   for (int i = 0; i < 3000; ++i) {
-    const UnifiedModel u = makeUnified(rng.uniform(100.0, 800.0), rng.uniform(100.0, 800.0),
-                                       rng.uniform(-2.0, 2.0), rng.uniform(200.0, 400.0), rng.uniform(150.0, 300.0),
-                                       cv::Vec4d(rng.uniform(-0.3, 0.3), rng.uniform(-0.1, 0.1),
-                                                 rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01)),
-                                       rng.uniform(0.0, 2.0));
-    const cv::Vec3d X(rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0));
+    // one draw per statement: argument order is unspecified (and differs
+    // between GCC on x86_64 and aarch64)
+    const double fx = rng.uniform(100.0, 800.0), fy = rng.uniform(100.0, 800.0), skew = rng.uniform(-2.0, 2.0);
+    const double cx = rng.uniform(200.0, 400.0), cy = rng.uniform(150.0, 300.0);
+    const double k1 = rng.uniform(-0.3, 0.3), k2 = rng.uniform(-0.1, 0.1);
+    const double p1 = rng.uniform(-0.01, 0.01), p2 = rng.uniform(-0.01, 0.01);
+    const double xi = rng.uniform(0.0, 2.0);
+    const UnifiedModel u = makeUnified(fx, fy, skew, cx, cy, cv::Vec4d(k1, k2, p1, p2), xi);
+    const double X0 = rng.uniform(-5.0, 5.0), X1 = rng.uniform(-5.0, 5.0), X2 = rng.uniform(-5.0, 5.0);
+    const cv::Vec3d X(X0, X1, X2);
     // visible: sin(phi) = -zs < xi, and before the fold zs = -1/xi when xi > 1
     const double zs = X[2] / cv::norm(X), limit = u.xi <= 1 ? u.xi : 1 / u.xi;
     if (-zs > limit - 0.05) {
@@ -193,12 +199,15 @@ TEST(UnifiedModel, UnprojectInvertsProject) {
   cv::RNG rng(22);
   for (int i = 0; i < 3000; ++i) {
     const bool distorted = i % 2 == 1;
-    const UnifiedModel u = makeUnified(
-        rng.uniform(150.0, 400.0), rng.uniform(150.0, 400.0), rng.uniform(-1.0, 1.0), 320, 240,
-        distorted ? cv::Vec4d(rng.uniform(-0.2, 0.2), rng.uniform(-0.05, 0.05), rng.uniform(-0.005, 0.005),
-                              rng.uniform(-0.005, 0.005))
-                  : cv::Vec4d(0, 0, 0, 0),
-        rng.uniform(0.3, 1.6));
+    const double fx = rng.uniform(150.0, 400.0), fy = rng.uniform(150.0, 400.0), skew = rng.uniform(-1.0, 1.0);
+    cv::Vec4d D(0, 0, 0, 0);
+    if (distorted) {
+      const double k1 = rng.uniform(-0.2, 0.2), k2 = rng.uniform(-0.05, 0.05);
+      const double p1 = rng.uniform(-0.005, 0.005), p2 = rng.uniform(-0.005, 0.005);
+      D = cv::Vec4d(k1, k2, p1, p2);
+    }
+    const double xi = rng.uniform(0.3, 1.6);
+    const UnifiedModel u = makeUnified(fx, fy, skew, 320, 240, D, xi);
     // directions whose normalised image radius stays moderate (|m| <= 1.2)
     const double theta = rng.uniform(-kPi, kPi);
     const double phi = rng.uniform(-kPi / 2 + 0.01, std::asin(u.xi <= 1 ? u.xi : 1 / u.xi) - 0.01);
@@ -227,6 +236,34 @@ TEST(UnifiedModel, UnprojectOutsideTheImageOfTheSphereIsNaN) {
   const auto [theta, phi] = u.unprojectAngles(cv::Point2d(100 * mmax * 1.01, 0));
   EXPECT_TRUE(std::isnan(theta));
   EXPECT_TRUE(std::isnan(phi));
+}
+
+// Strong barrel distortion: r (1 + k1 r^2 + k2 r^4) grows up to r* and falls
+// after it, so distorted radii past its maximum are the image of no direction
+// on the invertible part (they are reached again only far outside, on a
+// branch no calibration describes): NaN there, not a wrong direction.
+TEST(UnifiedModel, UnprojectPastTheDistortionMaximumIsNaN) {
+  const double k1 = -0.28, k2 = 0.025;
+  const UnifiedModel u = makeUnified(200, 200, 0, 320, 240, cv::Vec4d(k1, k2, 0, 0), 0.75);
+  // d/dr = 1 + 3 k1 r^2 + 5 k2 r^4 = 0 at the smaller root in r^2
+  const double s = (-3 * k1 - std::sqrt(9 * k1 * k1 - 20 * k2)) / (10 * k2), r = std::sqrt(s);
+  const double rdMax = r * (1 + k1 * s + k2 * s * s);
+  for (double angle : {0.0, 1.0, 2.5, -2.0}) {
+    const cv::Point2d dirn(std::cos(angle), std::sin(angle));
+    const cv::Point2d inside = cv::Point2d(320, 240) + 200 * 0.99 * rdMax * dirn;
+    const cv::Vec3d d = u.unproject(inside);
+    ASSERT_TRUE(std::isfinite(d[0])) << angle;
+    EXPECT_LT(cv::norm(u.project(d) - inside), 1e-6) << angle;
+    for (double past : {1.01, 1.1, 1.5}) {
+      const cv::Point2d p = cv::Point2d(320, 240) + 200 * past * rdMax * dirn;
+      EXPECT_TRUE(std::isnan(u.unproject(p)[0])) << angle << " " << past << " " << u.unproject(p);
+    }
+  }
+  // the outer branch: a radius that the distortion reaches again past its
+  // minimum (r (1 + k1 r^2 + k2 r^4) at r = 3) is not returned either
+  const double far = 3 * (1 + k1 * 9 + k2 * 81);
+  ASSERT_GT(far, rdMax);
+  EXPECT_TRUE(std::isnan(u.unproject(cv::Point2d(320 + 200 * far, 240))[0]));
 }
 
 // ------------------------------------------------------------ region, polar

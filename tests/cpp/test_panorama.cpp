@@ -300,7 +300,10 @@ TEST(PanoramaRemapper, ToImageIsTheTableAndToPanoramaItsInverse) {
           EXPECT_NEAR(q.y, my.at<float>(v, u2), 1e-3);
         }
       std::vector<cv::Point2d> pts, back;
-      for (int i = 0; i < 500; ++i) pts.emplace_back(rng.uniform(-0.5, 499.5), rng.uniform(-0.5, 79.5));
+      for (int i = 0; i < 500; ++i) {
+        const double x = rng.uniform(-0.5, 499.5), y = rng.uniform(-0.5, 79.5);  // in this order
+        pts.emplace_back(x, y);
+      }
       std::vector<cv::Point2d> img;
       r->toImage(pts, img);
       r->toPanorama(img, back);

@@ -239,7 +239,8 @@ TEST(SignaturePipeline, MatchesTheChainOfReferences) {
           PipelineParams p = smallParams(border);
           p.hysteresis.binary = binary;
           if (i == 2) p.axes.border = border == Border::Wrap ? StageBorder::Clip : StageBorder::Wrap;
-          const cv::Mat pano = randomPanorama(rng, rng.uniform(2, 7), rng.uniform(8, 36), type, 4);
+          const int rows = rng.uniform(2, 7), cols = rng.uniform(8, 36);  // in this order
+          const cv::Mat pano = randomPanorama(rng, rows, cols, type, 4);
           SCOPED_TRACE("run " + std::to_string(run));
           const RefChain ref = refPipeline(pano, p);
 

@@ -295,7 +295,10 @@ TEST(ExactSum, OrderIndependentAndMatchesReference) {
   cv::RNG rng(37);
   for (int iter = 0; iter < 300; ++iter) {
     Vec terms(rng.uniform(1, 20));
-    for (double& x : terms) x = rng.uniform(-1.0, 1.0) * std::pow(10.0, rng.uniform(-20, 20));
+    for (double& x : terms) {
+      const double mantissa = rng.uniform(-1.0, 1.0);  // draws in this order
+      x = mantissa * std::pow(10.0, rng.uniform(-20, 20));
+    }
     const double want = dpsym_test::refFsum(terms);
     ASSERT_EQ(exactSum(terms), want);
     std::reverse(terms.begin(), terms.end());
@@ -334,7 +337,8 @@ TEST(Smoothing, PeriodicErrorTiesGoToColumnZero) {
     const int k = rng.uniform(1, 6), period = 2 * k + 1, W = period * rng.uniform(1, 12);
     Vec e(W);
     for (int x = 0; x < period; ++x) {
-      const double mean = (rng.uniform(0, 5000) + rng.uniform(0, 5000) + rng.uniform(0, 5000)) / 3.0;
+      const int a = rng.uniform(0, 5000), b = rng.uniform(0, 5000), c = rng.uniform(0, 5000);
+      const double mean = (a + b + c) / 3.0;
       const double d = mean - rng.uniform(0, 5000);
       e[x] = d * d;
     }

@@ -387,11 +387,14 @@ TEST(RefVsLibExtra, NearlySymmetricImagesGiveLongPaths) {
     }
     const MaskType mask = static_cast<MaskType>(run % 4);
     const int R = rng.uniform(1, 13);
-    const SymmetryParams p =
-        makeParams(0.5 * rng.uniform(0, 30), 0.25 * rng.uniform(0, 9), 0.25 * rng.uniform(0, 9),
-                   0.25 * rng.uniform(0, 9), mask, rng.uniform(0, 4), 0.25 * rng.uniform(0, 6),
-                   mask == MaskType::Custom ? randomCustomMask(rng, R, 0.8) : cv::Mat(), R,
-                   run % 2 ? Border::Wrap : Border::Clip, Orientation::Vertical);
+    // one draw per statement: the order of function arguments is unspecified
+    const double T = 0.5 * rng.uniform(0, 30);
+    const double w1 = 0.25 * rng.uniform(0, 9), w2 = 0.25 * rng.uniform(0, 9), w3 = 0.25 * rng.uniform(0, 9);
+    const int band = rng.uniform(0, 4);
+    const double sector = 0.25 * rng.uniform(0, 6);
+    const cv::Mat custom = mask == MaskType::Custom ? randomCustomMask(rng, R, 0.8) : cv::Mat();
+    const SymmetryParams p = makeParams(T, w1, w2, w3, mask, band, sector, custom, R,
+                                        run % 2 ? Border::Wrap : Border::Clip, Orientation::Vertical);
     SCOPED_TRACE("run " + std::to_string(run) + " " + describe(p));
     EXPECT_EQ(compareWithRef(img, p), 0);
   }
@@ -432,11 +435,14 @@ TEST(RefVsLibExtra, HighDynamicRangeFloatIsAccumulatedInDouble) {
                                                  : static_cast<float>(rng.uniform(-64, 64) / 8.0);
     const double thresholds[] = {0, 4096.5, 16777216.5, 1e9, kInf};
     const MaskType mask = static_cast<MaskType>(rng.uniform(0, 3));
-    const SymmetryParams p =
-        makeParams(thresholds[rng.uniform(0, 5)], 0.25 * rng.uniform(0, 9), 0.25 * rng.uniform(0, 9),
-                   0.25 * rng.uniform(0, 9), mask, rng.uniform(0, 4), 0.25 * rng.uniform(0, 6), cv::Mat(),
-                   rng.uniform(1, 9), run % 4 < 2 ? Border::Wrap : Border::Clip,
-                   run % 8 < 4 ? Orientation::Vertical : Orientation::Horizontal);
+    const double T = thresholds[rng.uniform(0, 5)];  // one draw per statement, in this order
+    const double w1 = 0.25 * rng.uniform(0, 9), w2 = 0.25 * rng.uniform(0, 9), w3 = 0.25 * rng.uniform(0, 9);
+    const int band = rng.uniform(0, 4);
+    const double sector = 0.25 * rng.uniform(0, 6);
+    const int R = rng.uniform(1, 9);
+    const SymmetryParams p = makeParams(T, w1, w2, w3, mask, band, sector, cv::Mat(), R,
+                                        run % 4 < 2 ? Border::Wrap : Border::Clip,
+                                        run % 8 < 4 ? Orientation::Vertical : Orientation::Horizontal);
     SCOPED_TRACE("run " + std::to_string(run) + " " + describe(p));
     EXPECT_EQ(compareWithRef(img, p), 0);
   }

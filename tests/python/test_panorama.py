@@ -70,6 +70,23 @@ def in_image(x, y, size):
     return (x >= -0.5) & (x < w - 0.5) & (y >= -0.5) & (y < h - 0.5)
 
 
+def near_image_edge(x, y, size, eps=1e-6):
+    """Points so close to the edge of the image that the last bits of libm
+    (which differ between platforms) decide on which side they fall."""
+    w, h = size
+    return ((np.abs(x + 0.5) < eps) | (np.abs(x - (w - 0.5)) < eps)
+            | (np.abs(y + 0.5) < eps) | (np.abs(y - (h - 0.5)) < eps))
+
+
+def assert_valid_mask(remapper, x, y, size):
+    """The remapper's valid mask is the reference's in-image test, except
+    where a point lies within rounding of the edge."""
+    ok = in_image(x, y, size)
+    decided = ~near_image_edge(x, y, size)
+    np.testing.assert_array_equal((remapper.valid_mask() != 0)[decided], ok[decided])
+    return ok & decided
+
+
 # --------------------------------------------------------------------------
 # tables
 # --------------------------------------------------------------------------
@@ -87,11 +104,11 @@ def test_hyperbolic_maps_are_the_spec_radius(a, b, f, u0, v0, rows, flip, offset
     vv, uu = np.mgrid[0:H, 0:W]
     x, y = ref_hyperbolic_point(a, b, f, u0, v0, ref_azimuth(uu, W, offset, flip),
                                 ref_elevation(vv, H, -60, 10, rows))
-    ok = in_image(x, y, (640, 480))
-    np.testing.assert_array_equal(r.valid_mask() != 0, ok)
+    ok = assert_valid_mask(r, x, y, (640, 480))
     np.testing.assert_allclose(mx[ok], x[ok], atol=2e-4 * (1 + np.abs(x[ok]).max()) / 100)
     np.testing.assert_allclose(my[ok], y[ok], atol=2e-4 * (1 + np.abs(y[ok]).max()) / 100)
-    assert (mx[~ok] == dpsym._omni.OUTSIDE_MAP).all() and (my[~ok] == -1).all()
+    off = r.valid_mask() == 0
+    assert (mx[off] == dpsym._omni.OUTSIDE_MAP).all() and (my[off] == -1).all()
 
 
 def test_unified_maps_are_the_mei_model():
@@ -105,9 +122,8 @@ def test_unified_maps_are_the_mei_model():
         mx, my = r.maps()
         vv, uu = np.mgrid[0:80, 0:500]
         x, y = ref_mei_point(K, D, 0.92, ref_azimuth(uu, 500, 140, False), ref_elevation(vv, 80, -45, 15, rows))
-        ok = in_image(x, y, (640, 480))
+        ok = assert_valid_mask(r, x, y, (640, 480))
         assert ok.mean() > 0.5
-        np.testing.assert_array_equal(r.valid_mask() != 0, ok)
         np.testing.assert_allclose(mx[ok], x[ok], atol=1e-3)
         np.testing.assert_allclose(my[ok], y[ok], atol=1e-3)
 

@@ -2,9 +2,11 @@
 section 1 (tests/python/reference.py).
 
 PL and PR must be exactly equal, S == PL + PR, and cost must equal
-np.float32(reference cost) exactly.  Random inputs use dyadic weights,
+np.float32(reference cost) exactly.  Most random inputs use dyadic weights,
 thresholds, slopes and float pixels so that the float64 arithmetic is exact on
-both sides.
+both sides; the non-dyadic tests hold the module to the contract's rounding
+(each product rounded, then added: no fused multiply-add on any platform),
+which the pure-Python reference follows by construction.
 """
 
 import os
@@ -195,6 +197,57 @@ def test_tiny_images_large_radius_match_reference(image, p):
 def test_tall_images_match_reference(image, p):
     # long columns: horizontal orientation gets real radii
     check_against_reference(image, p)
+
+
+NON_DYADIC_WEIGHTS = (0.3, 0.7, 1.1, 0.1, 1.0 / 3.0)
+
+
+@st.composite
+def non_dyadic_case(draw):
+    """Inexact products (0.7 * 3 is not a double) and small integer or
+    arbitrary float32 pixels: many near-equal paths, so a fused a*b + c
+    (one rounding) would flip ties and threshold crossings."""
+    h, w = draw(st.integers(1, 3)), draw(st.integers(1, 24))
+    channels = draw(st.sampled_from([1, 3]))
+    shape = (h, w) if channels == 1 else (h, w, 3)
+    if draw(st.booleans()):
+        vals = draw(st.lists(st.floats(-8.0, 8.0, width=32), min_size=int(np.prod(shape)),
+                             max_size=int(np.prod(shape))))
+        image = np.array(vals, dtype=np.float32).reshape(shape)
+    else:
+        vals = draw(st.lists(st.integers(0, 6), min_size=int(np.prod(shape)), max_size=int(np.prod(shape))))
+        image = np.array(vals, dtype=np.uint8).reshape(shape)
+    p = make_params(
+        threshold=draw(st.floats(0.1, 15.0)),
+        weights=tuple(draw(st.sampled_from(NON_DYADIC_WEIGHTS)) for _ in range(3)),
+        mask=draw(st.sampled_from(("none", "band", "sector"))),
+        band=draw(st.integers(0, 4)), sector=draw(st.sampled_from((0.3, 0.45, 0.7))),
+        custom_mask=None, max_radius=draw(st.integers(1, 16)),
+        border=draw(st.sampled_from(BORDERS)), orientation=draw(st.sampled_from(ORIENTATIONS)))
+    return image, p
+
+
+@settings(max_examples=n_examples(300), **SETTINGS)
+@given(case=non_dyadic_case())
+def test_non_dyadic_weights_and_float_pixels_match_reference(case):
+    check_against_reference(*case)
+
+
+def test_non_dyadic_weights_fixed_cases():
+    # the same property on fixed draws, so every platform runs these exact cases
+    rng = np.random.default_rng(7)
+    for run in range(60):
+        w = rng.integers(8, 40)
+        if run % 2:
+            image = rng.integers(0, 6, size=(2, w)).astype(np.uint8)
+        else:
+            image = rng.uniform(0.0, 6.0, size=(2, w)).astype(np.float32)
+        p = make_params(threshold=float(rng.uniform(0.5, 12.0)),
+                        weights=tuple(float(x) for x in rng.choice(NON_DYADIC_WEIGHTS, 3)),
+                        mask=("none", "band", "sector")[run % 3], band=int(rng.integers(0, 4)),
+                        sector=0.45, custom_mask=None, max_radius=int(rng.integers(2, 20)),
+                        border=BORDERS[run % 2], orientation="vertical")
+        check_against_reference(image, p)
 
 
 # --------------------------------------------------------------------------

@@ -5,7 +5,9 @@
 // Numeric contract: pixels are converted to double; the transition cost
 // t(l, r) is the sum over channels, in channel order, of |L_l - R_r|; a cell
 // is min(C(l-1,r) + w1*t, C(l,r-1) + w2*t, C(l-1,r-1) + w3*t) in double, and
-// +infinity stands for invalid, absent or unreachable cells.
+// +infinity stands for invalid, absent or unreachable cells. Each product w*t
+// is rounded before it is added (detail/fp.hpp): no fused multiply-add, on any
+// platform or with any flags.
 #ifndef DPSYM_DETAIL_DPS_KERNEL_HPP
 #define DPSYM_DETAIL_DPS_KERNEL_HPP
 
@@ -13,6 +15,8 @@
 #include <cmath>
 #include <limits>
 #include <vector>
+
+#include "fp.hpp"
 
 namespace dpsym {
 namespace detail {
@@ -97,9 +101,9 @@ private:
     double cell(int l, int r) {
         if (!mask_.valid(l, r)) return kInf;
         const double t = transition(l, r);
-        const double left = l > 0 ? at(l - 1, r) + w_.w1 * t : kInf;
-        const double up = r > 0 ? at(l, r - 1) + w_.w2 * t : kInf;
-        const double diag = (l > 0 && r > 0) ? at(l - 1, r - 1) + w_.w3 * t : kInf;
+        const double left = l > 0 ? at(l - 1, r) + rounded(w_.w1 * t) : kInf;
+        const double up = r > 0 ? at(l, r - 1) + rounded(w_.w2 * t) : kInf;
+        const double diag = (l > 0 && r > 0) ? at(l - 1, r - 1) + rounded(w_.w3 * t) : kInf;
         return std::min({left, up, diag});
     }
 
