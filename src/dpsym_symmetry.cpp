@@ -45,22 +45,8 @@ int main(int argc, char** argv) {
 
     try {
         dpsym::SymmetryParams params;
-        if (!paramsIn.empty()) {
-            cv::FileStorage fs(paramsIn, cv::FileStorage::READ);
-            if (!fs.isOpened()) {
-                std::fprintf(stderr, "cannot read parameter file %s\n", paramsIn.c_str());
-                return 1;
-            }
-            const cv::FileNode node = fs["symmetry"];
-            params.read(node.empty() ? fs.root() : node);
-            params.validate();
-        }
-        if (!paramsOut.empty()) {
-            cv::FileStorage fs(paramsOut, cv::FileStorage::WRITE);
-            fs << "symmetry" << "{";
-            params.write(fs);
-            fs << "}";
-        }
+        if (!paramsIn.empty()) dpsym::loadParams(paramsIn, params);
+        if (!paramsOut.empty()) dpsym::saveParams(paramsOut, params);
         if (input.empty()) return 0;
 
         const cv::Mat img = cv::imread(input, cv::IMREAD_GRAYSCALE);

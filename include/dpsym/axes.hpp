@@ -1,4 +1,4 @@
-// Symmetry axes: non-maxima suppression of S along rows (spec/DPS.md section 2).
+// Symmetry axes: non-maxima suppression of S along rows (docs/DPS.md section 2).
 //
 //   cv::Mat N;
 //   dpsym::rowMaxima(S, N, /*radius=*/1, dpsym::Border::Wrap);  // N = S on the axes, 0 elsewhere
@@ -8,12 +8,10 @@
 #ifndef DPSYM_AXES_HPP
 #define DPSYM_AXES_HPP
 
-#include <algorithm>
 #include <climits>
 #include <utility>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "detail/errors.hpp"
 #include "detail/names.hpp"
@@ -42,119 +40,28 @@ inline Border resolveBorder(StageBorder b, Border symmetryBorder) {
 }
 
 struct AxesParams {
-    int radius = 1;                                    // q >= 1: the neighbourhood |x' - x| <= q
-    StageBorder border = StageBorder::FollowSymmetry;  // clip, wrap, or the DPS border
+    int radius = 1;
+    StageBorder border = StageBorder::FollowSymmetry;
 
-    void validate() const { detail::checkIntRange(radius, 1, INT_MAX, "radius"); }
+    static constexpr const char* kTypeName = "AxesParams";
+    static constexpr const char* kNodeName = "axes";
 
-    // Reads the fields of the node `fn` (fs["axes"]); absent fields keep their values.
-    void read(const cv::FileNode& fn) {
-        if (!fn["radius"].empty()) fn["radius"] >> radius;
-        detail::readEnum(fn, "border", detail::kStageBorderNames, border);
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.radius, "radius", accept::atLeast(1), "q >= 1: an axis dominates the neighbourhood |x' - x| <= q");
+        v(s.border, "border", detail::kStageBorderNames, "clip, wrap, or follow_symmetry: the DPS border");
     }
-
-    // Writes the fields into the current node of `fs`.
-    void write(cv::FileStorage& fs) const {
-        fs << "radius" << radius << "border" << detail::enumName(detail::kStageBorderNames, border);
-    }
+    void validate() const { validateFields(*this); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
-
-namespace detail {
-
-// A single-channel CV_8U, CV_16U or CV_32F image (S, N or H), finite.
-inline void checkOneChannelImage(const cv::Mat& m, const char* name) {
-    checkImage(m, name);
-    if (m.channels() != 1)
-        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has %d channels: expected a single-channel image",
-                   name, m.channels());
-}
-
-// The maxima of one row: s the row, m its window maximum (max over |x'-x| <= q),
-// out the row of N (all zero on entry).
-template <typename T>
-void rowMaximaRow(const T* s, const T* m, T* out, int W, bool wrap) {
-    // Walk the runs from a run boundary: column 0 under clip; under wrap the
-    // first column that differs from its left neighbour (a run may cross the
-    // seam). idx maps an offset from that start to a column.
-    int start = 0;
-    if (wrap) {
-        start = -1;
-        for (int x = 0; x < W; ++x)
-            if (s[x] != s[(x + W - 1) % W]) {
-                start = x;
-                break;
-            }
-        if (start < 0) return;  // one constant run: no maximum
-    }
-    auto idx = [&](int k) { return ((start + k) % W + W) % W; };
-
-    for (int a = 0; a < W;) {
-        const T v = s[idx(a)];
-        int b = a;
-        while (b + 1 < W && s[idx(b + 1)] == v) ++b;
-        // [a, b] is a maximal run; its outside neighbours must be smaller
-        // (off-image counts as smaller under clip, but a whole-row run is no maximum).
-        bool isMax = v > 0;
-        if (wrap) {
-            isMax = isMax && s[idx(a - 1)] < v && s[idx(b + 1)] < v;
-        } else {
-            isMax = isMax && !(a == 0 && b == W - 1) && (a == 0 || s[a - 1] < v) && (b == W - 1 || s[b + 1] < v);
-        }
-        if (isMax) {
-            const int c = idx(a + (b - a) / 2);  // the plateau's centre
-            if (m[c] <= v) out[c] = v;           // S(c) >= every S within |x'-x| <= q
-        }
-        a = b + 1;
-    }
-}
-
-}  // namespace detail
 
 // The axes image N of a symmetry image S (single channel CV_8U, CV_16U or
 // CV_32F; N has S's size and type): N = S at the centre of every plateau of a
 // row that is a strict local maximum (both outside neighbours smaller),
 // positive, and not smaller than any S within `radius` columns; 0 elsewhere.
 // Under wrap, rows are circular (plateaus and windows continue across the seam).
-inline void rowMaxima(cv::InputArray S, cv::OutputArray N, int radius = 1, Border border = Border::Clip) {
-    const cv::Mat s = S.getMat();
-    detail::checkOneChannelImage(s, "S");
-    detail::checkIntRange(radius, 1, INT_MAX, "radius");
-    const int W = s.cols;
-    const bool wrap = border == Border::Wrap;
-
-    // Window maximum over |x' - x| <= q; q >= W already covers the whole row.
-    // BORDER_ISOLATED: pixels of a parent image around an ROI are off-image.
-    const int q = std::min(radius, W);
-    cv::Mat windowMax;
-    const cv::Mat kernel = cv::Mat::ones(1, 2 * q + 1, CV_8U);
-    if (wrap) {
-        cv::Mat padded;
-        cv::copyMakeBorder(s, padded, 0, 0, q, q, cv::BORDER_WRAP | cv::BORDER_ISOLATED);
-        cv::dilate(padded, windowMax, kernel);
-        windowMax = windowMax.colRange(q, q + W);
-    } else {
-        // off-image pixels never win
-        cv::dilate(s, windowMax, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED);
-    }
-
-    cv::Mat n(s.size(), s.type(), cv::Scalar(0));
-    cv::parallel_for_(cv::Range(0, s.rows), [&](const cv::Range& rows) {
-        for (int y = rows.start; y < rows.end; ++y) {
-            switch (s.depth()) {
-                case CV_8U:
-                    detail::rowMaximaRow(s.ptr<uchar>(y), windowMax.ptr<uchar>(y), n.ptr<uchar>(y), W, wrap);
-                    break;
-                case CV_16U:
-                    detail::rowMaximaRow(s.ptr<ushort>(y), windowMax.ptr<ushort>(y), n.ptr<ushort>(y), W, wrap);
-                    break;
-                default:
-                    detail::rowMaximaRow(s.ptr<float>(y), windowMax.ptr<float>(y), n.ptr<float>(y), W, wrap);
-                    break;
-            }
-        }
-    });
-    n.copyTo(N);
-}
+inline void rowMaxima(cv::InputArray S, cv::OutputArray N, int radius = 1, Border border = Border::Clip);
 
 // The same with the parameters of a pipeline; `symmetryBorder` is the DPS
 // border that StageBorder::FollowSymmetry refers to.
@@ -164,5 +71,7 @@ inline void rowMaxima(cv::InputArray S, cv::OutputArray N, const AxesParams& par
 }
 
 }  // namespace dpsym
+
+#include "detail/axes_impl.hpp"
 
 #endif

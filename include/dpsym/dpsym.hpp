@@ -11,6 +11,7 @@
 #include "mirror.hpp"
 #include "omni_frontend.hpp"
 #include "panorama.hpp"
+#include "params.hpp"
 #include "pipeline.hpp"
 #include "preprocess.hpp"
 #include "signature.hpp"

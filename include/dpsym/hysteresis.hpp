@@ -1,4 +1,4 @@
-// Hysteresis threshold of the axes image (spec/DPS.md section 3).
+// Hysteresis threshold of the axes image (docs/DPS.md section 3).
 //
 //   cv::Mat H;
 //   dpsym::hysteresis(N, H, /*low=*/8, /*high=*/16, dpsym::Border::Wrap);  // grey values kept
@@ -10,13 +10,7 @@
 #ifndef DPSYM_HYSTERESIS_HPP
 #define DPSYM_HYSTERESIS_HPP
 
-#include <cmath>
-#include <limits>
-#include <numeric>
-#include <vector>
-
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "axes.hpp"
 #include "detail/errors.hpp"
@@ -25,125 +19,34 @@
 namespace dpsym {
 
 struct HysteresisParams {
-    double low = 8.0;    // pixels >= low may be kept when connected to a strong pixel
-    double high = 16.0;  // pixels >= high are kept (low <= high)
+    double low = 8.0;
+    double high = 16.0;
     StageBorder border = StageBorder::FollowSymmetry;
-    bool binary = false;  // output CV_8U 255 where kept, instead of N's values
+    bool binary = false;
 
+    static constexpr const char* kTypeName = "HysteresisParams";
+    static constexpr const char* kNodeName = "hysteresis";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.low, "low", accept::finite(), "pixels >= low are kept when 8-connected to a pixel >= high");
+        v(s.high, "high", accept::finite(), "pixels >= high are kept (low <= high)");
+        v(s.border, "border", detail::kStageBorderNames, "clip, wrap, or follow_symmetry: the DPS border");
+        v(s.binary, "binary", "output uint8 255 where kept, instead of the axes' values");
+    }
     void validate() const {
-        if (!std::isfinite(low)) DPSYM_FAIL(cv::Error::StsBadArg, "low must be a finite number, got %g", low);
-        if (!std::isfinite(high)) DPSYM_FAIL(cv::Error::StsBadArg, "high must be a finite number, got %g", high);
+        validateFields(*this);
         if (low > high) DPSYM_FAIL(cv::Error::StsBadArg, "low must be <= high, got low=%g > high=%g", low, high);
     }
-
-    // Reads the fields of the node `fn` (fs["hysteresis"]); absent fields keep their values.
-    void read(const cv::FileNode& fn) {
-        if (!fn["low"].empty()) fn["low"] >> low;
-        if (!fn["high"].empty()) fn["high"] >> high;
-        detail::readEnum(fn, "border", detail::kStageBorderNames, border);
-        if (!fn["binary"].empty()) {
-            int b = 0;
-            fn["binary"] >> b;
-            binary = b != 0;
-        }
-    }
-
-    // Writes the fields into the current node of `fs`.
-    void write(cv::FileStorage& fs) const {
-        fs << "low" << low << "high" << high;
-        fs << "border" << detail::enumName(detail::kStageBorderNames, border);
-        fs << "binary" << static_cast<int>(binary);
-    }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
-
-namespace detail {
-
-// mask = (src >= t), exact for every depth and any double t: integer pixels
-// compare with ceil(t), float pixels with the smallest float >= t.
-inline void atLeast(const cv::Mat& src, double t, cv::Mat& mask) {
-    if (src.depth() == CV_32F) {
-        float f = static_cast<float>(t);
-        if (static_cast<double>(f) < t) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-        cv::compare(src, static_cast<double>(f), mask, cv::CMP_GE);
-        return;
-    }
-    const double top = src.depth() == CV_8U ? 255.0 : 65535.0;
-    const double k = std::ceil(t);
-    if (k <= 0)
-        mask = cv::Mat(src.size(), CV_8U, cv::Scalar(255));
-    else if (k > top)
-        mask = cv::Mat(src.size(), CV_8U, cv::Scalar(0));
-    else
-        cv::compare(src, k, mask, cv::CMP_GE);
-}
-
-// Union-find over component labels.
-inline int findRoot(std::vector<int>& parent, int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-}
-
-}  // namespace detail
 
 // Hysteresis threshold of N (single channel CV_8U, CV_16U or CV_32F), low <= high.
 // H has N's size; its type is N's (kept pixels hold N) or, when `binary`,
 // CV_8U (kept pixels hold 255); everything else is 0.
 inline void hysteresis(cv::InputArray N, cv::OutputArray H, double low, double high,
-                       Border border = Border::Clip, bool binary = false) {
-    const cv::Mat n = N.getMat();
-    detail::checkOneChannelImage(n, "N");
-    HysteresisParams check;
-    check.low = low;
-    check.high = high;
-    check.validate();
-
-    cv::Mat weak, strong, labels;
-    detail::atLeast(n, low, weak);
-    detail::atLeast(n, high, strong);
-    const int count = cv::connectedComponents(weak, labels, 8, CV_32S);
-
-    // Under wrap, components touching across the seam are one: (y, W-1) is a
-    // neighbour of (y-1, 0), (y, 0) and (y+1, 0).
-    std::vector<int> parent(count);
-    std::iota(parent.begin(), parent.end(), 0);
-    const int W = n.cols, Hh = n.rows;
-    if (border == Border::Wrap) {
-        for (int y = 0; y < Hh; ++y) {
-            const int a = labels.at<int>(y, W - 1);
-            if (a == 0) continue;
-            for (int dy = -1; dy <= 1; ++dy) {
-                if (y + dy < 0 || y + dy >= Hh) continue;
-                const int b = labels.at<int>(y + dy, 0);
-                if (b != 0) parent[detail::findRoot(parent, a)] = detail::findRoot(parent, b);
-            }
-        }
-    }
-
-    // A component is kept when one of its pixels is strong.
-    std::vector<unsigned char> keepLabel(count, 0);
-    for (int y = 0; y < Hh; ++y) {
-        const int* l = labels.ptr<int>(y);
-        const uchar* s = strong.ptr<uchar>(y);
-        for (int x = 0; x < W; ++x)
-            if (s[x]) keepLabel[detail::findRoot(parent, l[x])] = 1;
-    }
-    keepLabel[0] = 0;  // background: below low
-    for (int i = 1; i < count; ++i) keepLabel[i] = keepLabel[detail::findRoot(parent, i)];
-
-    cv::Mat keep(n.size(), CV_8U);
-    for (int y = 0; y < Hh; ++y) {
-        const int* l = labels.ptr<int>(y);
-        uchar* k = keep.ptr<uchar>(y);
-        for (int x = 0; x < W; ++x) k[x] = keepLabel[l[x]] ? 255 : 0;
-    }
-
-    cv::Mat out(n.size(), binary ? CV_8U : n.type(), cv::Scalar(0));
-    if (binary)
-        out.setTo(255, keep);
-    else
-        n.copyTo(out, keep);
-    out.copyTo(H);
-}
+                       Border border = Border::Clip, bool binary = false);
 
 // The same with the parameters of a pipeline; `symmetryBorder` is the DPS
 // border that StageBorder::FollowSymmetry refers to.
@@ -154,5 +57,7 @@ inline void hysteresis(cv::InputArray N, cv::OutputArray H, const HysteresisPara
 }
 
 }  // namespace dpsym
+
+#include "detail/hysteresis_impl.hpp"
 
 #endif

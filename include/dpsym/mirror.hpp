@@ -1,4 +1,4 @@
-// Catadioptric camera models (spec/DPS.md section 6) and the mirror region.
+// Catadioptric camera models (docs/DPS.md section 6) and the mirror region.
 //
 //   dpsym::HyperbolicMirror h;                 // a, b (mm), f (px), image centre
 //   dpsym::UnifiedModel u = dpsym::toUnified(h);   // xi = 2bc/(b^2+c^2), gamma = f a^2/(b^2+c^2)
@@ -15,48 +15,17 @@
 
 #include <cmath>
 #include <limits>
-#include <string>
 #include <utility>
 
 #include <opencv2/core.hpp>
 
 #include "detail/errors.hpp"
 #include "detail/names.hpp"
+#include "params.hpp"
 
 namespace dpsym {
 
 namespace detail {
-
-inline void checkFinite(double v, const char* name) {
-    if (!std::isfinite(v)) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a finite number, got %g", name, v);
-}
-
-inline void checkPositive(double v, const char* name) {
-    if (!std::isfinite(v) || v <= 0)
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a finite number > 0, got %g", name, v);
-}
-
-// The centre of a model or region must lie on the image: [0, W) x [0, H).
-inline void checkCentreInImage(const cv::Point2d& c, cv::Size image, const char* name) {
-    if (image.width <= 0 || image.height <= 0)
-        DPSYM_FAIL(cv::Error::StsBadSize, "image size must be positive, got %dx%d", image.width, image.height);
-    if (!(c.x >= 0 && c.x < image.width && c.y >= 0 && c.y < image.height))
-        DPSYM_FAIL(cv::Error::StsOutOfRange,
-                   "%s (%g, %g) is outside the %dx%d image: expected 0 <= x < %d and 0 <= y < %d", name, c.x,
-                   c.y, image.width, image.height, image.width, image.height);
-}
-
-template <typename T>
-void readKey(const cv::FileNode& fn, const char* key, T& v) {
-    if (!fn[key].empty()) fn[key] >> v;
-}
-
-inline void readBool(const cv::FileNode& fn, const char* key, bool& v) {
-    if (fn[key].empty()) return;
-    int i = 0;
-    fn[key] >> i;
-    v = i != 0;
-}
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;  // radians per degree
@@ -76,40 +45,32 @@ inline std::pair<double, double> anglesFromDirection(const cv::Vec3d& d) {
 }
 
 namespace detail {
-
-// An annulus (centre, inner and outer radius): the shape of a MirrorRegion
-// and of a PolarUnwrap. `what` names it in messages ("region", "polar").
-inline void validateAnnulus(const cv::Point2d& centre, double inner, double outer, const char* what) {
-    const std::string name(what);
-    checkFinite(centre.x, (name + " centre x").c_str());
-    checkFinite(centre.y, (name + " centre y").c_str());
-    if (!std::isfinite(inner) || inner < 0)
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s inner_radius must be a finite number >= 0, got %g", what, inner);
-    checkPositive(outer, (name + " outer_radius").c_str());
-    if (outer <= inner)
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s outer_radius (%g) must be larger than inner_radius (%g)", what, outer,
-                   inner);
+// The fields of an annulus (MirrorRegion, PolarUnwrap), checked together by
+// checkAnnulus.
+template <class Self, class Visit>
+void annulusFields(Self& s, Visit&& v, const char* innerDoc, const char* outerDoc) {
+    v(s.centre, fieldName("centre", "cx", "cy"), accept::anything(), "centre of the annulus, pixels");
+    v(s.innerRadius, "inner_radius", accept::anything(), innerDoc);
+    v(s.outerRadius, "outer_radius", accept::anything(), outerDoc);
 }
-inline void readAnnulus(const cv::FileNode& fn, cv::Point2d& centre, double& inner, double& outer) {
-    readKey(fn, "cx", centre.x);
-    readKey(fn, "cy", centre.y);
-    readKey(fn, "inner_radius", inner);
-    readKey(fn, "outer_radius", outer);
-}
-inline void writeAnnulus(cv::FileStorage& fs, const cv::Point2d& centre, double inner, double outer) {
-    fs << "cx" << centre.x << "cy" << centre.y << "inner_radius" << inner << "outer_radius" << outer;
-}
-
 }  // namespace detail
 
 // The mirror region of the image: the annulus innerRadius <= |p - centre| <=
 // outerRadius (pixel units; the pixel (x, y) has its centre at (x, y)).
 struct MirrorRegion {
     cv::Point2d centre{320.0, 240.0};
-    double innerRadius = 0.0;    // >= 0; the camera's own reflection lies inside it
-    double outerRadius = 200.0;  // > innerRadius; the mirror rim
+    double innerRadius = 0.0;
+    double outerRadius = 200.0;
 
-    void validate() const { detail::validateAnnulus(centre, innerRadius, outerRadius, "region"); }
+    static constexpr const char* kTypeName = "MirrorRegion";
+    static constexpr const char* kNodeName = "region";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        detail::annulusFields(s, v, ">= 0: the camera's own reflection lies inside it", "> inner_radius: the mirror rim");
+    }
+
+    void validate() const { detail::checkAnnulus(centre, innerRadius, outerRadius, "region"); }
     // Also checks that the centre lies on an image of size `image`.
     void validate(cv::Size image) const {
         validate();
@@ -131,29 +92,35 @@ struct MirrorRegion {
         return m;
     }
 
-    void read(const cv::FileNode& fn) { detail::readAnnulus(fn, centre, innerRadius, outerRadius); }
-    void write(cv::FileStorage& fs) const { detail::writeAnnulus(fs, centre, innerRadius, outerRadius); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 // Hyperboloidal mirror (X^2 + Y^2)/a^2 - Z^2/b^2 = -1 with the camera's
 // centre in its second focus (spec section 6, Yamazawa et al.).
 struct HyperbolicMirror {
-    double a = 30.0;                   // mm, > 0
-    double b = 40.0;                   // mm, > 0
-    double f = 600.0;                  // focal length of the camera, pixels, > 0
-    cv::Point2d centre{320.0, 240.0};  // (u0, v0): image centre = centre of the mirror disc, pixels
+    double a = 30.0;
+    double b = 40.0;
+    double f = 600.0;
+    cv::Point2d centre{320.0, 240.0};
+
+    static constexpr const char* kTypeName = "HyperbolicMirror";
+    static constexpr const char* kNodeName = "model";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.a, "a", accept::above(0), "mm: (X^2 + Y^2)/a^2 - Z^2/b^2 = -1");
+        v(s.b, "b", accept::above(0), "mm");
+        v(s.f, "f", accept::above(0), "focal length of the camera, pixels");
+        v(s.centre, fieldName("centre", "u0", "v0"), accept::finite(),
+          "(u0, v0): the image centre = the centre of the mirror disc, pixels");
+    }
 
     double c() const { return std::sqrt(a * a + b * b); }
     double xi() const { return 2.0 * b * c() / (b * b + c() * c()); }
     double gamma() const { return f * a * a / (b * b + c() * c()); }
 
-    void validate() const {
-        detail::checkPositive(a, "a");
-        detail::checkPositive(b, "b");
-        detail::checkPositive(f, "f");
-        detail::checkFinite(centre.x, "u0");
-        detail::checkFinite(centre.y, "v0");
-    }
+    void validate() const { validateFields(*this); }
 
     // Image point of the world point P (mm) in the mirror's frame: origin
     // midway between the foci, Z along the mirror axis towards the mirror
@@ -168,16 +135,8 @@ struct HyperbolicMirror {
         return {centre.x + X * k, centre.y + Y * k};
     }
 
-    void read(const cv::FileNode& fn) {
-        detail::readKey(fn, "a", a);
-        detail::readKey(fn, "b", b);
-        detail::readKey(fn, "f", f);
-        detail::readKey(fn, "u0", centre.x);
-        detail::readKey(fn, "v0", centre.y);
-    }
-    void write(cv::FileStorage& fs) const {
-        fs << "a" << a << "b" << b << "f" << f << "u0" << centre.x << "v0" << centre.y;
-    }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 // The unified central catadioptric model exactly as cv::omnidir uses it
@@ -188,7 +147,18 @@ struct HyperbolicMirror {
 struct UnifiedModel {
     cv::Matx33d K = cv::Matx33d(200.0, 0.0, 320.0, 0.0, 200.0, 240.0, 0.0, 0.0, 1.0);
     cv::Vec4d D = cv::Vec4d(0.0, 0.0, 0.0, 0.0);
-    double xi = 1.0;  // >= 0
+    double xi = 1.0;
+
+    static constexpr const char* kTypeName = "UnifiedModel";
+    static constexpr const char* kNodeName = "model";
+
+    // The keys of the cv::omnidir calibration sample, so its output file reads as it is.
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.K, fieldName("K", "camera_matrix"), accept::anything(), "[fx s cx; 0 fy cy; 0 0 1]");
+        v(s.D, fieldName("D", "distortion_coefficients"), accept::anything(), "(k1, k2, p1, p2)");
+        v(s.xi, "xi", accept::atLeast(0), "the mirror parameter (1: a parabola, 0: a pinhole)");
+    }
 
     cv::Point2d centre() const { return {K(0, 2), K(1, 2)}; }
 
@@ -204,7 +174,7 @@ struct UnifiedModel {
         detail::checkPositive(K(1, 1), "K fy");
         for (int i = 0; i < 4; ++i)
             if (!std::isfinite(D[i])) DPSYM_FAIL(cv::Error::StsBadArg, "D[%d] must be finite, got %g", i, D[i]);
-        if (!std::isfinite(xi) || xi < 0) DPSYM_FAIL(cv::Error::StsBadArg, "xi must be a finite number >= 0, got %g", xi);
+        validateFields(*this);
     }
 
     // sin of the highest visible elevation: min(xi, 1/xi). Below it Zs + xi > 0
@@ -296,42 +266,8 @@ struct UnifiedModel {
         return anglesFromDirection(d);
     }
 
-    // Keys of the cv::omnidir calibration sample (camera_matrix,
-    // distortion_coefficients, xi), so its output file reads directly.
-    void read(const cv::FileNode& fn) {
-        if (!fn["camera_matrix"].empty()) {
-            cv::Mat m;
-            fn["camera_matrix"] >> m;
-            if (m.total() != 9)
-                DPSYM_FAIL(cv::Error::StsBadSize, "camera_matrix must be 3x3, got %dx%d", m.rows, m.cols);
-            m.reshape(1, 3).convertTo(m, CV_64F);
-            K = cv::Matx33d(m);
-        }
-        if (!fn["distortion_coefficients"].empty()) {
-            cv::Mat m;
-            fn["distortion_coefficients"] >> m;
-            if (m.total() * m.channels() != 4)
-                DPSYM_FAIL(cv::Error::StsBadSize, "distortion_coefficients must have 4 elements (k1, k2, p1, p2), got %d",
-                           static_cast<int>(m.total() * m.channels()));
-            m.reshape(1, 1).convertTo(m, CV_64F);
-            D = cv::Vec4d(m.ptr<double>());
-        }
-        if (!fn["xi"].empty()) {
-            // a number, or the 1x1 matrix cv::omnidir::calibrate returns
-            if (fn["xi"].isMap()) {
-                cv::Mat m;
-                fn["xi"] >> m;
-                if (m.total() != 1) DPSYM_FAIL(cv::Error::StsBadSize, "xi must be one number");
-                m.convertTo(m, CV_64F);
-                xi = m.at<double>(0);
-            } else {
-                fn["xi"] >> xi;
-            }
-        }
-    }
-    void write(cv::FileStorage& fs) const {
-        fs << "camera_matrix" << cv::Mat(K) << "distortion_coefficients" << cv::Mat(D).reshape(1, 1) << "xi" << xi;
-    }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 // Spec section 6: the hyperboloid as a unified model, K = [gamma 0 u0; 0
@@ -351,15 +287,24 @@ inline UnifiedModel toUnified(const HyperbolicMirror& h) {
 // outerRadius (top row's edge) to innerRadius (bottom row's edge).
 struct PolarUnwrap {
     cv::Point2d centre{320.0, 240.0};
-    double innerRadius = 40.0;   // >= 0
-    double outerRadius = 200.0;  // > innerRadius
+    double innerRadius = 40.0;
+    double outerRadius = 200.0;
 
-    void validate() const { detail::validateAnnulus(centre, innerRadius, outerRadius, "polar"); }
+    static constexpr const char* kTypeName = "PolarUnwrap";
+    static constexpr const char* kNodeName = "model";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        detail::annulusFields(s, v, ">= 0: radius of the bottom edge of the last row",
+                              "> inner_radius: radius of the top edge of row 0");
+    }
+
+    void validate() const { detail::checkAnnulus(centre, innerRadius, outerRadius, "polar"); }
     static PolarUnwrap fromRegion(const MirrorRegion& r) { return {r.centre, r.innerRadius, r.outerRadius}; }
     MirrorRegion region() const { return {centre, innerRadius, outerRadius}; }
 
-    void read(const cv::FileNode& fn) { detail::readAnnulus(fn, centre, innerRadius, outerRadius); }
-    void write(cv::FileStorage& fs) const { detail::writeAnnulus(fs, centre, innerRadius, outerRadius); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 enum class MirrorModelType { Hyperbolic, Unified, Polar };

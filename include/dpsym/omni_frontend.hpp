@@ -26,52 +26,36 @@
 namespace dpsym {
 
 struct OmniFrontEndParams {
-    cv::Size imageSize{640, 480};  // size of the raw frames
+    cv::Size imageSize{640, 480};
     MirrorModel model;
-    // The mirror region used by pre-processing and the remap. Absent: a polar
-    // unwrap's own annulus, else the footprint of the panorama on the image.
     std::optional<MirrorRegion> region;
     PreprocessParams preprocess;
     PanoramaParams panorama;
 
+    static constexpr const char* kTypeName = "OmniFrontEndParams";
+    static constexpr const char* kNodeName = "frontend";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.imageSize, fieldName("image_size", "image_width", "image_height"), accept::anything(),
+          "size of the raw frames");
+        v(s.model, "model", "the mirror model: a node with `type` (hyperbolic, unified, polar) and its fields");
+        v(s.region, "region",
+          "the mirror region of pre-processing and the remap; absent: a polar unwrap's own annulus, "
+          "else the footprint of the panorama on the image");
+        v(s.preprocess, "preprocess", "pre-processing of the raw frames");
+        v(s.panorama, "panorama", "the panorama's geometry");
+    }
+
     void validate() const {
-        if (imageSize.width <= 0 || imageSize.height <= 0)
-            DPSYM_FAIL(cv::Error::StsBadSize, "image size must be positive, got %dx%d", imageSize.width,
-                       imageSize.height);
+        detail::checkImageSize(imageSize, "image size");
         model.validate();
         if (region) region->validate(imageSize);
         preprocess.validate();
         panorama.validate(model.hasElevation());
     }
-
-    void read(const cv::FileNode& fn) {
-        detail::readKey(fn, "image_width", imageSize.width);
-        detail::readKey(fn, "image_height", imageSize.height);
-        if (!fn["model"].empty()) model.read(fn["model"]);
-        if (!fn["region"].empty()) {
-            MirrorRegion r = region.value_or(MirrorRegion());
-            r.read(fn["region"]);
-            region = r;
-        }
-        if (!fn["preprocess"].empty()) preprocess.read(fn["preprocess"]);
-        if (!fn["panorama"].empty()) panorama.read(fn["panorama"]);
-    }
-    void write(cv::FileStorage& fs) const {
-        fs << "image_width" << imageSize.width << "image_height" << imageSize.height;
-        fs << "model" << "{";
-        model.write(fs);
-        fs << "}";
-        if (region) {
-            fs << "region" << "{";
-            region->write(fs);
-            fs << "}";
-        }
-        fs << "preprocess" << "{";
-        preprocess.write(fs);
-        fs << "}" << "panorama" << "{";
-        panorama.write(fs);
-        fs << "}";
-    }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 class OmniFrontEnd : public FrontEnd {
@@ -104,75 +88,8 @@ public:
     virtual void setParams(const OmniFrontEndParams& params) = 0;
 };
 
-namespace detail {
-
-class OmniFrontEndImpl final : public OmniFrontEnd {
-public:
-    explicit OmniFrontEndImpl(const OmniFrontEndParams& p) { setParams(p); }
-
-    void apply(cv::InputArray frame, cv::OutputArray panorama) override {
-        const cv::Mat f = frame.getMat();
-        checkFrame(f);
-        cv::Mat pre;
-        preprocessMasked(f, pre, params_.preprocess, mask_);
-        remapper_->remap(pre, panorama);
-    }
-    void preprocess(cv::InputArray frame, cv::OutputArray out) const override {
-        const cv::Mat f = frame.getMat();
-        checkFrame(f);
-        preprocessMasked(f, out, params_.preprocess, mask_);
-    }
-
-    cv::Ptr<PanoramaRemapper> getRemapper() const override { return remapper_; }
-    MirrorRegion getRegion() const override { return region_; }
-    OmniFrontEndParams getParams() const override { return params_; }
-
-    void setParams(const OmniFrontEndParams& p) override {
-        p.validate();
-        // The remap sees the mirror region only when one is given (or the
-        // polar annulus): a derived footprint holds every valid pixel anyway.
-        std::optional<MirrorRegion> remapRegion = p.region;
-        if (!remapRegion && p.model.type == MirrorModelType::Polar) remapRegion = p.model.polar.region();
-        cv::Ptr<PanoramaRemapper> r = PanoramaRemapper::create(p.model, p.imageSize, p.panorama, remapRegion);
-        MirrorRegion region = remapRegion ? *remapRegion : r->footprint();
-        region.validate(p.imageSize);
-        mask_ = p.preprocess.needsRegion() ? region.mask(p.imageSize) : cv::Mat();
-        region_ = region;
-        remapper_ = r;
-        params_ = p;
-    }
-
-    void read(const cv::FileNode& fn) override {
-        OmniFrontEndParams p = params_;
-        p.read(fn);
-        setParams(p);
-    }
-    void write(cv::FileStorage& fs) const override {
-        writeFormat(fs);
-        params_.write(fs);
-    }
-    cv::String getDefaultName() const override { return "dpsym.OmniFrontEnd"; }
-
-private:
-    void checkFrame(const cv::Mat& f) const {
-        check8U(f, "frame");
-        if (f.size() != params_.imageSize)
-            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "frame is %dx%d but the front end was built for %dx%d images",
-                       f.cols, f.rows, params_.imageSize.width, params_.imageSize.height);
-    }
-
-    OmniFrontEndParams params_;
-    MirrorRegion region_;
-    cv::Mat mask_;  // region_.mask(), computed once
-    cv::Ptr<PanoramaRemapper> remapper_;
-};
-
-}  // namespace detail
-
-inline cv::Ptr<OmniFrontEnd> OmniFrontEnd::create(const OmniFrontEndParams& params) {
-    return cv::makePtr<detail::OmniFrontEndImpl>(params);
-}
-
 }  // namespace dpsym
+
+#include "detail/omni_frontend_impl.hpp"
 
 #endif

@@ -57,10 +57,18 @@ struct PipelineParams {
 
     PipelineParams() { symmetry.border = Border::Wrap; }
 
+    static constexpr const char* kTypeName = "PipelineParams";
+    static constexpr const char* kNodeName = nullptr;  // its fields are nodes at the root
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.symmetry, "symmetry", "DPS (border wrap by default: a 360-degree panorama)");
+        v(s.axes, "axes", "the axes: row maxima of S");
+        v(s.hysteresis, "hysteresis", "the hysteresis threshold of the axes");
+    }
+
     void validate() const {
-        symmetry.validate();
-        axes.validate();
-        hysteresis.validate();
+        validateFields(*this);
         if (symmetry.orientation != Orientation::Vertical)
             DPSYM_FAIL(cv::Error::StsBadArg,
                        "orientation must be 'vertical' in a signature pipeline (the axes are maxima along "
@@ -72,20 +80,10 @@ struct PipelineParams {
     Border axesBorder() const { return resolveBorder(axes.border, symmetry.border); }
     Border hysteresisBorder() const { return resolveBorder(hysteresis.border, symmetry.border); }
 
-    // Reads the nodes "symmetry", "axes", "hysteresis" of `root` (e.g.
-    // fs.root()); absent nodes and fields keep their values.
-    void read(const cv::FileNode& root) {
-        detail::readStageNode(root, "symmetry", symmetry);
-        detail::readStageNode(root, "axes", axes);
-        detail::readStageNode(root, "hysteresis", hysteresis);
-    }
-
-    // Writes the three nodes into the current node of `fs`.
-    void write(cv::FileStorage& fs) const {
-        detail::writeStageNode(fs, "symmetry", symmetry);
-        detail::writeStageNode(fs, "axes", axes);
-        detail::writeStageNode(fs, "hysteresis", hysteresis);
-    }
+    // The nodes "symmetry", "axes", "hysteresis" of `root` (e.g. fs.root());
+    // absent nodes and keys keep their values.
+    void read(const cv::FileNode& root) { readFields(*this, root); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 // One-shot: the signature of a panorama, and optionally the symmetry image S
@@ -128,60 +126,6 @@ public:
     virtual void setFrontEnd(const cv::Ptr<FrontEnd>& frontEnd) = 0;
 };
 
-namespace detail {
-
-class SignaturePipelineImpl final : public SignaturePipeline {
-public:
-    SignaturePipelineImpl(const PipelineParams& p, const cv::Ptr<FrontEnd>& f) : params_(p), frontEnd_(f) {
-        params_.validate();
-    }
-
-    void compute(cv::InputArray frame, cv::OutputArray signature, cv::OutputArray symmetry, cv::OutputArray axes,
-                 cv::OutputArray hysteresis, cv::OutputArray panorama) override {
-        cv::Mat pano;
-        if (frontEnd_) {
-            frontEnd_->apply(frame, pano);
-            if (pano.empty()) DPSYM_FAIL(cv::Error::StsError, "the front end returned an empty panorama");
-            detail::checkImage(pano, "panorama (front end output)");
-        } else {
-            pano = frame.getMat();
-            detail::checkImage(pano, "frame");
-        }
-        panoramaSignature(pano, signature, params_, symmetry, axes, hysteresis);
-        if (panorama.needed()) pano.copyTo(panorama);
-    }
-
-    PipelineParams getParams() const override { return params_; }
-    void setParams(const PipelineParams& p) override {
-        p.validate();
-        params_ = p;
-    }
-    cv::Ptr<FrontEnd> getFrontEnd() const override { return frontEnd_; }
-    void setFrontEnd(const cv::Ptr<FrontEnd>& f) override { frontEnd_ = f; }
-
-    void read(const cv::FileNode& fn) override {
-        PipelineParams p = params_;
-        p.read(fn);
-        setParams(p);
-    }
-    void write(cv::FileStorage& fs) const override {
-        writeFormat(fs);
-        params_.write(fs);
-    }
-    cv::String getDefaultName() const override { return "dpsym.SignaturePipeline"; }
-
-private:
-    PipelineParams params_;
-    cv::Ptr<FrontEnd> frontEnd_;
-};
-
-}  // namespace detail
-
-inline cv::Ptr<SignaturePipeline> SignaturePipeline::create(const PipelineParams& params,
-                                                           const cv::Ptr<FrontEnd>& frontEnd) {
-    return cv::makePtr<detail::SignaturePipelineImpl>(params, frontEnd);
-}
-
 // ------------------------------------------------------------------ motion
 
 // Fixed: the reference stays the mean of the reference frames (the paper).
@@ -194,40 +138,38 @@ inline constexpr std::pair<ReferenceUpdate, const char*> kReferenceUpdateNames[]
 }  // namespace detail
 
 struct MotionParams {
-    int referenceFrames = 1;  // n: the first n frames form the reference; 0: only addReference()
+    int referenceFrames = 1;
     ReferenceUpdate update = ReferenceUpdate::Fixed;
-    double updateRate = 0.05;  // weight of the newest signature under Running, in (0, 1]
-    int smoothing = 0;         // argmax on the circular mean over 2*smoothing+1 columns; 0: none
-    int roiWidth = 32;         // ROI width in columns, >= 1 (and <= the panorama width)
+    double updateRate = 0.05;
+    int smoothing = 0;
+    int roiWidth = 32;
 
-    void validate() const {
-        detail::checkIntRange(referenceFrames, 0, INT_MAX, "reference_frames");
-        if (!(updateRate > 0.0 && updateRate <= 1.0))
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "update_rate must be in (0, 1], got %g", updateRate);
-        detail::checkIntRange(smoothing, 0, INT_MAX, "smoothing");
-        detail::checkIntRange(roiWidth, 1, INT_MAX, "roi_width");
-    }
+    static constexpr const char* kTypeName = "MotionParams";
+    static constexpr const char* kNodeName = "motion";
 
-    // Reads the fields of the node `fn` (fs["motion"]); absent fields keep their values.
-    void read(const cv::FileNode& fn) {
-        if (!fn["reference_frames"].empty()) fn["reference_frames"] >> referenceFrames;
-        detail::readEnum(fn, "update", detail::kReferenceUpdateNames, update);
-        if (!fn["update_rate"].empty()) fn["update_rate"] >> updateRate;
-        if (!fn["smoothing"].empty()) fn["smoothing"] >> smoothing;
-        if (!fn["roi_width"].empty()) fn["roi_width"] >> roiWidth;
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.referenceFrames, "reference_frames", accept::atLeast(0),
+          "n: the first n frames form the reference; 0: only frames given to add_reference");
+        v(s.update, "update", detail::kReferenceUpdateNames,
+          "fixed: the mean of the reference frames (the paper); running: ref = (1-rate) ref + rate s");
+        v(s.updateRate, "update_rate", accept::aboveUpTo(0, 1), "weight of the newest signature under running");
+        v(s.smoothing, "smoothing", accept::atLeast(0),
+          "the ROI is the argmax of the error's circular mean over 2*smoothing+1 columns; 0: the raw error");
+        v(s.roiWidth, "roi_width", accept::atLeast(1), "ROI width in columns (at most the panorama width)");
     }
-
-    void write(cv::FileStorage& fs) const {
-        fs << "reference_frames" << referenceFrames;
-        fs << "update" << detail::enumName(detail::kReferenceUpdateNames, update);
-        fs << "update_rate" << updateRate << "smoothing" << smoothing << "roi_width" << roiWidth;
-    }
+    void validate() const { validateFields(*this); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
 // The pipeline's parameters plus the "motion" node.
 struct MotionDetectorParams {
     PipelineParams pipeline;
     MotionParams motion;
+
+    static constexpr const char* kTypeName = "MotionDetectorParams";
+    static constexpr const char* kNodeName = nullptr;  // the pipeline's nodes and "motion", at the root
 
     void validate() const {
         pipeline.validate();
@@ -289,80 +231,8 @@ public:
     virtual cv::Ptr<SignaturePipeline> getPipeline() const = 0;
 };
 
-namespace detail {
-
-class MotionDetectorImpl final : public MotionDetector {
-public:
-    MotionDetectorImpl(const MotionDetectorParams& p, const cv::Ptr<FrontEnd>& f) : params_(p) {
-        params_.validate();
-        pipeline_ = SignaturePipeline::create(params_.pipeline, f);
-    }
-
-    MotionResult apply(cv::InputArray frame, cv::OutputArray symmetry, cv::OutputArray axes,
-                       cv::OutputArray hysteresis, cv::OutputArray panorama) override {
-        MotionResult r;
-        pipeline_->compute(frame, r.signature, symmetry, axes, hysteresis, panorama);
-        if (reference_.count() < params_.motion.referenceFrames) {
-            reference_.add(r.signature);
-            r.isReference = true;
-            return r;
-        }
-        if (reference_.empty())
-            DPSYM_FAIL(cv::Error::StsError,
-                       "the reference is empty: reference_frames is 0, so add reference frames first "
-                       "(addReference / add_reference)");
-        signatureError(reference_.mean(), r.signature, r.error);
-        r.roi = motionRoi(r.error, params_.motion.roiWidth, params_.motion.smoothing, r.score);
-        if (params_.motion.update == ReferenceUpdate::Running)
-            reference_.blend(r.signature, params_.motion.updateRate);
-        return r;
-    }
-
-    void addReference(cv::InputArray frame) override {
-        cv::Mat s;
-        pipeline_->compute(frame, s);
-        reference_.add(s);
-    }
-    void addReferenceSignature(cv::InputArray signature) override { reference_.add(signature); }
-    void resetReference() override { reference_.reset(); }
-    cv::Mat getReference() const override { return reference_.empty() ? cv::Mat() : reference_.mean(); }
-    int getReferenceCount() const override { return reference_.count(); }
-
-    MotionDetectorParams getParams() const override { return params_; }
-    void setParams(const MotionDetectorParams& p) override {
-        p.validate();
-        pipeline_->setParams(p.pipeline);
-        params_ = p;
-        reference_.reset();
-    }
-    cv::Ptr<SignaturePipeline> getPipeline() const override {
-        return SignaturePipeline::create(params_.pipeline, pipeline_->getFrontEnd());
-    }
-
-    void read(const cv::FileNode& fn) override {
-        MotionDetectorParams p = getParams();
-        p.read(fn);
-        setParams(p);
-    }
-    void write(cv::FileStorage& fs) const override {
-        writeFormat(fs);
-        getParams().write(fs);
-    }
-    cv::String getDefaultName() const override { return "dpsym.MotionDetector"; }
-
-private:
-    MotionDetectorParams params_;
-    cv::Ptr<SignaturePipeline> pipeline_;
-    ReferenceSignature reference_;
-};
-
-}  // namespace detail
-
-inline cv::Ptr<MotionDetector> MotionDetector::create(const MotionDetectorParams& params,
-                                                     const cv::Ptr<FrontEnd>& frontEnd) {
-    return cv::makePtr<detail::MotionDetectorImpl>(params, frontEnd);
-}
-
 }  // namespace dpsym
+
+#include "detail/pipeline_impl.hpp"
 
 #endif

@@ -8,12 +8,7 @@
 #ifndef DPSYM_PREPROCESS_HPP
 #define DPSYM_PREPROCESS_HPP
 
-#include <algorithm>
-#include <cmath>
-#include <vector>
-
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "detail/errors.hpp"
 #include "mirror.hpp"
@@ -21,231 +16,53 @@
 namespace dpsym {
 
 struct PreprocessParams {
-    bool grayscale = true;      // BGR frames become grey first (DPS on intensities)
-    bool extractRegion = true;  // pixels outside the mirror region become 0
-    bool median = true;         // median filter ...
-    int medianKsize = 3;        // ... of this aperture: odd, 3..255
-    bool equalize = true;       // histogram equalisation computed over the mirror region only
+    bool grayscale = true;
+    bool extractRegion = true;
+    bool median = true;
+    int medianKsize = 3;
+    bool equalize = true;
+
+    static constexpr const char* kTypeName = "PreprocessParams";
+    static constexpr const char* kNodeName = "preprocess";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.grayscale, "grayscale", "BGR frames become grey first (DPS on intensities)");
+        v(s.extractRegion, "extract_region", "pixels outside the mirror region become 0");
+        v(s.median, "median", "a median filter ...");
+        v(s.medianKsize, "median_ksize", accept::anything(), "... of this aperture: odd, 3..255");
+        v(s.equalize, "equalize", "histogram equalisation computed over the mirror region only");
+    }
 
     void validate() const {
+        validateFields(*this);
         if (median && (medianKsize < 3 || medianKsize > 255 || medianKsize % 2 == 0))
             DPSYM_FAIL(cv::Error::StsOutOfRange, "median_ksize must be odd and in [3, 255], got %d", medianKsize);
     }
     bool needsRegion() const { return extractRegion || equalize; }
 
-    void read(const cv::FileNode& fn) {
-        detail::readBool(fn, "grayscale", grayscale);
-        detail::readBool(fn, "extract_region", extractRegion);
-        detail::readBool(fn, "median", median);
-        detail::readKey(fn, "median_ksize", medianKsize);
-        detail::readBool(fn, "equalize", equalize);
-    }
-    void write(cv::FileStorage& fs) const {
-        fs << "grayscale" << static_cast<int>(grayscale) << "extract_region" << static_cast<int>(extractRegion)
-           << "median" << static_cast<int>(median) << "median_ksize" << medianKsize << "equalize"
-           << static_cast<int>(equalize);
-    }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
-
-namespace detail {
-
-inline void check8U(const cv::Mat& m, const char* name) {
-    if (m.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a non-empty 2-D image", name);
-    if (m.dims != 2) DPSYM_FAIL(cv::Error::StsBadSize, "%s must be a 2-D image, got %d dimensions", name, m.dims);
-    if (m.type() != CV_8UC1 && m.type() != CV_8UC3)
-        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has type %s: expected CV_8UC1 or CV_8UC3 (uint8, 1 or 3 channels)",
-                   name, cv::typeToString(m.type()).c_str());
-}
-
-// LUT of histogram equalisation over the pixels of `mask`: with h the
-// histogram, i0 its first non-empty bin, N the pixel count,
-// lut[i] = floor((cdf(i) - h[i0]) * 255 / (N - h[i0]) + 0.5) for i >= i0, 0
-// below; when the region holds one value only (or nothing), the identity.
-// cv::equalizeHist has the same formula but evaluates it in float
-// (scale = 255.f / (N - h[i0])) and rounds with cvRound, half to even; this
-// one is exact (double over integer counts) and rounds half up. Without a mask
-// the two differ by at most 1 level and only where the exact value is k + 0.5
-// (for even k cvRound gives k: 42.5 is 43 here, 42 there) or within float
-// rounding of it.
-inline cv::Mat equalizationLut(const cv::Mat& gray, const cv::Mat& mask) {
-    cv::Mat hist;
-    const int channels[] = {0}, histSize[] = {256};
-    const float range[] = {0, 256};
-    const float* ranges[] = {range};
-    cv::calcHist(&gray, 1, channels, mask, hist, 1, histSize, ranges);
-    cv::Mat lut(1, 256, CV_8UC1);
-    uchar* l = lut.ptr<uchar>();
-    const float* h = hist.ptr<float>();
-    double total = 0;
-    for (int i = 0; i < 256; ++i) total += h[i];
-    int i0 = 0;
-    while (i0 < 256 && h[i0] == 0) ++i0;
-    if (i0 == 256 || h[i0] == total) {  // empty region or a single value: leave as is
-        for (int i = 0; i < 256; ++i) l[i] = static_cast<uchar>(i);
-        return lut;
-    }
-    const double denom = total - h[i0];
-    double sum = 0;  // cdf(i) - h[i0], exact: counts
-    for (int i = 0; i < 256; ++i) {
-        if (i > i0) sum += h[i];
-        l[i] = i <= i0 ? 0 : static_cast<uchar>(std::min(255.0, std::floor(sum * 255.0 / denom + 0.5)));
-    }
-    return lut;
-}
-
-}  // namespace detail
 
 // Copy of `src` with the pixels outside the region set to `fill` (finite;
 // saturated to src's depth).
 inline void extractMirrorRegion(cv::InputArray src, cv::OutputArray dst, const MirrorRegion& region,
-                                double fill = 0.0) {
-    const cv::Mat img = src.getMat();
-    detail::checkImage(img, "src");
-    region.validate(img.size());
-    detail::checkFinite(fill, "fill");
-    cv::Mat out(img.size(), img.type(), cv::Scalar::all(fill));
-    img.copyTo(out, region.mask(img.size()));
-    out.copyTo(dst);
-}
+                                double fill = 0.0);
 
 // Histogram equalisation of a CV_8UC1 image computed over the pixels where
 // mask != 0 only (CV_8UC1, same size; empty = the whole image); the mapping
 // is applied to those pixels, the others are copied unchanged. CV_8UC3 (BGR)
-// is equalised on its luma (Y of YCrCb), chroma kept.
-inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray dst) {
-    const cv::Mat img = src.getMat();
-    detail::check8U(img, "src");
-    cv::Mat m = mask.getMat();
-    if (!m.empty()) {
-        if (m.type() != CV_8UC1)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "mask has type %s: expected CV_8UC1",
-                       cv::typeToString(m.type()).c_str());
-        if (m.size() != img.size())
-            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "mask is %dx%d but src is %dx%d", m.cols, m.rows, img.cols,
-                       img.rows);
-    }
-    if (img.channels() == 3) {
-        cv::Mat ycc, planes[3];
-        cv::cvtColor(img, ycc, cv::COLOR_BGR2YCrCb);
-        cv::split(ycc, planes);
-        equalizeHistMasked(planes[0], m, planes[0]);
-        cv::merge(planes, 3, ycc);
-        cv::Mat eq;
-        cv::cvtColor(ycc, eq, cv::COLOR_YCrCb2BGR);
-        cv::Mat out = img.clone();
-        eq.copyTo(out, m.empty() ? cv::Mat(img.size(), CV_8UC1, cv::Scalar(255)) : m);
-        out.copyTo(dst);
-        return;
-    }
-    const cv::Mat lut = detail::equalizationLut(img, m);
-    cv::Mat eq;
-    cv::LUT(img, lut, eq);
-    if (m.empty()) {
-        eq.copyTo(dst);
-        return;
-    }
-    cv::Mat out = img.clone();
-    eq.copyTo(out, m);
-    out.copyTo(dst);
-}
-
-namespace detail {
-
-// preprocessFrame with the region's mask given (CV_8UC1, src's size; may be
-// empty when neither extraction nor equalisation is on); params validated.
-inline void preprocessMasked(const cv::Mat& img, cv::OutputArray dst, const PreprocessParams& params,
-                             const cv::Mat& mask) {
-    cv::Mat cur;
-    if (params.grayscale && img.channels() == 3)
-        cv::cvtColor(img, cur, cv::COLOR_BGR2GRAY);
-    else
-        cur = img;
-    if (params.extractRegion) {
-        cv::Mat out(cur.size(), cur.type(), cv::Scalar::all(0));
-        cur.copyTo(out, mask);
-        cur = out;
-    }
-    if (params.median) {
-        cv::Mat out;
-        cv::medianBlur(cur, out, params.medianKsize);
-        if (params.extractRegion) out.setTo(cv::Scalar::all(0), ~mask);  // the median spreads into the outside
-        cur = out;
-    }
-    if (params.equalize) {
-        cv::Mat out;
-        equalizeHistMasked(cur, mask, out);
-        cur = out;
-    }
-    if (cur.data == img.data) cur = cur.clone();  // every step off: still a copy
-    cur.copyTo(dst);
-}
-
-}  // namespace detail
+// is equalised on its luma (Y of YCrCb), chroma kept. The mapping rounds
+// exactly (see detail::equalizationLut), so it may differ from
+// cv::equalizeHist by one level.
+inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray dst);
 
 // The steps in the paper's order: (grey,) extract the mirror region, median
 // filter, equalisation over the region. src: CV_8UC1 or CV_8UC3 (BGR).
 // `region` is used by extractRegion and equalize; its centre must lie on src.
 inline void preprocessFrame(cv::InputArray src, cv::OutputArray dst, const PreprocessParams& params,
-                            const MirrorRegion& region) {
-    params.validate();
-    const cv::Mat img = src.getMat();
-    detail::check8U(img, "frame");
-    cv::Mat mask;
-    if (params.needsRegion()) {
-        region.validate(img.size());
-        mask = region.mask(img.size());
-    }
-    detail::preprocessMasked(img, dst, params, mask);
-}
-
-namespace detail {
-
-// A rim estimate needs this many of its 360 rays on the image (a quarter) ...
-constexpr int kRimMinRays = 90;
-// ... and this share of them on its edge.
-constexpr double kRimMinSupport = 0.5;
-
-// Share of the circle (cx, cy, r) that is an edge: of the rays (one per
-// degree) whose window r +- max(8, 0.06 r) lies on the image, those along
-// which the radial gradient |g . u| (gx, gy: CV_32F) peaks within 1.5 pixels
-// of r. Near 1 for a mirror rim (0.87 on the sample image), about 3 / window
-// (0.1 to 0.25) for noise or texture. `rays`: the number of rays on the image.
-inline double rimSupport(const cv::Mat& gx, const cv::Mat& gy, double cx, double cy, double r, int& rays) {
-    const double half = std::max(8.0, 0.06 * r);
-    const auto radial = [&](double x, double y, double ux, double uy, float& v) {
-        const int x0 = cvFloor(x), y0 = cvFloor(y);
-        if (x0 < 0 || y0 < 0 || x0 + 1 >= gx.cols || y0 + 1 >= gx.rows) return false;
-        const double fx = x - x0, fy = y - y0;
-        const auto at = [&](const cv::Mat& m) {
-            const float* a = m.ptr<float>(y0) + x0;
-            const float* b = m.ptr<float>(y0 + 1) + x0;
-            return (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
-        };
-        v = static_cast<float>(std::abs(at(gx) * ux + at(gy) * uy));
-        return true;
-    };
-    int hits = 0;
-    rays = 0;
-    for (int s = 0; s < 360; ++s) {
-        const double t = (s + 0.5) * kPi / 180, ux = std::cos(t), uy = std::sin(t);
-        float best = -1.f, v = 0.f;
-        double where = 0;
-        bool onImage = true;
-        for (double d = -half; d <= half; d += 0.5) {
-            if (!(onImage = radial(cx + (r + d) * ux, cy + (r + d) * uy, ux, uy, v))) break;
-            if (v > best) {
-                best = v;
-                where = d;
-            }
-        }
-        if (!onImage) continue;
-        ++rays;
-        if (std::abs(where) <= 1.5) ++hits;
-    }
-    return rays > 0 ? static_cast<double>(hits) / rays : 0.0;
-}
-
-}  // namespace detail
+                            const MirrorRegion& region);
 
 // Estimate of the mirror disc of a catadioptric image (CV_8UC1 or CV_8UC3):
 // the circle of the mirror rim found by cv::HoughCircles on a reduced copy,
@@ -257,124 +74,10 @@ inline double rimSupport(const cv::Mat& gx, const cv::Mat& gy, double cx, double
 // is found: no circle, or a circle that is not an edge (detail::rimSupport:
 // fewer than 90 of its rays on the image, or under half of them on the edge,
 // as on noise or texture).
-inline MirrorRegion estimateMirrorRegion(cv::InputArray image, double minRadius = 0.0, double maxRadius = 0.0) {
-    const cv::Mat img = image.getMat();
-    detail::check8U(img, "image");
-    cv::Mat gray;
-    if (img.channels() == 3)
-        cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
-    else
-        gray = img;
-    const int shortSide = std::min(gray.cols, gray.rows), longSide = std::max(gray.cols, gray.rows);
-    if (shortSide < 16) DPSYM_FAIL(cv::Error::StsBadSize, "image is %dx%d: too small to find a mirror", gray.cols, gray.rows);
-    if (minRadius == 0) minRadius = 0.25 * shortSide;
-    if (maxRadius == 0) maxRadius = 0.75 * longSide;
-    detail::checkPositive(minRadius, "min_radius");
-    detail::checkPositive(maxRadius, "max_radius");
-    if (maxRadius <= minRadius)
-        DPSYM_FAIL(cv::Error::StsBadArg, "max_radius (%g) must be larger than min_radius (%g)", maxRadius, minRadius);
-
-    // Coarse: Hough on a copy of at most 400 pixels per side.
-    const double scale = std::min(1.0, 400.0 / longSide);
-    cv::Mat small;
-    cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
-    cv::medianBlur(small, small, 5);
-    std::vector<cv::Vec3f> circles;
-    for (double acc : {40.0, 30.0, 20.0, 12.0}) {
-        cv::HoughCircles(small, circles, cv::HOUGH_GRADIENT, 1.0, longSide * scale, 100.0, acc,
-                         std::max(1, cvRound(minRadius * scale)), cvRound(maxRadius * scale));
-        circles.erase(std::remove_if(circles.begin(), circles.end(),
-                                     [&](const cv::Vec3f& c) {
-                                         return c[0] < 0 || c[1] < 0 || c[0] >= small.cols || c[1] >= small.rows;
-                                     }),
-                      circles.end());
-        if (!circles.empty()) break;
-    }
-    if (circles.empty())
-        DPSYM_FAIL(cv::Error::StsError, "no mirror rim found in the %dx%d image (radius %g..%g)", gray.cols,
-                   gray.rows, minRadius, maxRadius);
-    double cx = circles[0][0] / scale, cy = circles[0][1] / scale, r = circles[0][2] / scale;
-    cx += 0.5 / scale - 0.5;  // pixel centres of the reduced copy in full-resolution coordinates
-    cy += 0.5 / scale - 0.5;
-
-    // Fine: least-squares circle (Kasa) through the strong radial edges near it.
-    cv::Mat blur, gx, gy;
-    cv::GaussianBlur(gray, blur, cv::Size(5, 5), 1.2);
-    cv::Sobel(blur, gx, CV_32F, 1, 0, 3);
-    cv::Sobel(blur, gy, CV_32F, 0, 1, 3);
-    cv::Mat mag;
-    cv::magnitude(gx, gy, mag);
-    for (double band : {0.04, 0.015}) {
-        // per ray (1-degree sectors) the strongest radial edge within the band
-        const int nSector = 360;
-        std::vector<float> best(nSector, 0.f);
-        std::vector<cv::Point2d> where(nSector);
-        const double lo = r * (1 - band), hi = r * (1 + band);
-        const int y0 = std::max(0, cvFloor(cy - hi)), y1 = std::min(gray.rows - 1, cvCeil(cy + hi));
-        for (int y = y0; y <= y1; ++y) {
-            const float* m = mag.ptr<float>(y);
-            const float* ex = gx.ptr<float>(y);
-            const float* ey = gy.ptr<float>(y);
-            for (int x = 0; x < gray.cols; ++x) {
-                const double dx = x - cx, dy = y - cy, d = std::hypot(dx, dy);
-                if (d < lo || d > hi || m[x] <= 0) continue;
-                if (std::abs(ex[x] * dx + ey[x] * dy) < 0.9 * m[x] * d) continue;  // not along the radius
-                int s = static_cast<int>((std::atan2(dy, dx) + detail::kPi) / (2 * detail::kPi) * nSector);
-                s = std::min(std::max(s, 0), nSector - 1);
-                if (m[x] > best[s]) {
-                    best[s] = m[x];
-                    where[s] = cv::Point2d(x, y);
-                }
-            }
-        }
-        std::vector<float> strengths;
-        for (float b : best)
-            if (b > 0) strengths.push_back(b);
-        if (strengths.size() < 20) break;
-        std::nth_element(strengths.begin(), strengths.begin() + strengths.size() / 2, strengths.end());
-        const float median = strengths[strengths.size() / 2];
-        // Kasa fit: x^2 + y^2 + D x + E y + F = 0 over the rays with a strong edge
-        cv::Matx33d A = cv::Matx33d::zeros();
-        cv::Vec3d rhs(0, 0, 0);
-        int n = 0;
-        for (int s = 0; s < nSector; ++s) {
-            if (best[s] < 0.5f * median) continue;
-            const double x = where[s].x - cx, y = where[s].y - cy;  // centred for conditioning
-            const cv::Vec3d v(x, y, 1.0);
-            A += v * v.t();
-            rhs += -(x * x + y * y) * v;
-            ++n;
-        }
-        if (n < 20) break;
-        cv::Vec3d sol;
-        if (!cv::solve(A, rhs, sol, cv::DECOMP_CHOLESKY)) break;
-        const double ncx = cx - sol[0] / 2, ncy = cy - sol[1] / 2;
-        const double nr2 = sol[0] * sol[0] / 4 + sol[1] * sol[1] / 4 - sol[2];
-        if (!(nr2 > 0)) break;
-        cx = ncx;
-        cy = ncy;
-        r = std::sqrt(nr2);
-    }
-    // Support: a rim is an edge along most of its visible length, noise and
-    // texture are not (their circle gets about 0.2).
-    int rays = 0;
-    const double support = detail::rimSupport(gx, gy, cx, cy, r, rays);
-    if (rays < detail::kRimMinRays || support < detail::kRimMinSupport)
-        DPSYM_FAIL(cv::Error::StsError,
-                   "no mirror rim found in the %dx%d image (radius %g..%g): the best circle (%g, %g, r=%g) is "
-                   "an edge on %d of its %d rays on the image; a rim has at least %d rays on the image, "
-                   "%g%% of them on the edge",
-                   gray.cols, gray.rows, minRadius, maxRadius, cx, cy, r, cvRound(support * rays), rays,
-                   detail::kRimMinRays, 100 * detail::kRimMinSupport);
-    MirrorRegion region;
-    region.centre = cv::Point2d(cx, cy);
-    region.innerRadius = 0.0;
-    region.outerRadius = r;
-    if (!(cx >= 0 && cx < gray.cols && cy >= 0 && cy < gray.rows && r > 0))
-        DPSYM_FAIL(cv::Error::StsError, "the mirror rim estimate (%g, %g, r=%g) is off the image", cx, cy, r);
-    return region;
-}
+inline MirrorRegion estimateMirrorRegion(cv::InputArray image, double minRadius = 0.0, double maxRadius = 0.0);
 
 }  // namespace dpsym
+
+#include "detail/preprocess_impl.hpp"
 
 #endif

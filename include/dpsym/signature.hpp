@@ -1,5 +1,5 @@
 // Symmetry image signatures and the motion region of interest
-// (spec/DPS.md sections 4 and 5).
+// (docs/DPS.md sections 4 and 5).
 //
 //   cv::Mat s, e;
 //   dpsym::computeSignature(H, s);                 // s_x = sum over rows of H(y, x), 1xW CV_64F
@@ -10,10 +10,6 @@
 #ifndef DPSYM_SIGNATURE_HPP
 #define DPSYM_SIGNATURE_HPP
 
-#include <cfloat>
-#include <climits>
-#include <cmath>
-
 #include <opencv2/core.hpp>
 
 #include "axes.hpp"
@@ -21,45 +17,6 @@
 #include "detail/exact_sum.hpp"
 
 namespace dpsym {
-
-namespace detail {
-
-// The first column of a 1xW CV_64F row that is NaN or infinite, or -1
-// (cv::checkRange would also refuse +-DBL_MAX).
-inline int firstNonFinite(const cv::Mat& v) {
-    const double* p = v.ptr<double>();
-    for (int x = 0; x < v.cols; ++x)
-        if (!std::isfinite(p[x])) return x;
-    return -1;
-}
-
-// A signature-like vector: non-empty 1xW CV_64FC1, finite.
-inline void checkSignature(const cv::Mat& v, const char* name) {
-    if (v.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a 1xW CV_64F row vector", name);
-    if (v.type() != CV_64FC1)
-        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has type %s: expected CV_64FC1 (float64)", name,
-                   cv::typeToString(v.type()).c_str());
-    if (v.dims != 2 || v.rows != 1)
-        DPSYM_FAIL(cv::Error::StsBadSize, "%s is %dx%d: expected a 1xW row vector", name, v.rows, v.cols);
-    const int bad = firstNonFinite(v);
-    if (bad >= 0) DPSYM_FAIL(cv::Error::StsBadArg, "%s has a NaN or infinite value at column %d", name, bad);
-}
-
-// A 1xW CV_64F result computed from finite signatures: fails when it overflowed.
-inline void checkNoOverflow(const cv::Mat& v, const char* what) {
-    const int bad = firstNonFinite(v);
-    if (bad >= 0)
-        DPSYM_FAIL(cv::Error::StsOutOfRange, "%s overflows at column %d (its magnitude exceeds %g)", what, bad,
-                   DBL_MAX);
-}
-
-inline void checkSignatureWidths(const cv::Mat& a, const cv::Mat& b, const char* nameA, const char* nameB) {
-    if (a.cols != b.cols)
-        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "signature length mismatch: %s has %d columns, %s has %d",
-                   nameA, a.cols, nameB, b.cols);
-}
-
-}  // namespace detail
 
 // Section 4: the signature of H (single channel CV_8U, CV_16U or CV_32F), the
 // sum of every column, as a 1xW CV_64F row vector.
@@ -118,7 +75,7 @@ inline void smoothError(cv::InputArray error, cv::OutputArray smoothed, int radi
 // width W, theta(u) = (u + 0.5) * 360 / W - 180.
 inline double columnBearing(double u, int width) {
     if (width < 1) DPSYM_FAIL(cv::Error::StsOutOfRange, "width must be >= 1, got %d", width);
-    if (!std::isfinite(u)) DPSYM_FAIL(cv::Error::StsBadArg, "column must be a finite number, got %g", u);
+    detail::checkFinite(u, "column");
     return (u + 0.5) * 360.0 / width - 180.0;
 }
 
@@ -197,8 +154,7 @@ public:
         if (empty()) DPSYM_FAIL(cv::Error::StsError, "the reference is empty: add a signature before blend");
         detail::checkSignature(s, "signature");
         detail::checkSignatureWidths(mean_, s, "reference", "signature");
-        if (!(rate > 0.0 && rate <= 1.0))
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "update_rate must be in (0, 1], got %g", rate);
+        detail::checkRate(rate, "update_rate");
         cv::Mat mean;
         cv::addWeighted(mean_, 1.0 - rate, s, rate, 0.0, mean);
         const cv::Mat sum = mean * static_cast<double>(count_);

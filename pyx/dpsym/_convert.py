@@ -60,3 +60,10 @@ def as_float(value, name):
                                                                      np.floating)):
         raise TypeError(f"{name} must be a number, got {value!r}")
     return float(value)
+
+
+def as_bool(value, name):
+    """A bool field: bool and numpy.bool_ only (``bool("False")`` would be True)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a bool, got {value!r}")
+    return bool(value)

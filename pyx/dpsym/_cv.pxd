@@ -11,6 +11,7 @@ cdef extern from "opencv2/core.hpp" namespace "cv" nogil:
         unsigned char* data
         bool empty()
         int type()
+        Mat clone()
 
 cdef extern from "glue/py_errors.hpp" namespace "dpsym_py":
     cdef void raise_py_error()

@@ -12,10 +12,15 @@ import os
 import numpy as np
 
 from ._cv cimport raise_py_error, to_name
-from ._value cimport Value
+from ._params cimport params_copy, params_struct
+from ._params import Params
 from ._convert import as_cv_image, as_float, as_int
 
 cnp.import_array()
+
+__all__ = ["HyperbolicMirror", "UnifiedModel", "PolarUnwrap", "MirrorRegion", "PanoramaParams",
+           "PanoramaRemapper", "PreprocessParams", "OmniFrontEnd", "preprocess", "extract_mirror_region",
+           "equalize_hist_masked", "estimate_mirror_region"]
 
 cdef extern from "opencv2/core.hpp" namespace "cv" nogil:
     cdef cppclass Point2d:
@@ -52,8 +57,14 @@ cdef extern from "dpsym/omni_frontend.hpp" namespace "dpsym" nogil:
         double innerRadius, outerRadius
         void validate() except +raise_py_error
 
+    cdef enum CMirrorModelType "dpsym::MirrorModelType":
+        Hyperbolic "dpsym::MirrorModelType::Hyperbolic"
+        Unified "dpsym::MirrorModelType::Unified"
+        Polar "dpsym::MirrorModelType::Polar"
+
     cdef cppclass CMirrorModel "dpsym::MirrorModel":
         CMirrorModel()
+        CMirrorModelType type
         CMirrorModel(const CHyperbolicMirror&)
         CMirrorModel(const CUnifiedModel&)
         CMirrorModel(const CPolarUnwrap&)
@@ -88,19 +99,9 @@ cdef extern from "dpsym/omni_frontend.hpp" namespace "dpsym" nogil:
         void validate() except +raise_py_error
 
 cdef extern from "glue/py_omni.hpp" namespace "dpsym_py" nogil:
-    void setK(CUnifiedModel&, const double*)
-    void getK(const CUnifiedModel&, double*)
-    void setD(CUnifiedModel&, const double*)
-    void getD(const CUnifiedModel&, double*)
-    int modelType(const CMirrorModel&)
-    void setRows(CPanoramaParams&, const string&) except +raise_py_error
-    string rowsName(const CPanoramaParams&) except +raise_py_error
-    void setInterpolation(CPanoramaParams&, const string&) except +raise_py_error
-    string interpolationName(const CPanoramaParams&) except +raise_py_error
     void projectPoints(const CHyperbolicMirror&, const double*, double*, size_t) except +raise_py_error
     void projectPoints(const CUnifiedModel&, const double*, double*, size_t) except +raise_py_error
     void unifiedUnproject(const CUnifiedModel&, const double*, double*, size_t) except +raise_py_error
-    void unifiedModelRead(const string&, CUnifiedModel&) except +raise_py_error
     void regionMask(const CMirrorRegion&, int, int, void*) except +raise_py_error
 
     cdef cppclass CRemapper "dpsym_py::Remapper":
@@ -175,34 +176,39 @@ def _points(points, int dim, name):
     return arr, arr.shape[:arr.ndim - 1]
 
 
+cdef CMirrorRegion* _region(obj, what="region") except NULL:
+    return <CMirrorRegion*>params_struct(obj, "MirrorRegion", what)
+
+
+cdef CHyperbolicMirror* _hyperbolic(obj) except NULL:
+    return <CHyperbolicMirror*>params_struct(obj, "HyperbolicMirror", "model")
+
+
+cdef CUnifiedModel* _unified(obj) except NULL:
+    return <CUnifiedModel*>params_struct(obj, "UnifiedModel", "model")
+
+
+cdef CPanoramaParams* _panorama_params(obj, what="params") except NULL:
+    return <CPanoramaParams*>params_struct(obj, "PanoramaParams", what)
+
+
+cdef CPreprocessParams* _preprocess_params(obj, what="params") except NULL:
+    return <CPreprocessParams*>params_struct(obj, "PreprocessParams", what)
+
+
 # ---------------------------------------------------------------- region
 
-cdef class MirrorRegion(Value):
+class MirrorRegion(Params):
     """The mirror region of a raw image: the annulus
     ``inner_radius <= |p - centre| <= outer_radius`` (pixels; pixel (x, y) has
     its centre at (x, y)). ``inner_radius`` hides the camera's own reflection.
     """
-    cdef CMirrorRegion c
+    _type = "MirrorRegion"
 
-    def __init__(self, centre, inner_radius=0.0, outer_radius=None):
-        if outer_radius is None:
-            raise TypeError("MirrorRegion needs outer_radius")
-        self.c.centre.x, self.c.centre.y = _pair(centre, "centre")
-        self.c.innerRadius = as_float(inner_radius, "inner_radius")
-        self.c.outerRadius = as_float(outer_radius, "outer_radius")
-        self.c.validate()
-
-    @property
-    def centre(self):
-        return (self.c.centre.x, self.c.centre.y)
-
-    @property
-    def inner_radius(self):
-        return self.c.innerRadius
-
-    @property
-    def outer_radius(self):
-        return self.c.outerRadius
+    def __init__(self, centre=None, inner_radius=0.0, outer_radius=None):
+        if centre is None or outer_radius is None:
+            raise TypeError("MirrorRegion needs centre and outer_radius")
+        Params.__init__(self, centre=centre, inner_radius=inner_radius, outer_radius=outer_radius)
 
     def mask(self, shape):
         """uint8 mask of shape (height, width): 255 on the annulus. ``shape``:
@@ -216,27 +222,19 @@ cdef class MirrorRegion(Value):
             raise ValueError(f"shape must have a positive height and width, got {shape!r}")
         out = np.empty((rows, cols), np.uint8)
         cdef void* dst = cnp.PyArray_DATA(out)
+        cdef CMirrorRegion r = _region(self)[0]
         with nogil:
-            regionMask(self.c, rows, cols, dst)
+            regionMask(r, rows, cols, dst)
         return out
 
     def __contains__(self, point):
         x, y = _pair(point, "point")
-        return bool(self.c.contains(Point2d(x, y)))
-
-    def _fields(self):
-        return dict(centre=self.centre, inner_radius=self.inner_radius, outer_radius=self.outer_radius)
-
-
-cdef MirrorRegion _wrap_region(const CMirrorRegion& r):
-    cdef MirrorRegion out = MirrorRegion.__new__(MirrorRegion)
-    out.c = r
-    return out
+        return bool(_region(self).contains(Point2d(x, y)))
 
 
 # ---------------------------------------------------------------- models
 
-cdef class HyperbolicMirror(Value):
+class HyperbolicMirror(Params):
     """Hyperboloidal mirror (X^2 + Y^2)/a^2 - Z^2/b^2 = -1, camera in the second
     focus (spec section 6). ``a``, ``b`` in mm, ``f`` the camera's focal length
     in pixels, ``centre`` = (u0, v0) the image centre of the mirror disc.
@@ -244,47 +242,28 @@ cdef class HyperbolicMirror(Value):
     ``xi``, ``gamma``: the equivalent unified model, xi = 2bc/(b^2+c^2),
     gamma = f a^2/(b^2+c^2), c = sqrt(a^2+b^2); ``to_unified()`` returns it.
     """
-    cdef CHyperbolicMirror m
+    _type = "HyperbolicMirror"
 
     def __init__(self, a=30.0, b=40.0, f=600.0, centre=(320.0, 240.0)):
-        self.m.a = as_float(a, "a")
-        self.m.b = as_float(b, "b")
-        self.m.f = as_float(f, "f")
-        self.m.centre.x, self.m.centre.y = _pair(centre, "centre")
-        self.m.validate()
-
-    @property
-    def a(self):
-        return self.m.a
-
-    @property
-    def b(self):
-        return self.m.b
-
-    @property
-    def f(self):
-        return self.m.f
-
-    @property
-    def centre(self):
-        return (self.m.centre.x, self.m.centre.y)
+        Params.__init__(self, a=a, b=b, f=f, centre=centre)
 
     @property
     def c(self):
         """c = sqrt(a^2 + b^2): the foci are at (0, 0, +-c)."""
-        return self.m.c()
+        return _hyperbolic(self).c()
 
     @property
     def xi(self):
-        return self.m.xi()
+        return _hyperbolic(self).xi()
 
     @property
     def gamma(self):
-        return self.m.gamma()
+        return _hyperbolic(self).gamma()
 
     def to_unified(self):
         """The same mirror as a :class:`UnifiedModel` (K = [gamma 0 u0; 0 gamma v0; 0 0 1], D = 0)."""
-        return _wrap_unified(toUnified(self.m))
+        cdef CUnifiedModel u = toUnified(_hyperbolic(self)[0])
+        return params_copy(&u, "UnifiedModel")
 
     def project(self, world_points):
         """Image points (..., 2) of world points (..., 3) in mm, the spec's formula.
@@ -298,15 +277,13 @@ cdef class HyperbolicMirror(Value):
         cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
         cdef double* dst = <double*>cnp.PyArray_DATA(out)
         cdef size_t n = arr.size // 3
+        cdef CHyperbolicMirror m = _hyperbolic(self)[0]
         with nogil:
-            projectPoints(self.m, src, dst, n)
+            projectPoints(m, src, dst, n)
         return out
 
-    def _fields(self):
-        return dict(a=self.a, b=self.b, f=self.f, centre=self.centre)
 
-
-cdef class UnifiedModel(Value):
+class UnifiedModel(Params):
     """The unified central catadioptric model exactly as OpenCV's ``cv::omnidir``:
     ``K`` (3x3, [fx s cx; 0 fy cy; 0 0 1]), ``D`` = (k1, k2, p1, p2), ``xi``.
     A calibration from ``cv2.omnidir.calibrate`` is used as it is;
@@ -317,47 +294,16 @@ cdef class UnifiedModel(Value):
     optical axis; azimuth theta from +x towards +y, elevation phi above the
     horizon: (cos phi cos theta, cos phi sin theta, -sin phi).
     """
-    cdef CUnifiedModel c
+    _type = "UnifiedModel"
 
-    def __init__(self, K, D=(0.0, 0.0, 0.0, 0.0), xi=1.0):
-        k = np.array(K, dtype=np.float64, order="C")
-        if k.shape != (3, 3):
-            raise TypeError(f"K must be a 3x3 matrix, got shape {k.shape}")
-        d = np.array(D, dtype=np.float64, order="C").reshape(-1)
-        if d.shape != (4,):
-            raise TypeError(f"D must be 4 numbers (k1, k2, p1, p2), got shape {np.shape(D)}")
-        setK(self.c, <const double*>cnp.PyArray_DATA(k))
-        setD(self.c, <const double*>cnp.PyArray_DATA(d))
+    def __init__(self, K=None, D=(0.0, 0.0, 0.0, 0.0), xi=1.0):
+        if K is None:
+            raise TypeError("UnifiedModel needs K")
         if np.size(xi) != 1:
             raise TypeError(f"xi must be one number, got {xi!r}")
-        self.c.xi = float(np.asarray(xi, dtype=np.float64).reshape(-1)[0])
-        self.c.validate()
-
-    @classmethod
-    def load(cls, path):
-        """Read camera_matrix, distortion_coefficients and xi from an OpenCV
-        FileStorage file (the omni_calibration sample's output; keys at the
-        root or under a ``model`` node)."""
-        cdef UnifiedModel m = UnifiedModel.__new__(UnifiedModel)
-        unifiedModelRead(os.fsencode(path), m.c)
-        m.c.validate()
-        return m
-
-    @property
-    def K(self):
-        out = np.empty((3, 3), np.float64)
-        getK(self.c, <double*>cnp.PyArray_DATA(out))
-        return out
-
-    @property
-    def D(self):
-        out = np.empty(4, np.float64)
-        getD(self.c, <double*>cnp.PyArray_DATA(out))
-        return out
-
-    @property
-    def xi(self):
-        return self.c.xi
+        if isinstance(xi, np.ndarray):  # cv2.omnidir.calibrate returns a 1x1 array
+            xi = float(xi.reshape(-1)[0])
+        Params.__init__(self, K=K, D=D, xi=xi)
 
     @property
     def centre(self):
@@ -367,7 +313,7 @@ cdef class UnifiedModel(Value):
     @property
     def max_elevation(self):
         """Highest visible elevation in degrees: asin(min(xi, 1/xi))."""
-        return math.degrees(math.asin(self.c.visibleSinLimit()))
+        return math.degrees(math.asin(_unified(self).visibleSinLimit()))
 
     def project(self, directions):
         """Image points (..., 2) of directions (..., 3); NaN where not visible."""
@@ -376,8 +322,9 @@ cdef class UnifiedModel(Value):
         cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
         cdef double* dst = <double*>cnp.PyArray_DATA(out)
         cdef size_t n = arr.size // 3
+        cdef CUnifiedModel u = _unified(self)[0]
         with nogil:
-            projectPoints(self.c, src, dst, n)
+            projectPoints(u, src, dst, n)
         return out
 
     def unproject(self, points):
@@ -387,89 +334,63 @@ cdef class UnifiedModel(Value):
         cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
         cdef double* dst = <double*>cnp.PyArray_DATA(out)
         cdef size_t n = arr.size // 2
+        cdef CUnifiedModel u = _unified(self)[0]
         with nogil:
-            unifiedUnproject(self.c, src, dst, n)
+            unifiedUnproject(u, src, dst, n)
         return out
 
-    def _fields(self):
-        return dict(K=self.K, D=self.D, xi=self.xi)
 
-
-cdef UnifiedModel _wrap_unified(const CUnifiedModel& u):
-    cdef UnifiedModel out = UnifiedModel.__new__(UnifiedModel)
-    out.c = u
-    return out
-
-
-cdef class PolarUnwrap(Value):
+class PolarUnwrap(Params):
     """Model-free unwrap for a camera without calibration: the annulus
     ``inner_radius <= |p - centre| <= outer_radius``; panorama rows go linearly
     in radius from ``outer_radius`` (top edge of row 0) to ``inner_radius``
     (bottom edge of the last row). Elevation parameters are not used.
     """
-    cdef CPolarUnwrap c
+    _type = "PolarUnwrap"
 
-    def __init__(self, centre, inner_radius, outer_radius):
-        self.c.centre.x, self.c.centre.y = _pair(centre, "centre")
-        self.c.innerRadius = as_float(inner_radius, "inner_radius")
-        self.c.outerRadius = as_float(outer_radius, "outer_radius")
-        self.c.validate()
+    def __init__(self, centre=None, inner_radius=None, outer_radius=None):
+        if centre is None or inner_radius is None or outer_radius is None:
+            raise TypeError("PolarUnwrap needs centre, inner_radius and outer_radius")
+        Params.__init__(self, centre=centre, inner_radius=inner_radius, outer_radius=outer_radius)
 
     @classmethod
-    def from_region(cls, MirrorRegion region):
+    def from_region(cls, region):
+        _region(region)
         return cls(region.centre, region.inner_radius, region.outer_radius)
-
-    @property
-    def centre(self):
-        return (self.c.centre.x, self.c.centre.y)
-
-    @property
-    def inner_radius(self):
-        return self.c.innerRadius
-
-    @property
-    def outer_radius(self):
-        return self.c.outerRadius
-
-    def _fields(self):
-        return dict(centre=self.centre, inner_radius=self.inner_radius, outer_radius=self.outer_radius)
 
 
 cdef CMirrorModel _to_model(model) except *:
     if isinstance(model, HyperbolicMirror):
-        return CMirrorModel((<HyperbolicMirror>model).m)
+        return CMirrorModel(_hyperbolic(model)[0])
     if isinstance(model, UnifiedModel):
-        return CMirrorModel((<UnifiedModel>model).c)
+        return CMirrorModel(_unified(model)[0])
     if isinstance(model, PolarUnwrap):
-        return CMirrorModel((<PolarUnwrap>model).c)
+        return CMirrorModel((<CPolarUnwrap*>params_struct(model, "PolarUnwrap", "model"))[0])
     raise TypeError("model must be a dpsym.HyperbolicMirror, dpsym.UnifiedModel or dpsym.PolarUnwrap, "
                     f"got {type(model).__name__}")
 
 
 cdef object _wrap_model(const CMirrorModel& m):
-    cdef int t = modelType(m)
-    cdef HyperbolicMirror h
-    cdef PolarUnwrap p
-    if t == 0:
-        h = HyperbolicMirror.__new__(HyperbolicMirror)
-        h.m = m.hyperbolic
-        return h
-    if t == 1:
-        return _wrap_unified(m.unified)
-    p = PolarUnwrap.__new__(PolarUnwrap)
-    p.c = m.polar
-    return p
+    if m.type == Hyperbolic:
+        return params_copy(&m.hyperbolic, "HyperbolicMirror")
+    if m.type == Unified:
+        return params_copy(&m.unified, "UnifiedModel")
+    return params_copy(&m.polar, "PolarUnwrap")
+
+
+cdef object _wrap_region(const CMirrorRegion& r):
+    return params_copy(&r, "MirrorRegion")
 
 
 cdef CMirrorRegion _to_region(region) except *:
     if not isinstance(region, MirrorRegion):
         raise TypeError(f"region must be a dpsym.MirrorRegion or None, got {type(region).__name__}")
-    return (<MirrorRegion>region).c
+    return _region(region)[0]
 
 
 # ---------------------------------------------------------------- parameters
 
-cdef class PanoramaParams(Value):
+class PanoramaParams(Params):
     """Output geometry of the panorama, the same fields as C++ ``dpsym::PanoramaParams``.
 
     ``width``: columns = 360 degrees of azimuth; column u looks along the bearing
@@ -484,129 +405,33 @@ cdef class PanoramaParams(Value):
     raw image's order. ``fill``: value of pixels that see no mirror.
     ``interpolation``: ``"nearest"``, ``"linear"`` or ``"cubic"``.
     """
-    cdef CPanoramaParams c
-
-    def __init__(self, *, width=720, height=120, min_elevation=-40.0, max_elevation=20.0,
-                 rows="equiangular", azimuth_offset=0.0, flip=True, fill=0.0,
-                 interpolation="linear"):
-        self.c.width = as_int(width, "width")
-        self.c.height = as_int(height, "height")
-        self.c.minElevation = as_float(min_elevation, "min_elevation")
-        self.c.maxElevation = as_float(max_elevation, "max_elevation")
-        setRows(self.c, to_name(rows, "rows"))
-        self.c.azimuthOffset = as_float(azimuth_offset, "azimuth_offset")
-        if not isinstance(flip, (bool, np.bool_)):
-            raise TypeError(f"flip must be a bool, got {flip!r}")
-        self.c.flip = bool(flip)
-        self.c.fill = as_float(fill, "fill")
-        setInterpolation(self.c, to_name(interpolation, "interpolation"))
-        self.c.validate(True)
-
-    @property
-    def width(self):
-        return self.c.width
-
-    @property
-    def height(self):
-        return self.c.height
-
-    @property
-    def min_elevation(self):
-        return self.c.minElevation
-
-    @property
-    def max_elevation(self):
-        return self.c.maxElevation
-
-    @property
-    def rows(self):
-        return rowsName(self.c).decode()
-
-    @property
-    def azimuth_offset(self):
-        return self.c.azimuthOffset
-
-    @property
-    def flip(self):
-        return bool(self.c.flip)
-
-    @property
-    def fill(self):
-        return self.c.fill
-
-    @property
-    def interpolation(self):
-        return interpolationName(self.c).decode()
+    _type = "PanoramaParams"
 
     def bearings(self):
         """Bearing (degrees) of every column, (width,) float64."""
-        return (np.arange(self.c.width) + 0.5) * 360.0 / self.c.width - 180.0
+        return (np.arange(self.width) + 0.5) * 360.0 / self.width - 180.0
 
     def elevations(self):
         """Elevation (degrees) of every row, (height,) float64."""
-        return np.array([self.c.elevation(v) for v in range(self.c.height)])
-
-    def _fields(self):
-        return dict(width=self.width, height=self.height, min_elevation=self.min_elevation,
-                    max_elevation=self.max_elevation, rows=self.rows,
-                    azimuth_offset=self.azimuth_offset, flip=self.flip, fill=self.fill,
-                    interpolation=self.interpolation)
-
-cdef PanoramaParams _wrap_panorama_params(const CPanoramaParams& c):
-    cdef PanoramaParams p = PanoramaParams.__new__(PanoramaParams)
-    p.c = c
-    return p
+        cdef CPanoramaParams* p = _panorama_params(self)
+        return np.array([p.elevation(v) for v in range(p.height)])
 
 
-cdef class PreprocessParams(Value):
+class PreprocessParams(Params):
     """Pre-processing of raw frames, the paper's steps in its order, each
     switchable: ``grayscale`` (BGR -> grey first), ``extract_region`` (0 outside
     the mirror region), ``median`` with aperture ``median_ksize`` (odd, 3..255),
     ``equalize`` (histogram equalisation computed over the mirror region only).
     """
-    cdef CPreprocessParams c
+    _type = "PreprocessParams"
 
-    def __init__(self, *, grayscale=True, extract_region=True, median=True, median_ksize=3,
-                 equalize=True):
-        for name, v in (("grayscale", grayscale), ("extract_region", extract_region),
-                        ("median", median), ("equalize", equalize)):
-            if not isinstance(v, (bool, np.bool_)):
-                raise TypeError(f"{name} must be a bool, got {v!r}")
-        self.c.grayscale = bool(grayscale)
-        self.c.extractRegion = bool(extract_region)
-        self.c.median = bool(median)
-        self.c.medianKsize = as_int(median_ksize, "median_ksize")
-        self.c.equalize = bool(equalize)
-        self.c.validate()
 
-    @property
-    def grayscale(self):
-        return bool(self.c.grayscale)
+cdef object _wrap_panorama_params(const CPanoramaParams& c):
+    return params_copy(&c, "PanoramaParams")
 
-    @property
-    def extract_region(self):
-        return bool(self.c.extractRegion)
 
-    @property
-    def median(self):
-        return bool(self.c.median)
-
-    @property
-    def median_ksize(self):
-        return self.c.medianKsize
-
-    @property
-    def equalize(self):
-        return bool(self.c.equalize)
-
-    def _fields(self):
-        return dict(grayscale=self.grayscale, extract_region=self.extract_region,
-                    median=self.median, median_ksize=self.median_ksize, equalize=self.equalize)
-
-cdef PreprocessParams _wrap_preprocess_params(const CPreprocessParams& c):
-    cdef PreprocessParams p = PreprocessParams.__new__(PreprocessParams)
-    p.c = c
-    return p
+cdef object _wrap_preprocess_params(const CPreprocessParams& c):
+    return params_copy(&c, "PreprocessParams")
 
 
 # ---------------------------------------------------------------- remapper
@@ -639,8 +464,6 @@ cdef class PanoramaRemapper:
                             f"are {', '.join(_PANORAMA_KEYS)}")
         if params is None:
             params = PanoramaParams(**geometry)
-        elif not isinstance(params, PanoramaParams):
-            raise TypeError(f"params must be a dpsym.PanoramaParams, got {type(params).__name__}")
         elif geometry:
             raise TypeError("pass either params or geometry keywords, not both "
                             f"(got params and {', '.join(geometry)})")
@@ -650,7 +473,7 @@ cdef class PanoramaRemapper:
         cdef cbool has = region is not None
         if has:
             reg = _to_region(region)
-        cdef CPanoramaParams pp = (<PanoramaParams>params).c
+        cdef CPanoramaParams pp = _panorama_params(params)[0]
         cdef int cw = w, ch = h
         with nogil:  # builds the tables
             self.r.create(m, cw, ch, pp, has, reg)
@@ -785,29 +608,27 @@ def preprocess(frame, region, params=None, **steps):
                         f"{', '.join(_PREPROCESS_KEYS)}")
     if params is None:
         params = PreprocessParams(**steps)
-    elif not isinstance(params, PreprocessParams):
-        raise TypeError(f"params must be a dpsym.PreprocessParams, got {type(params).__name__}")
     elif steps:
         raise TypeError("pass either params or step keywords, not both")
+    cdef CPreprocessParams p = _preprocess_params(params)[0]
     cdef CMirrorRegion reg
     if region is not None:
         reg = _to_region(region)
-    elif (<PreprocessParams>params).c.extractRegion or (<PreprocessParams>params).c.equalize:
+    elif p.extractRegion or p.equalize:
         raise TypeError("region is None but extract_region or equalize is on")
     arr, cvtype = as_cv_image(frame, "frame")
     cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-    gray = (<PreprocessParams>params).c.grayscale and arr.ndim == 3
+    gray = p.grayscale and arr.ndim == 3
     out = np.empty((rows, cols) if gray or arr.ndim == 2 else arr.shape, arr.dtype)
     cdef int otype = t if not gray else (t & 7)
     cdef const void* src = cnp.PyArray_DATA(arr)
     cdef void* dst = cnp.PyArray_DATA(out)
-    cdef CPreprocessParams p = (<PreprocessParams>params).c
     with nogil:
         cppPreprocess(src, rows, cols, t, p, reg, dst, otype)
     return out
 
 
-def extract_mirror_region(image, MirrorRegion region not None, fill=0.0):
+def extract_mirror_region(image, region, fill=0.0):
     """Copy of ``image`` with the pixels outside ``region`` set to ``fill`` (a
     finite number, ValueError otherwise; saturated to the image's dtype)."""
     arr, cvtype = as_cv_image(image, "image")
@@ -816,8 +637,9 @@ def extract_mirror_region(image, MirrorRegion region not None, fill=0.0):
     cdef double f = as_float(fill, "fill")
     cdef const void* src = cnp.PyArray_DATA(arr)
     cdef void* dst = cnp.PyArray_DATA(out)
+    cdef CMirrorRegion reg = _region(region)[0]
     with nogil:
-        extractRegion(src, rows, cols, t, region.c, f, dst)
+        extractRegion(src, rows, cols, t, reg, f, dst)
     return out
 
 
@@ -891,16 +713,10 @@ cdef class OmniFrontEnd:
         p.model = _to_model(model)
         w, h = _image_size(image_size)
         setImageSize(p, w, h)
-        if panorama is None:
-            panorama = PanoramaParams()
-        elif not isinstance(panorama, PanoramaParams):
-            raise TypeError(f"panorama must be a dpsym.PanoramaParams, got {type(panorama).__name__}")
-        p.panorama = (<PanoramaParams>panorama).c
-        if preprocess is None:
-            preprocess = PreprocessParams()
-        elif not isinstance(preprocess, PreprocessParams):
-            raise TypeError(f"preprocess must be a dpsym.PreprocessParams, got {type(preprocess).__name__}")
-        p.preprocess = (<PreprocessParams>preprocess).c
+        if panorama is not None:
+            p.panorama = _panorama_params(panorama, "panorama")[0]
+        if preprocess is not None:
+            p.preprocess = _preprocess_params(preprocess, "preprocess")[0]
         cdef CMirrorRegion reg
         if region is not None:
             reg = _to_region(region)

@@ -15,11 +15,17 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from ._cv cimport Mat, raise_py_error, to_name
-from ._value cimport Value
-from ._convert import as_cv_image, as_float, as_int
-from ._symmetry cimport CSymmetryParams, SymmetryParams, wrap_symmetry_params
+from ._params cimport params_copy, params_struct
+from ._params import Params
+from ._convert import as_bool, as_cv_image, as_float, as_int
+from ._symmetry cimport CSymmetryParams
 
 cnp.import_array()
+
+__all__ = ["row_maxima", "hysteresis", "signature", "signature_error", "smooth_error", "motion_roi",
+           "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
+           "MotionParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
+           "MotionDetector"]
 
 cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
     cdef cppclass CAxesParams "dpsym::AxesParams":
@@ -52,12 +58,6 @@ cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
         void reset()
 
 cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
-    void setAxesBorder(CAxesParams&, const string&) except +raise_py_error
-    string axesBorderName(const CAxesParams&) except +raise_py_error
-    void setHysteresisBorder(CHysteresisParams&, const string&) except +raise_py_error
-    string hysteresisBorderName(const CHysteresisParams&) except +raise_py_error
-    void setUpdate(CMotionParams&, const string&) except +raise_py_error
-    string updateName(const CMotionParams&) except +raise_py_error
 
     void cppRowMaxima "dpsym_py::rowMaxima"(const void*, int, int, int, int, const string&,
                                             void*) except +raise_py_error
@@ -76,11 +76,7 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
     void referenceBlend(CReferenceSignature&, const double*, int, double) except +raise_py_error
     vector[double] referenceMean(const CReferenceSignature&) except +raise_py_error
 
-    void savePipelineParams(const string&, const CPipelineParams&,
-                            const CMotionParams*) except +raise_py_error
-    void loadPipelineParams(const string&, CPipelineParams&) except +raise_py_error
-    void saveMotionParams(const string&, const CMotionParams&) except +raise_py_error
-    void loadMotionParams(const string&, CMotionParams&) except +raise_py_error
+    void saveDetectorParams(const string&, const CMotionDetectorParams&) except +raise_py_error
 
     void pipelineCompute(const CPipelineParams&, const void*, int, int, int, double*, void*, void*,
                          void*) except +raise_py_error
@@ -115,13 +111,6 @@ def _as_vector(v, name):
     if arr.shape[0] > np.iinfo(np.int32).max:
         raise ValueError(f"{name} is too long: {arr.shape[0]}")
     return np.ascontiguousarray(arr, dtype=np.float64)
-
-
-def _as_bool(value, name):
-    """A bool field: bool and numpy.bool_ only (``bool("False")`` would be True)."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be a bool, got {value!r}")
-    return bool(value)
 
 
 cdef object _array_or_none(const vector[double]& v):
@@ -184,7 +173,7 @@ def hysteresis(N, low, high, border="clip", binary=False):
     arr, cvtype, hw = _as_map(N, "N")
     cdef double lo = as_float(low, "low"), hi = as_float(high, "high")
     cdef string b = to_name(border, "border")
-    cdef cbool bin_ = _as_bool(binary, "binary")
+    cdef cbool bin_ = as_bool(binary, "binary")
     out = np.empty(hw, np.uint8 if bin_ else arr.dtype)
     cdef int rows = hw[0], cols = hw[1], t = cvtype
     cdef const void* src = cnp.PyArray_DATA(arr)
@@ -340,98 +329,27 @@ cdef class ReferenceSignature:
 
 # ---------------------------------------------------------------- parameters
 
-cdef class AxesParams(Value):
+class AxesParams(Params):
     """Parameters of the axes stage (node ``axes``).
 
     ``radius``: q >= 1, the neighbourhood ``|x' - x| <= q`` an axis must dominate.
     ``border``: ``"follow_symmetry"`` (the DPS border: wrap for a panorama),
     ``"clip"`` or ``"wrap"``.
     """
-    cdef CAxesParams c
-
-    def __init__(self, *, radius=1, border="follow_symmetry"):
-        self.radius = radius
-        self.border = border
-        self.validate()
-
-    def validate(self):
-        self.c.validate()
-
-    @property
-    def radius(self):
-        return self.c.radius
-
-    @radius.setter
-    def radius(self, value):
-        self.c.radius = as_int(value, "radius")
-
-    @property
-    def border(self):
-        return axesBorderName(self.c).decode()
-
-    @border.setter
-    def border(self, value):
-        setAxesBorder(self.c, to_name(value, "border"))
-
-    def _fields(self):
-        return dict(radius=self.radius, border=self.border)
+    _type = "AxesParams"
 
 
-cdef class HysteresisParams(Value):
+class HysteresisParams(Params):
     """Parameters of the hysteresis stage (node ``hysteresis``).
 
     ``low <= high``: pixels ``>= high`` are kept, pixels ``>= low`` when
     8-connected to one. ``border``: ``"follow_symmetry"``, ``"clip"`` or
     ``"wrap"``. ``binary`` (a bool): output uint8 255 instead of the axes' values.
     """
-    cdef CHysteresisParams c
+    _type = "HysteresisParams"
 
-    def __init__(self, *, low=8.0, high=16.0, border="follow_symmetry", binary=False):
-        self.low = low
-        self.high = high
-        self.border = border
-        self.binary = binary
-        self.validate()
 
-    def validate(self):
-        self.c.validate()
-
-    @property
-    def low(self):
-        return self.c.low
-
-    @low.setter
-    def low(self, value):
-        self.c.low = as_float(value, "low")
-
-    @property
-    def high(self):
-        return self.c.high
-
-    @high.setter
-    def high(self, value):
-        self.c.high = as_float(value, "high")
-
-    @property
-    def border(self):
-        return hysteresisBorderName(self.c).decode()
-
-    @border.setter
-    def border(self, value):
-        setHysteresisBorder(self.c, to_name(value, "border"))
-
-    @property
-    def binary(self):
-        return self.c.binary
-
-    @binary.setter
-    def binary(self, value):
-        self.c.binary = _as_bool(value, "binary")
-
-    def _fields(self):
-        return dict(low=self.low, high=self.high, border=self.border, binary=self.binary)
-
-cdef class MotionParams(Value):
+class MotionParams(Params):
     """Parameters of the motion detector (node ``motion``).
 
     ``reference_frames``: n >= 0, the first n frames form the reference (0: only
@@ -440,190 +358,56 @@ cdef class MotionParams(Value):
     ``update_rate`` in (0, 1]. ``smoothing``: the ROI centre is the argmax of the
     error averaged circularly over ``2*smoothing+1`` columns (0: the raw error,
     the paper). ``roi_width``: ROI width in columns (1 .. W).
+
+    ``save(path)`` writes a file with the ``motion`` node only (see
+    ``PipelineParams.save`` for one file); ``load`` reads the ``motion`` node
+    of a parameter file.
     """
-    cdef CMotionParams c
-
-    def __init__(self, *, reference_frames=1, update="fixed", update_rate=0.05, smoothing=0,
-                 roi_width=32):
-        self.reference_frames = reference_frames
-        self.update = update
-        self.update_rate = update_rate
-        self.smoothing = smoothing
-        self.roi_width = roi_width
-        self.validate()
-
-    def validate(self):
-        self.c.validate()
-
-    @property
-    def reference_frames(self):
-        return self.c.referenceFrames
-
-    @reference_frames.setter
-    def reference_frames(self, value):
-        self.c.referenceFrames = as_int(value, "reference_frames")
-
-    @property
-    def update(self):
-        return updateName(self.c).decode()
-
-    @update.setter
-    def update(self, value):
-        setUpdate(self.c, to_name(value, "update"))
-
-    @property
-    def update_rate(self):
-        return self.c.updateRate
-
-    @update_rate.setter
-    def update_rate(self, value):
-        self.c.updateRate = as_float(value, "update_rate")
-
-    @property
-    def smoothing(self):
-        return self.c.smoothing
-
-    @smoothing.setter
-    def smoothing(self, value):
-        self.c.smoothing = as_int(value, "smoothing")
-
-    @property
-    def roi_width(self):
-        return self.c.roiWidth
-
-    @roi_width.setter
-    def roi_width(self, value):
-        self.c.roiWidth = as_int(value, "roi_width")
-
-    def save(self, path):
-        """Write a file with the ``motion`` node only (see PipelineParams.save for one file)."""
-        self.validate()
-        saveMotionParams(os.fsencode(path), self.c)
-
-    @classmethod
-    def load(cls, path):
-        """Read the ``motion`` node of a parameter file (absent: the defaults)."""
-        cdef MotionParams p = cls()
-        loadMotionParams(os.fsencode(path), p.c)
-        p.validate()
-        return p
-
-    def _fields(self):
-        return dict(reference_frames=self.reference_frames, update=self.update,
-                    update_rate=self.update_rate, smoothing=self.smoothing,
-                    roi_width=self.roi_width)
-
-cdef int _symmetry_to_c(object sp, CSymmetryParams* c) except -1:
-    if not isinstance(sp, SymmetryParams):
-        raise TypeError(f"symmetry must be a dpsym.SymmetryParams, got {type(sp).__name__}")
-    c[0] = (<SymmetryParams>sp).c
-    return 0
+    _type = "MotionParams"
 
 
-cdef object _pipeline_from_c(const CPipelineParams& c):
-    cdef AxesParams a = AxesParams.__new__(AxesParams)
-    cdef HysteresisParams h = HysteresisParams.__new__(HysteresisParams)
-    a.c = c.axes
-    h.c = c.hysteresis
-    return PipelineParams(symmetry=wrap_symmetry_params(c.symmetry), axes=a, hysteresis=h)
-
-
-cdef class PipelineParams(Value):
+class PipelineParams(Params):
     """The parameters of every stage from a panorama to its signature.
 
     ``symmetry``: a :class:`dpsym.SymmetryParams` (default: the SymmetryParams
     defaults with ``border="wrap"``, a 360-degree panorama); ``axes``: an
-    :class:`AxesParams`; ``hysteresis``: a :class:`HysteresisParams`. The axes
-    and hysteresis borders default to ``"follow_symmetry"``. The DPS orientation
-    must be ``"vertical"``.
+    :class:`AxesParams`; ``hysteresis``: a :class:`HysteresisParams`. Setting
+    one copies it in; reading one gives a view (``p.symmetry.threshold = 40``
+    changes ``p``). The axes and hysteresis borders default to
+    ``"follow_symmetry"``. The DPS orientation must be ``"vertical"``.
 
     ``save(path, motion=None)`` writes one OpenCV FileStorage file (YAML, XML
     or JSON by extension) with the nodes ``symmetry``, ``axes``,
-    ``hysteresis`` (and ``motion``), the file C++ ``PipelineParams::read`` /
-    ``MotionDetectorParams::read`` use; ``PipelineParams.load(path)`` reads it.
+    ``hysteresis`` and ``motion`` (the defaults when not given): the file C++
+    ``MotionDetectorParams::read`` and ``PipelineParams::read`` use;
+    ``PipelineParams.load(path)`` reads it.
     """
-    cdef object _symmetry, _axes, _hysteresis
-
-    def __cinit__(self, *args, **kwargs):
-        # the defaults, also when __init__ does not run (__new__, a subclass's __init__)
-        self._symmetry = SymmetryParams(border="wrap")
-        self._axes = AxesParams()
-        self._hysteresis = HysteresisParams()
+    _type = "PipelineParams"
 
     def __init__(self, symmetry=None, axes=None, hysteresis=None):
-        if symmetry is not None:
-            self.symmetry = symmetry
-        if axes is not None:
-            self.axes = axes
-        if hysteresis is not None:
-            self.hysteresis = hysteresis
-
-    @property
-    def symmetry(self):
-        return self._symmetry
-
-    @symmetry.setter
-    def symmetry(self, value):
-        if not isinstance(value, SymmetryParams):
-            raise TypeError(f"symmetry must be a dpsym.SymmetryParams, got {type(value).__name__}")
-        self._symmetry = value
-
-    @property
-    def axes(self):
-        return self._axes
-
-    @axes.setter
-    def axes(self, value):
-        if not isinstance(value, AxesParams):
-            raise TypeError(f"axes must be a dpsym.AxesParams, got {type(value).__name__}")
-        self._axes = value
-
-    @property
-    def hysteresis(self):
-        return self._hysteresis
-
-    @hysteresis.setter
-    def hysteresis(self, value):
-        if not isinstance(value, HysteresisParams):
-            raise TypeError(f"hysteresis must be a dpsym.HysteresisParams, got {type(value).__name__}")
-        self._hysteresis = value
-
-    cdef CPipelineParams _to_c(self) except *:
-        cdef CPipelineParams c
-        _symmetry_to_c(self._symmetry, &c.symmetry)
-        c.axes = (<AxesParams>self._axes).c
-        c.hysteresis = (<HysteresisParams>self._hysteresis).c
-        return c
-
-    def validate(self):
-        """Raise ValueError/TypeError naming the first invalid field."""
-        cdef CPipelineParams c = self._to_c()
-        c.validate()
+        # checked as a whole by validate() and by every algorithm, not here:
+        # the stages may be set one after another
+        for name, value in (("symmetry", symmetry), ("axes", axes), ("hysteresis", hysteresis)):
+            if value is not None:
+                setattr(self, name, value)
 
     def save(self, path, motion=None):
         """Write every stage's parameters (and ``motion``, a MotionParams) to one file."""
-        cdef CPipelineParams c = self._to_c()
-        c.validate()
-        cdef CMotionParams m
-        cdef const CMotionParams* pm = NULL
+        self.validate()
+        cdef CMotionDetectorParams d
+        d.pipeline = (<CPipelineParams*>params_struct(self, "PipelineParams", "params"))[0]
         if motion is not None:
-            if not isinstance(motion, MotionParams):
-                raise TypeError(f"motion must be a dpsym.MotionParams, got {type(motion).__name__}")
-            m = (<MotionParams>motion).c
-            m.validate()
-            pm = &m
-        savePipelineParams(os.fsencode(path), c, pm)
+            d.motion = (<CMotionParams*>params_struct(motion, "MotionParams", "motion"))[0]
+            d.motion.validate()
+        saveDetectorParams(os.fsencode(path), d)
 
-    @classmethod
-    def load(cls, path):
-        """Read a file written by ``save`` or by C++; absent nodes and fields keep the defaults."""
-        cdef CPipelineParams c
-        loadPipelineParams(os.fsencode(path), c)
-        c.validate()
-        return _pipeline_from_c(c)
 
-    def _fields(self):
-        return dict(symmetry=self.symmetry, axes=self.axes, hysteresis=self.hysteresis)
+cdef object _pipeline_copy(const CPipelineParams& c):
+    return params_copy(&c, "PipelineParams")
+
+
+cdef CPipelineParams _pipeline_struct(params, what) except *:
+    return (<CPipelineParams*>params_struct(params, "PipelineParams", what))[0]
 
 
 # ---------------------------------------------------------------- pipeline
@@ -657,16 +441,14 @@ cdef class SignaturePipeline:
     def __init__(self, params=None, *, front_end=None):
         if params is None:
             params = PipelineParams()
-        if not isinstance(params, PipelineParams):
-            raise TypeError(f"params must be a dpsym.PipelineParams, got {type(params).__name__}")
-        self.c = (<PipelineParams>params)._to_c()
+        self.c = _pipeline_struct(params, "params")
         self.c.validate()
         self._front_end = _check_front_end(front_end)
 
     @property
     def params(self):
         """A copy of the parameters."""
-        return _pipeline_from_c(self.c)
+        return _pipeline_copy(self.c)
 
     @property
     def front_end(self):
@@ -747,13 +529,9 @@ cdef class MotionDetector:
             params = PipelineParams()
         if motion is None:
             motion = MotionParams()
-        if not isinstance(params, PipelineParams):
-            raise TypeError(f"params must be a dpsym.PipelineParams, got {type(params).__name__}")
-        if not isinstance(motion, MotionParams):
-            raise TypeError(f"motion must be a dpsym.MotionParams, got {type(motion).__name__}")
         cdef CMotionDetectorParams c
-        c.pipeline = (<PipelineParams>params)._to_c()
-        c.motion = (<MotionParams>motion).c
+        c.pipeline = _pipeline_struct(params, "params")
+        c.motion = (<CMotionParams*>params_struct(motion, "MotionParams", "motion"))[0]
         self._front_end = _check_front_end(front_end)
         with nogil:
             self.h.create(c)
@@ -772,14 +550,14 @@ cdef class MotionDetector:
     @property
     def params(self):
         """A copy of the pipeline parameters."""
-        return _pipeline_from_c(self._params().pipeline)
+        cdef CMotionDetectorParams c = self._params()
+        return _pipeline_copy(c.pipeline)
 
     @property
     def motion(self):
         """A copy of the motion parameters."""
-        cdef MotionParams m = MotionParams.__new__(MotionParams)
-        m.c = self._params().motion
-        return m
+        cdef CMotionDetectorParams c = self._params()
+        return params_copy(&c.motion, "MotionParams")
 
     @property
     def front_end(self):

@@ -1,7 +1,6 @@
-# The DPS parameters, shared with the other extension modules (a pipeline
-# holds a SymmetryParams and copies its C++ struct directly).
+# The DPS parameters' C++ struct, for the extension modules that hold one
+# (a pipeline copies its SymmetryParams directly).
 from ._cv cimport Mat, raise_py_error
-from ._value cimport Value
 
 cdef extern from "dpsym/symmetry.hpp" namespace "dpsym" nogil:
     cdef cppclass CSymmetryParams "dpsym::SymmetryParams":
@@ -11,8 +10,3 @@ cdef extern from "dpsym/symmetry.hpp" namespace "dpsym" nogil:
         double sector
         Mat customMask
         void validate() except +raise_py_error
-
-cdef class SymmetryParams(Value):
-    cdef CSymmetryParams c
-
-cdef SymmetryParams wrap_symmetry_params(const CSymmetryParams& c)

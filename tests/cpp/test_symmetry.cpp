@@ -861,13 +861,7 @@ TEST(InvalidInput, CustomMask) {
 
 // -------------------------------------------------- (e) FileStorage round trip
 
-std::string writeParamsYaml(const SymmetryParams& p) {
-  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "params" << "{";
-  p.write(fs);
-  fs << "}";
-  return fs.releaseAndGetString();
-}
+std::string writeParamsYaml(const SymmetryParams& p) { return dpsym_test::yamlNode("params", p); }
 
 SymmetryParams readParamsYaml(const std::string& yaml) {
   cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);

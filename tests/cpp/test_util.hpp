@@ -48,4 +48,14 @@ void expectCvError(F&& f, int code, const std::string& fragment) {
   expectCvError(std::forward<F>(f), {code}, {fragment.c_str()}, fragment);
 }
 
+// `p` written as the node `name` of an in-memory YAML file.
+template <class P>
+std::string yamlNode(const char* name, const P& p) {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << name << "{";
+  p.write(fs);
+  fs << "}";
+  return fs.releaseAndGetString();
+}
+
 }  // namespace dpsym_test

@@ -1,4 +1,4 @@
-// The DPS kernel: spec/DPS.md section 1 for one pixel, written to be read next
+// The DPS kernel: docs/DPS.md section 1 for one pixel, written to be read next
 // to the spec. This is the scalar reference kernel of the library; faster
 // kernels must agree with it to the pixel.
 //

@@ -1,12 +1,15 @@
-// Error reporting shared by every stage. Each failure is a cv::Exception whose
-// code says what kind of mistake it is, so bindings can map it:
+// Error reporting shared by every stage, and every argument check. Each
+// failure is a cv::Exception whose code says what kind of mistake it is, so
+// bindings can map it:
 //   value out of range / bad argument  -> cv::Error::StsBadArg, StsOutOfRange
 //   unsupported type or channel count  -> cv::Error::StsUnsupportedFormat
-//   wrong shape or size                -> cv::Error::StsBadSize
+//   wrong shape or size                -> cv::Error::StsBadSize, StsUnmatchedSizes
 // and whose message names the argument and the values it accepts.
 #ifndef DPSYM_DETAIL_ERRORS_HPP
 #define DPSYM_DETAIL_ERRORS_HPP
 
+#include <cfloat>
+#include <climits>
 #include <cmath>
 #include <string>
 
@@ -18,6 +21,17 @@ namespace dpsym {
 namespace detail {
 
 inline std::string depthName(int depth) { return cv::depthToString(depth); }
+
+// ------------------------------------------------------------------ numbers
+
+inline void checkFinite(double v, const char* name) {
+    if (!std::isfinite(v)) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a finite number, got %g", name, v);
+}
+
+inline void checkPositive(double v, const char* name) {
+    if (!std::isfinite(v) || v <= 0)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a finite number > 0, got %g", name, v);
+}
 
 // A finite number >= 0 (threshold, weights, slopes); `allowInf` for thresholds.
 inline void checkNonNegative(double v, const char* name, bool allowInf = false) {
@@ -31,13 +45,57 @@ inline void checkIntRange(long long v, long long lo, long long hi, const char* n
         DPSYM_FAIL(cv::Error::StsOutOfRange, "%s must be in [%lld, %lld], got %lld", name, lo, hi, v);
 }
 
+// The weight of the newest value in a running mean: 0 < rate <= 1 (NaN fails).
+inline void checkRate(double rate, const char* name) {
+    if (!(rate > 0.0 && rate <= 1.0))
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "%s must be in (0, 1], got %g", name, rate);
+}
+
+// ------------------------------------------------------------------ geometry
+
+// Both sides >= 1, and <= maxSide when one is given (cv::remap's 16-bit maps).
+inline void checkImageSize(cv::Size size, const char* name, int maxSide = INT_MAX) {
+    if (size.width <= 0 || size.height <= 0 || size.width > maxSide || size.height > maxSide) {
+        if (maxSide == INT_MAX)
+            DPSYM_FAIL(cv::Error::StsBadSize, "%s must be positive, got %dx%d", name, size.width, size.height);
+        DPSYM_FAIL(cv::Error::StsBadSize, "%s must be 1..%d pixels per side, got %dx%d", name, maxSide, size.width,
+                   size.height);
+    }
+}
+
+// The centre of a model or region must lie on the image: [0, W) x [0, H).
+inline void checkCentreInImage(const cv::Point2d& c, cv::Size image, const char* name) {
+    checkImageSize(image, "image size");
+    if (!(c.x >= 0 && c.x < image.width && c.y >= 0 && c.y < image.height))
+        DPSYM_FAIL(cv::Error::StsOutOfRange,
+                   "%s (%g, %g) is outside the %dx%d image: expected 0 <= x < %d and 0 <= y < %d", name, c.x,
+                   c.y, image.width, image.height, image.width, image.height);
+}
+
+// An annulus (centre, inner and outer radius): the shape of a MirrorRegion
+// and of a PolarUnwrap. `what` names it in messages ("region", "polar").
+inline void checkAnnulus(const cv::Point2d& centre, double inner, double outer, const char* what) {
+    const std::string name(what);
+    checkFinite(centre.x, (name + " centre x").c_str());
+    checkFinite(centre.y, (name + " centre y").c_str());
+    checkNonNegative(inner, (name + " inner_radius").c_str());
+    checkPositive(outer, (name + " outer_radius").c_str());
+    if (outer <= inner)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s outer_radius (%g) must be larger than inner_radius (%g)", what, outer,
+                   inner);
+}
+
+// ------------------------------------------------------------------ images
+
+inline void checkNonEmpty2D(const cv::Mat& m, const char* name) {
+    if (m.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a non-empty 2-D image", name);
+    if (m.dims != 2) DPSYM_FAIL(cv::Error::StsBadSize, "%s must be a 2-D image, got %d dimensions", name, m.dims);
+}
+
 // Input image: non-empty 2-D, depth CV_8U / CV_16U / CV_32F, 1 or 3 channels,
 // float input finite everywhere.
 inline void checkImage(const cv::Mat& src, const char* name) {
-    if (src.empty())
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a non-empty 2-D image", name);
-    if (src.dims != 2)
-        DPSYM_FAIL(cv::Error::StsBadSize, "%s must be a 2-D image, got %d dimensions", name, src.dims);
+    checkNonEmpty2D(src, name);
     const int depth = src.depth();
     if (depth != CV_8U && depth != CV_16U && depth != CV_32F)
         DPSYM_FAIL(cv::Error::StsUnsupportedFormat,
@@ -52,6 +110,67 @@ inline void checkImage(const cv::Mat& src, const char* name) {
             DPSYM_FAIL(cv::Error::StsBadArg, "%s has a NaN or infinite pixel at (x=%d, y=%d)", name,
                        bad.x, bad.y);  // checkRange reports pixel, not element, columns
     }
+}
+
+// A single-channel CV_8U, CV_16U or CV_32F image (S, N or H), finite.
+inline void checkOneChannelImage(const cv::Mat& m, const char* name) {
+    checkImage(m, name);
+    if (m.channels() != 1)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has %d channels: expected a single-channel image",
+                   name, m.channels());
+}
+
+// A camera frame for pre-processing: non-empty 2-D CV_8UC1 or CV_8UC3.
+inline void check8UImage(const cv::Mat& m, const char* name) {
+    checkNonEmpty2D(m, name);
+    if (m.type() != CV_8UC1 && m.type() != CV_8UC3)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat,
+                   "%s has type %s: expected CV_8UC1 or CV_8UC3 (uint8, 1 or 3 channels)", name,
+                   cv::typeToString(m.type()).c_str());
+}
+
+// A frame given to an object built for frames of `built` (`owner`: "the remapper").
+inline void checkFrameSize(const cv::Mat& frame, cv::Size built, const char* owner) {
+    if (frame.size() != built)
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "frame is %dx%d but %s was built for %dx%d images", frame.cols,
+                   frame.rows, owner, built.width, built.height);
+}
+
+// ------------------------------------------------------------------ signatures
+
+// The first column of a 1xW CV_64F row that is NaN or infinite, or -1
+// (cv::checkRange would also refuse +-DBL_MAX).
+inline int firstNonFinite(const cv::Mat& v) {
+    const double* p = v.ptr<double>();
+    for (int x = 0; x < v.cols; ++x)
+        if (!std::isfinite(p[x])) return x;
+    return -1;
+}
+
+// A signature-like vector: non-empty 1xW CV_64FC1, finite.
+inline void checkSignature(const cv::Mat& v, const char* name) {
+    if (v.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a 1xW CV_64F row vector", name);
+    if (v.type() != CV_64FC1)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has type %s: expected CV_64FC1 (float64)", name,
+                   cv::typeToString(v.type()).c_str());
+    if (v.dims != 2 || v.rows != 1)
+        DPSYM_FAIL(cv::Error::StsBadSize, "%s is %dx%d: expected a 1xW row vector", name, v.rows, v.cols);
+    const int bad = firstNonFinite(v);
+    if (bad >= 0) DPSYM_FAIL(cv::Error::StsBadArg, "%s has a NaN or infinite value at column %d", name, bad);
+}
+
+// A 1xW CV_64F result computed from finite signatures: fails when it overflowed.
+inline void checkNoOverflow(const cv::Mat& v, const char* what) {
+    const int bad = firstNonFinite(v);
+    if (bad >= 0)
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "%s overflows at column %d (its magnitude exceeds %g)", what, bad,
+                   DBL_MAX);
+}
+
+inline void checkSignatureWidths(const cv::Mat& a, const cv::Mat& b, const char* nameA, const char* nameB) {
+    if (a.cols != b.cols)
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "signature length mismatch: %s has %d columns, %s has %d",
+                   nameA, a.cols, nameB, b.cols);
 }
 
 }  // namespace detail

@@ -1,11 +1,13 @@
-// Glue for the omnidirectional front end binding: models and parameters by
-// value, numpy-backed outputs, the remapper and front end held by cv::Ptr.
+// Glue for the omnidirectional front end binding: numpy-backed outputs, the
+// remapper and front end held by cv::Ptr (models and parameters go through
+// py_params.hpp).
 #ifndef DPSYM_PY_OMNI_HPP
 #define DPSYM_PY_OMNI_HPP
 
 #include <optional>
 #include <string>
 
+#include <dpsym/params.hpp>
 #include <dpsym/omni_frontend.hpp>
 
 #include "py_errors.hpp"
@@ -13,29 +15,6 @@
 namespace dpsym_py {
 
 // ---- models and parameters
-
-inline void setK(dpsym::UnifiedModel& u, const double* k) { u.K = cv::Matx33d(k); }
-inline void getK(const dpsym::UnifiedModel& u, double* k) {
-    for (int i = 0; i < 9; ++i) k[i] = u.K.val[i];
-}
-inline void setD(dpsym::UnifiedModel& u, const double* d) { u.D = cv::Vec4d(d); }
-inline void getD(const dpsym::UnifiedModel& u, double* d) {
-    for (int i = 0; i < 4; ++i) d[i] = u.D[i];
-}
-inline int modelType(const dpsym::MirrorModel& m) { return static_cast<int>(m.type); }
-
-inline void setRows(dpsym::PanoramaParams& p, const std::string& name) {
-    p.rows = dpsym::detail::enumFromName(dpsym::detail::kRowMappingNames, name, "rows");
-}
-inline std::string rowsName(const dpsym::PanoramaParams& p) {
-    return dpsym::detail::enumName(dpsym::detail::kRowMappingNames, p.rows);
-}
-inline void setInterpolation(dpsym::PanoramaParams& p, const std::string& name) {
-    p.interpolation = dpsym::detail::enumFromName(dpsym::detail::kInterpolationNames, name, "interpolation");
-}
-inline std::string interpolationName(const dpsym::PanoramaParams& p) {
-    return dpsym::detail::enumName(dpsym::detail::kInterpolationNames, p.interpolation);
-}
 
 // Model points: n x 3 directions / world points or n x 2 image points, doubles.
 
@@ -57,12 +36,6 @@ inline void unifiedUnproject(const dpsym::UnifiedModel& u, const double* in, dou
         const double len = cv::norm(d);
         for (int k = 0; k < 3; ++k) out[3 * i + k] = d[k] / len;
     }
-}
-inline void unifiedModelRead(const std::string& path, dpsym::UnifiedModel& u) {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) CV_Error_(cv::Error::StsError, ("cannot open %s for reading", path.c_str()));
-    const cv::FileNode node = fs["model"];
-    u.read(node.empty() ? fs.root() : node);
 }
 inline void regionMask(const dpsym::MirrorRegion& r, int rows, int cols, void* out) {
     cv::Mat m = wrap(out, rows, cols, CV_8UC1);
@@ -231,20 +204,12 @@ inline void setImageSize(dpsym::OmniFrontEndParams& p, int w, int h) { p.imageSi
 inline int imageWidth(const dpsym::OmniFrontEndParams& p) { return p.imageSize.width; }
 inline int imageHeight(const dpsym::OmniFrontEndParams& p) { return p.imageSize.height; }
 
-// Parameter files hold the fields under a "frontend" node; a file without it
-// is read from its root.
+// The front end's file: its "frontend" node (detail/storage.hpp).
 inline void saveFrontEnd(const std::string& path, const dpsym::OmniFrontEndParams& p) {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) CV_Error_(cv::Error::StsError, ("cannot open %s for writing", path.c_str()));
-    fs << "frontend" << "{";
-    p.write(fs);
-    fs << "}";
+    dpsym::saveParams(path, p);
 }
 inline void loadFrontEnd(const std::string& path, dpsym::OmniFrontEndParams& p) {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) CV_Error_(cv::Error::StsError, ("cannot open %s for reading", path.c_str()));
-    const cv::FileNode node = fs["frontend"];
-    p.read(node.empty() ? fs.root() : node);
+    dpsym::loadParams(path, p);
 }
 
 }  // namespace dpsym_py

@@ -1,5 +1,6 @@
 // Glue for the axes, hysteresis, signature, pipeline and motion bindings:
-// parameters by name, numpy-backed outputs, the motion detector's state.
+// numpy-backed outputs and the motion detector's state (the parameters go
+// through py_params.hpp).
 #ifndef DPSYM_PY_SIGNATURE_HPP
 #define DPSYM_PY_SIGNATURE_HPP
 
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include <dpsym/axes.hpp>
+#include <dpsym/params.hpp>
 #include <dpsym/hysteresis.hpp>
 #include <dpsym/pipeline.hpp>
 #include <dpsym/signature.hpp>
@@ -16,28 +18,8 @@
 
 namespace dpsym_py {
 
-// ------------------------------------------------------------ enum names
-
 inline dpsym::Border borderFromName(const std::string& name) {
     return dpsym::detail::enumFromName(dpsym::detail::kBorderNames, name, "border");
-}
-inline dpsym::StageBorder stageBorderFromName(const std::string& name) {
-    return dpsym::detail::enumFromName(dpsym::detail::kStageBorderNames, name, "border");
-}
-inline std::string stageBorderName(dpsym::StageBorder b) {
-    return dpsym::detail::enumName(dpsym::detail::kStageBorderNames, b);
-}
-inline void setAxesBorder(dpsym::AxesParams& p, const std::string& name) { p.border = stageBorderFromName(name); }
-inline std::string axesBorderName(const dpsym::AxesParams& p) { return stageBorderName(p.border); }
-inline void setHysteresisBorder(dpsym::HysteresisParams& p, const std::string& name) {
-    p.border = stageBorderFromName(name);
-}
-inline std::string hysteresisBorderName(const dpsym::HysteresisParams& p) { return stageBorderName(p.border); }
-inline void setUpdate(dpsym::MotionParams& p, const std::string& name) {
-    p.update = dpsym::detail::enumFromName(dpsym::detail::kReferenceUpdateNames, name, "update");
-}
-inline std::string updateName(const dpsym::MotionParams& p) {
-    return dpsym::detail::enumName(dpsym::detail::kReferenceUpdateNames, p.update);
 }
 
 // ------------------------------------------------------------ stages
@@ -108,37 +90,12 @@ inline std::vector<double> referenceMean(const dpsym::ReferenceSignature& r) {
 
 // ------------------------------------------------------------ parameter files
 
-inline cv::FileStorage openStorage(const std::string& path, int mode) {
-    cv::FileStorage fs(path, mode);
-    if (!fs.isOpened())
-        CV_Error_(cv::Error::StsError,
-                  ("cannot open %s for %s", path.c_str(), mode == cv::FileStorage::READ ? "reading" : "writing"));
-    return fs;
+// The one file of a pipeline and its motion detector (nodes symmetry, axes,
+// hysteresis, motion).
+inline void saveDetectorParams(const std::string& path, const dpsym::MotionDetectorParams& p) {
+    dpsym::saveParams(path, p);
 }
 
-// One file for every stage: "symmetry", "axes", "hysteresis" and, when
-// `motion` is given, "motion".
-inline void savePipelineParams(const std::string& path, const dpsym::PipelineParams& p,
-                               const dpsym::MotionParams* motion) {
-    cv::FileStorage fs = openStorage(path, cv::FileStorage::WRITE);
-    p.write(fs);
-    if (motion) dpsym::detail::writeStageNode(fs, "motion", *motion);
-}
-inline void loadPipelineParams(const std::string& path, dpsym::PipelineParams& p) {
-    cv::FileStorage fs = openStorage(path, cv::FileStorage::READ);
-    p.read(fs.root());
-}
-inline void saveMotionParams(const std::string& path, const dpsym::MotionParams& p) {
-    cv::FileStorage fs = openStorage(path, cv::FileStorage::WRITE);
-    dpsym::detail::writeStageNode(fs, "motion", p);
-}
-// A file without a "motion" node leaves `p` as it is.
-inline void loadMotionParams(const std::string& path, dpsym::MotionParams& p) {
-    cv::FileStorage fs = openStorage(path, cv::FileStorage::READ);
-    dpsym::detail::readStageNode(fs.root(), "motion", p);
-}
-
-// The custom mask of the symmetry parameters (CV_8UC1) into `out`.
 // ------------------------------------------------------------ pipeline
 
 // The pipeline on a panorama, outputs into preallocated numpy arrays (any of

@@ -1,4 +1,0 @@
-# Value semantics shared by the parameter and model classes of every
-# extension module (see _value.pyx).
-cdef class Value:
-    pass
