@@ -17,7 +17,7 @@ _CV_CN_MAX = 512
 
 
 def as_cv_image(image, name="image"):
-    """Return (C-contiguous array, OpenCV type code) for an (H, W) or (H, W, C) array.
+    """Return (C-contiguous array, OpenCV depth code) for an (H, W) or (H, W, C) array.
 
     The array is copied only when it is not C-contiguous or not in native byte
     order. Depth and channel count are checked by the C++ side, which names the
@@ -39,7 +39,14 @@ def as_cv_image(image, name="image"):
         raise TypeError(f"{name} has {channels} channels: expected 1 or 3")
     if arr.shape[0] > np.iinfo(np.int32).max or arr.shape[1] > np.iinfo(np.int32).max:
         raise ValueError(f"{name} is too large: {arr.shape}")
-    return np.ascontiguousarray(arr), depth + ((channels - 1) << 3)
+    return np.ascontiguousarray(arr), depth
+
+
+def new_cv_array(shape, dtype):
+    """Return (numpy.empty(shape, dtype), its OpenCV depth code) for an output
+    array of a dtype that has one."""
+    arr = np.empty(shape, dtype)
+    return arr, _CV_DEPTH[arr.dtype]
 
 
 def as_int(value, name):

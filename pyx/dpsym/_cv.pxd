@@ -1,7 +1,10 @@
 # Declarations shared by the extension modules: the few cv::Mat members the
-# glue needs and the C++ -> Python exception translation.
+# glue needs, the C++ -> Python exception translation, and the View
+# (glue/py_view.hpp) through which every image and signature vector reaches
+# the glue, filled by image_arg (arguments), new_array (outputs) or view_of.
 from libcpp cimport bool
 from libcpp.string cimport string
+cimport numpy as cnp
 
 cdef extern from "opencv2/core.hpp" namespace "cv" nogil:
     cdef cppclass Mat:
@@ -13,8 +16,20 @@ cdef extern from "opencv2/core.hpp" namespace "cv" nogil:
         int type()
         Mat clone()
 
+cdef extern from "opencv2/core/hal/interface.h" nogil:
+    enum:
+        CV_8U
+        CV_64F
+    int CV_MAKETYPE(int depth, int channels)
+
 cdef extern from "glue/py_errors.hpp" namespace "dpsym_py":
     cdef void raise_py_error()
+
+cdef extern from "glue/py_view.hpp" namespace "dpsym_py" nogil:
+    cdef cppclass View:
+        void* data
+        int rows, cols, type
+        Mat mat()
 
 
 # A name argument (mask, border, ...) as the std::string the glue takes.
@@ -22,3 +37,30 @@ cdef inline string to_name(s, what):
     if not isinstance(s, str):
         raise TypeError(f"{what} must be a str, got {type(s).__name__}")
     return s.encode()
+
+
+# Fills *out from `arr`, a C-contiguous array of OpenCV depth `depth`:
+# (H, W) or (H, W, C) is H x W with C channels, (W,) is 1 x W. Returns `arr`:
+# the caller holds it while C++ uses *out.
+cdef inline object view_of(cnp.ndarray arr, int depth, View* out):
+    cdef int nd = arr.ndim
+    out.data = cnp.PyArray_DATA(arr)
+    out.rows = arr.shape[0] if nd > 1 else 1
+    out.cols = arr.shape[1] if nd > 1 else arr.shape[0]
+    out.type = CV_MAKETYPE(depth, arr.shape[2] if nd == 3 else 1)
+    return arr
+
+
+# An image argument (checked and made C-contiguous by _convert.as_cv_image;
+# `name` names it in errors) as a View; returns the array to hold.
+cdef inline object image_arg(image, str name, View* out):
+    from ._convert import as_cv_image
+    arr, depth = as_cv_image(image, name)
+    return view_of(arr, depth, out)
+
+
+# A new output array, numpy.empty(shape, dtype), as a View; returns it.
+cdef inline object new_array(shape, dtype, View* out):
+    from ._convert import new_cv_array
+    arr, depth = new_cv_array(shape, dtype)
+    return view_of(arr, depth, out)

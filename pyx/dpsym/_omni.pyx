@@ -11,10 +11,10 @@ import os
 
 import numpy as np
 
-from ._cv cimport raise_py_error, to_name
+from ._cv cimport View, image_arg, new_array, raise_py_error, to_name
 from ._params cimport params_copy, params_struct
 from ._params import Params
-from ._convert import as_cv_image, as_float, as_int
+from ._convert import as_float, as_int
 
 cnp.import_array()
 
@@ -102,16 +102,16 @@ cdef extern from "glue/py_omni.hpp" namespace "dpsym_py" nogil:
     void projectPoints(const CHyperbolicMirror&, const double*, double*, size_t) except +raise_py_error
     void projectPoints(const CUnifiedModel&, const double*, double*, size_t) except +raise_py_error
     void unifiedUnproject(const CUnifiedModel&, const double*, double*, size_t) except +raise_py_error
-    void regionMask(const CMirrorRegion&, int, int, void*) except +raise_py_error
+    void regionMask(const CMirrorRegion&, View&) except +raise_py_error
 
     cdef cppclass CRemapper "dpsym_py::Remapper":
         CRemapper()
         void create(const CMirrorModel&, int, int, const CPanoramaParams&, cbool,
                     const CMirrorRegion&) except +raise_py_error
-        void remap(const void*, int, int, int, void*) except +raise_py_error
-        void maps(void*, void*) except +raise_py_error
-        void fixedMaps(void*, void*) except +raise_py_error
-        void validMask(void*) except +raise_py_error
+        void remap(const View&, View&) except +raise_py_error
+        void maps(View&, View&) except +raise_py_error
+        void fixedMaps(View&, View&) except +raise_py_error
+        void validMask(View&) except +raise_py_error
         void toImage(const double*, double*, size_t) except +raise_py_error
         void toPanorama(const double*, double*, size_t) except +raise_py_error
         CMirrorRegion footprint() except +raise_py_error
@@ -122,20 +122,18 @@ cdef extern from "glue/py_omni.hpp" namespace "dpsym_py" nogil:
         cbool hasRegion() except +raise_py_error
         CMirrorRegion region() except +raise_py_error
 
-    void cppPreprocess "dpsym_py::preprocess"(const void*, int, int, int, const CPreprocessParams&,
-                                              const CMirrorRegion&, void*, int) except +raise_py_error
-    void extractRegion(const void*, int, int, int, const CMirrorRegion&, double,
-                       void*) except +raise_py_error
-    void equalizeMasked(const void*, int, int, int, const void*, int, int, int,
-                        void*) except +raise_py_error
-    CMirrorRegion estimateRegion(const void*, int, int, int, double, double) except +raise_py_error
+    void cppPreprocess "dpsym_py::preprocess"(const View&, const CPreprocessParams&,
+                                              const CMirrorRegion&, View&) except +raise_py_error
+    void extractRegion(const View&, const CMirrorRegion&, double, View&) except +raise_py_error
+    void equalizeMasked(const View&, const View&, View&) except +raise_py_error
+    CMirrorRegion estimateRegion(const View&, double, double) except +raise_py_error
 
     cdef cppclass CFrontEnd "dpsym_py::FrontEnd":
         CFrontEnd()
         void create(const COmniFrontEndParams&) except +raise_py_error
         int outputChannels(int) except +raise_py_error
-        void apply(const void*, int, int, int, void*, int) except +raise_py_error
-        void preprocess(const void*, int, int, int, void*, int) except +raise_py_error
+        void apply(const View&, View&) except +raise_py_error
+        void preprocess(const View&, View&) except +raise_py_error
         COmniFrontEndParams params() except +raise_py_error
         CMirrorRegion region() except +raise_py_error
         CRemapper remapper() except +raise_py_error
@@ -168,12 +166,24 @@ cdef tuple _image_size(value):
     return as_int(w, "image_size width"), as_int(h, "image_size height")
 
 
-def _points(points, int dim, name):
-    """(..., dim) float64 C-contiguous copy and the leading shape."""
+# n points in, n points out: dim and out_dim doubles each.
+cdef struct Points:
+    const double* src
+    double* dst
+    size_t n
+
+
+cdef tuple _points(points, int dim, int out_dim, str name, Points* p):
+    """A float64 C-contiguous copy of `points` (..., dim) and a new (..., out_dim)
+    float64 output, in *p; returns (copy, output)."""
     arr = np.array(points, dtype=np.float64, order="C", copy=True)
     if arr.ndim == 0 or arr.shape[arr.ndim - 1] != dim:
         raise TypeError(f"{name} must have shape (..., {dim}), got {arr.shape}")
-    return arr, arr.shape[:arr.ndim - 1]
+    out = np.empty(arr.shape[:arr.ndim - 1] + (out_dim,), np.float64)
+    p.src = <const double*>cnp.PyArray_DATA(arr)
+    p.dst = <double*>cnp.PyArray_DATA(out)
+    p.n = arr.size // dim
+    return arr, out
 
 
 cdef CMirrorRegion* _region(obj, what="region") except NULL:
@@ -220,11 +230,11 @@ class MirrorRegion(Params):
         cdef int rows = as_int(h, "shape height"), cols = as_int(w, "shape width")
         if rows <= 0 or cols <= 0:
             raise ValueError(f"shape must have a positive height and width, got {shape!r}")
-        out = np.empty((rows, cols), np.uint8)
-        cdef void* dst = cnp.PyArray_DATA(out)
+        cdef View dst
+        out = new_array((rows, cols), np.uint8, &dst)
         cdef CMirrorRegion r = _region(self)[0]
         with nogil:
-            regionMask(r, rows, cols, dst)
+            regionMask(r, dst)
         return out
 
     def __contains__(self, point):
@@ -272,14 +282,11 @@ class HyperbolicMirror(Params):
         axis towards the mirror, X and Y along the image x and y axes. NaN
         where the point is not visible (sin(elevation) >= xi).
         """
-        arr, lead = _points(world_points, 3, "world_points")
-        out = np.empty(lead + (2,), np.float64)
-        cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
-        cdef double* dst = <double*>cnp.PyArray_DATA(out)
-        cdef size_t n = arr.size // 3
+        cdef Points p
+        arr, out = _points(world_points, 3, 2, "world_points", &p)
         cdef CHyperbolicMirror m = _hyperbolic(self)[0]
         with nogil:
-            projectPoints(m, src, dst, n)
+            projectPoints(m, p.src, p.dst, p.n)
         return out
 
 
@@ -317,26 +324,20 @@ class UnifiedModel(Params):
 
     def project(self, directions):
         """Image points (..., 2) of directions (..., 3); NaN where not visible."""
-        arr, lead = _points(directions, 3, "directions")
-        out = np.empty(lead + (2,), np.float64)
-        cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
-        cdef double* dst = <double*>cnp.PyArray_DATA(out)
-        cdef size_t n = arr.size // 3
+        cdef Points p
+        arr, out = _points(directions, 3, 2, "directions", &p)
         cdef CUnifiedModel u = _unified(self)[0]
         with nogil:
-            projectPoints(u, src, dst, n)
+            projectPoints(u, p.src, p.dst, p.n)
         return out
 
     def unproject(self, points):
         """Unit directions (..., 3) of image points (..., 2); NaN where none."""
-        arr, lead = _points(points, 2, "points")
-        out = np.empty(lead + (3,), np.float64)
-        cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
-        cdef double* dst = <double*>cnp.PyArray_DATA(out)
-        cdef size_t n = arr.size // 2
+        cdef Points p
+        arr, out = _points(points, 2, 3, "points", &p)
         cdef CUnifiedModel u = _unified(self)[0]
         with nogil:
-            unifiedUnproject(u, src, dst, n)
+            unifiedUnproject(u, p.src, p.dst, p.n)
         return out
 
 
@@ -508,14 +509,11 @@ cdef class PanoramaRemapper:
 
     def remap(self, frame):
         """The panorama of ``frame`` ((H, W) or (H, W, 3); uint8, uint16 or float32), its dtype."""
-        arr, cvtype = as_cv_image(frame, "frame")
-        cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-        h, w = self.shape
-        out = np.empty((h, w) + arr.shape[2:], arr.dtype)
-        cdef const void* src = cnp.PyArray_DATA(arr)
-        cdef void* dst = cnp.PyArray_DATA(out)
+        cdef View src, dst
+        arr = image_arg(frame, "frame", &src)
+        out = new_array(self.shape + arr.shape[2:], arr.dtype, &dst)
         with nogil:
-            self.r.remap(src, rows, cols, t, dst)
+            self.r.remap(src, dst)
         return out
 
     def __call__(self, frame):
@@ -525,32 +523,27 @@ cdef class PanoramaRemapper:
     def maps(self):
         """(map_x, map_y): float32 (height, width), the image point of every
         panorama pixel centre; -1 (``OUTSIDE_MAP``) where it sees no mirror."""
-        h, w = self.shape
-        mx = np.empty((h, w), np.float32)
-        my = np.empty((h, w), np.float32)
-        cdef void* px = cnp.PyArray_DATA(mx)
-        cdef void* py = cnp.PyArray_DATA(my)
+        cdef View vx, vy
+        hw = self.shape
+        mx, my = new_array(hw, np.float32, &vx), new_array(hw, np.float32, &vy)
         with nogil:
-            self.r.maps(px, py)
+            self.r.maps(vx, vy)
         return mx, my
 
     def fixed_maps(self):
         """(map1, map2): OpenCV's fixed-point tables, int16 (height, width, 2) and
         uint16 (height, width) (None for nearest), as cv2.convertMaps gives them."""
-        h, w = self.shape
-        m1 = np.empty((h, w, 2), np.int16)
-        m2 = np.empty((h, w), np.uint16)
-        cdef void* p1 = cnp.PyArray_DATA(m1)
-        cdef void* p2 = cnp.PyArray_DATA(m2)
+        cdef View v1, v2
+        hw = self.shape
+        m1, m2 = new_array(hw + (2,), np.int16, &v1), new_array(hw, np.uint16, &v2)
         with nogil:
-            self.r.fixedMaps(p1, p2)
+            self.r.fixedMaps(v1, v2)
         return m1, (None if self.params.interpolation == "nearest" else m2)
 
     def valid_mask(self):
         """uint8 (height, width): 255 where the panorama pixel sees the mirror."""
-        h, w = self.shape
-        out = np.empty((h, w), np.uint8)
-        cdef void* dst = cnp.PyArray_DATA(out)
+        cdef View dst
+        out = new_array(self.shape, np.uint8, &dst)
         with nogil:
             self.r.validMask(dst)
         return out
@@ -558,26 +551,20 @@ cdef class PanoramaRemapper:
     def to_image(self, points):
         """Image points (..., 2) of panorama points (..., 2) (x = column, y = row,
         pixel centres at integers); NaN where the direction is not visible."""
-        arr, lead = _points(points, 2, "points")
-        out = np.empty(lead + (2,), np.float64)
-        cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
-        cdef double* dst = <double*>cnp.PyArray_DATA(out)
-        cdef size_t n = arr.size // 2
+        cdef Points p
+        arr, out = _points(points, 2, 2, "points", &p)
         with nogil:
-            self.r.toImage(src, dst, n)
+            self.r.toImage(p.src, p.dst, p.n)
         return out
 
     def to_panorama(self, points):
         """Panorama points (..., 2) of image points (..., 2); x wrapped into
         [-0.5, width - 0.5), y outside [-0.5, height - 0.5) when outside the
         elevation range; NaN where the point is the image of no direction."""
-        arr, lead = _points(points, 2, "points")
-        out = np.empty(lead + (2,), np.float64)
-        cdef const double* src = <const double*>cnp.PyArray_DATA(arr)
-        cdef double* dst = <double*>cnp.PyArray_DATA(out)
-        cdef size_t n = arr.size // 2
+        cdef Points p
+        arr, out = _points(points, 2, 2, "points", &p)
         with nogil:
-            self.r.toPanorama(src, dst, n)
+            self.r.toPanorama(p.src, p.dst, p.n)
         return out
 
     def __repr__(self):
@@ -616,30 +603,24 @@ def preprocess(frame, region, params=None, **steps):
         reg = _to_region(region)
     elif p.extractRegion or p.equalize:
         raise TypeError("region is None but extract_region or equalize is on")
-    arr, cvtype = as_cv_image(frame, "frame")
-    cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-    gray = p.grayscale and arr.ndim == 3
-    out = np.empty((rows, cols) if gray or arr.ndim == 2 else arr.shape, arr.dtype)
-    cdef int otype = t if not gray else (t & 7)
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef void* dst = cnp.PyArray_DATA(out)
+    cdef View src, dst
+    arr = image_arg(frame, "frame", &src)
+    out = new_array(arr.shape[:2] if p.grayscale else arr.shape, arr.dtype, &dst)
     with nogil:
-        cppPreprocess(src, rows, cols, t, p, reg, dst, otype)
+        cppPreprocess(src, p, reg, dst)
     return out
 
 
 def extract_mirror_region(image, region, fill=0.0):
     """Copy of ``image`` with the pixels outside ``region`` set to ``fill`` (a
     finite number, ValueError otherwise; saturated to the image's dtype)."""
-    arr, cvtype = as_cv_image(image, "image")
-    out = np.empty_like(arr)
-    cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
+    cdef View src, dst
+    arr = image_arg(image, "image", &src)
+    out = new_array(arr.shape, arr.dtype, &dst)
     cdef double f = as_float(fill, "fill")
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef void* dst = cnp.PyArray_DATA(out)
     cdef CMirrorRegion reg = _region(region)[0]
     with nogil:
-        extractRegion(src, rows, cols, t, reg, f, dst)
+        extractRegion(src, reg, f, dst)
     return out
 
 
@@ -656,22 +637,16 @@ def equalize_hist_masked(image, mask=None):
     without a mask the two differ by at most 1 level, only where the exact
     value is k + 0.5 (for even k: 42.5 is 43 here, 42 in cv2) or within float
     rounding of it."""
-    arr, cvtype = as_cv_image(image, "image")
-    cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-    cdef int mrows = 0, mcols = 0, mt = 0
-    cdef const void* mp = NULL
+    cdef View src, vm, dst  # vm without data: no mask
+    arr = image_arg(image, "image", &src)
     if mask is not None:
         m = np.asarray(mask)
         if m.dtype == np.bool_:
             m = m.astype(np.uint8) * 255
-        m, mtype = as_cv_image(m, "mask")
-        mrows, mcols, mt = m.shape[0], m.shape[1], mtype
-        mp = cnp.PyArray_DATA(m)
-    out = np.empty_like(arr)
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef void* dst = cnp.PyArray_DATA(out)
+        m = image_arg(m, "mask", &vm)
+    out = new_array(arr.shape, arr.dtype, &dst)
     with nogil:
-        equalizeMasked(src, rows, cols, t, mp, mrows, mcols, mt, dst)
+        equalizeMasked(src, vm, dst)
     return out
 
 
@@ -681,13 +656,12 @@ def estimate_mirror_region(image, min_radius=0.0, max_radius=0.0):
     radius (``inner_radius`` 0). Hough circle, refined by a least-squares fit
     to the rim's edge points. Radii 0 = automatic (0.25 * the shorter side to
     0.75 * the longer side). Raises RuntimeError when no rim is found."""
-    arr, cvtype = as_cv_image(image, "image")
-    cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
+    cdef View src
+    arr = image_arg(image, "image", &src)
     cdef double lo = as_float(min_radius, "min_radius"), hi = as_float(max_radius, "max_radius")
-    cdef const void* src = cnp.PyArray_DATA(arr)
     cdef CMirrorRegion r
     with nogil:
-        r = estimateRegion(src, rows, cols, t, lo, hi)
+        r = estimateRegion(src, lo, hi)
     return _wrap_region(r)
 
 
@@ -766,16 +740,12 @@ cdef class OmniFrontEnd:
 
     def __call__(self, frame):
         """The panorama of a raw frame (uint8, (H, W) or (H, W, 3) BGR, image_size)."""
-        arr, cvtype = as_cv_image(frame, "frame")
-        cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-        cdef int cn = self.fe.outputChannels(1 if arr.ndim == 2 else arr.shape[2])
+        cdef View src, dst
+        arr = image_arg(frame, "frame", &src)
         cdef CPanoramaParams pp = self.fe.params().panorama
-        out = np.empty((pp.height, pp.width) + (() if cn == 1 else (cn,)), arr.dtype)
-        cdef int otype = (t & 7) + ((cn - 1) << 3)
-        cdef const void* src = cnp.PyArray_DATA(arr)
-        cdef void* dst = cnp.PyArray_DATA(out)
+        out = self._output(arr, pp.height, pp.width, &dst)
         with nogil:
-            self.fe.apply(src, rows, cols, t, dst, otype)
+            self.fe.apply(src, dst)
         return out
 
     def apply(self, frame):
@@ -784,16 +754,17 @@ cdef class OmniFrontEnd:
 
     def preprocess(self, frame):
         """The pre-processed raw frame (before the remap)."""
-        arr, cvtype = as_cv_image(frame, "frame")
-        cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-        cdef int cn = self.fe.outputChannels(1 if arr.ndim == 2 else arr.shape[2])
-        out = np.empty((rows, cols) + (() if cn == 1 else (cn,)), arr.dtype)
-        cdef int otype = (t & 7) + ((cn - 1) << 3)
-        cdef const void* src = cnp.PyArray_DATA(arr)
-        cdef void* dst = cnp.PyArray_DATA(out)
+        cdef View src, dst
+        arr = image_arg(frame, "frame", &src)
+        out = self._output(arr, src.rows, src.cols, &dst)
         with nogil:
-            self.fe.preprocess(src, rows, cols, t, dst, otype)
+            self.fe.preprocess(src, dst)
         return out
+
+    cdef object _output(self, arr, int rows, int cols, View* dst):
+        """A new rows x cols output for the frame `arr`: its dtype, the front end's channels."""
+        cdef int cn = self.fe.outputChannels(1 if arr.ndim == 2 else arr.shape[2])
+        return new_array((rows, cols) + (() if cn == 1 else (cn,)), arr.dtype, dst)
 
     def __repr__(self):
         return (f"OmniFrontEnd({self.model!r}, image_size={self.image_size!r}, "

@@ -19,16 +19,13 @@ import os
 
 import numpy as np
 
-from ._cv cimport to_name
+from ._cv cimport CV_8U, View, to_name, view_of
 from ._convert import as_bool, as_float, as_int
 
 cnp.import_array()
 
 cdef extern from "glue/py_params_types.hpp" namespace "dpsym_py":
     shared_ptr[AnyParams] makeParams(const string&) except +raise_py_error
-
-cdef extern from "glue/py_errors.hpp" namespace "dpsym_py":
-    Mat wrap(const void*, int, int, int)
 
 # C++ type name -> Python class
 _classes = {}
@@ -66,6 +63,7 @@ def _numbers(value, name, shape):
 
 cdef FieldValue _to_c(dict info, value) except *:
     cdef FieldValue v
+    cdef View mask
     cdef str kind = info["kind"], name = info["name"]
     v.kind = kind.encode()
     if kind == "float":
@@ -92,8 +90,8 @@ cdef FieldValue _to_c(dict info, value) except *:
             if arr.dtype != np.uint8 or arr.ndim != 2:
                 raise TypeError(f"{name} must be a 2-D uint8 or bool array, got {arr.dtype} "
                                 f"with shape {arr.shape}")
-            arr = np.ascontiguousarray(arr)
-            v.mask = wrap(cnp.PyArray_DATA(arr), arr.shape[0], arr.shape[1], 0).clone()  # owns its pixels
+            arr = view_of(np.ascontiguousarray(arr), CV_8U, &mask)
+            v.mask = mask.mat().clone()  # owns its pixels
     elif kind == "params":
         cls = _classes.get(info["type"])
         if not isinstance(value, ParamsBase) or (<ParamsBase>value).h.get() == NULL \

@@ -14,10 +14,10 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from ._cv cimport Mat, raise_py_error, to_name
+from ._cv cimport CV_64F, Mat, View, image_arg, new_array, raise_py_error, to_name, view_of
 from ._params cimport params_copy, params_struct
 from ._params import Params
-from ._convert import as_bool, as_cv_image, as_float, as_int
+from ._convert import as_bool, as_float, as_int
 from ._symmetry cimport CSymmetryParams
 
 cnp.import_array()
@@ -59,34 +59,32 @@ cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
 
 cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
 
-    void cppRowMaxima "dpsym_py::rowMaxima"(const void*, int, int, int, int, const string&,
-                                            void*) except +raise_py_error
-    void cppHysteresis "dpsym_py::hysteresis"(const void*, int, int, int, double, double,
-                                              const string&, cbool, void*) except +raise_py_error
-    void cppSignature "dpsym_py::signature"(const void*, int, int, int, double*) except +raise_py_error
-    void cppSignatureError "dpsym_py::signatureError"(const double*, int, const double*, int,
-                                                      double*) except +raise_py_error
-    void cppSmoothError "dpsym_py::smoothError"(const double*, int, int, double*) except +raise_py_error
-    CMotionRoi cppMotionRoi "dpsym_py::motionRoi"(const double*, int, int, int,
-                                                  double*) except +raise_py_error
+    void cppRowMaxima "dpsym_py::rowMaxima"(const View&, int, const string&,
+                                            View&) except +raise_py_error
+    void cppHysteresis "dpsym_py::hysteresis"(const View&, double, double, const string&, cbool,
+                                              View&) except +raise_py_error
+    void cppSignature "dpsym_py::signature"(const View&, View&) except +raise_py_error
+    void cppSignatureError "dpsym_py::signatureError"(const View&, const View&,
+                                                      View&) except +raise_py_error
+    void cppSmoothError "dpsym_py::smoothError"(const View&, int, View&) except +raise_py_error
+    CMotionRoi cppMotionRoi "dpsym_py::motionRoi"(const View&, int, int, View&) except +raise_py_error
     void cppColumnBearings "dpsym_py::columnBearings"(const double*, long long, int,
                                                       double*) except +raise_py_error
 
-    void referenceAdd(CReferenceSignature&, const double*, int) except +raise_py_error
-    void referenceBlend(CReferenceSignature&, const double*, int, double) except +raise_py_error
+    void referenceAdd(CReferenceSignature&, const View&) except +raise_py_error
+    void referenceBlend(CReferenceSignature&, const View&, double) except +raise_py_error
     vector[double] referenceMean(const CReferenceSignature&) except +raise_py_error
 
     void saveDetectorParams(const string&, const CMotionDetectorParams&) except +raise_py_error
 
-    void pipelineCompute(const CPipelineParams&, const void*, int, int, int, double*, void*, void*,
-                         void*) except +raise_py_error
+    void pipelineCompute(const CPipelineParams&, const View&, View&, View&, View&,
+                         View&) except +raise_py_error
 
     cdef cppclass MotionHandle:
         void create(const CMotionDetectorParams&) except +raise_py_error
-        void apply(const void*, int, int, int, double*, double*, double*, CMotionRoi&,
-                   cbool&) except +raise_py_error
-        void addReference(const void*, int, int, int) except +raise_py_error
-        void addReferenceSignature(const double*, int) except +raise_py_error
+        void apply(const View&, View&, View&, View&, CMotionRoi&, cbool&) except +raise_py_error
+        void addReference(const View&) except +raise_py_error
+        void addReferenceSignature(const View&) except +raise_py_error
         void resetReference() except +raise_py_error
         int referenceCount() except +raise_py_error
         vector[double] reference() except +raise_py_error
@@ -95,8 +93,8 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
 
 # ---------------------------------------------------------------- helpers
 
-def _as_vector(v, name):
-    """A signature-like argument as a C-contiguous float64 1-D array.
+cdef object _vector_arg(v, str name, View* out):
+    """A signature-like argument as a C-contiguous float64 1-D array, its View in *out.
 
     Accepts a 1-D array (or a (1, W) row, as cv2 returns them) of any real dtype.
     """
@@ -110,7 +108,7 @@ def _as_vector(v, name):
         raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
     if arr.shape[0] > np.iinfo(np.int32).max:
         raise ValueError(f"{name} is too long: {arr.shape[0]}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    return view_of(np.ascontiguousarray(arr, dtype=np.float64), CV_64F, out)
 
 
 cdef object _array_or_none(const vector[double]& v):
@@ -122,17 +120,16 @@ cdef object _array_or_none(const vector[double]& v):
     return out
 
 
-def _as_map(image, name):
-    """A single-channel S, N or H image: (C-contiguous array, OpenCV type, (H, W))."""
-    arr, cvtype = as_cv_image(image, name)
-    return arr, cvtype, arr.shape[:2]
-
-
 def _check_front_end(front_end):
     if front_end is not None and not callable(front_end):
         raise TypeError("front_end must be None or a callable frame -> panorama, got "
                         f"{type(front_end).__name__}")
     return front_end
+
+
+cdef object _panorama(front_end, frame):
+    """The panorama the pipeline sees: the frame, or the front end's output."""
+    return frame if front_end is None else front_end(frame)
 
 
 # ---------------------------------------------------------------- stages
@@ -148,15 +145,13 @@ def row_maxima(S, radius=1, border="clip"):
     panorama: plateaus and windows continue across the seam); under ``"clip"``
     off-image counts as smaller. A constant row has no maximum.
     """
-    arr, cvtype, hw = _as_map(S, "S")
+    cdef View src, dst
+    arr = image_arg(S, "S", &src)
     cdef int r = as_int(radius, "radius")
     cdef string b = to_name(border, "border")
-    out = np.empty(hw, arr.dtype)
-    cdef int rows = hw[0], cols = hw[1], t = cvtype
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef void* dst = cnp.PyArray_DATA(out)
+    out = new_array((src.rows, src.cols), arr.dtype, &dst)
     with nogil:
-        cppRowMaxima(src, rows, cols, t, r, b, dst)
+        cppRowMaxima(src, r, b, dst)
     return out
 
 
@@ -170,29 +165,25 @@ def hysteresis(N, low, high, border="clip", binary=False):
     uint8 255 where kept. ``low <= high`` (ValueError otherwise); ``binary``
     is a bool (TypeError otherwise).
     """
-    arr, cvtype, hw = _as_map(N, "N")
+    cdef View src, dst
+    arr = image_arg(N, "N", &src)
     cdef double lo = as_float(low, "low"), hi = as_float(high, "high")
     cdef string b = to_name(border, "border")
     cdef cbool bin_ = as_bool(binary, "binary")
-    out = np.empty(hw, np.uint8 if bin_ else arr.dtype)
-    cdef int rows = hw[0], cols = hw[1], t = cvtype
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef void* dst = cnp.PyArray_DATA(out)
+    out = new_array((src.rows, src.cols), np.uint8 if bin_ else arr.dtype, &dst)
     with nogil:
-        cppHysteresis(src, rows, cols, t, lo, hi, b, bin_, dst)
+        cppHysteresis(src, lo, hi, b, bin_, dst)
     return out
 
 
 def signature(H):
     """The symmetry image signature (spec section 4): the sum of every column
     of H (2-D uint8, uint16 or float32) as a float64 vector of length W."""
-    arr, cvtype, hw = _as_map(H, "H")
-    out = np.empty(hw[1], np.float64)
-    cdef int rows = hw[0], cols = hw[1], t = cvtype
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef double* dst = <double*>cnp.PyArray_DATA(out)
+    cdef View src, dst
+    arr = image_arg(H, "H", &src)
+    out = new_array(src.cols, np.float64, &dst)
     with nogil:
-        cppSignature(src, rows, cols, t, dst)
+        cppSignature(src, dst)
     return out
 
 
@@ -202,15 +193,12 @@ def signature_error(reference, signature):
     Both are 1-D of the same length W (TypeError otherwise), finite
     (ValueError for NaN or inf). Returns float64 of length W.
     """
-    r = _as_vector(reference, "reference")
-    s = _as_vector(signature, "signature")
-    out = np.empty(s.shape[0], np.float64)
-    cdef int nr = r.shape[0], ns = s.shape[0]
-    cdef const double* pr = <const double*>cnp.PyArray_DATA(r)
-    cdef const double* ps = <const double*>cnp.PyArray_DATA(s)
-    cdef double* pe = <double*>cnp.PyArray_DATA(out)
+    cdef View vr, vs, ve
+    r = _vector_arg(reference, "reference", &vr)
+    s = _vector_arg(signature, "signature", &vs)
+    out = new_array(vs.cols, np.float64, &ve)
     with nogil:
-        cppSignatureError(pr, nr, ps, ns, pe)
+        cppSignatureError(vr, vs, ve)
     return out
 
 
@@ -218,14 +206,12 @@ def smooth_error(error, radius):
     """The circular moving average of an error vector over ``2*radius+1``
     columns: ``out[x] = mean(error[(x+d) % W] for |d| <= radius)``;
     ``0 <= radius <= (W-1)//2``. Returns float64 of length W."""
-    e = _as_vector(error, "error")
+    cdef View ve, vo
+    e = _vector_arg(error, "error", &ve)
     cdef int k = as_int(radius, "smoothing")
-    out = np.empty(e.shape[0], np.float64)
-    cdef int n = e.shape[0]
-    cdef const double* pe = <const double*>cnp.PyArray_DATA(e)
-    cdef double* po = <double*>cnp.PyArray_DATA(out)
+    out = new_array(ve.cols, np.float64, &vo)
     with nogil:
-        cppSmoothError(pe, n, k, po)
+        cppSmoothError(ve, k, vo)
     return out
 
 
@@ -252,15 +238,13 @@ def motion_roi(error, width, smoothing=0):
     argmax of ``error`` (ties: the smallest column), or with ``smoothing > 0``
     the argmax of ``smooth_error(error, smoothing)``; ``1 <= width <= W``.
     Returns a :class:`MotionROI`."""
-    e = _as_vector(error, "error")
+    cdef View ve, vs
+    e = _vector_arg(error, "error", &ve)
     cdef int w = as_int(width, "roi_width"), k = as_int(smoothing, "smoothing")
-    score = np.empty(e.shape[0], np.float64)
-    cdef int n = e.shape[0]
-    cdef const double* pe = <const double*>cnp.PyArray_DATA(e)
-    cdef double* ps = <double*>cnp.PyArray_DATA(score)
+    score = new_array(ve.cols, np.float64, &vs)
     cdef CMotionRoi r
     with nogil:
-        r = cppMotionRoi(pe, n, w, k, ps)
+        r = cppMotionRoi(ve, w, k, vs)
     return _roi(r)
 
 
@@ -296,13 +280,15 @@ cdef class ReferenceSignature:
     cdef CReferenceSignature c
 
     def add(self, signature):
-        s = _as_vector(signature, "signature")
-        referenceAdd(self.c, <const double*>cnp.PyArray_DATA(s), s.shape[0])
+        cdef View v
+        s = _vector_arg(signature, "signature", &v)
+        referenceAdd(self.c, v)
 
     def blend(self, signature, rate):
-        s = _as_vector(signature, "signature")
+        cdef View v
+        s = _vector_arg(signature, "signature", &v)
         cdef double r = as_float(rate, "update_rate")
-        referenceBlend(self.c, <const double*>cnp.PyArray_DATA(s), s.shape[0], r)
+        referenceBlend(self.c, v, r)
 
     def reset(self):
         self.c.reset()
@@ -454,8 +440,6 @@ cdef class SignaturePipeline:
     def front_end(self):
         return self._front_end
 
-    def _panorama(self, frame):
-        return frame if self._front_end is None else self._front_end(frame)
 
     def signature(self, frame):
         """The signature of ``frame``: float64 of length W (the panorama's width)."""
@@ -470,25 +454,17 @@ cdef class SignaturePipeline:
         return self.signature(frame)
 
     cdef object _run(self, frame, cbool intermediates):
-        pano = self._panorama(frame)
-        arr, cvtype = as_cv_image(pano, "panorama")
-        cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-        sig = np.empty(cols, np.float64)
+        cdef View src, vsig, vs, vn, vh  # vs, vn, vh: no data (not wanted) unless intermediates
+        pano = _panorama(self._front_end, frame)
+        arr = image_arg(pano, "panorama", &src)
+        hw = (src.rows, src.cols)
+        sig = new_array(src.cols, np.float64, &vsig)
         S = N = H = None
-        cdef void* ps = NULL
-        cdef void* pn = NULL
-        cdef void* ph = NULL
         if intermediates:
-            S = np.empty((rows, cols), np.uint16)
-            N = np.empty((rows, cols), np.uint16)
-            H = np.empty((rows, cols), np.uint8 if self.c.hysteresis.binary else np.uint16)
-            ps = cnp.PyArray_DATA(S)
-            pn = cnp.PyArray_DATA(N)
-            ph = cnp.PyArray_DATA(H)
-        cdef const void* src = cnp.PyArray_DATA(arr)
-        cdef double* psig = <double*>cnp.PyArray_DATA(sig)
+            S, N = new_array(hw, np.uint16, &vs), new_array(hw, np.uint16, &vn)
+            H = new_array(hw, np.uint8 if self.c.hysteresis.binary else np.uint16, &vh)
         with nogil:
-            pipelineCompute(self.c, src, rows, cols, t, psig, ps, pn, ph)
+            pipelineCompute(self.c, src, vsig, vs, vn, vh)
         return PipelineResult(pano, S, N, H, sig)
 
     def __repr__(self):
@@ -563,44 +539,34 @@ cdef class MotionDetector:
     def front_end(self):
         return self._front_end
 
-    def _panorama(self, frame):
-        pano = frame if self._front_end is None else self._front_end(frame)
-        return as_cv_image(pano, "panorama")
-
     def apply(self, frame):
         """Process one frame; returns a :class:`MotionResult`."""
-        arr, cvtype = self._panorama(frame)
-        cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-        sig = np.empty(cols, np.float64)
-        err = np.empty(cols, np.float64)
-        score = np.empty(cols, np.float64)
-        cdef const void* src = cnp.PyArray_DATA(arr)
-        cdef double* ps = <double*>cnp.PyArray_DATA(sig)
-        cdef double* pe = <double*>cnp.PyArray_DATA(err)
-        cdef double* pc = <double*>cnp.PyArray_DATA(score)
+        cdef View src, vs, ve, vc
+        arr = image_arg(_panorama(self._front_end, frame), "panorama", &src)
+        sig = new_array(src.cols, np.float64, &vs)
+        err = new_array(src.cols, np.float64, &ve)
+        score = new_array(src.cols, np.float64, &vc)
         cdef CMotionRoi r
         cdef cbool is_ref = False
         with nogil:
-            self.h.apply(src, rows, cols, t, ps, pe, pc, r, is_ref)
+            self.h.apply(src, vs, ve, vc, r, is_ref)
         if is_ref:
             return MotionResult(True, sig, None, None, None)
         return MotionResult(False, sig, err, score, _roi(r))
 
     def add_reference(self, frame):
         """Add a frame's signature to the reference."""
-        arr, cvtype = self._panorama(frame)
-        cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-        cdef const void* src = cnp.PyArray_DATA(arr)
+        cdef View src
+        arr = image_arg(_panorama(self._front_end, frame), "panorama", &src)
         with nogil:
-            self.h.addReference(src, rows, cols, t)
+            self.h.addReference(src)
 
     def add_reference_signature(self, signature):
         """Add a signature (float64 length W) to the reference."""
-        s = _as_vector(signature, "signature")
-        cdef int n = s.shape[0]
-        cdef const double* p = <const double*>cnp.PyArray_DATA(s)
+        cdef View v
+        s = _vector_arg(signature, "signature", &v)
         with nogil:
-            self.h.addReferenceSignature(p, n)
+            self.h.addReferenceSignature(v)
 
     def reset_reference(self):
         """Empty the reference: the next reference_frames frames form a new one."""

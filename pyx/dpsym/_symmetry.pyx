@@ -7,10 +7,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._cv cimport raise_py_error
+from ._cv cimport View, image_arg, new_array, raise_py_error
 from ._params cimport params_struct
 from ._params import Params
-from ._convert import as_cv_image, as_float
+from ._convert import as_float
 
 cnp.import_array()
 
@@ -18,8 +18,8 @@ __all__ = ["SymmetryParams", "SymmetryResult", "symmetry"]
 
 cdef extern from "glue/py_symmetry.hpp" namespace "dpsym_py" nogil:
     void cppComputeSymmetry "dpsym_py::computeSymmetry"(
-        const void* src, int rows, int cols, int type, const CSymmetryParams& p,
-        void* S, void* PL, void* PR, void* cost) except +raise_py_error
+        const View& src, const CSymmetryParams& p, View& S, View& PL, View& PR,
+        View& cost) except +raise_py_error
 
 
 class SymmetryResult(NamedTuple):
@@ -106,19 +106,13 @@ def symmetry(image, params=None, *, threshold=_UNSET, weights=_UNSET, mask=_UNSE
 
 
 cdef object _compute(image, params):
-    arr, cvtype = as_cv_image(image, "image")
-    cdef int rows = arr.shape[0], cols = arr.shape[1], t = cvtype
-    S = np.empty((rows, cols), np.uint16)
-    PL = np.empty((rows, cols), np.uint16)
-    PR = np.empty((rows, cols), np.uint16)
-    cost = np.empty((rows, cols), np.float32)
-    cdef const void* src = cnp.PyArray_DATA(arr)
-    cdef void* s = cnp.PyArray_DATA(S)
-    cdef void* pl = cnp.PyArray_DATA(PL)
-    cdef void* pr = cnp.PyArray_DATA(PR)
-    cdef void* c = cnp.PyArray_DATA(cost)
+    cdef View src, s, pl, pr, c
+    arr = image_arg(image, "image", &src)
+    hw = (src.rows, src.cols)
+    S, PL = new_array(hw, np.uint16, &s), new_array(hw, np.uint16, &pl)
+    PR, cost = new_array(hw, np.uint16, &pr), new_array(hw, np.float32, &c)
     # a private copy: other threads may change params meanwhile
     cdef CSymmetryParams p = (<CSymmetryParams*>params_struct(params, "SymmetryParams", "params"))[0]
     with nogil:
-        cppComputeSymmetry(src, rows, cols, t, p, s, pl, pr, c)
+        cppComputeSymmetry(src, p, s, pl, pr, c)
     return SymmetryResult(S, PL, PR, cost)

@@ -1,4 +1,4 @@
-// C++ -> Python glue shared by the extension modules.
+// C++ -> Python exception translation shared by the extension modules.
 #ifndef DPSYM_PY_ERRORS_HPP
 #define DPSYM_PY_ERRORS_HPP
 
@@ -50,17 +50,16 @@ inline void raise_py_error() {
     }
 }
 
-// A cv::Mat header over numpy memory (C-contiguous); no copy, must not
-// outlive the array.
-inline cv::Mat wrap(const void* data, int rows, int cols, int type) {
-    return cv::Mat(rows, cols, type, const_cast<void*>(data));
-}
-
-// Outputs are preallocated numpy arrays: the C++ call must have written into
-// them, not reallocated.
-inline void checkNotMoved(const cv::Mat& m, const void* data, const char* name) {
-    if (m.data != data)
-        CV_Error_(cv::Error::StsInternal, ("output %s was reallocated by the C++ call", name));
+// *p of a C++ object behind a Python one (class `pyClass`). p is null when
+// the Python object's __init__ did not run (__new__ alone, or a subclass not
+// calling it): a RuntimeError, not a crash.
+template <class T>
+T& initialised(const cv::Ptr<T>& p, const char* pyClass) {
+    if (!p)
+        CV_Error_(cv::Error::StsError, ("%s is not initialised: its __init__ did not run (a subclass's __init__ "
+                                        "must call super().__init__())",
+                                        pyClass));
+    return *p;
 }
 
 }  // namespace dpsym_py

@@ -11,23 +11,30 @@
 #include <dpsym/omni_frontend.hpp>
 
 #include "py_errors.hpp"
+#include "py_view.hpp"
 
 namespace dpsym_py {
 
 // ---- models and parameters
 
-// Model points: n x 3 directions / world points or n x 2 image points, doubles.
+// Points: n x 3 directions / world points or n x 2 image / panorama points, doubles.
 
-// Projects n points (3 doubles each) to image points (2 doubles each) with a
-// model that has validate() and project(cv::Vec3d).
+// n points of `dim` doubles each to n points of 2 doubles through f(const double*) -> cv::Point2d.
+template <typename F>
+void toPoints2d(const double* in, int dim, double* out, size_t n, F f) {
+    for (size_t i = 0; i < n; ++i) {
+        const cv::Point2d q = f(in + dim * i);
+        out[2 * i] = q.x;
+        out[2 * i + 1] = q.y;
+    }
+}
+
+// Projects n points (3 doubles each) to image points with a model that has
+// validate() and project(cv::Vec3d).
 template <typename Model>
 void projectPoints(const Model& m, const double* in, double* out, size_t n) {
     m.validate();
-    for (size_t i = 0; i < n; ++i) {
-        const cv::Point2d p = m.project(cv::Vec3d(in + 3 * i));
-        out[2 * i] = p.x;
-        out[2 * i + 1] = p.y;
-    }
+    toPoints2d(in, 3, out, n, [&m](const double* p) { return m.project(cv::Vec3d(p)); });
 }
 inline void unifiedUnproject(const dpsym::UnifiedModel& u, const double* in, double* out, size_t n) {
     u.validate();
@@ -37,10 +44,9 @@ inline void unifiedUnproject(const dpsym::UnifiedModel& u, const double* in, dou
         for (int k = 0; k < 3; ++k) out[3 * i + k] = d[k] / len;
     }
 }
-inline void regionMask(const dpsym::MirrorRegion& r, int rows, int cols, void* out) {
-    cv::Mat m = wrap(out, rows, cols, CV_8UC1);
-    r.mask(cv::Size(cols, rows)).copyTo(m);
-    checkNotMoved(m, out, "mask");
+// out: uint8, the mask's size.
+inline void regionMask(const dpsym::MirrorRegion& r, View& out) {
+    copyInto(r.mask(cv::Size(out.cols, out.rows)), out, "mask");
 }
 
 // ---- remapper
@@ -48,70 +54,42 @@ inline void regionMask(const dpsym::MirrorRegion& r, int rows, int cols, void* o
 struct Remapper {
     cv::Ptr<dpsym::PanoramaRemapper> p;
 
-    // Null when the Python object's __init__ did not run (__new__ alone, or a
-    // subclass not calling it): a RuntimeError, not a crash.
-    dpsym::PanoramaRemapper& get() const {
-        if (!p)
-            CV_Error(cv::Error::StsError, "dpsym.PanoramaRemapper is not initialised: its __init__ did not run (a "
-                                          "subclass's __init__ must call super().__init__())");
-        return *p;
-    }
+    dpsym::PanoramaRemapper& get() const { return initialised(p, "dpsym.PanoramaRemapper"); }
 
     void create(const dpsym::MirrorModel& model, int width, int height, const dpsym::PanoramaParams& params,
                 bool hasRegion, const dpsym::MirrorRegion& region) {
         p = dpsym::PanoramaRemapper::create(model, cv::Size(width, height), params,
                                             hasRegion ? std::optional<dpsym::MirrorRegion>(region) : std::nullopt);
     }
-    // dst: params.height x params.width, the frame's type.
-    void remap(const void* src, int rows, int cols, int type, void* dst) const {
-        const cv::Mat frame = wrap(src, rows, cols, type);
-        const dpsym::PanoramaParams pp = get().getParams();
-        cv::Mat out = wrap(dst, pp.height, pp.width, type);
-        get().remap(frame, out);
+    // Every output is params.height x params.width. dst: the frame's type.
+    void remap(const View& src, View& dst) const {
+        cv::Mat out = dst.mat();
+        get().remap(src.mat(), out);
         checkNotMoved(out, dst, "panorama");
     }
-    void maps(void* mx, void* my) const {
-        const dpsym::PanoramaParams pp = get().getParams();
-        cv::Mat x = wrap(mx, pp.height, pp.width, CV_32FC1), y = wrap(my, pp.height, pp.width, CV_32FC1);
+    // float32 tables.
+    void maps(View& mx, View& my) const {
+        cv::Mat x = mx.mat(), y = my.mat();
         get().maps(x, y);
         checkNotMoved(x, mx, "map_x");
         checkNotMoved(y, my, "map_y");
     }
-    // m2 is left untouched for nearest (no second table).
-    void fixedMaps(void* m1, void* m2) const {
-        const dpsym::PanoramaParams pp = get().getParams();
+    // int16 (x, y) pairs and uint16; m2 is left untouched for nearest (no second table).
+    void fixedMaps(View& m1, View& m2) const {
         cv::Mat a, b;
         get().fixedMaps(a, b);
-        cv::Mat x = wrap(m1, pp.height, pp.width, CV_16SC2);
-        a.copyTo(x);
-        checkNotMoved(x, m1, "map1");
-        if (!b.empty()) {
-            cv::Mat y = wrap(m2, pp.height, pp.width, CV_16UC1);
-            b.copyTo(y);
-            checkNotMoved(y, m2, "map2");
-        }
+        copyInto(a, m1, "map1");
+        if (!b.empty()) copyInto(b, m2, "map2");
     }
-    void validMask(void* out) const {
-        const dpsym::PanoramaParams pp = get().getParams();
-        cv::Mat m = wrap(out, pp.height, pp.width, CV_8UC1);
-        get().validMask().copyTo(m);
-        checkNotMoved(m, out, "valid_mask");
-    }
+    // uint8.
+    void validMask(View& out) const { copyInto(get().validMask(), out, "valid_mask"); }
     void toImage(const double* in, double* out, size_t n) const {
         const dpsym::PanoramaRemapper& r = get();
-        for (size_t i = 0; i < n; ++i) {
-            const cv::Point2d q = r.toImage(cv::Point2d(in[2 * i], in[2 * i + 1]));
-            out[2 * i] = q.x;
-            out[2 * i + 1] = q.y;
-        }
+        toPoints2d(in, 2, out, n, [&r](const double* p) { return r.toImage(cv::Point2d(p[0], p[1])); });
     }
     void toPanorama(const double* in, double* out, size_t n) const {
         const dpsym::PanoramaRemapper& r = get();
-        for (size_t i = 0; i < n; ++i) {
-            const cv::Point2d q = r.toPanorama(cv::Point2d(in[2 * i], in[2 * i + 1]));
-            out[2 * i] = q.x;
-            out[2 * i + 1] = q.y;
-        }
+        toPoints2d(in, 2, out, n, [&r](const double* p) { return r.toPanorama(cv::Point2d(p[0], p[1])); });
     }
     dpsym::MirrorRegion footprint() const { return get().footprint(); }
     dpsym::MirrorModel model() const { return get().getModel(); }
@@ -122,34 +100,27 @@ struct Remapper {
     dpsym::MirrorRegion region() const { return get().getRegion().value_or(dpsym::MirrorRegion()); }
 };
 
-// ---- pre-processing
+// ---- pre-processing (dst: the frame's size; preprocess: its channels or grey)
 
-inline void preprocess(const void* src, int rows, int cols, int type, const dpsym::PreprocessParams& params,
-                       const dpsym::MirrorRegion& region, void* dst, int dstType) {
-    const cv::Mat frame = wrap(src, rows, cols, type);
-    cv::Mat out = wrap(dst, rows, cols, dstType);
-    dpsym::preprocessFrame(frame, out, params, region);
+inline void preprocess(const View& src, const dpsym::PreprocessParams& params, const dpsym::MirrorRegion& region,
+                       View& dst) {
+    cv::Mat out = dst.mat();
+    dpsym::preprocessFrame(src.mat(), out, params, region);
     checkNotMoved(out, dst, "output");
 }
-inline void extractRegion(const void* src, int rows, int cols, int type, const dpsym::MirrorRegion& region,
-                          double fill, void* dst) {
-    const cv::Mat img = wrap(src, rows, cols, type);
-    cv::Mat out = wrap(dst, rows, cols, type);
-    dpsym::extractMirrorRegion(img, out, region, fill);
+inline void extractRegion(const View& src, const dpsym::MirrorRegion& region, double fill, View& dst) {
+    cv::Mat out = dst.mat();
+    dpsym::extractMirrorRegion(src.mat(), out, region, fill);
     checkNotMoved(out, dst, "output");
 }
-// mask: nullptr = the whole image.
-inline void equalizeMasked(const void* src, int rows, int cols, int type, const void* mask, int mrows, int mcols,
-                           int mtype, void* dst) {
-    const cv::Mat img = wrap(src, rows, cols, type);
-    const cv::Mat m = mask ? wrap(mask, mrows, mcols, mtype) : cv::Mat();
-    cv::Mat out = wrap(dst, rows, cols, type);
-    dpsym::equalizeHistMasked(img, m, out);
+// mask: a View without data = the whole image.
+inline void equalizeMasked(const View& src, const View& mask, View& dst) {
+    cv::Mat out = dst.mat();
+    dpsym::equalizeHistMasked(src.mat(), mask.mat(), out);
     checkNotMoved(out, dst, "output");
 }
-inline dpsym::MirrorRegion estimateRegion(const void* src, int rows, int cols, int type, double minRadius,
-                                          double maxRadius) {
-    return dpsym::estimateMirrorRegion(wrap(src, rows, cols, type), minRadius, maxRadius);
+inline dpsym::MirrorRegion estimateRegion(const View& src, double minRadius, double maxRadius) {
+    return dpsym::estimateMirrorRegion(src.mat(), minRadius, maxRadius);
 }
 
 // ---- front end
@@ -157,28 +128,21 @@ inline dpsym::MirrorRegion estimateRegion(const void* src, int rows, int cols, i
 struct FrontEnd {
     cv::Ptr<dpsym::OmniFrontEnd> p;
 
-    // Null as Remapper::p.
-    dpsym::OmniFrontEnd& get() const {
-        if (!p)
-            CV_Error(cv::Error::StsError, "dpsym.OmniFrontEnd is not initialised: its __init__ did not run (a "
-                                          "subclass's __init__ must call super().__init__())");
-        return *p;
-    }
+    dpsym::OmniFrontEnd& get() const { return initialised(p, "dpsym.OmniFrontEnd"); }
 
     void create(const dpsym::OmniFrontEndParams& params) { p = dpsym::OmniFrontEnd::create(params); }
     // Channels of the panorama of a frame with `channels` channels.
     int outputChannels(int channels) const { return get().getParams().preprocess.grayscale ? 1 : channels; }
-    void apply(const void* src, int rows, int cols, int type, void* dst, int dstType) const {
-        const cv::Mat frame = wrap(src, rows, cols, type);
-        const dpsym::PanoramaParams pp = get().getParams().panorama;
-        cv::Mat out = wrap(dst, pp.height, pp.width, dstType);
-        get().apply(frame, out);
+    // dst: the panorama's size, outputChannels() channels of the frame's depth.
+    void apply(const View& src, View& dst) const {
+        cv::Mat out = dst.mat();
+        get().apply(src.mat(), out);
         checkNotMoved(out, dst, "panorama");
     }
-    void preprocess(const void* src, int rows, int cols, int type, void* dst, int dstType) const {
-        const cv::Mat frame = wrap(src, rows, cols, type);
-        cv::Mat out = wrap(dst, rows, cols, dstType);
-        get().preprocess(frame, out);
+    // dst: the frame's size, outputChannels() channels.
+    void preprocess(const View& src, View& dst) const {
+        cv::Mat out = dst.mat();
+        get().preprocess(src.mat(), out);
         checkNotMoved(out, dst, "output");
     }
     dpsym::OmniFrontEndParams params() const { return get().getParams(); }

@@ -142,7 +142,7 @@ struct AccessVisit {
         if (name != n.name) return;
         found = true;
         if constexpr (std::is_same_v<T, double>) {
-            if (get) *get = FieldValue{"float", v};
+            if (get) get->kind = "float", get->number = v;
             if (set) v = set->number;
         } else if constexpr (std::is_same_v<T, int>) {
             if (get) get->kind = "int", get->integer = v;

@@ -15,6 +15,7 @@
 #include <dpsym/signature.hpp>
 
 #include "py_errors.hpp"
+#include "py_view.hpp"
 
 namespace dpsym_py {
 
@@ -24,49 +25,48 @@ inline dpsym::Border borderFromName(const std::string& name) {
 
 // ------------------------------------------------------------ stages
 
-inline cv::Mat rowVector(const double* data, int n) { return wrap(data, 1, n, CV_64FC1); }
+// Signatures, errors and scores are 1-D float64 arrays: Views of 1 x W CV_64FC1.
+
 // A copy of a 1xW CV_64F row (empty for an empty matrix).
 inline std::vector<double> toVector(const cv::Mat& row) {
     return row.empty() ? std::vector<double>() : std::vector<double>(row.ptr<double>(), row.ptr<double>() + row.cols);
 }
 
-inline void rowMaxima(const void* src, int rows, int cols, int type, int radius, const std::string& border,
-                      void* dst) {
-    const cv::Mat S = wrap(src, rows, cols, type);
-    cv::Mat N = wrap(dst, rows, cols, type);
-    dpsym::rowMaxima(S, N, radius, borderFromName(border));
+inline void rowMaxima(const View& src, int radius, const std::string& border, View& dst) {
+    cv::Mat N = dst.mat();
+    dpsym::rowMaxima(src.mat(), N, radius, borderFromName(border));
     checkNotMoved(N, dst, "N");
 }
 
-inline void hysteresis(const void* src, int rows, int cols, int type, double low, double high,
-                       const std::string& border, bool binary, void* dst) {
-    const cv::Mat N = wrap(src, rows, cols, type);
-    cv::Mat H = wrap(dst, rows, cols, binary ? CV_8UC1 : type);
-    dpsym::hysteresis(N, H, low, high, borderFromName(border), binary);
+// dst: uint8 when binary, else N's type.
+inline void hysteresis(const View& src, double low, double high, const std::string& border, bool binary,
+                       View& dst) {
+    cv::Mat H = dst.mat();
+    dpsym::hysteresis(src.mat(), H, low, high, borderFromName(border), binary);
     checkNotMoved(H, dst, "H");
 }
 
-inline void signature(const void* src, int rows, int cols, int type, double* out) {
-    cv::Mat s = rowVector(out, cols);
-    dpsym::computeSignature(wrap(src, rows, cols, type), s);
+inline void signature(const View& src, View& out) {
+    cv::Mat s = out.mat();
+    dpsym::computeSignature(src.mat(), s);
     checkNotMoved(s, out, "signature");
 }
 
-inline void signatureError(const double* ref, int nref, const double* sig, int nsig, double* out) {
-    cv::Mat e = rowVector(out, nsig);
-    dpsym::signatureError(rowVector(ref, nref), rowVector(sig, nsig), e);
+inline void signatureError(const View& ref, const View& sig, View& out) {
+    cv::Mat e = out.mat();
+    dpsym::signatureError(ref.mat(), sig.mat(), e);
     checkNotMoved(e, out, "error");
 }
 
-inline void smoothError(const double* e, int n, int radius, double* out) {
-    cv::Mat s = rowVector(out, n);
-    dpsym::smoothError(rowVector(e, n), s, radius);
+inline void smoothError(const View& e, int radius, View& out) {
+    cv::Mat s = out.mat();
+    dpsym::smoothError(e.mat(), s, radius);
     checkNotMoved(s, out, "smoothed");
 }
 
-inline dpsym::MotionRoi motionRoi(const double* e, int n, int width, int smoothing, double* score) {
-    cv::Mat s = rowVector(score, n);
-    const dpsym::MotionRoi roi = dpsym::motionRoi(rowVector(e, n), width, smoothing, s);
+inline dpsym::MotionRoi motionRoi(const View& e, int width, int smoothing, View& score) {
+    cv::Mat s = score.mat();
+    const dpsym::MotionRoi roi = dpsym::motionRoi(e.mat(), width, smoothing, s);
     checkNotMoved(s, score, "score");
     return roi;
 }
@@ -79,10 +79,8 @@ inline void columnBearings(const double* u, long long n, int width, double* out)
 
 // The Python ReferenceSignature calls these with the GIL held (they take
 // O(W)): the GIL serialises them.
-inline void referenceAdd(dpsym::ReferenceSignature& r, const double* s, int n) { r.add(rowVector(s, n)); }
-inline void referenceBlend(dpsym::ReferenceSignature& r, const double* s, int n, double rate) {
-    r.blend(rowVector(s, n), rate);
-}
+inline void referenceAdd(dpsym::ReferenceSignature& r, const View& s) { r.add(s.mat()); }
+inline void referenceBlend(dpsym::ReferenceSignature& r, const View& s, double rate) { r.blend(s.mat(), rate); }
 // A copy of the mean (empty while the reference is empty).
 inline std::vector<double> referenceMean(const dpsym::ReferenceSignature& r) {
     return r.empty() ? std::vector<double>() : toVector(r.mean());
@@ -98,24 +96,23 @@ inline void saveDetectorParams(const std::string& path, const dpsym::MotionDetec
 
 // ------------------------------------------------------------ pipeline
 
-// The pipeline on a panorama, outputs into preallocated numpy arrays (any of
-// S, N, H may be null when not wanted; H is CV_8U when binary, else CV_16U).
-inline void pipelineCompute(const dpsym::PipelineParams& p, const void* src, int rows, int cols, int type,
-                            double* sig, void* S, void* N, void* H) {
-    const cv::Mat pano = wrap(src, rows, cols, type);
+// m (v's mat()) as an output argument, or noArray() when v is not wanted.
+inline cv::_OutputArray outputOrNone(cv::Mat& m, const View& v) {
+    return v.data ? cv::_OutputArray(m) : cv::_OutputArray(cv::noArray());
+}
+
+// The pipeline on a panorama, outputs into preallocated numpy arrays (S, N,
+// H are Views without data when not wanted; H is uint8 when binary, else uint16).
+inline void pipelineCompute(const dpsym::PipelineParams& p, const View& src, View& sig, View& S, View& N,
+                            View& H) {
+    const cv::Mat pano = src.mat();
     dpsym::detail::checkImage(pano, "panorama");
-    cv::Mat s = rowVector(sig, cols);
-    cv::Mat sm, nm, hm;
-    if (S) sm = wrap(S, rows, cols, CV_16UC1);
-    if (N) nm = wrap(N, rows, cols, CV_16UC1);
-    if (H) hm = wrap(H, rows, cols, p.hysteresis.binary ? CV_8UC1 : CV_16UC1);
-    dpsym::panoramaSignature(pano, s, p, S ? cv::_OutputArray(sm) : cv::_OutputArray(cv::noArray()),
-                             N ? cv::_OutputArray(nm) : cv::_OutputArray(cv::noArray()),
-                             H ? cv::_OutputArray(hm) : cv::_OutputArray(cv::noArray()));
+    cv::Mat s = sig.mat(), sm = S.mat(), nm = N.mat(), hm = H.mat();
+    dpsym::panoramaSignature(pano, s, p, outputOrNone(sm, S), outputOrNone(nm, N), outputOrNone(hm, H));
     checkNotMoved(s, sig, "signature");
-    if (S) checkNotMoved(sm, S, "symmetry");
-    if (N) checkNotMoved(nm, N, "axes");
-    if (H) checkNotMoved(hm, H, "hysteresis");
+    checkNotMoved(sm, S, "symmetry");
+    checkNotMoved(nm, N, "axes");
+    checkNotMoved(hm, H, "hysteresis");
 }
 
 // ------------------------------------------------------------ motion detector
@@ -131,31 +128,29 @@ public:
     }
 
     // The frame is a panorama (any front end ran in Python). sig, err, score
-    // hold `cols` doubles; err and score are left untouched for a reference frame.
-    void apply(const void* src, int rows, int cols, int type, double* sig, double* err, double* score,
-               dpsym::MotionRoi& roi, bool& isReference) {
+    // hold the frame's width of doubles; err and score are left untouched for
+    // a reference frame.
+    void apply(const View& src, View& sig, View& err, View& score, dpsym::MotionRoi& roi, bool& isReference) {
         std::lock_guard<std::mutex> lock(m_);
-        const cv::Mat frame = wrap(src, rows, cols, type);
-        dpsym::detail::checkImage(frame, "frame");
-        const dpsym::MotionResult r = detector().apply(frame);
-        copyRow(r.signature, sig, cols);
+        const cv::Mat f = frame(src);
+        const dpsym::MotionResult r = detector().apply(f);
+        copyRow(r.signature, sig);
         isReference = r.isReference;
         if (!r.isReference) {
-            copyRow(r.error, err, cols);
-            copyRow(r.score, score, cols);
+            copyRow(r.error, err);
+            copyRow(r.score, score);
             roi = r.roi;
         }
     }
 
-    void addReference(const void* src, int rows, int cols, int type) {
+    void addReference(const View& src) {
         std::lock_guard<std::mutex> lock(m_);
-        const cv::Mat frame = wrap(src, rows, cols, type);
-        dpsym::detail::checkImage(frame, "frame");
-        detector().addReference(frame);
+        const cv::Mat f = frame(src);
+        detector().addReference(f);
     }
-    void addReferenceSignature(const double* s, int n) {
+    void addReferenceSignature(const View& s) {
         std::lock_guard<std::mutex> lock(m_);
-        detector().addReferenceSignature(rowVector(s, n));
+        detector().addReferenceSignature(s.mat());
     }
     void resetReference() {
         std::lock_guard<std::mutex> lock(m_);
@@ -176,18 +171,19 @@ public:
     }
 
 private:
-    dpsym::MotionDetector& detector() const {
-        if (!det_)
-            CV_Error(cv::Error::StsError,
-                     "dpsym.MotionDetector is not initialised: its __init__ did not run (a subclass's "
-                     "__init__ must call super().__init__())");
-        return *det_;
-    }
+    dpsym::MotionDetector& detector() const { return initialised(det_, "dpsym.MotionDetector"); }
 
-    static void copyRow(const cv::Mat& m, double* out, int n) {
-        if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != n)
-            CV_Error_(cv::Error::StsInternal, ("unexpected result of %dx%d, expected 1x%d", m.rows, m.cols, n));
-        std::copy(m.ptr<double>(), m.ptr<double>() + n, out);
+    // The frame as a Mat, checked (before the detector is looked up).
+    static cv::Mat frame(const View& src) {
+        const cv::Mat f = src.mat();
+        dpsym::detail::checkImage(f, "frame");
+        return f;
+    }
+    static void copyRow(const cv::Mat& m, View& out) {
+        if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)
+            CV_Error_(cv::Error::StsInternal,
+                      ("unexpected result of %dx%d, expected 1x%d", m.rows, m.cols, out.cols));
+        std::copy(m.ptr<double>(), m.ptr<double>() + out.cols, static_cast<double*>(out.data));
     }
 
     std::mutex m_;

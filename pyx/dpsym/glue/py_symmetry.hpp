@@ -7,16 +7,16 @@
 
 #include <dpsym/symmetry.hpp>
 
-#include "py_errors.hpp"
+#include "py_view.hpp"
 
 namespace dpsym_py {
 
-// DPS into preallocated numpy outputs (rows x cols, C-contiguous).
-inline void computeSymmetry(const void* src, int rows, int cols, int type, const dpsym::SymmetryParams& p,
-                            void* S, void* PL, void* PR, void* cost) {
-    cv::Mat s = wrap(S, rows, cols, CV_16UC1), pl = wrap(PL, rows, cols, CV_16UC1),
-            pr = wrap(PR, rows, cols, CV_16UC1), c = wrap(cost, rows, cols, CV_32FC1);
-    const cv::Mat image = wrap(src, rows, cols, type);
+// DPS into preallocated numpy outputs (S, PL, PR uint16, cost float32; the
+// image's rows x cols).
+inline void computeSymmetry(const View& src, const dpsym::SymmetryParams& p, View& S, View& PL, View& PR,
+                            View& cost) {
+    cv::Mat s = S.mat(), pl = PL.mat(), pr = PR.mat(), c = cost.mat();
+    const cv::Mat image = src.mat();
     dpsym::detail::checkImage(image, "image");  // the Python argument's name in messages
     dpsym::computeSymmetry(image, s, p, pl, pr, c);
     checkNotMoved(s, S, "S");
