@@ -7,11 +7,16 @@ cpp = meson.get_compiler('cpp')
 # test_fp_contract checks the library's side of that with contraction on.
 test_args = cpp.get_supported_arguments('-ffp-contract=off')
 
-foreach t : ['params', 'symmetry', 'mirror', 'panorama', 'preprocess', 'omni_frontend', 'frontend_pipeline', 'axes', 'hysteresis', 'signature', 'pipeline']
+foreach t : ['params', 'symmetry', 'kernels', 'mirror', 'panorama', 'preprocess', 'omni_frontend', 'frontend_pipeline', 'axes', 'hysteresis', 'signature', 'pipeline']
   test(t, executable('test_' + t, 'cpp/test_' + t + '.cpp', dependencies: [dpsym_dep, gtest],
                      cpp_args: test_args),
        protocol: 'gtest', timeout: 300)
 endforeach
+# The DPS conformance suite again with the scalar reference kernel forced
+# (by default the fastest kernel that applies runs).
+test('symmetry_scalar', executable('test_symmetry_scalar', 'cpp/test_symmetry.cpp', dependencies: [dpsym_dep, gtest],
+                                   cpp_args: test_args),
+     env: {'DPSYM_KERNEL': 'scalar'}, protocol: 'gtest', timeout: 300)
 # cv::omnidir (opencv_contrib ccalib) as the reference of the panorama tables:
 # a test-only dependency, from pkg-config opencv4 (all modules).
 test('omnidir', executable('test_omnidir', 'cpp/test_omnidir.cpp',

@@ -20,6 +20,7 @@
 #include "reference_dps.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 namespace {
@@ -95,8 +96,10 @@ TEST(FpContract, InputsDistinguishFusedFromUnfusedArithmetic) {
 }
 
 TEST(FpContract, KernelCompiledWithContractionMatchesUncontractedReference) {
+  for (const char* kernel : {"scalar", "auto"})  // the reference kernel and the lockstep one
   for (const Case& c : cases()) {
-    SCOPED_TRACE(c.what);
+    setenv("DPSYM_KERNEL", kernel, 1);
+    SCOPED_TRACE(c.what + " kernel " + kernel);
     cv::Mat S0, PL0, PR0, cost0;
     dpsym_test::uncontractedReference(c.image, c.params, S0, PL0, PR0, cost0);
     cv::Mat S, PL, PR, cost;
@@ -109,6 +112,7 @@ TEST(FpContract, KernelCompiledWithContractionMatchesUncontractedReference) {
     ASSERT_EQ(countDifferences(PR32, PR0), 0);
     ASSERT_EQ(countDifferences(cost, cost32), 0);
   }
+  unsetenv("DPSYM_KERNEL");
 }
 
 }  // namespace

@@ -250,6 +250,43 @@ def test_non_dyadic_weights_fixed_cases():
         check_against_reference(image, p)
 
 
+def run_kernel(image, p, kernel):
+    """dpsym.symmetry with DPSYM_KERNEL set to `kernel` (None: unset)."""
+    old = os.environ.pop("DPSYM_KERNEL", None)
+    try:
+        if kernel is not None:
+            os.environ["DPSYM_KERNEL"] = kernel
+        return run_module(image, p)
+    finally:
+        os.environ.pop("DPSYM_KERNEL", None)
+        if old is not None:
+            os.environ["DPSYM_KERNEL"] = old
+
+
+@settings(max_examples=n_examples(300), **SETTINGS)
+@given(image=images(max_h=3, max_w=48), p=params(max_r=30, masks=("none", "band", "sector")))
+def test_fast_kernel_is_the_scalar_kernel_bit_for_bit(image, p):
+    # the lockstep kernels (the default) against the reference kernel
+    fast, ref = run_kernel(image, p, None), run_kernel(image, p, "scalar")
+    for name in ("PL", "PR", "cost"):
+        a, b = np.asarray(getattr(fast, name)), np.asarray(getattr(ref, name))
+        assert np.array_equal(a.view(np.uint8), b.view(np.uint8)), (name, describe(image, p))
+
+
+@settings(max_examples=n_examples(100), **SETTINGS)
+@given(case=non_dyadic_case())
+def test_fast_kernel_is_the_scalar_kernel_non_dyadic(case):
+    image, p = case
+    fast, ref = run_kernel(image, p, None), run_kernel(image, p, "scalar")
+    assert np.array_equal(np.asarray(fast.cost).view(np.uint32), np.asarray(ref.cost).view(np.uint32))
+    assert np.array_equal(fast.PL, ref.PL) and np.array_equal(fast.PR, ref.PR)
+
+
+def test_unknown_kernel_name_is_an_error():
+    with pytest.raises(ValueError, match="DPSYM_KERNEL must be 'scalar' or 'auto'"):
+        run_kernel(np.zeros((1, 8), np.uint8), WORKED_PARAMS, "gpu")
+
+
 # --------------------------------------------------------------------------
 # deterministic tests
 # --------------------------------------------------------------------------

@@ -16,6 +16,8 @@
 #include <limits>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "fp.hpp"
 
 namespace dpsym {
@@ -31,26 +33,33 @@ struct DpsWeights {
     double w1, w2, w3, threshold;
 };
 
-// Validity of the cells (l, r), 0 <= l, r <= n, of one search space.
-class CellMask {
-public:
-    CellMask() = default;
-    CellMask(int n, std::vector<unsigned char> cells) : n_(n), cells_(std::move(cells)) {}
-    bool valid(int l, int r) const { return cells_[static_cast<size_t>(l) * (n_ + 1) + r] != 0; }
-    int size() const { return n_; }
+// Validity of the cells (l, r) of the search space: the mask of the spec
+// evaluated where a path goes, so no (n+1)^2 table is ever built.
+struct CellMask {
+    enum Kind { None, Band, Sector, Custom } kind = Band;
+    int band = 0;
+    double sector = 0.0;
+    cv::Mat custom;  // CV_8UC1, (R+1) x (R+1): custom(l, r) != 0
 
-private:
-    int n_ = 0;
-    std::vector<unsigned char> cells_;
+    bool valid(int l, int r) const {
+        if (l == 0 && r == 0) return true;  // always valid
+        const int d = std::abs(l - r);
+        switch (kind) {
+            case None: return true;
+            case Band: return d <= band;
+            case Sector: return d <= sector * std::max(l, r);
+            case Custom: return custom.at<unsigned char>(l, r) != 0;
+        }
+        return false;
+    }
 };
 
 // Solves one pixel. Holds the cost table so that a thread reuses it across
-// pixels; one solver per thread.
+// pixels; one solver per thread. The table grows with the step a path
+// reaches, B_k stored after B_0..B_{k-1} (k^2 cells before it).
 class DpsSolver {
 public:
-    DpsSolver(const DpsWeights& w, const CellMask& mask)
-        : w_(w), mask_(mask), stride_(mask.size() + 1),
-          C_(static_cast<size_t>(stride_) * stride_, kInf) {}
+    DpsSolver(const DpsWeights& w, const CellMask& mask) : w_(w), mask_(mask) {}
 
     // L and R hold the patterns L_0..L_n and R_0..R_n, `cn` doubles per pixel
     // (L_0 == R_0 is the pixel itself); n is the effective radius.
@@ -65,6 +74,8 @@ public:
         if (result.cost > w_.threshold || n == 0) return result;
 
         for (int k = 1; k <= n; ++k) {
+            const size_t need = static_cast<size_t>(k + 1) * (k + 1);
+            if (C_.size() < need) C_.resize(need);
             // Border B_k in dependency order: (k, r) and (r, k) for r < k,
             // each after its neighbour r-1, then the corner (k, k).
             for (int r = 0; r < k; ++r) at(k, r) = cell(k, r);
@@ -88,7 +99,12 @@ public:
 private:
     static constexpr double kInf = std::numeric_limits<double>::infinity();
 
-    double& at(int l, int r) { return C_[static_cast<size_t>(l) * stride_ + r]; }
+    // (k, r) and (r, k), r < k, then (k, k): B_k's 2k+1 cells after the k^2 of B_0..B_{k-1}
+    double& at(int l, int r) {
+        const int k = std::max(l, r);
+        const size_t base = static_cast<size_t>(k) * k;
+        return C_[base + (l == r ? 2 * k : (l == k ? r : k + l))];
+    }
 
     // T(l, r) = |L_l - R_r|, L1 over channels.
     double transition(int l, int r) const {
@@ -109,8 +125,7 @@ private:
 
     DpsWeights w_;
     const CellMask& mask_;
-    int stride_;
-    std::vector<double> C_;
+    std::vector<double> C_ = std::vector<double>(1);
     const double* L_ = nullptr;
     const double* R_ = nullptr;
     int cn_ = 1;

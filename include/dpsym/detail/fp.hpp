@@ -35,6 +35,21 @@ inline double rounded(double x) {
     return x;
 }
 
+// The same for a SIMD register (an __m128d, a float64x2_t, ...).
+template <class Reg>
+inline void roundedInPlace(Reg& r) {
+#if defined(__GNUC__) && (defined(__x86_64__) || (defined(__i386__) && defined(__SSE2_MATH__)))
+    __asm__("" : "+x"(r));
+#elif defined(__GNUC__) && (defined(__aarch64__) || defined(__arm__))
+    __asm__("" : "+w"(r));
+#elif defined(__GNUC__)
+    __asm__("" : "+m"(r));
+#else
+    volatile Reg v = r;
+    r = v;
+#endif
+}
+
 }  // namespace detail
 }  // namespace dpsym
 

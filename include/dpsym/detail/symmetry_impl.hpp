@@ -5,6 +5,9 @@
 #define DPSYM_DETAIL_SYMMETRY_IMPL_HPP
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -12,28 +15,24 @@
 
 #include "../symmetry.hpp"
 #include "dps_kernel.hpp"
+#include "dps_lockstep.hpp"
 #include "errors.hpp"
 
 namespace dpsym {
 
 namespace detail {
 
-// The valid cells of every search space of one image (radius <= n).
-inline CellMask buildCellMask(const SymmetryParams& p, int n) {
-    std::vector<unsigned char> cells(static_cast<size_t>(n + 1) * (n + 1));
-    for (int l = 0; l <= n; ++l)
-        for (int r = 0; r <= n; ++r) {
-            const int d = std::abs(l - r);
-            bool ok = true;
-            switch (p.mask) {
-                case MaskType::None: ok = true; break;
-                case MaskType::Band: ok = d <= p.band; break;
-                case MaskType::Sector: ok = d <= p.sector * std::max(l, r); break;
-                case MaskType::Custom: ok = p.customMask.at<unsigned char>(l, r) != 0; break;
-            }
-            cells[static_cast<size_t>(l) * (n + 1) + r] = ok || (l == 0 && r == 0);
-        }
-    return CellMask(n, std::move(cells));
+// The mask of the parameters, evaluated cell by cell.
+inline CellMask cellMask(const SymmetryParams& p) {
+    CellMask m;
+    m.kind = p.mask == MaskType::None ? CellMask::None
+             : p.mask == MaskType::Band ? CellMask::Band
+             : p.mask == MaskType::Sector ? CellMask::Sector
+                                         : CellMask::Custom;
+    m.band = p.band;
+    m.sector = p.sector;
+    m.custom = p.customMask;
+    return m;
 }
 
 // The largest effective radius any pixel of a row of width W can have.
@@ -48,24 +47,53 @@ inline int effectiveRadius(const SymmetryParams& p, int x, int W) {
                                     : std::min({p.maxRadius, x, W - 1 - x});
 }
 
-// DPS of every pixel of `src` (patterns along rows), rows in parallel.
-// src is validated; the outputs are allocated by the caller.
-inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
-                         cv::Mat& cost) {
+// Which kernel runs. DPSYM_KERNEL=scalar forces the reference kernel (for
+// tests and comparison); unset or "auto", the fastest one that applies.
+enum class Kernel { Scalar, LockstepDouble, LockstepU16 };
+
+inline bool scalarForced() {
+    const char* e = std::getenv("DPSYM_KERNEL");
+    if (!e || !*e || std::string(e) == "auto") return false;
+    if (std::string(e) == "scalar") return true;
+    DPSYM_FAIL(cv::Error::StsBadArg, "DPSYM_KERNEL must be 'scalar' or 'auto' (or unset), got '%s'", e);
+}
+
+inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
+    if (scalarForced() || !DPSYM_HAVE_LOCKSTEP || p.mask == MaskType::Custom) return Kernel::Scalar;
+    const double wmax = std::max({p.w1, p.w2, p.w3});
+    const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
+    if (depth == CV_8U && integral && p.threshold + wmax * 255.0 * cn < 65535.0) return Kernel::LockstepU16;
+    return Kernel::LockstepDouble;
+}
+
+// D[k], k = 0..n: the valid cells of step k are exactly |l - r| <= D[k]
+// (masks none, band, sector; the same predicate as CellMask::valid).
+inline std::vector<int> bandOfSteps(const CellMask& m, int n) {
+    std::vector<int> D(static_cast<size_t>(n) + 2, 0);
+    for (int k = 1; k <= n + 1; ++k) {
+        int d = m.kind == CellMask::Band ? std::min(m.band, k) : k;
+        while (d > 0 && !m.valid(k, k - d)) --d;  // sector: the largest d <= s*k
+        D[k] = std::max(d, D[k - 1]);             // s*k grows with k: no gaps
+    }
+    return D;
+}
+
+inline void scalarRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
     const int W = src.cols, cn = src.channels();
-    const CellMask mask = buildCellMask(p, maxEffectiveRadius(p, W));
+    const CellMask mask = cellMask(p);
     const DpsWeights weights{p.w1, p.w2, p.w3, p.threshold};
 
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) {
         DpsSolver solver(weights, mask);
         cv::Mat row;  // the current row as doubles
-        std::vector<double> L(static_cast<size_t>(mask.size() + 1) * cn);
-        std::vector<double> R(L.size());
+        std::vector<double> L, R;
         for (int y = rows.start; y < rows.end; ++y) {
             src.row(y).convertTo(row, CV_64F);
             const double* I = row.ptr<double>();
             for (int x = 0; x < W; ++x) {
                 const int n = effectiveRadius(p, x, W);
+                L.resize(static_cast<size_t>(n + 1) * cn);
+                R.resize(L.size());
                 // L_i = I[x - i], R_i = I[x + i]; modulo W under wrap.
                 for (int i = 0; i <= n; ++i) {
                     const int xl = ((x - i) % W + W) % W, xr = (x + i) % W;
@@ -79,6 +107,82 @@ inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& P
             }
         }
     });
+}
+
+#if DPSYM_HAVE_LOCKSTEP
+// Row y of src into the kernel's padded planes.
+template <class Lanes>
+void fillLockstepRow(const cv::Mat& src, int y, bool wrap, LockstepRow<Lanes>& row) {
+    using Elem = typename Lanes::Elem;
+    const int W = src.cols, cn = src.channels();
+    const cv::Mat line = src.row(y);
+    for (int c = 0; c < cn; ++c) {
+        Elem* out = row.planes.data() + static_cast<size_t>(c) * row.stride;
+        for (int i = 0; i < row.stride; ++i) {
+            const int x = i - row.pad;
+            if (x < 0 || x >= W) {
+                if (!wrap) {
+                    out[i] = 0;
+                    continue;
+                }
+            }
+            const int xs = ((x % W) + W) % W;
+            switch (src.depth()) {
+                case CV_8U: out[i] = static_cast<Elem>(line.ptr<uchar>()[xs * cn + c]); break;
+                case CV_16U: out[i] = static_cast<Elem>(line.ptr<ushort>()[xs * cn + c]); break;
+                default: out[i] = static_cast<Elem>(line.ptr<float>()[xs * cn + c]); break;
+            }
+        }
+    }
+}
+
+template <class Lanes>
+void lockstepRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
+    constexpr int L = Lanes::kLanes;
+    const int W = src.cols, cn = src.channels();
+    const int nmax = maxEffectiveRadius(p, W);
+    LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap,
+                      bandOfSteps(cellMask(p), std::max(nmax, 0))};
+    const int blocks = (W + L - 1) / L;
+
+    cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) {
+        LockstepRow<Lanes> row;
+        row.W = W;
+        row.cn = cn;
+        row.pad = std::max(nmax, 0) + L;
+        row.stride = blocks * L + 2 * row.pad;
+        row.planes.resize(static_cast<size_t>(row.stride) * cn);
+        LockstepWork<Lanes> work;
+        ushort pl[L], pr[L];
+        float c[L];
+        int n[L];
+        for (int y = rows.start; y < rows.end; ++y) {
+            fillLockstepRow(src, y, lp.wrap, row);
+            for (int b = 0; b < blocks; ++b) {
+                const int x0 = b * L;
+                for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(p, x0 + j, W) : 0;
+                lockstepBlock(row, lp, n, x0, work, pl, pr, c);
+                const int m = std::min(L, W - x0);
+                std::copy_n(pl, m, PL.ptr<ushort>(y) + x0);
+                std::copy_n(pr, m, PR.ptr<ushort>(y) + x0);
+                std::copy_n(c, m, cost.ptr<float>(y) + x0);
+            }
+        }
+    });
+}
+#endif
+
+// DPS of every pixel of `src` (patterns along rows), rows in parallel.
+// src is validated; the outputs are allocated by the caller.
+inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
+                         cv::Mat& cost) {
+    switch (chooseKernel(p, src.depth(), src.channels())) {
+#if DPSYM_HAVE_LOCKSTEP
+        case Kernel::LockstepU16: return lockstepRows<LanesU16>(src, p, PL, PR, cost);
+        case Kernel::LockstepDouble: return lockstepRows<LanesF64>(src, p, PL, PR, cost);
+#endif
+        default: return scalarRows(src, p, PL, PR, cost);
+    }
 }
 
 }  // namespace detail
