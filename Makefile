@@ -9,7 +9,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 STAGE := $(CURDIR)/$(BUILD)/stage
 MOVED := $(CURDIR)/$(BUILD)/stage-moved
 
-.PHONY: all bootstrap demo test test-cpp test-sanitize test-cmake test-python python cpp clean
+.PHONY: all bootstrap demo test test-cpp test-sanitize test-cmake test-python python cpp stub clean
 
 all: cpp python
 
@@ -59,9 +59,25 @@ test-python: python cpp
 
 test: test-cpp test-sanitize test-cmake test-python
 
+# The Python type stub, generated from the installed module (field tables and
+# signatures); then reinstall so the test sees it.
+stub: python
+	$(PY) -m dpsym._stub > pyx/dpsym/__init__.pyi
+	$(PY) -m pip install -q --no-build-isolation -Cbuild-dir=$(BUILD)/python .
+
 demo: python
 	$(PY) -m dpsym.demo --output $(BUILD)/demo
 	$(PY) -m dpsym.omni_demo --output $(BUILD)/demo
+
+# Benchmarks (bench/run.py): DPS kernels and threads, the pipeline and its
+# peers; prints the tables and writes docs/BENCHMARKS.md. The benchmark-only
+# packages go into .venv (imgsym without its dependencies: it pins
+# opencv-python-headless<5); if they cannot be installed the report says so.
+.PHONY: bench
+bench: python
+	$(PY) -m pip install -q -r bench/requirements.txt || echo "bench: bench/requirements.txt not installed; imgsym will be skipped"
+	$(PY) -m pip install -q --no-deps -r bench/requirements-nodeps.txt || echo "bench: imgsym not installed; it will be skipped"
+	$(PY) bench/run.py --output docs/BENCHMARKS.md
 
 clean:
 	rm -rf $(BUILD)

@@ -14,8 +14,13 @@ version_conf = configuration_data({'VERSION': meson.project_version(),
 
 subdir('include')
 
+# What dpsym's own programs, tests and Python module build with: the
+# run-time dispatched AVX2 / AVX-512 DPS kernels (x86_64, GCC; see
+# detail/dps_lanes_wide.hpp). Installed consumers get the 128-bit kernel
+# unless they define DPSYM_WIDE_KERNELS themselves.
+dpsym_build_args = ['-DDPSYM_WIDE_KERNELS'] + meson.get_compiler('cpp').get_supported_arguments('-Wno-psabi')
 dpsym_dep = declare_dependency(include_directories: dpsym_inc, dependencies: opencv,
-                               sources: version_hpp)
+                               sources: version_hpp, compile_args: dpsym_build_args)
 meson.override_dependency('dpsym', dpsym_dep)
 
 # pkg-config file and a relocatable CMake package (find_package(dpsym)),

@@ -7,7 +7,9 @@
 #define DPSYM_SYMMETRY_HPP
 
 #include <climits>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -107,6 +109,12 @@ struct SymmetryParams {
 inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const SymmetryParams& params,
                             cv::OutputArray PL = cv::noArray(), cv::OutputArray PR = cv::noArray(),
                             cv::OutputArray cost = cv::noArray());
+
+// The DPS kernels this program can run on this CPU, narrowest first:
+// "scalar" (the reference), "simd128" (SSE2 / NEON), and on x86_64 with GCC
+// "avx2", "avx512" where the CPU has them. The widest runs by default;
+// DPSYM_KERNEL=<name> in the environment picks one (docs/choices.md#kernels).
+inline std::vector<std::string> availableKernels();
 
 // The same as a cv::Algorithm, configured once and reused.
 class SymmetryDetector : public cv::Algorithm {

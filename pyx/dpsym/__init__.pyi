@@ -32,6 +32,8 @@ class SymmetryResult(NamedTuple):
 
 def symmetry(image, params=..., *, threshold=..., weights=..., mask=..., band=..., sector=..., custom_mask=..., max_radius=..., border=..., orientation=...) -> Any: ...
 
+def available_kernels() -> Any: ...
+
 class HyperbolicMirror(Params):
     a: float
     b: float

@@ -1,6 +1,8 @@
 # cython: language_level=3, boundscheck=False, wraparound=False
 """DPS: the quantitative bilateral symmetry image (spec section 1)."""
 
+from libcpp.string cimport string
+from libcpp.vector cimport vector
 cimport numpy as cnp
 
 from typing import NamedTuple
@@ -14,7 +16,10 @@ from ._convert import as_float
 
 cnp.import_array()
 
-__all__ = ["SymmetryParams", "SymmetryResult", "symmetry"]
+__all__ = ["SymmetryParams", "SymmetryResult", "symmetry", "available_kernels"]
+
+cdef extern from "dpsym/symmetry.hpp" namespace "dpsym" nogil:
+    vector[string] cppAvailableKernels "dpsym::availableKernels"() except +raise_py_error
 
 cdef extern from "glue/py_symmetry.hpp" namespace "dpsym_py" nogil:
     void cppComputeSymmetry "dpsym_py::computeSymmetry"(
@@ -65,6 +70,14 @@ class SymmetryParams(Params):
     @weights.setter
     def weights(self, value):
         self.w1, self.w2, self.w3 = _weights(value)
+
+
+def available_kernels():
+    """The DPS kernels this machine can run, narrowest first: ``"scalar"`` (the
+    reference), ``"simd128"`` (SSE2 / NEON) and, on x86_64 CPUs that have them,
+    ``"avx2"`` and ``"avx512"``. The widest runs by default; the environment
+    variable ``DPSYM_KERNEL`` picks one. All give the same result, bit for bit."""
+    return [k.decode() for k in cppAvailableKernels()]
 
 
 def _weights(value):

@@ -11,6 +11,7 @@
 
 #include "test_util.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <limits>
 #include <string>
@@ -102,6 +103,23 @@ TEST(Kernels, AnUnknownKernelNameIsAnError) {
                               "DPSYM_KERNEL must be 'scalar' or 'auto'");
 }
 
+TEST(Kernels, EveryWidthThisMachineHasIsListedAndRuns) {
+    const std::vector<std::string> k = dpsym::availableKernels();
+    ASSERT_GE(k.size(), 2u);  // the reference and the 128-bit lanes, on x86_64 and aarch64 alike
+    EXPECT_EQ(k[0], "scalar");
+    EXPECT_EQ(k[1], "simd128");
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+    EXPECT_EQ(std::find(k.begin(), k.end(), "avx2") != k.end(), static_cast<bool>(__builtin_cpu_supports("avx2")));
+#endif
+    for (const char* missing : {"avx2", "avx512"}) {
+        if (std::find(k.begin(), k.end(), missing) != k.end()) continue;
+        KernelEnv env(missing);  // asked for but not there: an error, not a silent fallback
+        cv::Mat img(1, 8, CV_8UC1, cv::Scalar(1)), S;
+        dpsym_test::expectCvError([&] { dpsym::computeSymmetry(img, S, SymmetryParams()); }, cv::Error::StsBadArg,
+                                  "not available on this CPU or build");
+    }
+}
+
 using KernelCase = std::tuple<int /*type*/, MaskType, Border, Orientation>;
 class LockstepVsScalar : public ::testing::TestWithParam<KernelCase> {};
 
@@ -133,7 +151,11 @@ TEST_P(LockstepVsScalar, BitExact) {
         p.border = border;
         p.orientation = orient;
         SCOPED_TRACE(describe(img, p));
-        EXPECT_EQ(differences(compute(img, p, "scalar"), compute(img, p, nullptr)), 0);
+        const Result ref = compute(img, p, "scalar");
+        for (const std::string& k : dpsym::availableKernels()) {
+            SCOPED_TRACE("kernel " + k);
+            EXPECT_EQ(differences(ref, compute(img, p, k.c_str())), 0);
+        }
     }
 }
 
@@ -173,8 +195,11 @@ TEST(Kernels, SaturationBoundIsExact) {
         SCOPED_TRACE(describe(img, p));
         const Kernel k = dpsym::detail::chooseKernel(p, CV_8U, cn);
         EXPECT_EQ(k, p.threshold + 40.0 * 255 * cn < 65535 ? Kernel::LockstepU16 : Kernel::LockstepDouble);
-        const Result fast = compute(img, p, nullptr), ref = compute(img, p, "scalar");
-        EXPECT_EQ(differences(fast, ref), 0);
+        const Result ref = compute(img, p, "scalar");
+        for (const std::string& name : dpsym::availableKernels()) {
+            SCOPED_TRACE("kernel " + name);
+            EXPECT_EQ(differences(ref, compute(img, p, name.c_str())), 0);
+        }
         double m = 0;
         cv::minMaxLoc(ref.cost, nullptr, &m);
         if (k == Kernel::LockstepU16) costMax = std::max(costMax, m);
@@ -194,9 +219,13 @@ TEST(Kernels, NarrowRowsAndLanesPastTheRow) {
             p.maxRadius = 30;
             p.border = b;
             SCOPED_TRACE(describe(img, p));
-            EXPECT_EQ(differences(compute(img, p, "scalar"), compute(img, p, nullptr)), 0);
-            p.w1 = 0.75;  // the double lanes
-            EXPECT_EQ(differences(compute(img, p, "scalar"), compute(img, p, nullptr)), 0);
+            for (const std::string& k : dpsym::availableKernels()) {
+                SCOPED_TRACE("kernel " + k);
+                p.w1 = 1;
+                EXPECT_EQ(differences(compute(img, p, "scalar"), compute(img, p, k.c_str())), 0);
+                p.w1 = 0.75;  // the double lanes
+                EXPECT_EQ(differences(compute(img, p, "scalar"), compute(img, p, k.c_str())), 0);
+            }
         }
 }
 

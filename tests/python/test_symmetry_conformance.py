@@ -263,23 +263,33 @@ def run_kernel(image, p, kernel):
             os.environ["DPSYM_KERNEL"] = old
 
 
+def assert_same_bits(a, b, info):
+    for name in ("PL", "PR", "cost"):
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        assert np.array_equal(x.view(np.uint8), y.view(np.uint8)), (name, info)
+
+
+def test_available_kernels():
+    k = dpsym.available_kernels()
+    assert k[:2] == ["scalar", "simd128"] and set(k) <= {"scalar", "simd128", "avx2", "avx512"}
+
+
 @settings(max_examples=n_examples(300), **SETTINGS)
 @given(image=images(max_h=3, max_w=48), p=params(max_r=30, masks=("none", "band", "sector")))
-def test_fast_kernel_is_the_scalar_kernel_bit_for_bit(image, p):
-    # the lockstep kernels (the default) against the reference kernel
-    fast, ref = run_kernel(image, p, None), run_kernel(image, p, "scalar")
-    for name in ("PL", "PR", "cost"):
-        a, b = np.asarray(getattr(fast, name)), np.asarray(getattr(ref, name))
-        assert np.array_equal(a.view(np.uint8), b.view(np.uint8)), (name, describe(image, p))
+def test_every_kernel_is_the_scalar_kernel_bit_for_bit(image, p):
+    # each lane width this machine has against the reference kernel
+    ref = run_kernel(image, p, "scalar")
+    for kernel in [None] + dpsym.available_kernels()[1:]:
+        assert_same_bits(run_kernel(image, p, kernel), ref, (kernel, describe(image, p)))
 
 
 @settings(max_examples=n_examples(100), **SETTINGS)
 @given(case=non_dyadic_case())
-def test_fast_kernel_is_the_scalar_kernel_non_dyadic(case):
+def test_every_kernel_is_the_scalar_kernel_non_dyadic(case):
     image, p = case
-    fast, ref = run_kernel(image, p, None), run_kernel(image, p, "scalar")
-    assert np.array_equal(np.asarray(fast.cost).view(np.uint32), np.asarray(ref.cost).view(np.uint32))
-    assert np.array_equal(fast.PL, ref.PL) and np.array_equal(fast.PR, ref.PR)
+    ref = run_kernel(image, p, "scalar")
+    for kernel in dpsym.available_kernels()[1:]:
+        assert_same_bits(run_kernel(image, p, kernel), ref, (kernel, describe(image, p)))
 
 
 def test_unknown_kernel_name_is_an_error():

@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -43,6 +44,11 @@
 #define DPSYM_HAVE_LOCKSTEP 0
 #endif
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // wide lanes (dps_lanes_wide.hpp) pass only inside flattened kernels
+#endif
+
 namespace dpsym {
 namespace detail {
 
@@ -51,6 +57,7 @@ namespace detail {
 // The two lane types, with what the kernel needs of each.
 struct LanesU16 {
     using Vec = cv::v_uint16x8;
+    using Mask = Vec;
     using Elem = ushort;
     static constexpr int kLanes = 8;
     static Vec all(double v) { return cv::v_setall_u16(static_cast<ushort>(v)); }
@@ -59,10 +66,17 @@ struct LanesU16 {
     static Vec absdiff(const Vec& a, const Vec& b) { return cv::v_absdiff(a, b); }
     static Vec add(const Vec& a, const Vec& b) { return a + b; }  // saturating
     static Vec mul(const Vec& w, const Vec& t) { return cv::v_mul_wrap(w, t); }  // w*t < 65535: exact
+    static Vec min(const Vec& a, const Vec& b) { return cv::v_min(a, b); }
+    static Mask lt(const Vec& a, const Vec& b) { return a < b; }  // lanes all ones where a < b
+    static Mask le(const Vec& a, const Vec& b) { return a <= b; }
+    static Vec select(const Mask& m, const Vec& a, const Vec& b) { return cv::v_select(m, a, b); }
+    static bool any(const Mask& m) { return cv::v_check_any(m); }
+    static void store(Elem* p, const Vec& v) { cv::v_store(p, v); }
 };
 
 struct LanesF64 {
     using Vec = cv::v_float64x2;
+    using Mask = Vec;
     using Elem = double;
     static constexpr int kLanes = 2;
     static Vec all(double v) { return cv::v_setall_f64(v); }
@@ -75,6 +89,12 @@ struct LanesF64 {
         roundedInPlace(p.val);  // no fused multiply-add with the following addition
         return p;
     }
+    static Vec min(const Vec& a, const Vec& b) { return cv::v_min(a, b); }
+    static Mask lt(const Vec& a, const Vec& b) { return a < b; }
+    static Mask le(const Vec& a, const Vec& b) { return a <= b; }
+    static Vec select(const Mask& m, const Vec& a, const Vec& b) { return cv::v_select(m, a, b); }
+    static bool any(const Mask& m) { return cv::v_check_any(m); }
+    static void store(Elem* p, const Vec& v) { cv::v_store(p, v); }
 };
 
 // One row, laid out for the kernel: each channel a plane of Elem, padded by
@@ -95,9 +115,24 @@ struct LockstepParams {
 };
 
 // The per-thread state: the two borders, one Vec per d in [-D-1, D+1].
+// (Wide vector types need their own alignment: a byte buffer, aligned by hand.)
 template <class Lanes>
 struct LockstepWork {
-    std::vector<typename Lanes::Vec> P, N;
+    using Vec = typename Lanes::Vec;
+    std::vector<unsigned char> bytes;
+    Vec* P = nullptr;
+    Vec* N = nullptr;
+    size_t size = 0;
+
+    void reserve(size_t n) {
+        if (n <= size) return;
+        bytes.assign(2 * n * sizeof(Vec) + alignof(Vec), 0);
+        void* p = bytes.data();
+        size_t space = bytes.size();
+        P = static_cast<Vec*>(std::align(alignof(Vec), 2 * n * sizeof(Vec), p, space));
+        N = P + n;
+        size = n;
+    }
 };
 
 // DPS of the pixels x0 .. x0+L-1 of `row` (n[j] the effective radius of lane
@@ -106,6 +141,7 @@ template <class Lanes>
 void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const int* n, int x0,
                    LockstepWork<Lanes>& work, ushort* plOut, ushort* prOut, float* costOut) {
     using Vec = typename Lanes::Vec;
+    using Mask = typename Lanes::Mask;
     using Elem = typename Lanes::Elem;
     constexpr int L = Lanes::kLanes;
     const int cn = row.cn;
@@ -118,21 +154,18 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
     }
     const int Dmax = p.D[kmax] + 1;  // a border reads one past its own band: +inf there
     const size_t size = static_cast<size_t>(2 * Dmax + 1);
-    if (work.P.size() < size) {
-        work.P.resize(size);
-        work.N.resize(size);
-    }
+    work.reserve(size);
     const Vec inf = Lanes::inf(), zero = Lanes::all(0);
     for (size_t i = 0; i < size; ++i) work.P[i] = work.N[i] = inf;
-    Vec* P = work.P.data() + Dmax;  // P[d], d in [-Dmax, Dmax]; +inf where |d| > D of its step
-    Vec* N = work.N.data() + Dmax;
+    Vec* P = work.P + Dmax;  // P[d], d in [-Dmax, Dmax]; +inf where |d| > D of its step
+    Vec* N = work.N + Dmax;
     P[0] = zero;  // C(0,0) = w3 * T(0,0) = 0: both patterns start at the pixel
 
     const Vec w1 = Lanes::all(p.w1), w2 = Lanes::all(p.w2), w3 = Lanes::all(p.w3);
     const Vec T = Lanes::all(p.threshold);
     const Vec nv = Lanes::load(nLane);
     Vec resCost = zero, resPL = zero, resPR = zero;
-    Vec active = zero < nv;  // n = 0: the result of step 0
+    Mask active = Lanes::lt(zero, nv);  // n = 0: the result of step 0
 
     // t(l, r) of the lanes: sum over channels of |I[x - l] - I[x + r]|
     auto transition = [&](int l, int r) {
@@ -142,11 +175,11 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
         return t;
     };
     auto cell = [&](const Vec& a, const Vec& b, const Vec& c, const Vec& t) {
-        return cv::v_min(cv::v_min(Lanes::add(a, Lanes::mul(w1, t)), Lanes::add(b, Lanes::mul(w2, t))),
-                         Lanes::add(c, Lanes::mul(w3, t)));
+        return Lanes::min(Lanes::min(Lanes::add(a, Lanes::mul(w1, t)), Lanes::add(b, Lanes::mul(w2, t))),
+                          Lanes::add(c, Lanes::mul(w3, t)));
     };
 
-    for (int k = 1; k <= kmax && cv::v_check_any(active); ++k) {
+    for (int k = 1; k <= kmax && Lanes::any(active); ++k) {
         const int Dk = p.D[k];
         // (k, k-j) from the edge in: j = Dk .. 1
         for (int j = Dk; j >= 1; --j) N[j] = cell(P[j - 1], N[j + 1], P[j], transition(k, k - j));
@@ -159,29 +192,28 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
         Vec best = N[0], bpl = kv, bpr = kv;
         for (int j = 1; j <= Dk; ++j) {
             const Vec kj = Lanes::all(k - j);
-            const Vec a = N[j] < best;
-            best = cv::v_select(a, N[j], best);
-            bpl = cv::v_select(a, kv, bpl);
-            bpr = cv::v_select(a, kj, bpr);
-            const Vec b = N[-j] < best;
-            best = cv::v_select(b, N[-j], best);
-            bpl = cv::v_select(b, kj, bpl);
-            bpr = cv::v_select(b, kv, bpr);
+            const Mask a = Lanes::lt(N[j], best);
+            best = Lanes::select(a, N[j], best);
+            bpl = Lanes::select(a, kv, bpl);
+            bpr = Lanes::select(a, kj, bpr);
+            const Mask b = Lanes::lt(N[-j], best);
+            best = Lanes::select(b, N[-j], best);
+            bpl = Lanes::select(b, kj, bpl);
+            bpr = Lanes::select(b, kv, bpr);
         }
-        const Vec reachable = best < inf;  // else the result of step k-1 stands
-        const Vec take = active & reachable;
-        resCost = cv::v_select(take, best, resCost);
-        resPL = cv::v_select(take, bpl, resPL);
-        resPR = cv::v_select(take, bpr, resPR);
+        const Mask take = active & Lanes::lt(best, inf);  // unreachable: the result of step k-1 stands
+        resCost = Lanes::select(take, best, resCost);
+        resPL = Lanes::select(take, bpl, resPL);
+        resPR = Lanes::select(take, bpr, resPR);
         // stop: nothing reachable, Pe > T (the failing step's cell stands), or k = n
-        active = take & (best <= T) & (kv < nv);
+        active = take & Lanes::le(best, T) & Lanes::lt(kv, nv);
         std::swap(P, N);
     }
 
     Elem c[L], a[L], b[L];
-    cv::v_store(c, resCost);
-    cv::v_store(a, resPL);
-    cv::v_store(b, resPR);
+    Lanes::store(c, resCost);
+    Lanes::store(a, resPL);
+    Lanes::store(b, resPR);
     for (int j = 0; j < L; ++j) {
         plOut[j] = static_cast<ushort>(a[j]);
         prOut[j] = static_cast<ushort>(b[j]);
@@ -193,5 +225,9 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
 
 }  // namespace detail
 }  // namespace dpsym
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 #endif

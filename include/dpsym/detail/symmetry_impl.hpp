@@ -15,6 +15,7 @@
 
 #include "../symmetry.hpp"
 #include "dps_kernel.hpp"
+#include "dps_lanes_wide.hpp"
 #include "dps_lockstep.hpp"
 #include "errors.hpp"
 
@@ -47,19 +48,64 @@ inline int effectiveRadius(const SymmetryParams& p, int x, int W) {
                                     : std::min({p.maxRadius, x, W - 1 - x});
 }
 
-// Which kernel runs. DPSYM_KERNEL=scalar forces the reference kernel (for
-// tests and comparison); unset or "auto", the fastest one that applies.
+// Which kernel runs: the numeric mode (scalar reference, lockstep on uint16
+// or double lanes) and the lane width. DPSYM_KERNEL in the environment:
+// "scalar" (the reference), "simd128", "avx2" or "avx512" (that width, an
+// error where the CPU or build has none), "auto" or unset (the widest there is).
 enum class Kernel { Scalar, LockstepDouble, LockstepU16 };
+enum class Simd { Scalar, V128, Avx2, Avx512 };
 
-inline bool scalarForced() {
+inline const char* simdName(Simd s) {
+    switch (s) {
+        case Simd::Scalar: return "scalar";
+        case Simd::V128: return "simd128";
+        case Simd::Avx2: return "avx2";
+        case Simd::Avx512: return "avx512";
+    }
+    return "?";
+}
+
+inline bool simdAvailable(Simd s) {
+    switch (s) {
+        case Simd::Scalar: return true;
+        case Simd::V128: return DPSYM_HAVE_LOCKSTEP;
+#if DPSYM_HAVE_WIDE_LANES
+        case Simd::Avx2: return __builtin_cpu_supports("avx2");
+        case Simd::Avx512: return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+#endif
+        default: return false;
+    }
+}
+
+inline std::string availableKernelList() {
+    std::string a;
+    for (Simd s : {Simd::Scalar, Simd::V128, Simd::Avx2, Simd::Avx512})
+        if (simdAvailable(s)) a += std::string(a.empty() ? "" : ", ") + simdName(s);
+    return a;
+}
+
+inline Simd simdLevel() {
     const char* e = std::getenv("DPSYM_KERNEL");
-    if (!e || !*e || std::string(e) == "auto") return false;
-    if (std::string(e) == "scalar") return true;
-    DPSYM_FAIL(cv::Error::StsBadArg, "DPSYM_KERNEL must be 'scalar' or 'auto' (or unset), got '%s'", e);
+    const std::string want = e ? e : "";
+    if (want.empty() || want == "auto") {
+        for (Simd s : {Simd::Avx512, Simd::Avx2, Simd::V128})
+            if (simdAvailable(s)) return s;
+        return Simd::Scalar;
+    }
+    for (Simd s : {Simd::Scalar, Simd::V128, Simd::Avx2, Simd::Avx512}) {
+        if (want != simdName(s)) continue;
+        if (!simdAvailable(s))
+            DPSYM_FAIL(cv::Error::StsBadArg, "DPSYM_KERNEL=%s: not available on this CPU or build (available: %s)",
+                       e, availableKernelList().c_str());
+        return s;
+    }
+    DPSYM_FAIL(cv::Error::StsBadArg,
+               "DPSYM_KERNEL must be 'scalar' or 'auto' (or unset), or a lane width: 'simd128', 'avx2', "
+               "'avx512'; got '%s'", e);
 }
 
 inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
-    if (scalarForced() || !DPSYM_HAVE_LOCKSTEP || p.mask == MaskType::Custom) return Kernel::Scalar;
+    if (simdLevel() == Simd::Scalar || p.mask == MaskType::Custom) return Kernel::Scalar;
     const double wmax = std::max({p.w1, p.w2, p.w3});
     const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
     if (depth == CV_8U && integral && p.threshold + wmax * 255.0 * cn < 65535.0) return Kernel::LockstepU16;
@@ -136,39 +182,85 @@ void fillLockstepRow(const cv::Mat& src, int y, bool wrap, LockstepRow<Lanes>& r
     }
 }
 
-template <class Lanes>
-void lockstepRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
-    constexpr int L = Lanes::kLanes;
-    const int W = src.cols, cn = src.channels();
-    const int nmax = maxEffectiveRadius(p, W);
-    LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap,
-                      bandOfSteps(cellMask(p), std::max(nmax, 0))};
-    const int blocks = (W + L - 1) / L;
+// What every row of one image shares.
+struct LockstepJob {
+    const cv::Mat& src;
+    const SymmetryParams& p;
+    LockstepParams lp;
+    int nmax;
+    cv::Mat &PL, &PR, &cost;
+};
 
-    cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) {
-        LockstepRow<Lanes> row;
-        row.W = W;
-        row.cn = cn;
-        row.pad = std::max(nmax, 0) + L;
-        row.stride = blocks * L + 2 * row.pad;
-        row.planes.resize(static_cast<size_t>(row.stride) * cn);
-        LockstepWork<Lanes> work;
-        ushort pl[L], pr[L];
-        float c[L];
-        int n[L];
-        for (int y = rows.start; y < rows.end; ++y) {
-            fillLockstepRow(src, y, lp.wrap, row);
-            for (int b = 0; b < blocks; ++b) {
-                const int x0 = b * L;
-                for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(p, x0 + j, W) : 0;
-                lockstepBlock(row, lp, n, x0, work, pl, pr, c);
-                const int m = std::min(L, W - x0);
-                std::copy_n(pl, m, PL.ptr<ushort>(y) + x0);
-                std::copy_n(pr, m, PR.ptr<ushort>(y) + x0);
-                std::copy_n(c, m, cost.ptr<float>(y) + x0);
-            }
+// Rows y0 .. y1-1 on lanes of one kind.
+template <class Lanes>
+void lockstepRange(const LockstepJob& job, int y0, int y1) {
+    constexpr int L = Lanes::kLanes;
+    const int W = job.src.cols, cn = job.src.channels();
+    const int blocks = (W + L - 1) / L;
+    LockstepRow<Lanes> row;
+    row.W = W;
+    row.cn = cn;
+    row.pad = std::max(job.nmax, 0) + L;
+    row.stride = blocks * L + 2 * row.pad;
+    row.planes.resize(static_cast<size_t>(row.stride) * cn);
+    LockstepWork<Lanes> work;
+    ushort pl[L], pr[L];
+    float c[L];
+    int n[L];
+    for (int y = y0; y < y1; ++y) {
+        fillLockstepRow(job.src, y, job.lp.wrap, row);
+        for (int b = 0; b < blocks; ++b) {
+            const int x0 = b * L;
+            for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(job.p, x0 + j, W) : 0;
+            lockstepBlock(row, job.lp, n, x0, work, pl, pr, c);
+            const int m = std::min(L, W - x0);
+            std::copy_n(pl, m, job.PL.ptr<ushort>(y) + x0);
+            std::copy_n(pr, m, job.PR.ptr<ushort>(y) + x0);
+            std::copy_n(c, m, job.cost.ptr<float>(y) + x0);
         }
-    });
+    }
+}
+
+#if DPSYM_HAVE_WIDE_LANES
+// The same compiled for AVX2 / AVX-512BW: flatten inlines the whole kernel
+// here, so only these functions use those instructions (dps_lanes_wide.hpp).
+__attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2U16(const LockstepJob& j, int a, int b) {
+    lockstepRange<WideU16<32>>(j, a, b);
+}
+__attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2F64(const LockstepJob& j, int a, int b) {
+    lockstepRange<WideF64<32>>(j, a, b);
+}
+__attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512U16(const LockstepJob& j, int a,
+                                                                                       int b) {
+    lockstepRange<WideU16<64>>(j, a, b);
+}
+__attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512F64(const LockstepJob& j, int a,
+                                                                                       int b) {
+    lockstepRange<WideF64<64>>(j, a, b);
+}
+#endif
+
+using LockstepRangeFn = void (*)(const LockstepJob&, int, int);
+
+inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
+    const bool u16 = k == Kernel::LockstepU16;
+#if DPSYM_HAVE_WIDE_LANES
+    if (s == Simd::Avx512) return u16 ? lockstepRangeAvx512U16 : lockstepRangeAvx512F64;
+    if (s == Simd::Avx2) return u16 ? lockstepRangeAvx2U16 : lockstepRangeAvx2F64;
+#endif
+    (void)s;
+    return u16 ? lockstepRange<LanesU16> : lockstepRange<LanesF64>;
+}
+
+inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, cv::Mat& PL, cv::Mat& PR,
+                         cv::Mat& cost) {
+    const int nmax = maxEffectiveRadius(p, src.cols);
+    LockstepJob job{src, p,
+                    LockstepParams{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap,
+                                   bandOfSteps(cellMask(p), std::max(nmax, 0))},
+                    nmax, PL, PR, cost};
+    const LockstepRangeFn run = lockstepFunction(k, simdLevel());
+    cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) { run(job, rows.start, rows.end); });
 }
 #endif
 
@@ -176,16 +268,21 @@ void lockstepRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::
 // src is validated; the outputs are allocated by the caller.
 inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
                          cv::Mat& cost) {
-    switch (chooseKernel(p, src.depth(), src.channels())) {
+    const Kernel k = chooseKernel(p, src.depth(), src.channels());
 #if DPSYM_HAVE_LOCKSTEP
-        case Kernel::LockstepU16: return lockstepRows<LanesU16>(src, p, PL, PR, cost);
-        case Kernel::LockstepDouble: return lockstepRows<LanesF64>(src, p, PL, PR, cost);
+    if (k != Kernel::Scalar) return lockstepRows(src, p, k, PL, PR, cost);
 #endif
-        default: return scalarRows(src, p, PL, PR, cost);
-    }
+    scalarRows(src, p, PL, PR, cost);
 }
 
 }  // namespace detail
+
+inline std::vector<std::string> availableKernels() {
+    std::vector<std::string> out;
+    for (detail::Simd s : {detail::Simd::Scalar, detail::Simd::V128, detail::Simd::Avx2, detail::Simd::Avx512})
+        if (detail::simdAvailable(s)) out.push_back(detail::simdName(s));
+    return out;
+}
 
 inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const SymmetryParams& params, cv::OutputArray PL,
                             cv::OutputArray PR, cv::OutputArray cost) {
