@@ -130,7 +130,7 @@ TEST_P(LockstepVsScalar, BitExact) {
     const Orientation orient = std::get<3>(GetParam());
     cv::RNG rng(0x10c5 + type * 97 + static_cast<int>(mask) * 13 + static_cast<int>(border) * 5 +
                 static_cast<int>(orient));
-    const double weights[][3] = {{1, 1, 1}, {2, 1, 3}, {0, 1, 1}, {0.3, 0.7, 1.1}, {0.5, 0.25, 1}, {1.0 / 3, 1, 2}};
+    const double weights[][3] = {{1, 1, 1}, {2, 1, 3}, {0, 1, 1}, {0.3, 0.7, 1.1}, {0.7, 0.7, 0.7}, {1.0 / 3, 1, 2}};
     const int cn = CV_MAT_CN(type);
     const double hi = CV_MAT_DEPTH(type) == CV_8U ? 256 : CV_MAT_DEPTH(type) == CV_16U ? 4096 : 64;
     for (int run = 0; run < 16; ++run) {

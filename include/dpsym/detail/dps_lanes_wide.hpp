@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include "dps_lockstep.hpp"
 
@@ -78,6 +79,7 @@ struct WideU16 {
         const Vec s = a + b;
         return s | (Vec)(s < a);  // wrapped around: 65535
     }
+    DPSYM_LANE static Vec sub(Vec a, Vec b) { return a - b; }  // a >= b here
     DPSYM_LANE static Vec mul(Vec w, Vec t) { return w * t; }  // w*t < 65535: exact
     DPSYM_LANE static Vec min(Vec a, Vec b) { return a < b ? a : b; }
     DPSYM_LANE static Mask lt(Vec a, Vec b) { return a < b; }
@@ -112,6 +114,7 @@ struct WideF64 {
         return (Vec)m;
     }
     DPSYM_LANE static Vec add(Vec a, Vec b) { return a + b; }
+    DPSYM_LANE static Vec sub(Vec a, Vec b) { return a - b; }
     DPSYM_LANE static Vec mul(Vec w, Vec t) {
         Vec p = w * t;
         __asm__("" : "+v"(p));  // rounded here: no fused multiply-add with the next addition

@@ -65,6 +65,7 @@ struct LanesU16 {
     static Vec load(const Elem* p) { return cv::v_load(p); }
     static Vec absdiff(const Vec& a, const Vec& b) { return cv::v_absdiff(a, b); }
     static Vec add(const Vec& a, const Vec& b) { return a + b; }  // saturating
+    static Vec sub(const Vec& a, const Vec& b) { return a - b; }  // a >= b here
     static Vec mul(const Vec& w, const Vec& t) { return cv::v_mul_wrap(w, t); }  // w*t < 65535: exact
     static Vec min(const Vec& a, const Vec& b) { return cv::v_min(a, b); }
     static Mask lt(const Vec& a, const Vec& b) { return a < b; }  // lanes all ones where a < b
@@ -84,6 +85,7 @@ struct LanesF64 {
     static Vec load(const Elem* p) { return cv::v_load(p); }
     static Vec absdiff(const Vec& a, const Vec& b) { return cv::v_absdiff(a, b); }  // |a - b|, exact as std::abs
     static Vec add(const Vec& a, const Vec& b) { return a + b; }
+    static Vec sub(const Vec& a, const Vec& b) { return a - b; }
     static Vec mul(const Vec& w, const Vec& t) {
         Vec p = w * t;
         roundedInPlace(p.val);  // no fused multiply-add with the following addition
@@ -122,22 +124,27 @@ struct LockstepWork {
     std::vector<unsigned char> bytes;
     Vec* P = nullptr;
     Vec* N = nullptr;
+    Vec* J = nullptr;  // J[j]: j in every lane (no broadcast inside the step loop)
     size_t size = 0;
 
     void reserve(size_t n) {
         if (n <= size) return;
-        bytes.assign(2 * n * sizeof(Vec) + alignof(Vec), 0);
+        bytes.assign(3 * n * sizeof(Vec) + alignof(Vec), 0);
         void* p = bytes.data();
         size_t space = bytes.size();
-        P = static_cast<Vec*>(std::align(alignof(Vec), 2 * n * sizeof(Vec), p, space));
+        P = static_cast<Vec*>(std::align(alignof(Vec), 3 * n * sizeof(Vec), p, space));
         N = P + n;
+        J = N + n;
         size = n;
     }
 };
 
 // DPS of the pixels x0 .. x0+L-1 of `row` (n[j] the effective radius of lane
 // j, 0 for lanes past the row); results into pl, pr, cost (L entries).
-template <class Lanes>
+// EqualWeights (w1 = w2 = w3 = w, the default): a cell is min(a, b, c) + w t,
+// which equals min(a + w t, b + w t, c + w t) exactly (saturation and
+// rounding are monotone), with one product and one sum instead of three.
+template <class Lanes, bool EqualWeights>
 void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const int* n, int x0,
                    LockstepWork<Lanes>& work, ushort* plOut, ushort* prOut, float* costOut) {
     using Vec = typename Lanes::Vec;
@@ -157,6 +164,8 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
     work.reserve(size);
     const Vec inf = Lanes::inf(), zero = Lanes::all(0);
     for (size_t i = 0; i < size; ++i) work.P[i] = work.N[i] = inf;
+    for (int j = 0; j <= Dmax; ++j) work.J[j] = Lanes::all(j);
+    const Vec* J = work.J;
     Vec* P = work.P + Dmax;  // P[d], d in [-Dmax, Dmax]; +inf where |d| > D of its step
     Vec* N = work.N + Dmax;
     P[0] = zero;  // C(0,0) = w3 * T(0,0) = 0: both patterns start at the pixel
@@ -175,11 +184,17 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
         return t;
     };
     auto cell = [&](const Vec& a, const Vec& b, const Vec& c, const Vec& t) {
-        return Lanes::min(Lanes::min(Lanes::add(a, Lanes::mul(w1, t)), Lanes::add(b, Lanes::mul(w2, t))),
-                          Lanes::add(c, Lanes::mul(w3, t)));
+        if constexpr (EqualWeights)
+            return Lanes::add(Lanes::min(Lanes::min(a, b), c), Lanes::mul(w1, t));
+        else
+            return Lanes::min(Lanes::min(Lanes::add(a, Lanes::mul(w1, t)), Lanes::add(b, Lanes::mul(w2, t))),
+                              Lanes::add(c, Lanes::mul(w3, t)));
     };
 
+    const Vec one = Lanes::all(1);
+    Vec kv = zero;
     for (int k = 1; k <= kmax && Lanes::any(active); ++k) {
+        kv = Lanes::add(kv, one);
         const int Dk = p.D[k];
         // (k, k-j) from the edge in: j = Dk .. 1
         for (int j = Dk; j >= 1; --j) N[j] = cell(P[j - 1], N[j + 1], P[j], transition(k, k - j));
@@ -188,10 +203,9 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
         N[0] = cell(N[-1], N[1], P[0], transition(k, k));
 
         // the cheapest border cell; ties to the first of (k,k), (k,k-1), (k-1,k), (k,k-2), ...
-        const Vec kv = Lanes::all(k);
         Vec best = N[0], bpl = kv, bpr = kv;
         for (int j = 1; j <= Dk; ++j) {
-            const Vec kj = Lanes::all(k - j);
+            const Vec kj = Lanes::sub(kv, J[j]);
             const Mask a = Lanes::lt(N[j], best);
             best = Lanes::select(a, N[j], best);
             bpl = Lanes::select(a, kv, bpl);

@@ -157,28 +157,28 @@ inline void scalarRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL,
 
 #if DPSYM_HAVE_LOCKSTEP
 // Row y of src into the kernel's padded planes.
-template <class Lanes>
-void fillLockstepRow(const cv::Mat& src, int y, bool wrap, LockstepRow<Lanes>& row) {
+template <class Lanes, class Src>
+void fillLockstepPlanes(const Src* line, int W, int cn, bool wrap, LockstepRow<Lanes>& row) {
     using Elem = typename Lanes::Elem;
-    const int W = src.cols, cn = src.channels();
-    const cv::Mat line = src.row(y);
     for (int c = 0; c < cn; ++c) {
         Elem* out = row.planes.data() + static_cast<size_t>(c) * row.stride;
-        for (int i = 0; i < row.stride; ++i) {
-            const int x = i - row.pad;
-            if (x < 0 || x >= W) {
-                if (!wrap) {
-                    out[i] = 0;
-                    continue;
-                }
-            }
-            const int xs = ((x % W) + W) % W;
-            switch (src.depth()) {
-                case CV_8U: out[i] = static_cast<Elem>(line.ptr<uchar>()[xs * cn + c]); break;
-                case CV_16U: out[i] = static_cast<Elem>(line.ptr<ushort>()[xs * cn + c]); break;
-                default: out[i] = static_cast<Elem>(line.ptr<float>()[xs * cn + c]); break;
-            }
-        }
+        Elem* mid = out + row.pad;
+        for (int x = 0; x < W; ++x) mid[x] = static_cast<Elem>(line[x * cn + c]);
+        // the pads: the row continued circularly under wrap, zeros under clip
+        const int right = row.stride - row.pad - W;
+        for (int i = 1; i <= row.pad; ++i) mid[-i] = wrap ? mid[((-i) % W + W) % W] : Elem(0);
+        for (int i = 0; i < right; ++i) mid[W + i] = wrap ? mid[i % W] : Elem(0);
+    }
+}
+
+// Row y of src into the kernel's padded planes.
+template <class Lanes>
+void fillLockstepRow(const cv::Mat& src, int y, bool wrap, LockstepRow<Lanes>& row) {
+    const int W = src.cols, cn = src.channels();
+    switch (src.depth()) {
+        case CV_8U: return fillLockstepPlanes(src.ptr<uchar>(y), W, cn, wrap, row);
+        case CV_16U: return fillLockstepPlanes(src.ptr<ushort>(y), W, cn, wrap, row);
+        default: return fillLockstepPlanes(src.ptr<float>(y), W, cn, wrap, row);
     }
 }
 
@@ -204,6 +204,7 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
     row.stride = blocks * L + 2 * row.pad;
     row.planes.resize(static_cast<size_t>(row.stride) * cn);
     LockstepWork<Lanes> work;
+    const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
     ushort pl[L], pr[L];
     float c[L];
     int n[L];
@@ -212,7 +213,8 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
         for (int b = 0; b < blocks; ++b) {
             const int x0 = b * L;
             for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(job.p, x0 + j, W) : 0;
-            lockstepBlock(row, job.lp, n, x0, work, pl, pr, c);
+            if (equal) lockstepBlock<Lanes, true>(row, job.lp, n, x0, work, pl, pr, c);
+            else lockstepBlock<Lanes, false>(row, job.lp, n, x0, work, pl, pr, c);
             const int m = std::min(L, W - x0);
             std::copy_n(pl, m, job.PL.ptr<ushort>(y) + x0);
             std::copy_n(pr, m, job.PR.ptr<ushort>(y) + x0);
