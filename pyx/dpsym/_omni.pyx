@@ -206,6 +206,20 @@ cdef CPreprocessParams* _preprocess_params(obj, what="params") except NULL:
     return <CPreprocessParams*>params_struct(obj, "PreprocessParams", what)
 
 
+ctypedef fused CModel:
+    CHyperbolicMirror
+    CUnifiedModel
+
+
+cdef object _project(CModel m, points, str name):
+    """Image points (..., 2) of 3-D points (..., 3) under the model `m` (a copy)."""
+    cdef Points p
+    arr, out = _points(points, 3, 2, name, &p)
+    with nogil:
+        projectPoints(m, p.src, p.dst, p.n)
+    return out
+
+
 # ---------------------------------------------------------------- region
 
 class MirrorRegion(Params):
@@ -282,12 +296,7 @@ class HyperbolicMirror(Params):
         axis towards the mirror, X and Y along the image x and y axes. NaN
         where the point is not visible (sin(elevation) >= xi).
         """
-        cdef Points p
-        arr, out = _points(world_points, 3, 2, "world_points", &p)
-        cdef CHyperbolicMirror m = _hyperbolic(self)[0]
-        with nogil:
-            projectPoints(m, p.src, p.dst, p.n)
-        return out
+        return _project(_hyperbolic(self)[0], world_points, "world_points")
 
 
 class UnifiedModel(Params):
@@ -324,12 +333,7 @@ class UnifiedModel(Params):
 
     def project(self, directions):
         """Image points (..., 2) of directions (..., 3); NaN where not visible."""
-        cdef Points p
-        arr, out = _points(directions, 3, 2, "directions", &p)
-        cdef CUnifiedModel u = _unified(self)[0]
-        with nogil:
-            projectPoints(u, p.src, p.dst, p.n)
-        return out
+        return _project(_unified(self)[0], directions, "directions")
 
     def unproject(self, points):
         """Unit directions (..., 3) of image points (..., 2); NaN where none."""
@@ -437,10 +441,6 @@ cdef object _wrap_preprocess_params(const CPreprocessParams& c):
 
 # ---------------------------------------------------------------- remapper
 
-_PANORAMA_KEYS = ("width", "height", "min_elevation", "max_elevation", "rows", "azimuth_offset",
-                  "flip", "fill", "interpolation")
-
-
 cdef class PanoramaRemapper:
     """The 360-degree panorama of raw catadioptric frames of ``image_size``
     (width, height), for a :class:`HyperbolicMirror`, :class:`UnifiedModel` or
@@ -459,15 +459,7 @@ cdef class PanoramaRemapper:
     cdef CRemapper r
 
     def __init__(self, model, image_size, params=None, *, region=None, **geometry):
-        unknown = set(geometry) - set(_PANORAMA_KEYS)
-        if unknown:
-            raise TypeError(f"unknown keyword(s) {', '.join(sorted(unknown))}; the geometry keywords "
-                            f"are {', '.join(_PANORAMA_KEYS)}")
-        if params is None:
-            params = PanoramaParams(**geometry)
-        elif geometry:
-            raise TypeError("pass either params or geometry keywords, not both "
-                            f"(got params and {', '.join(geometry)})")
+        params = PanoramaParams._given(params, geometry, "geometry")
         cdef CMirrorModel m = _to_model(model)
         w, h = _image_size(image_size)
         cdef CMirrorRegion reg
@@ -580,23 +572,13 @@ cdef PanoramaRemapper _wrap_remapper(const CRemapper& r):
 
 # ---------------------------------------------------------------- pre-processing
 
-_PREPROCESS_KEYS = ("grayscale", "extract_region", "median", "median_ksize", "equalize")
-
-
 def preprocess(frame, region, params=None, **steps):
     """The paper's pre-processing of a raw frame (uint8, (H, W) or (H, W, 3) BGR):
     (grey,) mirror region extraction, median filter, histogram equalisation
     over the region. ``params``: a :class:`PreprocessParams`, or its keywords.
     ``region``: a :class:`MirrorRegion` (used by extraction and equalisation;
     may be None when both are off)."""
-    unknown = set(steps) - set(_PREPROCESS_KEYS)
-    if unknown:
-        raise TypeError(f"unknown keyword(s) {', '.join(sorted(unknown))}; the step keywords are "
-                        f"{', '.join(_PREPROCESS_KEYS)}")
-    if params is None:
-        params = PreprocessParams(**steps)
-    elif steps:
-        raise TypeError("pass either params or step keywords, not both")
+    params = PreprocessParams._given(params, steps, "step")
     cdef CPreprocessParams p = _preprocess_params(params)[0]
     cdef CMirrorRegion reg
     if region is not None:

@@ -229,6 +229,21 @@ class Params(ParamsBase):
         """Raise ValueError/TypeError naming the first invalid field."""
         _validate(self)
 
+    @classmethod
+    def _given(cls, params, keywords, what):
+        """`params`, or a new one from `keywords` (this class's fields) when it
+        is None: how a function takes its parameters one way or the other."""
+        unknown = set(keywords) - set(cls._names)
+        if unknown:
+            raise TypeError(f"unknown keyword(s) {', '.join(sorted(unknown))}; the {what} keywords "
+                            f"are {', '.join(cls._names)}")
+        if params is None:
+            return cls(**keywords)
+        if keywords:
+            raise TypeError(f"pass either params or {what} keywords, not both "
+                            f"(got params and {', '.join(keywords)})")
+        return params
+
     def save(self, path):
         """Write to an OpenCV FileStorage file (.yml, .xml, .json by the
         extension), readable by the C++ struct's loader."""
