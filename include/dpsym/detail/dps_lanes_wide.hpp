@@ -75,10 +75,9 @@ struct WideU16 {
         return v;
     }
     DPSYM_LANE static Vec absdiff(Vec a, Vec b) { return a > b ? a - b : b - a; }
-    DPSYM_LANE static Vec add(Vec a, Vec b) {
-        const Vec s = a + b;
-        return s | (Vec)(s < a);  // wrapped around: 65535
-    }
+    // min(a + b, 65535) = b + min(a, 65535 - b): two operations after ~b, which
+    // does not depend on a (the kernel passes the running cost as a)
+    DPSYM_LANE static Vec add(Vec a, Vec b) { return b + min(a, ~b); }
     DPSYM_LANE static Vec sub(Vec a, Vec b) { return a - b; }  // a >= b here
     DPSYM_LANE static Vec mul(Vec w, Vec t) { return w * t; }  // w*t < 65535: exact
     DPSYM_LANE static Vec min(Vec a, Vec b) { return a < b ? a : b; }
