@@ -330,13 +330,18 @@ def big_panorama(seed, shape=(240, 720)):
     return np.random.default_rng(seed).integers(0, 256, shape).astype(np.uint8)
 
 
-def test_gil_is_released():
+def test_gil_is_released(monkeypatch):
+    # the reference kernel keeps one call long (the SIMD kernels take a few ms,
+    # too short for a ticker that wakes every millisecond to tell)
+    monkeypatch.setenv("DPSYM_KERNEL", "scalar")
     pano = big_panorama(1)
     p = dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(threshold=400, mask="none",
                                                            max_radius=24, border="wrap"))
-    assert ticks_during(lambda: dpsym.SignaturePipeline(p).compute(pano))[0] > 5
-    det = dpsym.MotionDetector(p)
-    assert ticks_during(lambda: det.apply(pano))[0] > 5
+    for call in (lambda: dpsym.SignaturePipeline(p).compute(pano), lambda: det.apply(pano)):
+        det = dpsym.MotionDetector(p)
+        ticks, seconds, _ = ticks_during(call)
+        assert seconds > 0.03, f"the call took only {seconds * 1e3:.1f} ms: too short to tell"
+        assert ticks > 5, f"{ticks} ticks in {seconds * 1e3:.0f} ms"
 
 
 def test_threads_share_a_detector_safely():

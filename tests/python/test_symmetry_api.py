@@ -170,11 +170,15 @@ def test_concurrent_calls_give_identical_results():
         assert np.array_equal(r, expected[k % 4])
 
 
-def test_gil_is_released_during_the_call():
+def test_gil_is_released_during_the_call(monkeypatch):
     # While one thread runs a long DPS call, another keeps running Python code.
+    # The reference kernel keeps the call long enough to tell (the SIMD ones
+    # take a few ms).
+    monkeypatch.setenv("DPSYM_KERNEL", "scalar")
     img = random_image(9, (300, 400))
     ticks, seconds, _ = ticks_during(
         lambda: dpsym.symmetry(img, threshold=400, mask="none", max_radius=20))
+    assert seconds > 0.03, f"the call took only {seconds * 1e3:.1f} ms: too short to tell"
     assert ticks > 5, f"{ticks} ticks in {seconds * 1e3:.0f} ms"
 
 
