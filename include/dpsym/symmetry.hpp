@@ -112,7 +112,8 @@ inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const Symmetr
 
 // The DPS kernels this program can run on this CPU, narrowest first:
 // "scalar" (the reference), "simd128" (SSE2 / NEON), and on x86_64 with GCC
-// "avx2", "avx512" where the CPU has them. The widest runs by default;
+// "avx2", "avx512" where the CPU has them. The widest runs by default
+// (AVX-512 only when asked for by name: not yet run on hardware);
 // DPSYM_KERNEL=<name> in the environment picks one (docs/choices.md#kernels).
 inline std::vector<std::string> availableKernels();
 

@@ -75,7 +75,8 @@ class SymmetryParams(Params):
 def available_kernels():
     """The DPS kernels this machine can run, narrowest first: ``"scalar"`` (the
     reference), ``"simd128"`` (SSE2 / NEON) and, on x86_64 CPUs that have them,
-    ``"avx2"`` and ``"avx512"``. The widest runs by default; the environment
+    ``"avx2"`` and ``"avx512"``. The widest runs by default (AVX-512 only when
+    asked for by name, until it has run on such a CPU); the environment
     variable ``DPSYM_KERNEL`` picks one. All give the same result, bit for bit."""
     return [k.decode() for k in cppAvailableKernels()]
 

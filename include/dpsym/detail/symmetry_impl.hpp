@@ -51,7 +51,8 @@ inline int effectiveRadius(const SymmetryParams& p, int x, int W) {
 // Which kernel runs: the numeric mode (scalar reference, lockstep on uint16
 // or double lanes) and the lane width. DPSYM_KERNEL in the environment:
 // "scalar" (the reference), "simd128", "avx2" or "avx512" (that width, an
-// error where the CPU or build has none), "auto" or unset (the widest there is).
+// error where the CPU or build has none), "auto" or unset (the widest there
+// is, AVX-512 only by name for now).
 enum class Kernel { Scalar, LockstepDouble, LockstepU16 };
 enum class Simd { Scalar, V128, Avx2, Avx512 };
 
@@ -88,7 +89,9 @@ inline Simd simdLevel() {
     const char* e = std::getenv("DPSYM_KERNEL");
     const std::string want = e ? e : "";
     if (want.empty() || want == "auto") {
-        for (Simd s : {Simd::Avx512, Simd::Avx2, Simd::V128})
+        // AVX-512 is built and tested where a CPU has it, but has not yet run
+        // on one of ours: until it has, "auto" stops at AVX2 (opt in by name)
+        for (Simd s : {Simd::Avx2, Simd::V128})
             if (simdAvailable(s)) return s;
         return Simd::Scalar;
     }
