@@ -99,6 +99,37 @@ struct LanesF64 {
     static void store(Elem* p, const Vec& v) { cv::v_store(p, v); }
 };
 
+// Two vectors of Lanes side by side: twice the lanes, and two independent
+// dependency chains for the CPU to overlap.
+template <class Lanes>
+struct Twice {
+    struct Vec {
+        typename Lanes::Vec a, b;
+    };
+    struct Mask {
+        typename Lanes::Mask a, b;
+        Mask operator&(const Mask& o) const { return {a & o.a, b & o.b}; }
+    };
+    using Elem = typename Lanes::Elem;
+    static constexpr int kLanes = 2 * Lanes::kLanes;
+    static Vec all(double v) { return {Lanes::all(v), Lanes::all(v)}; }
+    static Vec inf() { return {Lanes::inf(), Lanes::inf()}; }
+    static Vec load(const Elem* p) { return {Lanes::load(p), Lanes::load(p + Lanes::kLanes)}; }
+    static Vec absdiff(Vec x, Vec y) { return {Lanes::absdiff(x.a, y.a), Lanes::absdiff(x.b, y.b)}; }
+    static Vec add(Vec x, Vec y) { return {Lanes::add(x.a, y.a), Lanes::add(x.b, y.b)}; }
+    static Vec sub(Vec x, Vec y) { return {Lanes::sub(x.a, y.a), Lanes::sub(x.b, y.b)}; }
+    static Vec mul(Vec x, Vec y) { return {Lanes::mul(x.a, y.a), Lanes::mul(x.b, y.b)}; }
+    static Vec min(Vec x, Vec y) { return {Lanes::min(x.a, y.a), Lanes::min(x.b, y.b)}; }
+    static Mask lt(Vec x, Vec y) { return {Lanes::lt(x.a, y.a), Lanes::lt(x.b, y.b)}; }
+    static Mask le(Vec x, Vec y) { return {Lanes::le(x.a, y.a), Lanes::le(x.b, y.b)}; }
+    static Vec select(Mask m, Vec x, Vec y) { return {Lanes::select(m.a, x.a, y.a), Lanes::select(m.b, x.b, y.b)}; }
+    static bool any(Mask m) { return Lanes::any(m.a) || Lanes::any(m.b); }
+    static void store(Elem* p, Vec v) {
+        Lanes::store(p, v.a);
+        Lanes::store(p + Lanes::kLanes, v.b);
+    }
+};
+
 // One row, laid out for the kernel: each channel a plane of Elem, padded by
 // `pad` elements on both sides (circular copies under wrap, zeros under clip:
 // a lane never reads past its own radius, lanes past the row are discarded).

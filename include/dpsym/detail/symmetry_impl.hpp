@@ -230,18 +230,18 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
 // The same compiled for AVX2 / AVX-512BW: flatten inlines the whole kernel
 // here, so only these functions use those instructions (dps_lanes_wide.hpp).
 __attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2U16(const LockstepJob& j, int a, int b) {
-    lockstepRange<WideU16<32>>(j, a, b);
+    lockstepRange<Twice<WideU16<32>>>(j, a, b);
 }
 __attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2F64(const LockstepJob& j, int a, int b) {
-    lockstepRange<WideF64<32>>(j, a, b);
+    lockstepRange<Twice<WideF64<32>>>(j, a, b);
 }
 __attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512U16(const LockstepJob& j, int a,
                                                                                        int b) {
-    lockstepRange<WideU16<64>>(j, a, b);
+    lockstepRange<Twice<WideU16<64>>>(j, a, b);
 }
 __attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512F64(const LockstepJob& j, int a,
                                                                                        int b) {
-    lockstepRange<WideF64<64>>(j, a, b);
+    lockstepRange<Twice<WideF64<64>>>(j, a, b);
 }
 #endif
 
@@ -254,7 +254,7 @@ inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
     if (s == Simd::Avx2) return u16 ? lockstepRangeAvx2U16 : lockstepRangeAvx2F64;
 #endif
     (void)s;
-    return u16 ? lockstepRange<LanesU16> : lockstepRange<LanesF64>;
+    return u16 ? lockstepRange<Twice<LanesU16>> : lockstepRange<Twice<LanesF64>>;
 }
 
 inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, cv::Mat& PL, cv::Mat& PR,
