@@ -33,19 +33,6 @@
 
 namespace dpsym {
 
-namespace detail {
-template <typename P>
-void writeStageNode(cv::FileStorage& fs, const char* name, const P& p) {
-    fs << name << "{";
-    p.write(fs);
-    fs << "}";
-}
-template <typename P>
-void readStageNode(const cv::FileNode& root, const char* name, P& p) {
-    const cv::FileNode node = root[name];
-    if (!node.empty()) p.read(node);
-}
-}  // namespace detail
 
 // The parameters of every stage from a panorama to its signature. The DPS
 // border defaults to wrap here (a 360-degree panorama), and the axes and
@@ -177,11 +164,11 @@ struct MotionDetectorParams {
     }
     void read(const cv::FileNode& root) {
         pipeline.read(root);
-        detail::readStageNode(root, "motion", motion);
+        if (!root["motion"].empty()) detail::readNode(root["motion"], motion);
     }
     void write(cv::FileStorage& fs) const {
         pipeline.write(fs);
-        detail::writeStageNode(fs, "motion", motion);
+        detail::writeNode(fs, "motion", motion);
     }
 };
 

@@ -78,10 +78,17 @@ inline bool simdAvailable(Simd s) {
     }
 }
 
+// The widths this program can run here, narrowest first.
+inline std::vector<Simd> availableSimd() {
+    std::vector<Simd> out;
+    for (Simd s : {Simd::Scalar, Simd::V128, Simd::Avx2, Simd::Avx512})
+        if (simdAvailable(s)) out.push_back(s);
+    return out;
+}
+
 inline std::string availableKernelList() {
     std::string a;
-    for (Simd s : {Simd::Scalar, Simd::V128, Simd::Avx2, Simd::Avx512})
-        if (simdAvailable(s)) a += std::string(a.empty() ? "" : ", ") + simdName(s);
+    for (Simd s : availableSimd()) a += std::string(a.empty() ? "" : ", ") + simdName(s);
     return a;
 }
 
@@ -107,12 +114,16 @@ inline Simd simdLevel() {
                "'avx512'; got '%s'", e);
 }
 
-inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
-    if (simdLevel() == Simd::Scalar || p.mask == MaskType::Custom) return Kernel::Scalar;
+// The numeric mode for `simd` (simdLevel(): read once per call).
+inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, Simd simd) {
+    if (simd == Simd::Scalar || p.mask == MaskType::Custom) return Kernel::Scalar;
     const double wmax = std::max({p.w1, p.w2, p.w3});
     const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
     if (depth == CV_8U && integral && p.threshold + wmax * 255.0 * cn < 65535.0) return Kernel::LockstepU16;
     return Kernel::LockstepDouble;
+}
+inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
+    return chooseKernel(p, depth, cn, simdLevel());
 }
 
 // D[k], k = 0..n: the valid cells of step k are exactly |l - r| <= D[k]
@@ -257,14 +268,14 @@ inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
     return u16 ? lockstepRange<Twice<LanesU16>> : lockstepRange<Twice<LanesF64>>;
 }
 
-inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, cv::Mat& PL, cv::Mat& PR,
-                         cv::Mat& cost) {
+inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, Simd simd, cv::Mat& PL,
+                         cv::Mat& PR, cv::Mat& cost) {
     const int nmax = maxEffectiveRadius(p, src.cols);
     LockstepJob job{src, p,
                     LockstepParams{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap,
                                    bandOfSteps(cellMask(p), std::max(nmax, 0))},
                     nmax, PL, PR, cost};
-    const LockstepRangeFn run = lockstepFunction(k, simdLevel());
+    const LockstepRangeFn run = lockstepFunction(k, simd);
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) { run(job, rows.start, rows.end); });
 }
 #endif
@@ -273,9 +284,10 @@ inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, 
 // src is validated; the outputs are allocated by the caller.
 inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
                          cv::Mat& cost) {
-    const Kernel k = chooseKernel(p, src.depth(), src.channels());
+    const Simd simd = simdLevel();
+    const Kernel k = chooseKernel(p, src.depth(), src.channels(), simd);
 #if DPSYM_HAVE_LOCKSTEP
-    if (k != Kernel::Scalar) return lockstepRows(src, p, k, PL, PR, cost);
+    if (k != Kernel::Scalar) return lockstepRows(src, p, k, simd, PL, PR, cost);
 #endif
     scalarRows(src, p, PL, PR, cost);
 }
@@ -284,8 +296,7 @@ inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& P
 
 inline std::vector<std::string> availableKernels() {
     std::vector<std::string> out;
-    for (detail::Simd s : {detail::Simd::Scalar, detail::Simd::V128, detail::Simd::Avx2, detail::Simd::Avx512})
-        if (detail::simdAvailable(s)) out.push_back(detail::simdName(s));
+    for (detail::Simd s : detail::availableSimd()) out.push_back(detail::simdName(s));
     return out;
 }
 
