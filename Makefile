@@ -1,5 +1,6 @@
 # dpsym: every set-up step and test from a fresh Debian 12 machine.
-#   make demo   symmetry image, panorama and signature of the embedded sample
+#   make demo   a simulated person walking round the robot, found by symmetry
+#               signatures: the paper's figures and the accuracy against MOG2
 #   make test   C++ unit tests, the same under ASan+UBSan, the CMake consumer
 #               under ctest, and pytest on the installed Python module
 VENV  := .venv
@@ -55,6 +56,7 @@ python: bootstrap
 
 test-python: python cpp
 	DPSYM_SYMMETRY_TOOL=$(CURDIR)/$(BUILD)/cpp/src/dpsym-symmetry \
+	  DPSYM_TRACK_TOOL=$(CURDIR)/$(BUILD)/cpp/src/dpsym-track \
 	  $(PY) -m pytest tests/python -q -p no:cacheprovider
 
 test: test-cpp test-sanitize test-cmake test-python
@@ -66,8 +68,7 @@ stub: python
 	$(PY) -m pip install -q --no-build-isolation -Cbuild-dir=$(BUILD)/python .
 
 demo: python
-	$(PY) -m dpsym.demo --output $(BUILD)/demo
-	$(PY) -m dpsym.omni_demo --output $(BUILD)/demo
+	$(VENV)/bin/dpsym demo --output $(BUILD)/demo
 
 # Benchmarks (bench/run.py): DPS kernels and threads, the pipeline and its
 # peers; prints the tables and writes docs/BENCHMARKS.md. The benchmark-only

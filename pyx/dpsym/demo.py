@@ -1,54 +1,170 @@
-"""``python -m dpsym.demo``: the DPS symmetry image of the embedded sample.
+"""``dpsym demo`` (also ``python -m dpsym.demo``): a person walking around a
+robot, found by symmetry signatures, with the paper's figures as output.
 
-Reads the catadioptric sample picture that ships with the package (OpenCV's
-ccalib sample, Apache-2.0, see ``data/NOTICE``), or ``--input``, as grey,
-computes S with the given parameters and writes ``symmetry.png`` (S scaled to
-0..255) and ``symmetry_overlay.png`` (S over the picture) to ``--output``.
+1. :mod:`dpsym.simulate` renders raw frames of a hyperboloidal-mirror camera
+   in a furnished room with a person walking round it (``--scenario``); the
+   first three frames, of the empty room, are the reference.
+2. The whole pipeline runs from the raw frames: front end (mirror region,
+   median, equalisation, remap), DPS, axes, hysteresis, signature, motion ROI;
+   OpenCV MOG2 runs on the same panoramas as the baseline.
+3. Written to ``--output``: ``fig9_panel.png`` (panorama, symmetry image,
+   axes after non-maxima suppression, signature: the paper's Fig. 9),
+   ``fig9_sample.png`` (the same for the real catadioptric sample that ships
+   with the package), ``fig10.mp4`` (the paper's Fig. 10: error bars, ROI,
+   bearing; MOG2's ROI outlined in orange, the true person marked in yellow
+   on top), ``contact_sheet.png`` (eight of those frames), ``error_plot.png``
+   (reference and frame signatures, their squared error, the truth and the
+   ROI), ``raw.mp4`` + ``raw.csv`` (the simulated input and its truth, for
+   ``dpsym track raw.mp4 --truth raw.csv``), ``track.csv`` and ``summary.md``
+   (the hit rates of both methods against the ground truth).
 """
+
+from __future__ import annotations
 
 import argparse
 import os
 import sys
+import time
 from importlib import resources
 
 import cv2
 import numpy as np
 
-from ._symmetry import SymmetryParams, symmetry
+__all__ = ["sample_path", "run", "main"]
 
 
-def sample_path():
-    """Path of the embedded catadioptric sample image."""
+def sample_path() -> str:
+    """Path of the embedded catadioptric sample image (OpenCV's ccalib sample, Apache-2.0, see data/NOTICE)."""
     return str(resources.files("dpsym") / "data" / "catadioptric_sample.jpg")
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m dpsym.demo", description=__doc__.splitlines()[0])
-    ap.add_argument("--input", default=sample_path(), help="image file (default: embedded sample)")
-    ap.add_argument("--output", default="dpsym-demo", help="output folder")
-    ap.add_argument("--params", help="parameter file written by SymmetryParams.save")
-    args = ap.parse_args(argv)
+class _Frames:
+    """Simulated frames as the track job's frame source."""
 
-    img = cv2.imread(args.input, cv2.IMREAD_GRAYSCALE)
-    if img is None:
-        ap.error(f"cannot read image {args.input}")
-    params = SymmetryParams.load(args.params) if args.params else SymmetryParams()
-    res = symmetry(img, params)
+    kind = "simulation"
 
-    os.makedirs(args.output, exist_ok=True)
-    s8 = cv2.normalize(res.S, None, 0, 255, cv2.NORM_MINMAX, cv2.CV_8U)
-    sym_path = os.path.join(args.output, "symmetry.png")
-    cv2.imwrite(sym_path, s8)
-    overlay = cv2.addWeighted(cv2.cvtColor(img, cv2.COLOR_GRAY2BGR), 0.5,
-                              cv2.applyColorMap(s8, cv2.COLORMAP_INFERNO), 0.5, 0)
-    overlay_path = os.path.join(args.output, "symmetry_overlay.png")
-    cv2.imwrite(overlay_path, overlay)
-    print(f"input    {args.input} ({img.shape[1]}x{img.shape[0]})")
-    print(f"params   {params}")
-    print(f"S        min {int(res.S.min())}, mean {float(res.S.mean()):.2f}, max {int(res.S.max())}")
-    print(f"wrote    {os.path.abspath(sym_path)}")
-    print(f"wrote    {os.path.abspath(overlay_path)}")
+    def __init__(self, sim):
+        self.sim, self.name = sim, "simulation"
+        self.count, self.fps = len(sim), sim.fps
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        pass
+
+    def __iter__(self):
+        for f in self.sim:
+            yield f.index, f.time, f.image
+
+
+def run(a) -> int:
+    from . import figures, simulate
+    from . import track as track_mod
+    from . import MotionDetector, MotionParams, PipelineParams, SignaturePipeline
+    from .cli import UsageError, polar_front_end, run_track
+
+    if a.scenario not in simulate.SCENARIOS:
+        raise UsageError(f"dpsym demo: unknown scenario {a.scenario!r}; one of {', '.join(simulate.SCENARIOS)}")
+    if a.frames is not None and a.frames < 4:
+        raise UsageError(f"dpsym demo: --frames must be at least 4, got {a.frames}")
+    out = a.output
+    os.makedirs(out, exist_ok=True)
+    t_start = time.perf_counter()
+
+    sim = simulate.scenario(a.scenario, seed=a.seed, frames=a.frames)
+    cam = sim.camera
+    fe = cam.front_end()
+    raw_path = os.path.join(out, "raw.mp4")
+    sim.write_video(raw_path, progress=not a.quiet)  # and its truth beside it, raw.csv
+    truth = track_mod.read_truth(os.path.join(out, "raw.csv"))
+
+    pp = PipelineParams()
+    mp = MotionParams(reference_frames=3, smoothing=4)  # the first frames are of the empty room
+    det = MotionDetector(pp, mp)
+    ref_pano = fe(sim.render(0).image)
+    kept = {}
+    picks = set(np.linspace(0, len(sim) - 1, 8).round().astype(int).tolist())
+
+    def on_frame(i, frame, pano, res, img):
+        if i in picks:
+            kept[i] = img
+
+    res = run_track(_Frames(sim), det, lambda frame: fe, csv_path=os.path.join(out, "track.csv"),
+                    video_path=os.path.join(out, "fig10.mp4"), truth=truth, baseline=True,
+                    reference_clip=None, quiet=a.quiet, on_frame=on_frame)
+
+    # Fig. 9: the frame of the run where person 0 is nearest the front (bearing 0) and visible
+    rows = res["rows"]
+    visible = [r for r in rows if r.get("truth_bearing") is not None]
+    pick = min(visible, key=lambda r: abs(r["truth_bearing"]))["frame"] if visible else len(sim) // 2
+    frame = sim.render(pick)
+    pr = SignaturePipeline(pp, front_end=fe).compute(frame.image)
+    title = f"simulated frame {pick}: person 0 at {rows[pick].get('truth_bearing') or 0:+.1f} deg"
+    cv2.imwrite(os.path.join(out, "fig9_panel.png"),
+                figures.fig9_panel(pr.panorama, pr.symmetry, pr.axes, pr.signature, pr.hysteresis, title=title))
+
+    # the error plot of the same frame: reference and frame signatures, error, truth and ROI
+    ref_sig = det.reference
+    err = (ref_sig - pr.signature) ** 2
+    W = pr.signature.size
+    markers = []
+    r = rows[pick]
+    if r.get("truth_bearing") is not None:
+        markers.append((r["truth_bearing"], "person 0", (0, 170, 230)))
+    if r.get("bearing") is not None:
+        markers.append((r["bearing"], "ROI", (0, 160, 0)))
+    top = figures.plot([(ref_sig, "reference (empty room)", (120, 120, 120)),
+                        (pr.signature, f"frame {pick}", (0, 0, 200))], W + 68, 190, y_label="signature",
+                       title="signatures", markers=markers, plot_width=W)
+    bottom = figures.plot([(err, "squared error", (0, 0, 220))], W + 68, 170, y_label="error",
+                          title="error (reference - signature)^2", markers=markers, plot_width=W)
+    cv2.imwrite(os.path.join(out, "error_plot.png"), np.vstack([top, bottom]))
+
+    # contact sheet of eight Fig. 10 frames
+    sheet = figures.contact_sheet([kept[i] for i in sorted(kept)], columns=2,
+                                  title=f"dpsym demo, scenario {a.scenario}: green ROI, red error, "
+                                        f"yellow truth, orange MOG2")
+    cv2.imwrite(os.path.join(out, "contact_sheet.png"), sheet)
+
+    # Fig. 9 of the real sample image (no calibration: polar unwrap of the rim found)
+    sample = cv2.imread(sample_path(), cv2.IMREAD_COLOR)
+    if sample is None:
+        raise OSError(f"cannot read the embedded sample {sample_path()}")
+    sfe = polar_front_end(sample)
+    sr = SignaturePipeline(pp, front_end=sfe).compute(sample)
+    cv2.imwrite(os.path.join(out, "fig9_sample.png"),
+                figures.fig9_panel(sr.panorama, sr.symmetry, sr.axes, sr.signature, sr.hysteresis,
+                                   title="real catadioptric sample (OpenCV ccalib, Apache-2.0), polar unwrap"))
+    cv2.imwrite(os.path.join(out, "reference_panorama.png"), ref_pano)
+
+    table = track_mod.summarise(res["summaries"])
+    lines = [f"# dpsym demo: scenario {a.scenario} ({simulate.SCENARIOS[a.scenario]})", "",
+             f"{len(sim)} simulated frames of {cam.image_size[0]}x{cam.image_size[1]} at {sim.fps:g} fps, seed "
+             f"{a.seed}; panorama {fe.panorama.width}x{fe.panorama.height}; reference: the first 3 frames (the empty "
+             f"room); motion smoothing {mp.smoothing}, ROI {mp.roi_width} columns. A hit: the ROI's columns "
+             f"overlap the person's angular extent ({uname()}).", "", table, "",
+             f"Time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
+             f"{res['ms_dps']:.2f} ms, MOG2 {res['ms_mog2']:.2f} ms.", ""]
+    files = ["fig9_panel.png", "fig9_sample.png", "fig10.mp4", "contact_sheet.png", "error_plot.png", "raw.mp4",
+             "raw.csv", "track.csv", "summary.md"]
+    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as fh:
+        fh.write("\n".join(lines))
+    print("\n".join(lines))
+    for name in files:
+        print(f"wrote  {os.path.abspath(os.path.join(out, name))}")
+    print(f"demo done in {time.perf_counter() - t_start:.1f} s; the figures are in {os.path.abspath(out)}")
     return 0
+
+
+def uname() -> str:
+    import platform
+    return f"{platform.machine()}, {os.cpu_count()} cores"
+
+
+def main(argv=None) -> int:
+    from .cli import main as cli_main
+    return cli_main(["demo", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -26,8 +26,7 @@ import time
 import cv2
 import numpy as np
 
-from ._omni import MirrorRegion, OmniFrontEnd, PanoramaParams, PolarUnwrap, estimate_mirror_region
-from ._signature import SignaturePipeline
+from . import OmniFrontEnd, PanoramaParams, PolarUnwrap, SignaturePipeline, estimate_mirror_region
 from .demo import sample_path
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 9]

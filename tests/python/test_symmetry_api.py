@@ -294,7 +294,10 @@ def test_installed_distribution_carries_only_the_python_package():
     files = [str(f) for f in metadata.files("dpsym")]
     assert any(f.startswith("dpsym/_symmetry") for f in files)
     assert "dpsym/data/catadioptric_sample.jpg" in files
-    leaked = [f for f in files if f.endswith((".hpp", ".h", ".pc", ".cmake"))
+    script = "../../../bin/dpsym"  # the console script, the one file outside the package
+    assert script in files
+    leaked = [f for f in files if f != script and (
+              f.endswith((".hpp", ".h", ".pc", ".cmake"))
               or f.startswith(("include/", "bin/", "share/", "../"))
-              or "dpsym-symmetry" in f or "test_" in f]
+              or "dpsym-symmetry" in f or "dpsym-track" in f or "test_" in f)]
     assert not leaked, leaked

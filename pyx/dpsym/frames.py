@@ -1,0 +1,253 @@
+"""Frame sources and sinks of the command line: one image, an image folder, a
+video file or a camera, read as numpy arrays with cv2; videos and CSV files
+written so that what was done before a failure is kept.
+
+    from dpsym.frames import open_frames
+    with open_frames("walk.mp4") as src:
+        for index, time, frame in src:   # frame: HxWx3 uint8 BGR (grey with grey=True)
+            ...
+
+Errors: :class:`InputError` for an input that cannot be opened at all (a bad
+path, an unreadable first frame: the caller's mistake), :class:`StreamError`
+for a stream that fails after it started (a truncated or corrupt video, a
+frame of another size, a camera that stops delivering), with the frame index.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from typing import Iterator, Optional, Sequence
+
+import cv2
+import numpy as np
+
+__all__ = ["InputError", "StreamError", "FrameSource", "open_frames", "VideoSink", "CsvSink",
+           "IMAGE_EXTENSIONS", "VIDEO_EXTENSIONS"]
+
+IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp")
+VIDEO_EXTENSIONS = (".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv")
+
+
+class InputError(ValueError):
+    """The input cannot be used at all (bad path, nothing decodable)."""
+
+
+class StreamError(RuntimeError):
+    """The stream failed after it started; ``frame`` is the index that failed."""
+
+    def __init__(self, message: str, frame: int):
+        super().__init__(message)
+        self.frame = frame
+
+
+class FrameSource:
+    """Frames with their index and time (seconds, or None when unknown).
+
+    ``kind`` is "image", "folder", "video" or "camera"; ``count`` the number
+    of frames when known (the container's declared count for a video);
+    ``fps`` the frame rate when known. Every frame has the size and channel
+    count of the first; another size raises :class:`StreamError`.
+    """
+
+    def __init__(self, kind: str, name: str, *, paths: Sequence[str] = (), capture=None,
+                 fps: Optional[float] = None, count: Optional[int] = None, grey: bool = False,
+                 color: Optional[bool] = True, limit: Optional[int] = None):
+        self.kind, self.name, self.grey, self.color = kind, name, grey, color
+        self._paths, self._cap = list(paths), capture
+        self.fps = fps if fps and fps > 0 else None
+        self.count = count if count and count > 0 else None
+        if limit is not None:
+            self.count = min(self.count, limit) if self.count is not None else limit
+        self._limit = limit
+        self.shape: Optional[tuple] = None
+
+    def __enter__(self) -> "FrameSource":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._cap is not None:
+            self._cap.release()
+            self._cap = None
+
+    def __len__(self) -> int:
+        if self.count is None:
+            raise TypeError(f"{self.name}: the number of frames is not known")
+        return self.count
+
+    def _time(self, index: int) -> Optional[float]:
+        return index / self.fps if self.fps else None
+
+    def _checked(self, index: int, frame: np.ndarray) -> np.ndarray:
+        if self.grey and frame.ndim == 3:
+            frame = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
+        if self.shape is None:
+            self.shape = frame.shape
+        elif frame.shape != self.shape:
+            raise StreamError(f"{self.name}: frame {index} is {_size(frame.shape)}, the frames before it "
+                              f"{_size(self.shape)}", index)
+        return frame
+
+    def __iter__(self) -> Iterator[tuple]:
+        if self._cap is None and not self._paths:
+            raise RuntimeError(f"{self.name}: the source is closed")
+        if self._paths:
+            for i, p in enumerate(self._paths[: self._limit]):
+                img = cv2.imread(p, cv2.IMREAD_GRAYSCALE if self.grey else cv2.IMREAD_COLOR if self.color
+                                 else cv2.IMREAD_UNCHANGED)
+                if img is not None and img.ndim == 3 and img.shape[2] == 4:
+                    img = cv2.cvtColor(img, cv2.COLOR_BGRA2BGR)  # no alpha in DPS
+                if img is None:
+                    raise StreamError(f"{p}: cannot decode frame {i} of the folder {self.name}", i)
+                yield i, self._time(i), self._checked(i, img)
+            return
+        i = 0
+        while self._limit is None or i < self._limit:
+            ok, frame = self._cap.read()
+            if not ok or frame is None:
+                if self.kind == "camera":
+                    if i == 0:
+                        raise StreamError(f"camera {self.name}: delivered no frame", 0)
+                    return  # a camera that ends after frames: the caller stopped it, or it was unplugged
+                if self.count is not None and i < self.count:
+                    raise StreamError(f"{self.name}: stopped at frame {i} of {self.count} "
+                                      f"(truncated or corrupt video)", i)
+                return
+            yield i, self._time(i), self._checked(i, frame)
+            i += 1
+
+
+def _size(shape) -> str:
+    return f"{shape[1]}x{shape[0]}" + (f"x{shape[2]}" if len(shape) > 2 else "")
+
+
+def open_frames(spec: str, *, grey: bool = False, color: Optional[bool] = True, fps: Optional[float] = None,
+                limit: Optional[int] = None) -> FrameSource:
+    """A :class:`FrameSource` for ``spec``: an image file, a folder of images
+    (sorted by name), a video file, or a camera index (digits only).
+    Frames are BGR; grey with ``grey``; image files as they are (grey or
+    colour) with ``color=None``.
+    ``fps`` overrides the video's frame rate (images and folders have none);
+    ``limit`` stops after that many frames."""
+    spec = os.fspath(spec)
+    if "\0" in spec:
+        raise InputError("the input path contains a NUL byte")
+    if limit is not None and limit < 1:
+        raise InputError(f"the frame limit must be at least 1, got {limit}")
+    if spec.isdigit() and not os.path.exists(spec):
+        cap = cv2.VideoCapture(int(spec))
+        if not cap.isOpened():
+            raise InputError(f"cannot open camera {spec}")
+        return FrameSource("camera", spec, capture=cap, fps=fps or cap.get(cv2.CAP_PROP_FPS), grey=grey, color=color,
+                           limit=limit)
+    if os.path.isdir(spec):
+        paths = sorted(os.path.join(spec, f) for f in os.listdir(spec)
+                       if f.lower().endswith(IMAGE_EXTENSIONS) and os.path.isfile(os.path.join(spec, f)))
+        if not paths:
+            raise InputError(f"{spec}: a folder with no images ({', '.join(IMAGE_EXTENSIONS)})")
+        return FrameSource("folder", spec, paths=paths, fps=fps, count=len(paths), grey=grey, color=color, limit=limit)
+    if not os.path.exists(spec):
+        raise InputError(f"{spec}: no such file or folder")
+    if not os.path.isfile(spec) or not os.access(spec, os.R_OK):
+        raise InputError(f"{spec}: not a readable file")
+    if spec.lower().endswith(IMAGE_EXTENSIONS):
+        if cv2.haveImageReader(spec):
+            return FrameSource("image", spec, paths=[spec], fps=fps, count=1, grey=grey, color=color, limit=limit)
+        raise InputError(f"{spec}: not an image OpenCV can decode")
+    cap = cv2.VideoCapture(spec)
+    if not cap.isOpened():
+        raise InputError(f"{spec}: not a video or image OpenCV can decode")
+    count = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    return FrameSource("video", spec, capture=cap, fps=fps or cap.get(cv2.CAP_PROP_FPS), count=count,
+                       grey=grey, color=color, limit=limit)
+
+
+class VideoSink:
+    """A video written frame by frame; opened at the first frame (its size),
+    finalised by ``close()`` (also on errors, through ``with``): a run that
+    fails half-way leaves a playable video of the frames before."""
+
+    def __init__(self, path: str, fps: Optional[float] = None):
+        self.path, self.fps = os.fspath(path), fps or 15.0
+        self._writer: Optional[cv2.VideoWriter] = None
+        self.frames = 0
+        _check_writable(self.path)
+
+    def write(self, frame: np.ndarray) -> None:
+        if self._writer is None:
+            ext = os.path.splitext(self.path)[1].lower()
+            fourcc = cv2.VideoWriter.fourcc(*("MJPG" if ext == ".avi" else "mp4v"))
+            h, w = frame.shape[:2]
+            self._writer = cv2.VideoWriter(self.path, fourcc, self.fps, (w, h), frame.ndim == 3)
+            if not self._writer.isOpened():
+                self._writer = None
+                raise OSError(f"{self.path}: cannot open a video writer (use .mp4 or .avi)")
+        self._writer.write(np.ascontiguousarray(frame))
+        self.frames += 1
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.release()
+            self._writer = None
+
+    def __enter__(self) -> "VideoSink":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class CsvSink:
+    """A CSV file written row by row and flushed after each, so that a run
+    that fails keeps every row before the failure. ``path`` "-" is stdout."""
+
+    def __init__(self, path: str, columns: Sequence[str]):
+        import sys
+        self.path, self.columns = os.fspath(path), list(columns)
+        if self.path == "-":
+            self._file, self._own = sys.stdout, False
+        else:
+            _check_writable(self.path)
+            self._file, self._own = open(self.path, "w", newline="", encoding="utf-8"), True
+        self._writer = csv.DictWriter(self._file, self.columns, extrasaction="ignore", lineterminator="\n")
+        self._writer.writeheader()
+        self.rows = 0
+
+    def write(self, row: dict) -> None:
+        self._writer.writerow({k: _cell(v) for k, v in row.items()})
+        self._file.flush()
+        self.rows += 1
+
+    def close(self) -> None:
+        if self._own and not self._file.closed:
+            self._file.close()
+
+    def __enter__(self) -> "CsvSink":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def _check_writable(path: str) -> None:
+    """Fail before any work when an output cannot be written where asked."""
+    if "\0" in path:
+        raise InputError("an output path contains a NUL byte")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise InputError(f"{path}: the folder {folder} does not exist")
+    if os.path.isdir(path):
+        raise InputError(f"{path}: is a folder, not a file name")

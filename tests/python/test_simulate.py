@@ -1,0 +1,379 @@
+"""dpsym.simulate: people drawn where the ground truth says (located in the
+unwarped panorama), lighting events where they are listed, determinism from
+the seed, the ground truth files, the video and image-folder writers."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+import dpsym
+from dpsym import simulate
+
+FRAMES = 60
+
+
+@pytest.fixture(scope="module")
+def cam():
+    return simulate.Camera()
+
+
+@pytest.fixture(scope="module")
+def remapper(cam):
+    return cam.front_end().remapper
+
+
+def wrap(b):
+    return (b + 180.0) % 360.0 - 180.0
+
+
+def pano(remapper, img):
+    return remapper.remap(img).astype(np.float32)
+
+
+def locate(remapper, frame, background, person):
+    """Bearing of `person` in the panorama: the centroid of the columns that
+    differ from the empty room, in a window around the truth (circular)."""
+    W = remapper.params.width
+    d = np.abs(pano(remapper, frame.image) - pano(remapper, background.image)).sum(-1)
+    prof = (d > 30).sum(0).astype(np.float64)
+    u = (person.bearing + 180) * W / 360 - 0.5
+    half = person.width * W / 360 / 2
+    cols = np.arange(int(math.floor(u - half - 6)), int(math.ceil(u + half + 6)) + 1)
+    p = prof[cols % W]
+    assert p.sum() > 0, f"nothing drawn near bearing {person.bearing}"
+    c = (cols * p).sum() / p.sum()
+    occupied = cols[p > 0.25 * p.max()]
+    width = (occupied.max() - occupied.min() + 1) * 360 / W
+    return wrap((c + 0.5) * 360 / W - 180), width
+
+
+def empty_like(sim):
+    return simulate.Simulation(camera=sim.camera, people=[], lighting=sim.lighting, frames=len(sim), fps=sim.fps,
+                               seed=sim.seed, props=sim.props)
+
+
+# ----------------------------------------------------------------------------- camera
+
+def test_camera_front_end_matches(cam):
+    fe = cam.front_end(width=720, height=128)
+    assert isinstance(fe, dpsym.OmniFrontEnd)
+    assert fe.panorama.width == 720 and fe.panorama.height == 128
+    assert fe.panorama.min_elevation == cam.min_elevation and fe.panorama.max_elevation == cam.max_elevation
+    assert fe.panorama.flip == cam.flip and fe.panorama.azimuth_offset == cam.azimuth_offset
+    assert tuple(fe.image_size) == tuple(cam.image_size)
+    assert fe.region.outer_radius == cam.region.outer_radius
+    np.testing.assert_allclose(cam.model().K, cam.mirror.to_unified().K)
+    assert cam.front_end(rows="cylindrical").panorama.rows == "cylindrical"
+    f = simulate.Simulation(camera=cam, frames=1).render(0)
+    assert f.image.shape == (480, 640, 3) and f.image.dtype == np.uint8
+    assert fe(f.image).shape == (128, 720)
+
+
+# ----------------------------------------------------------------------------- determinism
+
+def test_deterministic_from_seed():
+    a = simulate.scenario("lamp_flicker", seed=5, frames=20)
+    b = simulate.scenario("lamp_flicker", seed=5, frames=20)
+    fa = [a.render(i).image for i in (0, 7, 19)]
+    fb = [b.render(i).image for i in (19, 7, 0)][::-1]      # other order, other object
+    for x, y in zip(fa, fb):
+        assert x.tobytes() == y.tobytes()
+    assert a.render(7).image.tobytes() == fa[1].tobytes()   # again, same object
+    assert a.truth_rows() == b.truth_rows()
+    c = simulate.scenario("lamp_flicker", seed=6, frames=20)
+    assert c.render(7).image.tobytes() != fa[1].tobytes()
+    # consecutive frames differ (noise, motion), the noise is not a fixed pattern
+    n0 = a.render(0).image.astype(int) - empty_like(a).render(0).image.astype(int)
+    assert not n0.any()                                     # nobody there yet: same room, same noise
+    d = a.render(1).image.astype(int) - a.render(0).image.astype(int)
+    assert 1.5 < d.std() < 6
+
+
+def test_room_independent_of_people_and_lighting():
+    a = simulate.Simulation(seed=3, frames=2)
+    b = simulate.Simulation(seed=3, frames=2, people=[simulate.Person.standing(0, 2.0, enter=100.0)])
+    assert a.render(1).image.tobytes() == b.render(1).image.tobytes()
+    c = simulate.Simulation(seed=4, frames=2)
+    assert a.render(1).image.tobytes() != c.render(1).image.tobytes()
+
+
+# ----------------------------------------------------------------------------- people
+
+@pytest.mark.parametrize("name", ["walk", "two_people", "three_people"])
+def test_people_where_the_truth_says(name, remapper):
+    sim = simulate.scenario(name, seed=2, frames=FRAMES)
+    bg = empty_like(sim)
+    checked = 0
+    for i in range(0, FRAMES, 4):
+        f, e = sim.render(i), bg.render(i)
+        for p in f.people:
+            if not p.visible or p.occlusion > 0:
+                continue
+            # skip people overlapping another present one (their columns mix)
+            others = [q for q in f.people if q.id != p.id and q.present]
+            if any(abs(wrap(q.bearing - p.bearing)) < (q.width + p.width) / 2 + 4 for q in others):
+                continue
+            b, width = locate(remapper, f, e, p)
+            assert abs(wrap(b - p.bearing)) < 1.5, (name, i, p)
+            assert abs(width - p.width) < 0.35 * p.width + 2, (name, i, p, width)
+            checked += 1
+    assert checked >= 10
+
+
+def test_walk_crosses_the_seam(remapper):
+    sim = simulate.scenario("walk", seed=0, frames=FRAMES)
+    bg = empty_like(sim)
+    rows = sim.truth_rows()
+    b = np.array([r["person0_bearing"] if r["person0_bearing"] is not None else np.nan for r in rows])
+    jumps = np.nonzero(np.abs(np.diff(b)) > 180)[0]
+    assert len(jumps) == 1                                  # crosses +-180 once
+    for i in (jumps[0], jumps[0] + 1):                      # either side, the figure straddles the seam
+        f = sim.render(int(i))
+        p = f.people[0]
+        assert abs(abs(p.bearing) - 180) < p.width / 2
+        got, _ = locate(remapper, f, bg.render(int(i)), p)
+        assert abs(wrap(got - p.bearing)) < 1.5
+
+
+def test_people_before_entering_are_absent():
+    sim = simulate.scenario("walk", seed=0, frames=FRAMES)
+    rows = sim.truth_rows()
+    assert rows[0]["people"] == 0 and rows[0]["person0_bearing"] is None
+    assert sim.render(0).empty and not sim.render(FRAMES - 1).empty
+    assert sim.render(0).image.tobytes() == empty_like(sim).render(0).image.tobytes()
+
+
+def test_occlusion_order():
+    near = simulate.Person(path=((0.0, 30.0, 1.8), (2.0, -30.0, 1.8)), look=11)
+    far = simulate.Person(path=((0.0, -30.0, 3.0), (2.0, 30.0, 3.0)), look=12)
+    sim = simulate.Simulation(people=[near, far], frames=31, fps=15.0, seed=1)
+    only_near = simulate.Simulation(people=[near], frames=31, fps=15.0, seed=1)
+    rows = sim.truth_rows()
+    truths = [sim.truth(i)[0] for i in range(31)]
+    mid = 15                                                # both at bearing 0
+    t_near, t_far = truths[mid]
+    assert abs(t_near.bearing) < 1e-6 and abs(t_far.bearing) < 1e-6
+    assert t_near.visible and t_near.occlusion == 0
+    assert not t_far.visible and t_far.occlusion == 1.0 and t_far.present
+    assert rows[mid]["people"] == 1 and rows[mid]["person1_bearing"] is None
+    assert rows[0]["people"] == 2
+    # partly hidden on the way: occlusion grows then falls, visible while < 0.5
+    occ = [t[1].occlusion for t in truths]
+    assert occ[0] == 0 and max(occ) == 1.0 and occ[-1] == 0
+    assert all(t[1].visible == (t[1].occlusion < 0.5) for t in truths)
+    # the nearer person is drawn over the farther one: where both stand, the
+    # frame equals the frame with the near person alone
+    a, b = sim.render(mid).image, only_near.render(mid).image
+    fe = sim.camera.front_end()
+    pa, pb = fe.remapper.remap(a).astype(int), fe.remapper.remap(b).astype(int)
+    bearings, elevations = fe.panorama.bearings(), fe.panorama.elevations()
+    cols = np.abs(bearings) < 2.5                           # the near one's torso (+-0.08 m) ...
+    rows = (elevations > 2) & (elevations < 12)             # ... between waist and chest
+    assert np.abs(pa[rows][:, cols] - pb[rows][:, cols]).max() <= 1    # the far one is hidden behind it
+    diff = np.abs(a.astype(int) - b.astype(int)).max(-1)
+    assert (diff > 12).sum() > 10                           # but shows through the gaps (arms, neck)
+    # angular widths from the physical width and the distance
+    assert t_near.width == pytest.approx(2 * math.degrees(math.atan(0.25 / 1.8)), abs=1e-3)
+
+
+def test_person_constructors():
+    p = simulate.Person.walking(bearing=170, distance=2.0, speed=20.0, start=1.0, duration=2.0)
+    assert p.state(0.0) == (170.0, 2.0)
+    b, d = p.state(2.0)
+    assert b == pytest.approx(-170.0) and d == pytest.approx(2.0)
+    q = simulate.Person.line((2.0, -2.0), (2.0, 2.0), t0=0.0, t1=4.0)
+    b0, d0 = q.state(0.0); b1, d1 = q.state(2.0)
+    assert b0 == pytest.approx(-45.0) and d0 == pytest.approx(math.hypot(2, 2))
+    assert b1 == pytest.approx(0.0, abs=1e-6) and d1 == pytest.approx(2.0, abs=1e-3)
+    s = simulate.Person.standing(-90, 2.5, enter=1.0, leave=2.0)
+    assert not s.present(0.5) and s.present(1.0) and not s.present(2.0)
+
+
+# ----------------------------------------------------------------------------- lighting
+
+def region_mean(sim, img):
+    r = sim.camera.mirror_region()
+    m = r.mask(img.shape[:2]) > 0
+    return float(img[m].mean())
+
+
+def event_frame(sim, prefix):
+    rows = sim.truth_rows()
+    hits = [r["frame"] for r in rows if any(e.startswith(prefix) for e in r["events"].split(";") if e)]
+    assert len(hits) == 1, (prefix, hits)
+    return hits[0]
+
+
+def test_dimming_lowers_the_mean_by_its_gain():
+    sim = simulate.Simulation(lighting=[simulate.Dimming(gain=0.5, start=1.0, duration=0.0)], frames=20, seed=2)
+    k = event_frame(sim, "dim_start@0.50")
+    assert k == 15 and event_frame(sim, "dim_end@0.50") == 15
+    before, at, after = (sim.render(i) for i in (k - 1, k, k + 3))
+    assert before.gain == 1.0 and at.gain == 0.5 and after.gain == 0.5
+    assert region_mean(sim, at.image) / region_mean(sim, before.image) == pytest.approx(0.5, abs=0.03)
+    assert region_mean(sim, sim.render(k - 3).image) == pytest.approx(region_mean(sim, before.image), rel=0.01)
+    ramp = simulate.Simulation(lighting=[simulate.Dimming(gain=0.5, start=1.0, duration=1.0)], frames=40, seed=2)
+    g = [f.gain for f in (ramp.render(i) for i in range(10, 35))]
+    assert g[0] == 1.0 and g[-1] == 0.5 and all(x >= y for x, y in zip(g, g[1:]))
+    assert event_frame(ramp, "dim_end") == 30
+
+
+def test_lamp_brightens_its_sector_only(remapper):
+    sim = simulate.scenario("lamp", seed=4, frames=FRAMES)
+    lamp = sim.lighting[0]
+    k = event_frame(sim, f"lamp_on@{lamp.bearing:g}")
+    bg = empty_like(sim)                                    # no person in the way
+    W = remapper.params.width
+    bearings = (np.arange(W) + 0.5) * 360 / W - 180
+
+    def sector(img, b, half=20):
+        p = pano(remapper, img)
+        cols = np.abs(wrap(bearings - b)) < half
+        return float(p[:, cols].mean())
+
+    pre, prev, on = bg.render(k - 2).image, bg.render(k - 1).image, bg.render(k).image
+    assert sector(on, lamp.bearing) / sector(prev, lamp.bearing) > 1.3
+    assert sector(on, lamp.bearing + 180) / sector(prev, lamp.bearing + 180) == pytest.approx(1.0, abs=0.02)
+    assert sector(prev, lamp.bearing) / sector(pre, lamp.bearing) == pytest.approx(1.0, abs=0.01)
+    assert sim.render(k).gain == 1.0                        # a lamp is not a global gain change
+
+
+def test_exposure_jump_at_its_frame():
+    sim = simulate.Simulation(lighting=[simulate.ExposureJump(time=0.8, gain=1.3)], frames=20, seed=3)
+    k = event_frame(sim, "exposure@1.30")
+    assert k == 12
+    a, b, c = (sim.render(i) for i in (k - 2, k - 1, k))
+    assert (a.gain, b.gain, c.gain) == (1.0, 1.0, 1.3)
+    m = sim.camera.mirror_region().mask(b.image.shape[:2]) > 0
+    mid = m & (b.image.max(-1) < 150) & (b.image.min(-1) > 40)   # away from clipping
+    assert np.median(c.image[mid].astype(float) / b.image[mid]) == pytest.approx(1.3, abs=0.04)
+    assert np.median(b.image[mid].astype(float) / a.image[mid]) == pytest.approx(1.0, abs=0.02)
+
+
+def test_flicker_follows_the_listed_gain():
+    sim = simulate.Simulation(lighting=[simulate.Flicker(depth=0.3, start=1.0, end=2.0)], frames=40, seed=1)
+    assert event_frame(sim, "flicker_start") == 15 and event_frame(sim, "flicker_end") == 30
+    frames = [sim.render(i) for i in range(40)]
+    g = np.array([f.gain for f in frames])
+    assert np.all(g[:15] == 1.0) and np.all(g[30:] == 1.0)
+    assert g[15:30].min() < 0.85 and g[15:30].max() <= 1.0
+    ref = region_mean(sim, frames[0].image)
+    means = np.array([region_mean(sim, f.image) for f in frames]) / ref
+    np.testing.assert_allclose(means, g, atol=0.02)
+
+
+def test_sector_flicker_and_patches(remapper):
+    W = remapper.params.width
+    bearings = (np.arange(W) + 0.5) * 360 / W - 180
+    sim = simulate.Simulation(lighting=[simulate.Flicker(depth=0.5, start=0.0, bearing=45.0, spread=20.0)],
+                              frames=12, seed=1)
+    means = np.array([[pano(remapper, sim.render(i).image)[:, np.abs(wrap(bearings - b)) < 10].mean()
+                       for b in (45.0, -135.0)] for i in range(12)])
+    assert (means[:, 0].max() - means[:, 0].min()) / means[:, 0].max() > 0.2
+    assert (means[:, 1].max() - means[:, 1].min()) / means[:, 1].max() < 0.02
+    assert all(f.gain == 1.0 for f in (sim.render(i) for i in range(3)))
+    shadow = simulate.Patch(bearing=100.0, speed=0.0, gain=-0.5, elevation=0.0, size=(10.0, 30.0), start=0.5)
+    sim = simulate.Simulation(lighting=[shadow], frames=12, seed=1)
+    k = event_frame(sim, "shadow_on@100")
+    before, after = pano(remapper, sim.render(k - 1).image), pano(remapper, sim.render(k).image)
+    cols = np.abs(wrap(bearings - 100.0)) < 3
+    far = np.abs(wrap(bearings + 80.0)) < 3
+    assert after[:, cols].mean() / before[:, cols].mean() < 0.65
+    assert after[:, far].mean() / before[:, far].mean() == pytest.approx(1.0, abs=0.02)
+
+
+def test_drift_and_events_listed():
+    sim = simulate.scenario("drift", seed=0, frames=30)
+    rows = sim.truth_rows()
+    g = [r["gain"] for r in rows]
+    assert g[0] == 1.0 and g[-1] == pytest.approx(0.6) and all(x >= y for x, y in zip(g, g[1:]))
+    assert "drift_start" in rows[0]["events"] and "drift_end" in rows[-1]["events"]
+    first, last = sim.render(0).image, sim.render(29).image
+    m = sim.camera.mirror_region().mask(first.shape[:2]) > 0
+    ratio = last[m].reshape(-1, 3).mean(0) / first[m].reshape(-1, 3).mean(0)
+    assert ratio[2] > ratio[0]                              # warmer (B, G, R)
+
+
+# ----------------------------------------------------------------------------- scenarios and files
+
+def test_scenarios_all_build():
+    needed = {"walk", "dimming", "lamp", "flicker", "lamp_flicker", "shadows", "drift", "exposure",
+              "two_people", "three_people", "symmetric_object", "empty"}
+    assert needed <= set(simulate.SCENARIOS)
+    counts = {}
+    for name in simulate.SCENARIOS:
+        sim = simulate.scenario(name, frames=30)
+        assert len(sim) == 30 and sim.render(29).image.shape == (480, 640, 3)
+        counts[name] = len(sim.people)
+    assert counts["two_people"] == 2 and counts["three_people"] == 3 and counts["walk"] == 1
+    assert simulate.scenario("walk").frames == 120 and simulate.scenario("walk").fps == 15.0
+    with pytest.raises(ValueError, match="unknown scenario"):
+        simulate.scenario("nope")
+
+
+def test_empty_and_symmetric_object_have_no_people():
+    for name in ("empty", "symmetric_object"):
+        sim = simulate.scenario(name, frames=10)
+        rows = sim.truth_rows()
+        assert all(r["people"] == 0 for r in rows)
+        assert all(sim.render(i).empty for i in (0, 9))
+    sym = simulate.scenario("symmetric_object", frames=3)
+    assert sym.camera.noise > simulate.Camera().noise and len(sym.props) == 1
+    # the object is there: the room differs from the plain room at its bearing only
+    plain = simulate.Simulation(camera=sym.camera, frames=3, seed=sym.seed)
+    fe = sym.camera.front_end()
+    d = np.abs(pano(fe.remapper, sym.render(0).image) - pano(fe.remapper, plain.render(0).image)).sum(-1)
+    W = fe.panorama.width
+    prof = (d > 40).sum(0)
+    u = int((sym.props[0].bearing + 180) * W / 360)
+    assert prof[u - 5:u + 5].min() > 10 and prof[(u + W // 2) % W] == 0
+
+
+def test_truth_csv_round_trip(tmp_path):
+    sim = simulate.scenario("two_people", seed=1, frames=FRAMES)
+    path = sim.write_truth(tmp_path / "truth.csv")
+    header = path.read_text().splitlines()[0].split(",")
+    assert header == ["frame", "time", "people", "person0_bearing", "person0_width", "person0_distance",
+                      "person1_bearing", "person1_width", "person1_distance", "gain", "events"]
+    back = simulate.read_truth(path)
+    rows = sim.truth_rows()
+    assert back == rows
+    for i in (0, 20, 45):
+        f = sim.render(i)
+        r = back[i]
+        assert r["frame"] == i and r["time"] == pytest.approx(f.time) and r["gain"] == f.gain
+        assert r["people"] == sum(p.visible for p in f.people)
+        for p in f.people:
+            assert r[f"person{p.id}_bearing"] == (p.bearing if p.visible else None)
+            assert r[f"person{p.id}_width"] == (p.width if p.visible else None)
+    lamp = simulate.scenario("lamp", frames=FRAMES)
+    back = simulate.read_truth(lamp.write_truth(tmp_path / "lamp.csv"))
+    assert [r["events"] for r in back if r["events"]] == ["lamp_on@-90"]
+
+
+def test_write_video_and_frames(tmp_path):
+    sim = simulate.scenario("walk", seed=0, frames=5)
+    for name in ("clip.avi", "clip.mp4"):
+        path = sim.write_video(tmp_path / name, progress=False)
+        cap = cv2.VideoCapture(str(path))
+        n = 0
+        while True:
+            ok, img = cap.read()
+            if not ok:
+                break
+            assert img.shape == (480, 640, 3)
+            n += 1
+        cap.release()
+        assert n == 5, name
+        assert len(simulate.read_truth(path.with_suffix(".csv"))) == 5
+    folder = sim.write_frames(tmp_path / "frames", progress=False)
+    files = sorted(p.name for p in folder.iterdir())
+    assert files == [f"frame_{i:05d}.png" for i in range(5)] + ["truth.csv"]
+    img = cv2.imread(str(folder / "frame_00003.png"))
+    assert img.tobytes() == sim.render(3).image.tobytes()          # lossless
+    with pytest.raises(ValueError):
+        sim.write_video(tmp_path / "clip.gif", progress=False)
+    with pytest.raises(OSError):
+        sim.write_video(tmp_path / "missing" / "clip.avi", progress=False)
