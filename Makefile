@@ -70,6 +70,12 @@ stub: python
 demo: python
 	$(VENV)/bin/dpsym demo --output $(BUILD)/demo
 
+# The motion evaluation (dpsym evaluate): every method on every simulated
+# scenario; writes docs/EVALUATION.md and its heat map.
+.PHONY: evaluate
+evaluate: python
+	$(VENV)/bin/dpsym evaluate --output docs/EVALUATION.md --plot docs/img/evaluation.png
+
 # Benchmarks (bench/run.py): DPS kernels and threads, the pipeline and its
 # peers; prints the tables and writes docs/BENCHMARKS.md. The benchmark-only
 # packages go into .venv (imgsym without its dependencies: it pins

@@ -5,7 +5,8 @@ project('dpsym', 'cpp',
   default_options: ['cpp_std=c++17', 'warning_level=3', 'buildtype=release', 'b_ndebug=if-release',
                     'pkgconfig.relocatable=true'])
 
-# The library is header-only over OpenCV core + imgproc (Debian libopencv-dev).
+# The library is header-only over OpenCV core, imgproc and video (the tracker:
+# cv::KalmanFilter), Debian libopencv-dev.
 opencv = dependency('opencv4', version: '>= 4.5')
 
 ver = meson.project_version().split('.')

@@ -15,6 +15,7 @@ install_headers(
   'dpsym/preprocess.hpp',
   'dpsym/signature.hpp',
   'dpsym/symmetry.hpp',
+  'dpsym/tracking.hpp',
   'dpsym/detail/axes_impl.hpp',
   'dpsym/detail/dps_kernel.hpp',
   'dpsym/detail/dps_lanes_wide.hpp',
@@ -30,4 +31,5 @@ install_headers(
   'dpsym/detail/preprocess_impl.hpp',
   'dpsym/detail/storage.hpp',
   'dpsym/detail/symmetry_impl.hpp',
+  'dpsym/detail/tracking_impl.hpp',
   preserve_path: true)

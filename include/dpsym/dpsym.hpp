@@ -16,5 +16,6 @@
 #include "preprocess.hpp"
 #include "signature.hpp"
 #include "symmetry.hpp"
+#include "tracking.hpp"
 
 #endif

@@ -12,14 +12,21 @@
 //       if (!r.isReference) std::cout << r.roi.center << " " << r.roi.bearing << "\n";
 //   }
 //
+// With MotionParams::tracker on, every compared frame also feeds its ROIs to a
+// BearingTracker (tracking.hpp; dt = 1 / frame_rate) and MotionResult::tracks
+// holds the tracks after the frame.
+//
 // Parameter file: one node per stage, "symmetry", "axes", "hysteresis" and,
-// for the motion detector, "motion"; the same file in C++ and Python.
+// for the motion detector, "motion" and "tracker"; the same file in C++ and
+// Python.
 #ifndef DPSYM_PIPELINE_HPP
 #define DPSYM_PIPELINE_HPP
 
 #include <climits>
+#include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -30,6 +37,7 @@
 #include "hysteresis.hpp"
 #include "signature.hpp"
 #include "symmetry.hpp"
+#include "tracking.hpp"
 
 namespace dpsym {
 
@@ -119,9 +127,21 @@ public:
 // Running: after each compared frame, reference <- (1 - rate) * reference + rate * signature.
 enum class ReferenceUpdate { Fixed, Running };
 
+// The error vector a compared frame gives (docs/signatures.md, "Error options").
+// Paper: (reference - s)^2. ZScore: (reference - s)^2 / max(variance, variance_floor),
+// the reference's per-column variance. SignatureDifference: (s - s_prev)^2, the
+// previous frame's signature. SymmetryDifference: sum over rows of |S - S_prev|,
+// the previous frame's dense symmetry image.
+enum class MotionError { Paper, ZScore, SignatureDifference, SymmetryDifference };
+
 namespace detail {
 inline constexpr std::pair<ReferenceUpdate, const char*> kReferenceUpdateNames[] = {
     {ReferenceUpdate::Fixed, "fixed"}, {ReferenceUpdate::Running, "running"}};
+inline constexpr std::pair<MotionError, const char*> kMotionErrorNames[] = {
+    {MotionError::Paper, "paper"},
+    {MotionError::ZScore, "zscore"},
+    {MotionError::SignatureDifference, "signature_difference"},
+    {MotionError::SymmetryDifference, "symmetry_difference"}};
 }  // namespace detail
 
 struct MotionParams {
@@ -130,6 +150,12 @@ struct MotionParams {
     double updateRate = 0.05;
     int smoothing = 0;
     int roiWidth = 32;
+    MotionError error = MotionError::Paper;
+    double varianceFloor = 1.0;
+    int peaks = 1;
+    int peakSeparation = 0;  // 0: roiWidth
+    bool tracker = false;    // feed the ROIs to a BearingTracker (MotionResult::tracks)
+    double frameRate = 15.0;  // frames per second: the tracker's dt = 1 / frameRate
 
     static constexpr const char* kTypeName = "MotionParams";
     static constexpr const char* kNodeName = "motion";
@@ -144,31 +170,55 @@ struct MotionParams {
         v(s.smoothing, "smoothing", accept::atLeast(0),
           "the ROI is the argmax of the error's circular mean over 2*smoothing+1 columns; 0: the raw error");
         v(s.roiWidth, "roi_width", accept::atLeast(1), "ROI width in columns (at most the panorama width)");
+        v(s.error, "error", detail::kMotionErrorNames,
+          "paper: (ref - s)^2; zscore: (ref - s)^2 / max(variance, variance_floor); signature_difference: "
+          "(s - s_prev)^2; symmetry_difference: column sums of |S - S_prev|");
+        v(s.varianceFloor, "variance_floor", accept::above(0),
+          "zscore: the smallest variance divided by (1: one signature unit squared)");
+        v(s.peaks, "peaks", accept::atLeast(1), "how many ROIs: the strongest separated peaks of the score");
+        v(s.peakSeparation, "peak_separation", accept::atLeast(0),
+          "least circular distance in columns between ROI centres; 0: roi_width (ROIs do not overlap)");
+        v(s.tracker, "tracker",
+          "feed the ROIs to a BearingTracker each compared frame (MotionResult.tracks; its parameters are the "
+          "node 'tracker')");
+        v(s.frameRate, "frame_rate", accept::above(0),
+          "frames per second of the sequence: the tracker's dt = 1 / frame_rate seconds");
     }
-    void validate() const { validateFields(*this); }
+    void validate() const {
+        validateFields(*this);
+        if (!std::isfinite(1.0 / frameRate))  // a subnormal rate: dt would overflow
+            DPSYM_FAIL(cv::Error::StsOutOfRange,
+                       "frame_rate must be large enough for 1 / frame_rate to be finite, got %g", frameRate);
+    }
     void read(const cv::FileNode& fn) { readFields(*this, fn); }
     void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
-// The pipeline's parameters plus the "motion" node.
+// The pipeline's parameters plus the nodes "motion" and "tracker" (the
+// bearing tracker's parameters, used when motion.tracker is on).
 struct MotionDetectorParams {
     PipelineParams pipeline;
     MotionParams motion;
+    TrackerParams tracker;
 
     static constexpr const char* kTypeName = "MotionDetectorParams";
-    static constexpr const char* kNodeName = nullptr;  // the pipeline's nodes and "motion", at the root
+    static constexpr const char* kNodeName = nullptr;  // the pipeline's nodes, "motion" and "tracker", at the root
 
     void validate() const {
         pipeline.validate();
         motion.validate();
+        tracker.validate();
     }
+    // Absent nodes and keys keep their values.
     void read(const cv::FileNode& root) {
         pipeline.read(root);
         if (!root["motion"].empty()) detail::readNode(root["motion"], motion);
+        if (!root["tracker"].empty()) detail::readNode(root["tracker"], tracker);
     }
     void write(cv::FileStorage& fs) const {
         pipeline.write(fs);
         detail::writeNode(fs, "motion", motion);
+        detail::writeNode(fs, "tracker", tracker);
     }
 };
 
@@ -176,9 +226,14 @@ struct MotionDetectorParams {
 struct MotionResult {
     bool isReference = false;  // the frame went into the reference: error, score and roi are empty
     cv::Mat signature;         // 1xW CV_64F
-    cv::Mat error;             // e_x = (reference_x - signature_x)^2, 1xW CV_64F
+    cv::Mat error;             // the chosen error (MotionParams::error; paper: (reference_x - signature_x)^2), 1xW CV_64F
     cv::Mat score;             // what the ROI is the argmax of: error, or its circular mean (smoothing > 0)
-    MotionRoi roi;
+    MotionRoi roi;             // the strongest peak of score (rois[0])
+    std::vector<MotionRoi> rois;  // up to MotionParams::peaks ROIs, motionRois(score, ...); empty for a reference frame
+    // MotionParams::tracker on: the tracker's live tracks (confirmed and
+    // tentative, by id) after this frame's rois, as BearingTracker::update
+    // returns them; empty when the tracker is off and for a reference frame.
+    std::vector<BearingTrack> tracks;
 };
 
 // Feeds frames through a SignaturePipeline; the first referenceFrames frames
@@ -194,8 +249,13 @@ public:
 
     // While the reference holds fewer than referenceFrames signatures, the
     // frame's signature is added to it (isReference); otherwise it is compared
-    // with the reference (an empty reference is an error), and under Running
-    // blended into it afterwards. The intermediates are the pipeline's.
+    // with the reference (an empty reference is an error) by the chosen error
+    // (MotionParams::error; the difference options compare with the previous
+    // frame instead), and under Running blended into it afterwards. With
+    // MotionParams::tracker, the rois of a compared frame then update the
+    // detector's BearingTracker (measurements {bearing, error}, dt = 1 /
+    // frame_rate) and tracks holds its tracks. The intermediates are the
+    // pipeline's.
     virtual MotionResult apply(cv::InputArray frame, cv::OutputArray symmetry = cv::noArray(),
                                cv::OutputArray axes = cv::noArray(), cv::OutputArray hysteresis = cv::noArray(),
                                cv::OutputArray panorama = cv::noArray()) = 0;
@@ -203,14 +263,18 @@ public:
     // Adds a frame (through the pipeline) or a signature to the reference.
     virtual void addReference(cv::InputArray frame) = 0;
     virtual void addReferenceSignature(cv::InputArray signature) = 0;
-    // Empties the reference: the next referenceFrames frames form a new one.
+    // Empties the reference (and forgets the previous frame of the difference
+    // options, and deletes the tracker's tracks): the next referenceFrames
+    // frames form a new one.
     virtual void resetReference() = 0;
     // A copy of the reference signature (empty while there is none).
     virtual cv::Mat getReference() const = 0;
     virtual int getReferenceCount() const = 0;
 
     virtual MotionDetectorParams getParams() const = 0;
-    // New parameters also empty the reference (its signatures came from the old ones).
+    // New parameters also empty the reference (its signatures came from the old
+    // ones), forget the previous frame and delete the tracker's tracks (the
+    // tracker takes the new TrackerParams).
     virtual void setParams(const MotionDetectorParams& params) = 0;
     // A new pipeline with the detector's pipeline parameters and front end (the
     // same front end object): a copy, so changing it leaves the detector as it

@@ -158,6 +158,8 @@ def smooth_error(error, radius) -> Any: ...
 
 def motion_roi(error, width, smoothing=0) -> Any: ...
 
+def motion_rois(score, width, k=1, separation=0) -> Any: ...
+
 def column_bearing(column, width) -> Any: ...
 
 class ReferenceSignature:
@@ -167,6 +169,7 @@ class ReferenceSignature:
     count: Any
     mean: Any
     def reset(self) -> Any: ...
+    variance: Any
     width: Any
 
 class MotionROI(NamedTuple):
@@ -175,7 +178,10 @@ class MotionROI(NamedTuple):
     start: Any
     bearing: Any
     error: Any
+    extent_start: Any
+    extent_end: Any
     def columns(self, W) -> Any: ...
+    def extent_columns(self, W) -> Any: ...
 
 class AxesParams(Params):
     radius: int
@@ -195,14 +201,20 @@ class MotionParams(Params):
     update_rate: float
     smoothing: int
     roi_width: int
-    def __init__(self, *, reference_frames: int = ..., update: Literal['fixed', 'running'] = ..., update_rate: float = ..., smoothing: int = ..., roi_width: int = ...) -> None: ...
+    error: Literal['paper', 'zscore', 'signature_difference', 'symmetry_difference']
+    variance_floor: float
+    peaks: int
+    peak_separation: int
+    tracker: bool
+    frame_rate: float
+    def __init__(self, *, reference_frames: int = ..., update: Literal['fixed', 'running'] = ..., update_rate: float = ..., smoothing: int = ..., roi_width: int = ..., error: Literal['paper', 'zscore', 'signature_difference', 'symmetry_difference'] = ..., variance_floor: float = ..., peaks: int = ..., peak_separation: int = ..., tracker: bool = ..., frame_rate: float = ...) -> None: ...
 
 class PipelineParams(Params):
     symmetry: SymmetryParams
     axes: AxesParams
     hysteresis: HysteresisParams
     def __init__(self, symmetry: SymmetryParams = ..., axes: AxesParams = ..., hysteresis: HysteresisParams = ...) -> None: ...
-    def save(self, path, motion=...) -> Any: ...
+    def save(self, path, motion=..., tracker=...) -> Any: ...
 
 class PipelineResult(NamedTuple):
     panorama: Any
@@ -225,6 +237,8 @@ class MotionResult(NamedTuple):
     error: Any
     score: Any
     roi: Any
+    rois: Any
+    tracks: Any
 
 class MotionDetector:
     def __init__(self, *args, **kwargs) -> None: ...
@@ -239,3 +253,36 @@ class MotionDetector:
     reference: Any
     reference_count: Any
     def reset_reference(self) -> Any: ...
+    tracker: Any
+
+class TrackerParams(Params):
+    process_noise: float
+    measurement_noise: float
+    gate: float
+    birth_hits: int
+    birth_window: int
+    max_misses: int
+    initial_velocity_std: float
+    max_tracks: int
+    def __init__(self, *, process_noise: float = ..., measurement_noise: float = ..., gate: float = ..., birth_hits: int = ..., birth_window: int = ..., max_misses: int = ..., initial_velocity_std: float = ..., max_tracks: int = ...) -> None: ...
+
+class BearingTrack(NamedTuple):
+    id: Any
+    bearing: Any
+    velocity: Any
+    bearing_std: Any
+    velocity_std: Any
+    age: Any
+    hits: Any
+    misses: Any
+    confirmed: Any
+    score: Any
+
+class BearingTracker:
+    def __init__(self, *args, **kwargs) -> None: ...
+    params: Any
+    def reset(self) -> Any: ...
+    tracks: Any
+    def update(self, measurements, dt) -> Any: ...
+
+def wrap_bearing(degrees) -> Any: ...

@@ -19,13 +19,24 @@ from ._params cimport params_copy, params_struct
 from ._params import Params
 from ._convert import as_bool, as_float, as_int
 from ._symmetry cimport CSymmetryParams
+from ._tracking import BearingTrack, TrackerParams
 
 cnp.import_array()
 
 __all__ = ["row_maxima", "hysteresis", "signature", "signature_error", "smooth_error", "motion_roi",
-           "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
+           "motion_rois", "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
            "MotionParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
            "MotionDetector"]
+
+cdef extern from "dpsym/tracking.hpp" namespace "dpsym" nogil:
+    cdef cppclass CTrackerParams "dpsym::TrackerParams":
+        void validate() except +raise_py_error
+    cdef cppclass CBearingTrack "dpsym::BearingTrack":
+        int id
+        double bearing, velocity, bearingStd, velocityStd
+        int age, hits, misses
+        cbool confirmed
+        double score
 
 cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
     cdef cppclass CAxesParams "dpsym::AxesParams":
@@ -47,10 +58,12 @@ cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
     cdef cppclass CMotionDetectorParams "dpsym::MotionDetectorParams":
         CPipelineParams pipeline
         CMotionParams motion
+        CTrackerParams tracker
         void validate() except +raise_py_error
     cdef cppclass CMotionRoi "dpsym::MotionRoi":
         int center, width, start
         double bearing, error
+        int extentStart, extentEnd
     cdef cppclass CReferenceSignature "dpsym::ReferenceSignature":
         int count()
         cbool empty()
@@ -68,21 +81,25 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
                                                       View&) except +raise_py_error
     void cppSmoothError "dpsym_py::smoothError"(const View&, int, View&) except +raise_py_error
     CMotionRoi cppMotionRoi "dpsym_py::motionRoi"(const View&, int, int, View&) except +raise_py_error
+    vector[CMotionRoi] cppMotionRois "dpsym_py::motionRois"(const View&, int, int, int) except +raise_py_error
     void cppColumnBearings "dpsym_py::columnBearings"(const double*, long long, int,
                                                       double*) except +raise_py_error
 
     void referenceAdd(CReferenceSignature&, const View&) except +raise_py_error
     void referenceBlend(CReferenceSignature&, const View&, double) except +raise_py_error
     vector[double] referenceMean(const CReferenceSignature&) except +raise_py_error
+    vector[double] referenceVariance(const CReferenceSignature&) except +raise_py_error
 
     void saveDetectorParams(const string&, const CMotionDetectorParams&) except +raise_py_error
+    CMotionDetectorParams loadDetectorParams(const string&) except +raise_py_error
 
     void pipelineCompute(const CPipelineParams&, const View&, View&, View&, View&,
                          View&) except +raise_py_error
 
     cdef cppclass MotionHandle:
         void create(const CMotionDetectorParams&) except +raise_py_error
-        void apply(const View&, View&, View&, View&, CMotionRoi&, cbool&) except +raise_py_error
+        void apply(const View&, View&, View&, View&, CMotionRoi&, vector[CMotionRoi]&, vector[CBearingTrack]&,
+                   cbool&) except +raise_py_error
         void addReference(const View&) except +raise_py_error
         void addReferenceSignature(const View&) except +raise_py_error
         void resetReference() except +raise_py_error
@@ -217,12 +234,24 @@ def smooth_error(error, radius):
 
 class MotionROI(NamedTuple):
     """The motion region of interest: ``width`` columns centred at ``center``,
-    wrapping around the seam."""
+    wrapping around the seam; ``extent_start .. extent_end`` (inclusive,
+    circular) is the run of columns around ``center`` whose score is at least
+    half the peak's (``extent_columns(W)`` lists them). The extent fields
+    default to -1 (unknown), so a MotionROI made from the first five fields
+    alone still constructs."""
     center: int      #: column of the largest error (ties: the smallest column)
     width: int       #: number of columns
     start: int       #: first column, ``(center - width // 2) % W``
     bearing: float   #: bearing of ``center`` in degrees, ``(center + 0.5) * 360 / W - 180``
     error: float     #: the error at ``center`` (the smoothed error when smoothing > 0)
+    extent_start: int = -1  #: first column of the peak's half-height run (``> extent_end`` across the seam)
+    extent_end: int = -1    #: last column of that run, inclusive (0 .. W-1 when every column qualifies)
+
+    def extent_columns(self, W):
+        """The extent's column indices in a panorama of width W (wrapping)."""
+        if self.extent_start < 0 or self.extent_end < 0:
+            raise ValueError("this MotionROI has no extent (extent_start/extent_end are -1)")
+        return (self.extent_start + np.arange((self.extent_end - self.extent_start) % W + 1)) % W
 
     def columns(self, W):
         """The ROI's column indices in a panorama of width W (wrapping)."""
@@ -230,7 +259,18 @@ class MotionROI(NamedTuple):
 
 
 cdef object _roi(const CMotionRoi& r):
-    return MotionROI(r.center, r.width, r.start, r.bearing, r.error)
+    return MotionROI(r.center, r.width, r.start, r.bearing, r.error, r.extentStart, r.extentEnd)
+
+
+cdef list _rois(const vector[CMotionRoi]& v):
+    return [_roi(v[i]) for i in range(v.size())]
+
+
+cdef list _tracks(const vector[CBearingTrack]& v):
+    """dpsym.BearingTrack tuples, as dpsym.BearingTracker.update returns them."""
+    return [BearingTrack(v[i].id, v[i].bearing, v[i].velocity, v[i].bearingStd, v[i].velocityStd,
+                         v[i].age, v[i].hits, v[i].misses, v[i].confirmed, v[i].score)
+            for i in range(v.size())]
 
 
 def motion_roi(error, width, smoothing=0):
@@ -246,6 +286,24 @@ def motion_roi(error, width, smoothing=0):
     with nogil:
         r = cppMotionRoi(ve, w, k, vs)
     return _roi(r)
+
+
+def motion_rois(score, width, k=1, separation=0):
+    """Up to ``k`` ROIs at the strongest separated peaks of a circular score
+    (normally ``MotionResult.score``; no smoothing is applied here): the argmax
+    (ties: the smallest column), then the largest score among the columns at a
+    circular distance ``>= separation`` from every centre chosen so far (ties:
+    the smallest column), and so on until ``k`` are chosen or no column is left.
+    ``1 <= width <= W``; ``k >= 1``; ``separation >= 1``, or 0 for ``width``
+    (ROIs that do not overlap). Returns a list of :class:`MotionROI`, the
+    first equal to ``motion_roi(score, width)``."""
+    cdef View vs
+    s = _vector_arg(score, "score", &vs)
+    cdef int w = as_int(width, "roi_width"), n = as_int(k, "peaks"), sep = as_int(separation, "peak_separation")
+    cdef vector[CMotionRoi] r
+    with nogil:
+        r = cppMotionRois(vs, w, n, sep)
+    return _rois(r)
 
 
 def column_bearing(column, width):
@@ -272,7 +330,11 @@ cdef class ReferenceSignature:
 
     ``add(s)`` adds one (all of the first one's length), ``blend(s, rate)``
     applies a running-mean update ``mean = (1-rate)*mean + rate*s``,
-    ``reset()`` empties it; ``mean`` is a copy (None while empty). A sum of
+    ``reset()`` empties it; ``mean`` is a copy (None while empty).
+    ``variance`` (a copy, None while empty) is the per-column population
+    variance of the added signatures (Welford's update), and after ``blend``
+    the exponentially weighted one, ``var = (1-rate)*(var + rate*d**2)`` with
+    ``d = s - mean`` (the mean before the blend). A sum of
     signatures beyond the float64 range is a ValueError that leaves the
     reference as it was. Every call holds the GIL (they take O(W)), so one
     object may be shared by threads.
@@ -296,6 +358,10 @@ cdef class ReferenceSignature:
     @property
     def mean(self):
         return _array_or_none(referenceMean(self.c))
+
+    @property
+    def variance(self):
+        return _array_or_none(referenceVariance(self.c))
 
     @property
     def count(self):
@@ -345,6 +411,23 @@ class MotionParams(Params):
     error averaged circularly over ``2*smoothing+1`` columns (0: the raw error,
     the paper). ``roi_width``: ROI width in columns (1 .. W).
 
+    ``error``: the error vector of a compared frame: ``"paper"`` (the default,
+    ``(ref - s)**2``), ``"zscore"`` (``(ref - s)**2 / max(var, variance_floor)``,
+    ``var`` the reference's per-column variance), ``"signature_difference"``
+    (``(s - s_prev)**2``, the previous frame's signature) or
+    ``"symmetry_difference"`` (column sums of ``|S - S_prev|``, the previous
+    frame's dense symmetry image). ``variance_floor`` > 0 (default 1). ``peaks``
+    >= 1: how many ROIs (``MotionResult.rois``); ``peak_separation``: least
+    circular distance of their centres in columns (0: ``roi_width``). The exact
+    rules are in docs/signatures.md.
+
+    ``tracker`` (a bool, default False): every compared frame also feeds its
+    ROIs, as (bearing, error) measurements, to the detector's
+    :class:`dpsym.BearingTracker` (its parameters: the detector's ``tracker``,
+    a :class:`dpsym.TrackerParams`), ``dt = 1 / frame_rate`` seconds after the
+    previous compared frame; ``MotionResult.tracks`` holds its tracks.
+    ``frame_rate``: frames per second, a finite number > 0 (default 15).
+
     ``save(path)`` writes a file with the ``motion`` node only (see
     ``PipelineParams.save`` for one file); ``load`` reads the ``motion`` node
     of a parameter file.
@@ -362,11 +445,13 @@ class PipelineParams(Params):
     changes ``p``). The axes and hysteresis borders default to
     ``"follow_symmetry"``. The DPS orientation must be ``"vertical"``.
 
-    ``save(path, motion=None)`` writes one OpenCV FileStorage file (YAML, XML
-    or JSON by extension) with the nodes ``symmetry``, ``axes``,
-    ``hysteresis`` and ``motion`` (the defaults when not given): the file C++
+    ``save(path, motion=None, tracker=None)`` writes one OpenCV FileStorage
+    file (YAML, XML or JSON by extension) with the nodes ``symmetry``,
+    ``axes``, ``hysteresis``, ``motion`` and ``tracker`` (a
+    :class:`dpsym.TrackerParams`; the defaults when not given): the file C++
     ``MotionDetectorParams::read`` and ``PipelineParams::read`` use;
-    ``PipelineParams.load(path)`` reads it.
+    ``PipelineParams.load(path)``, ``MotionParams.load(path)``,
+    ``TrackerParams.load(path)`` and ``MotionDetector.load(path)`` read it.
     """
     _type = "PipelineParams"
 
@@ -377,14 +462,18 @@ class PipelineParams(Params):
             if value is not None:
                 setattr(self, name, value)
 
-    def save(self, path, motion=None):
-        """Write every stage's parameters (and ``motion``, a MotionParams) to one file."""
+    def save(self, path, motion=None, tracker=None):
+        """Write every stage's parameters (and ``motion``, a MotionParams, and
+        ``tracker``, a TrackerParams) to one file."""
         self.validate()
         cdef CMotionDetectorParams d
         d.pipeline = (<CPipelineParams*>params_struct(self, "PipelineParams", "params"))[0]
         if motion is not None:
             d.motion = (<CMotionParams*>params_struct(motion, "MotionParams", "motion"))[0]
             d.motion.validate()
+        if tracker is not None:
+            d.tracker = (<CTrackerParams*>params_struct(tracker, "TrackerParams", "tracker"))[0]
+            d.tracker.validate()
         saveDetectorParams(os.fsencode(path), d)
 
 
@@ -477,21 +566,29 @@ class MotionResult(NamedTuple):
     """What the motion detector gives for one frame."""
     is_reference: bool               #: the frame went into the reference (no error, no ROI)
     signature: np.ndarray            #: float64 (W,)
-    error: Optional[np.ndarray]      #: float64 (W,), (reference - signature)**2; None for a reference frame
+    error: Optional[np.ndarray]      #: float64 (W,), the chosen error (``motion.error``; paper: (reference - signature)**2); None for a reference frame
     score: Optional[np.ndarray]      #: the vector the ROI is the argmax of (error, or its smoothed version)
     roi: Optional[MotionROI]         #: the motion ROI; None for a reference frame
+    rois: Optional[list]             #: up to ``motion.peaks`` MotionROIs, ``rois[0] == roi``; None for a reference frame
+    tracks: Optional[list] = None    #: ``motion.tracker``: the tracker's live dpsym.BearingTracks after this frame ([] when off); None for a reference frame
 
 
 cdef class MotionDetector:
     """Symmetry signatures of a frame sequence compared with a reference.
 
     ``params``: a :class:`PipelineParams`; ``motion``: a :class:`MotionParams`;
+    ``tracker``: a :class:`dpsym.TrackerParams`, the parameters of the bearing
+    tracker used when ``motion.tracker`` is on (None: the defaults);
     ``front_end``: None (frames are panoramas) or a callable frame -> panorama.
     The first ``motion.reference_frames`` frames passed to ``apply`` (and any
     passed to ``add_reference``) form the reference, the mean of their
     signatures; every later frame yields its error vector and its
     :class:`MotionROI` (centre column, width, bearing in degrees). With
-    ``motion.update="running"`` the reference follows the scene slowly.
+    ``motion.update="running"`` the reference follows the scene slowly. With
+    ``motion.tracker=True`` the ROIs of every compared frame update a
+    :class:`dpsym.BearingTracker` (``dt = 1 / motion.frame_rate``) and
+    ``MotionResult.tracks`` is its list of tracks, as ``BearingTracker.update``
+    returns it; ``reset_reference()`` deletes the tracks.
     State lives in C++; calls release the GIL (also to wait for another
     thread's call) and are serialised per detector.
     Until ``__init__`` has run (a subclass's ``__init__`` must call it) every
@@ -500,22 +597,28 @@ cdef class MotionDetector:
     cdef MotionHandle h
     cdef object _front_end
 
-    def __init__(self, params=None, motion=None, *, front_end=None):
+    def __init__(self, params=None, motion=None, tracker=None, *, front_end=None):
         if params is None:
             params = PipelineParams()
         if motion is None:
             motion = MotionParams()
+        if tracker is None:
+            tracker = TrackerParams()
         cdef CMotionDetectorParams c
         c.pipeline = _pipeline_struct(params, "params")
         c.motion = (<CMotionParams*>params_struct(motion, "MotionParams", "motion"))[0]
+        c.tracker = (<CTrackerParams*>params_struct(tracker, "TrackerParams", "tracker"))[0]
         self._front_end = _check_front_end(front_end)
         with nogil:
             self.h.create(c)
 
     @classmethod
     def load(cls, path, *, front_end=None):
-        """A detector with the parameters of one file (nodes symmetry, axes, hysteresis, motion)."""
-        return cls(PipelineParams.load(path), MotionParams.load(path), front_end=front_end)
+        """A detector with the parameters of one file (nodes symmetry, axes,
+        hysteresis, motion and, when present, tracker)."""
+        params, motion = PipelineParams.load(path), MotionParams.load(path)
+        cdef CMotionDetectorParams c = loadDetectorParams(os.fsencode(path))  # an absent tracker node: the defaults
+        return cls(params, motion, params_copy(&c.tracker, "TrackerParams"), front_end=front_end)
 
     cdef CMotionDetectorParams _params(self) except *:
         cdef CMotionDetectorParams c
@@ -536,6 +639,12 @@ cdef class MotionDetector:
         return params_copy(&c.motion, "MotionParams")
 
     @property
+    def tracker(self):
+        """A copy of the bearing tracker's parameters (a TrackerParams)."""
+        cdef CMotionDetectorParams c = self._params()
+        return params_copy(&c.tracker, "TrackerParams")
+
+    @property
     def front_end(self):
         return self._front_end
 
@@ -547,12 +656,14 @@ cdef class MotionDetector:
         err = new_array(src.cols, np.float64, &ve)
         score = new_array(src.cols, np.float64, &vc)
         cdef CMotionRoi r
+        cdef vector[CMotionRoi] rs
+        cdef vector[CBearingTrack] ts
         cdef cbool is_ref = False
         with nogil:
-            self.h.apply(src, vs, ve, vc, r, is_ref)
+            self.h.apply(src, vs, ve, vc, r, rs, ts, is_ref)
         if is_ref:
-            return MotionResult(True, sig, None, None, None)
-        return MotionResult(False, sig, err, score, _roi(r))
+            return MotionResult(True, sig, None, None, None, None, None)
+        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), _tracks(ts))
 
     def add_reference(self, frame):
         """Add a frame's signature to the reference."""
@@ -569,7 +680,8 @@ cdef class MotionDetector:
             self.h.addReferenceSignature(v)
 
     def reset_reference(self):
-        """Empty the reference: the next reference_frames frames form a new one."""
+        """Empty the reference (and delete the tracker's tracks): the next
+        reference_frames frames form a new one."""
         with nogil:
             self.h.resetReference()
 
@@ -590,5 +702,5 @@ cdef class MotionDetector:
         return n
 
     def __repr__(self):
-        return (f"MotionDetector(params={self.params!r}, motion={self.motion!r}, "
+        return (f"MotionDetector(params={self.params!r}, motion={self.motion!r}, tracker={self.tracker!r}, "
                 f"reference_count={self.reference_count})")

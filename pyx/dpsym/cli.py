@@ -31,8 +31,9 @@ import cv2
 import numpy as np
 
 from . import figures, track as track_mod
-from . import (HyperbolicMirror, MotionDetector, MotionParams, OmniFrontEnd, PanoramaParams, PipelineParams,
-               PolarUnwrap, SignaturePipeline, UnifiedModel, __version__, estimate_mirror_region, row_maxima)
+from . import (BearingTracker, HyperbolicMirror, MotionDetector, MotionParams, MotionResult, OmniFrontEnd,
+               PanoramaParams, PipelineParams, PolarUnwrap, PreprocessParams, SignaturePipeline, TrackerParams,
+               UnifiedModel, __version__, estimate_mirror_region, row_maxima)
 from . import symmetry as dps_symmetry
 from .frames import CsvSink, InputError, StreamError, VideoSink, open_frames, IMAGE_EXTENSIONS, VIDEO_EXTENSIONS
 
@@ -143,6 +144,10 @@ def _params_options(p: argparse.ArgumentParser, motion: bool) -> None:
         g.add_argument("--update-rate", type=float, help="weight of the newest signature under running")
         g.add_argument("--smoothing", type=int, help="circular smoothing of the error (columns each side)")
         g.add_argument("--roi-width", type=int, help="ROI width in columns")
+        g.add_argument("--peaks", type=int, help="how many peaks of the score become ROIs (default 1; 3 with "
+                                                 "--tracker)")
+        g.add_argument("--error", choices=["paper", "zscore", "signature_difference", "symmetry_difference"],
+                       help="the error compared per column (default: the paper's; docs/signatures.md)")
 
 
 def _front_end_options(p: argparse.ArgumentParser, default_polar: bool, panorama_flag: bool) -> None:
@@ -195,16 +200,34 @@ def _pipeline_params(a) -> tuple:
         if getattr(a, flag, None) is not None:
             setattr(pp.hysteresis, flag, getattr(a, flag))
     for flag, field in (("reference", "reference_frames"), ("update", "update"), ("update_rate", "update_rate"),
-                        ("smoothing", "smoothing"), ("roi_width", "roi_width")):
+                        ("smoothing", "smoothing"), ("roi_width", "roi_width"), ("peaks", "peaks"),
+                        ("error", "error")):
         v = getattr(a, flag, None)
         if v is not None:
             setattr(mp, field, v)
     pp.validate()
     mp.validate()
-    if getattr(a, "write_params", None):
+    if getattr(a, "write_params", None) and not hasattr(a, "tracker"):  # track writes its own, with the tracker
         _need_folder(a.write_params, "--write-params")
         pp.save(a.write_params, motion=mp)
     return pp, mp
+
+
+def _tracker_params(a, mp: MotionParams) -> TrackerParams:
+    """The tracker of ``track``: --tracker-params, else the --params file's
+    "tracker" node (defaults when it has none); --tracker switches it on."""
+    if a.tracker_params:
+        _need_file(a.tracker_params, "--tracker-params")
+        tp = _load(TrackerParams, a.tracker_params, "--tracker-params")
+    elif a.params:
+        tp = _load(MotionDetector, a.params, "--params").tracker
+    else:
+        tp = TrackerParams()
+    if a.tracker or a.tracker_params:
+        mp.tracker = True
+        if a.peaks is None and not a.params:
+            mp.peaks = 3  # the tracker picks among the strongest peaks
+    return tp
 
 
 def _load(cls, path: str, flag: str):
@@ -469,26 +492,31 @@ def cmd_signature(a) -> int:
 
 # ------------------------------------------------------------------ track
 
-def run_track(src, detector: MotionDetector, build_front_end: Callable[[np.ndarray], Optional[OmniFrontEnd]], *,
+def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Optional[OmniFrontEnd]], *,
               csv_path: Optional[str],
               video_path: Optional[str], truth: Optional[list], baseline: bool, reference_clip: Optional[str],
-              quiet: bool, on_frame: Optional[Callable] = None, mog_training: Sequence = ()) -> dict:
+              quiet: bool, on_frame: Optional[Callable] = None, mog_training: Sequence = (),
+              tracker: Optional[BearingTracker] = None, dt: float = 1.0 / 15) -> dict:
     """The track job over a frame source; returns rows, timings and the
     per-method summaries. Everything written is flushed or finalised even
     when a frame fails."""
     motion = detector.motion
-    rows, mog_rows = [], []
+    rows: list = []
+    mog_rows: list = []
+    trk_rows: list = []
     fe = None
     columns = list(track_mod.COLUMNS) + (list(track_mod.TRUTH_COLUMNS) if truth is not None else [])
     if baseline:
         columns += ["mog2_column", "mog2_bearing"] + (["mog2_hit", "mog2_hit_any"] if truth is not None else [])
+    if tracker is not None:
+        columns += track_mod.TRACK_COLUMNS + (["track_hit", "track_hit_any"] if truth is not None else [])
     mog = track_mod.Mog2Columns(motion.roi_width, motion.smoothing) if baseline else None
     if mog is not None:
         for pano in mog_training:
             mog.learn(pano)
     csv = CsvSink(csv_path, columns) if csv_path else None
     video = VideoSink(video_path, src.fps) if video_path else None
-    t_dps = t_fe = t_mog = 0.0
+    t_dps = t_fe = t_mog = t_trk = 0.0
     prog = Progress(src.count, "track", quiet)
     W = None
     try:
@@ -508,7 +536,8 @@ def run_track(src, detector: MotionDetector, build_front_end: Callable[[np.ndarr
                 t0 = time.perf_counter()
                 pano = fe(frame) if fe is not None else frame
                 t1 = time.perf_counter()
-                res = detector.apply(pano)
+                res = detector.apply(pano) if not callable(getattr(detector, "apply_frame", None)) \
+                    else detector.apply_frame(frame, pano)
                 t2 = time.perf_counter()
                 t_fe += t1 - t0
                 t_dps += t2 - t1
@@ -519,6 +548,20 @@ def run_track(src, detector: MotionDetector, build_front_end: Callable[[np.ndarr
                     if gt is None:
                         raise StreamError(f"the truth file has no row for frame {i}", i)
                     r.update(track_mod.truth_columns(r, gt, W))
+                tracks: list = []
+                if tracker is not None and not res.is_reference:
+                    t3 = time.perf_counter()
+                    if isinstance(detector, MotionDetector):  # its own tracker (motion.tracker)
+                        tracks = list(res.tracks)
+                    else:
+                        tracks = tracker.update([(float(x.bearing), float(x.error)) for x in res.rois], dt)
+                    t_trk += time.perf_counter() - t3
+                    r.update(track_mod.track_columns(tracks))
+                    if gt is not None:
+                        best = track_mod.best_track(tracks)
+                        m = track_mod.truth_columns_at(best.bearing if best else None, motion.roi_width, gt, W)
+                        r.update(track_hit=m.get("hit"), track_hit_any=m.get("hit_any"))
+                        trk_rows.append(m)
                 mroi = None
                 if mog is not None:
                     t3 = time.perf_counter()
@@ -548,7 +591,8 @@ def run_track(src, detector: MotionDetector, build_front_end: Callable[[np.ndarr
                     label = f"frame {i}" + (f"  t={t:.2f} s" if t is not None else "") + \
                         ("  reference" if res.is_reference else "")
                     other = [(mroi, (0, 140, 255), "MOG2")] if mroi is not None else []
-                    img = figures.fig10_frame(pano, res.error, res.roi, label=label, truth=people, other=other)
+                    img = figures.fig10_frame(pano, res.error, res.roi, label=label, truth=people, other=other,
+                                              tracks=[(x.id, x.bearing, x.confirmed) for x in tracks])
                     if video is not None:
                         video.write(img)
                     if on_frame is not None:
@@ -562,14 +606,55 @@ def run_track(src, detector: MotionDetector, build_front_end: Callable[[np.ndarr
             video.close()
     n = max(len(rows), 1)
     out: dict[str, Any] = {"rows": rows, "front_end": fe, "frames": len(rows), "width": W,
-           "ms_front_end": 1e3 * t_fe / n, "ms_dps": 1e3 * t_dps / n, "ms_mog2": 1e3 * t_mog / n if mog else None}
+           "ms_front_end": 1e3 * t_fe / n, "ms_dps": 1e3 * t_dps / n, "ms_mog2": 1e3 * t_mog / n if mog else None,
+           "ms_tracker": 1e3 * t_trk / n if tracker is not None else None}
     if truth is not None:
-        out["summaries"] = [track_mod.Summary("dpsym symmetry signatures (the paper's ROI)", rows,
+        label = getattr(detector, "label", "dpsym symmetry signatures (the paper's ROI)")
+        out["summaries"] = [track_mod.Summary(label, rows,
                                               out["ms_front_end"] + out["ms_dps"])]
+        if tracker is not None:
+            out["summaries"].append(track_mod.Summary(f"{label} + bearing tracker (best confirmed track)", trk_rows,
+                                                      out["ms_front_end"] + out["ms_dps"] + out["ms_tracker"]))
         if mog is not None:
             out["summaries"].append(track_mod.Summary("OpenCV MOG2 foreground column sums", mog_rows,
                                                       out["ms_front_end"] + out["ms_mog2"]))
     return out
+
+
+class _IntensityDetector:
+    """An intensity method of :mod:`dpsym.evaluate` behind the MotionDetector
+    calls run_track makes: the first ``reference_frames`` frames train it, then
+    its score's strongest peaks are the ROIs."""
+
+    def __init__(self, method: str, mp: MotionParams, fes: "_FrontEndChoice"):
+        from . import evaluate
+        self.label = evaluate.METHODS[method].label
+        self.motion = mp
+        n = max(mp.reference_frames, 1)
+        kind = {"mog2": "mog2", "framediff": "diff", "framediff_lognorm": "lognorm"}[method]
+        self.inner = evaluate._Columns(0, n, kind, mp.roi_width, mp.smoothing, mp.peaks,
+                                       mp.peak_separation or mp.roi_width)
+        self.fes = fes
+        self.plain: Optional[Callable[[np.ndarray], np.ndarray]] = None
+        self.lognorm = method == "framediff_lognorm"
+
+    def apply_frame(self, frame: np.ndarray, pano: np.ndarray):
+        plain = pano
+        if self.lognorm:
+            if self.plain is None:
+                fe = self.fes.build(frame)
+                self.plain = (lambda f: f) if fe is None else OmniFrontEnd(
+                    fe.model, fe.image_size, panorama=fe.panorama, region=fe.region,
+                    preprocess=PreprocessParams(equalize=False))
+            plain = self.plain(frame)
+            if plain.ndim == 3:
+                plain = cv2.cvtColor(plain, cv2.COLOR_BGR2GRAY)
+        fs = self.inner.apply(pano if pano.ndim == 2 else cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY), plain)
+        empty = dict.fromkeys(MotionResult._fields)
+        if fs is None:
+            return MotionResult(**{**empty, "is_reference": True})
+        return MotionResult(**{**empty, "is_reference": False, "error": fs.score, "score": fs.score,
+                               "roi": fs.rois[0], "rois": fs.rois})
 
 
 def cmd_track(a) -> int:
@@ -594,12 +679,24 @@ def cmd_track(a) -> int:
     for p, flag in ((csv_path, "--csv"), (video_path, "--video")):
         if p:
             _need_folder(p, flag)
+    tp = _tracker_params(a, mp)
     src = open_frames(a.input, grey=fes.kind is None and not a.color, fps=a.fps, limit=a.limit)
-    det = MotionDetector(pp, mp)
+    if src.fps:
+        mp.frame_rate = src.fps  # the tracker's time step
+    if a.write_params:
+        _need_folder(a.write_params, "--write-params")
+        pp.save(a.write_params, motion=mp, tracker=tp)
+    tracker = BearingTracker(tp) if mp.tracker else None
+    det: Any = MotionDetector(pp, mp, tp)
+    if a.method != "symmetry":
+        if a.reference_clip:
+            raise UsageError("--reference-clip goes with the symmetry method")
+        det = _IntensityDetector(a.method, mp, fes)
     t0 = time.perf_counter()
     try:
         res = run_track(src, det, fes.build, csv_path=csv_path, video_path=video_path, truth=truth,
-                        baseline=a.baseline, reference_clip=a.reference_clip, quiet=a.quiet)
+                        baseline=a.baseline, reference_clip=a.reference_clip, quiet=a.quiet, tracker=tracker,
+                        dt=1.0 / mp.frame_rate)
     except StreamError as e:
         print(f"dpsym track: {e}; the {csv_path} and video keep the frames before it", file=sys.stderr)
         return 1
@@ -633,6 +730,70 @@ def _track_summary(name: str, res: dict, wall: float, csv_path: str, video_path:
         lines += ["", "Against the ground truth (a hit: the ROI's columns overlap the person's angular extent):", "",
                   track_mod.summarise(res["summaries"])]
     return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ evaluate
+
+def cmd_evaluate(a) -> int:
+    from . import evaluate, simulate
+    methods = a.methods.split(",") if a.methods else list(evaluate.METHODS)
+    bad = [m for m in methods if m not in evaluate.METHODS]
+    if bad:
+        raise UsageError(f"dpsym evaluate: unknown method(s) {', '.join(bad)}; one of {', '.join(evaluate.METHODS)}")
+    for p, flag in ((a.output, "-o"), (a.plot, "--plot")):
+        if p:
+            _need_folder(p, flag)
+    t0 = time.perf_counter()
+    if a.input:  # a user's sequence with its truth
+        if not a.truth:
+            raise UsageError("dpsym evaluate IN needs --truth CSV")
+        _need_file(a.truth, "--truth")
+        try:
+            truth = track_mod.read_truth(a.truth)
+        except ValueError as e:
+            raise UsageError(f"--truth {a.truth}: {e}")
+        fes = _FrontEndChoice(a, default_polar=True)
+        src = open_frames(a.input, limit=a.limit)
+        with src:
+            it = iter(src)
+            first = next(it, None)
+            if first is None:
+                raise InputError(f"{a.input}: no frames")
+            fe = fes.required(first[2])
+            prog = Progress(src.count, "evaluate", a.quiet)
+
+            def frames():
+                yield first[2]
+                for _, _, f in it:
+                    yield f
+            try:
+                res = evaluate.run_sequence(frames(), truth, fe, methods, fps=src.fps or 15.0,
+                                            progress=prog.update)
+            finally:
+                prog.close()
+        results = [evaluate.Result(_stem(a.input), m, metrics, n) for m, (metrics, n) in res.items()]
+        what = f"`{os.path.basename(a.input)}` with the truth `{os.path.basename(a.truth)}`"
+    else:
+        if a.truth:
+            raise UsageError("--truth goes with an input sequence")
+        scenarios = a.scenarios.split(",") if a.scenarios else evaluate.default_scenarios()
+        bad = [x for x in scenarios if x not in simulate.SCENARIOS]
+        if bad:
+            raise UsageError(f"dpsym evaluate: unknown scenario(s) {', '.join(bad)}; one of "
+                             f"{', '.join(simulate.SCENARIOS)}")
+        Progress.started = True  # from here on a failure is a failure of the run
+        results = evaluate.run(scenarios, methods, frames=a.frames, seed=a.seed, progress=not a.quiet)
+        what = (f"the simulated scenarios ({', '.join(scenarios)}), seed {a.seed}"
+                + (f", {a.frames} frames each" if a.frames else ""))
+    text = evaluate.report(results, what, time.perf_counter() - t0, plot=a.plot)
+    if a.output:
+        with open(a.output, "w", encoding="utf-8") as f:
+            f.write(text)
+    if a.plot:
+        _imwrite(a.plot, evaluate.heatmaps(results))
+    if not a.quiet:
+        print(text)
+    return 0
 
 
 # ------------------------------------------------------------------ demo
@@ -703,12 +864,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--truth", metavar="CSV", help="a ground truth (dpsym.simulate's CSV): adds hit columns and "
                                                   "hit rates")
     p.add_argument("--baseline", action="store_true", help="also run OpenCV MOG2 on the same panoramas")
+    p.add_argument("--method", choices=["symmetry", "mog2", "framediff", "framediff_lognorm"], default="symmetry",
+                   help="symmetry: the symmetry signature error (the default); or an intensity method for "
+                        "comparison, labelled as such: OpenCV MOG2, frame differencing of the equalised panoramas, "
+                        "or frame differencing of illumination-normalised ones (log minus its blur), which beat "
+                        "symmetry in docs/EVALUATION.md")
+    p.add_argument("--tracker", action="store_true",
+                   help="follow the ROIs with the bearing tracker (Kalman, several targets; docs/tracking.md): "
+                        "track columns in the CSV, tracks drawn in the video")
+    p.add_argument("--tracker-params", metavar="FILE", help="TrackerParams file (implies --tracker)")
     p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's)")
     p.add_argument("--color", action="store_true", help="--panorama: keep colour panoramas (default: grey)")
     _params_options(p, motion=True)
     _front_end_options(p, default_polar=True, panorama_flag=True)
     _common(p)
     p.set_defaults(func=cmd_track)
+
+    p = sub.add_parser("evaluate", help="motion methods against a ground truth: symmetry options, tracker, MOG2, "
+                                        "frame differencing",
+                       description="Runs the motion methods (the paper's symmetry error and its options, each with "
+                                   "and without the bearing tracker, OpenCV MOG2 and frame differencing) on the "
+                                   "simulated scenarios, or on IN with --truth, and reports per scenario and method: "
+                                   "ROI on person 0, on anyone, person 0 among the k peaks, firing on someone, false "
+                                   "alarms on empty frames, bearing error and ms per frame.")
+    p.add_argument("input", metavar="IN", nargs="?", help="a sequence with a truth CSV (default: the simulator)")
+    p.add_argument("--truth", metavar="CSV", help="the truth of IN (dpsym.simulate's format)")
+    p.add_argument("--scenarios", help="comma-separated simulator scenarios (default: all)")
+    p.add_argument("--methods", help="comma-separated methods (default: all; see dpsym.evaluate.METHODS)")
+    p.add_argument("--frames", type=int, help="frames per scenario (default: the scenario's)")
+    p.add_argument("--seed", type=int, default=0, help="simulator seed (default 0)")
+    p.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
+    p.add_argument("--plot", metavar="PNG", help="write scenario x method heat maps of 'ROI on person 0' and of "
+                                                 "false alarms")
+    _front_end_options(p, default_polar=True, panorama_flag=False)
+    _common(p)
+    p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("demo", help="simulated walk around the robot: the paper's figures and accuracy",
                        description="Simulates a person walking around a robot with a hyperboloidal-mirror "

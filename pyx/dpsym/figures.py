@@ -177,13 +177,20 @@ def fig9_panel(panorama: np.ndarray, S: np.ndarray, axes: np.ndarray, signature:
     return out
 
 
+TRACK_COLOURS = [(255, 0, 255), (255, 255, 0), (0, 255, 255), (255, 128, 0), (128, 255, 0), (0, 128, 255),
+                 (255, 0, 128), (128, 0, 255)]
+
+
 def fig10_frame(panorama: np.ndarray, error: Optional[np.ndarray], roi, *, label: str = "",
-                truth: Sequence[tuple] = (), bar_height: int = 40, other: Sequence[tuple] = ()) -> np.ndarray:
+                truth: Sequence[tuple] = (), bar_height: int = 40, other: Sequence[tuple] = (),
+                tracks: Sequence[tuple] = ()) -> np.ndarray:
     """The paper's Fig. 10: the panorama with the error of every column as a
     red bar along the bottom (scaled to this frame's maximum), the ROI as a
     translucent green rectangle and its bearing written above it. ``truth``:
     (bearing, width) of the true people, drawn as yellow ticks on top;
-    ``other``: (roi, colour, name) of other methods, drawn as outlines.
+    ``other``: (roi, colour, name) of other methods, drawn as outlines;
+    ``tracks``: (id, bearing, confirmed) of the tracker, each id in its own
+    colour, confirmed ones solid, tentative ones dotted.
     ``roi`` None (a reference frame): the frame only, labelled."""
     img = to_bgr(panorama)
     H, W = img.shape[:2]
@@ -218,6 +225,15 @@ def fig10_frame(panorama: np.ndarray, error: Optional[np.ndarray], roi, *, label
         x = int(min(max(int(roi.center) - tw // 2, 2), W - tw - 2))
         cv2.rectangle(out, (x - 2, 4), (x + tw + 2, 8 + th), (0, 0, 0), -1)
         _text(out, s, (x, 6 + th), 0.45, (0, 255, 0))
+    for tid, bearing, confirmed in tracks:
+        colour = TRACK_COLOURS[(int(tid) - 1) % len(TRACK_COLOURS)]
+        x = int(round((bearing + 180.0) * W / 360.0 - 0.5)) % W
+        if confirmed:
+            cv2.line(out, (x, 0), (x, H - 1), colour, 1)
+            _text(out, f"#{tid}", (min(x + 3, W - 24), 30), 0.4, colour)
+        else:
+            for y in range(0, H, 6):
+                out[y: y + 2, x] = colour
     if label:
         (tw, th), _ = cv2.getTextSize(label, _FONT, 0.4, 1)
         cv2.rectangle(out, (0, H - th - 8), (tw + 6, H), (0, 0, 0), -1)

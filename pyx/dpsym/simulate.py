@@ -16,6 +16,12 @@ front end's geometry (``docs/omnidirectional.md``): the panorama of
 :meth:`Camera.front_end` shows a person whose true bearing is ``b`` in the
 column ``u`` with ``(u + 0.5) * 360 / W - 180 == b``.
 
+The same people and lighting can go over a real raw still instead of a
+rendered room (:class:`StillCamera`, :meth:`Camera.from_still`, the
+``real_`` scenarios): a static real background in the polar geometry of
+``dpsym.cli.polar_front_end``, whose panorama shows a person of true
+bearing ``b`` in the same column ``u``.
+
 Everything is deterministic from the seed (a non-negative integer): the same
 seed gives the same frames, byte for byte, in any order of rendering; the
 room, each person's look, the noise and every frame draw from separate
@@ -62,10 +68,10 @@ from typing import Iterator, Sequence, Union
 import cv2
 import numpy as np
 
-from . import HyperbolicMirror, MirrorRegion, OmniFrontEnd, PanoramaParams, UnifiedModel
+from . import HyperbolicMirror, MirrorRegion, OmniFrontEnd, PanoramaParams, PolarUnwrap, UnifiedModel
 
 __all__ = [
-    "Camera", "Person", "Prop", "Room", "Dimming", "Lamp", "Flicker", "Drift", "ExposureJump", "Patch",
+    "Camera", "StillCamera", "Person", "Prop", "Room", "Dimming", "Lamp", "Flicker", "Drift", "ExposureJump", "Patch",
     "PersonTruth", "Frame", "Simulation", "SCENARIOS", "scenario", "read_truth",
 ]
 
@@ -142,6 +148,13 @@ class Camera:
     rim_margin: float = 6.0
     min_elevation: float = -30.0
     max_elevation: float = 25.0
+
+    @classmethod
+    def from_still(cls, image, **kwargs) -> "StillCamera":
+        """A :class:`StillCamera`: the real raw still ``image`` (H x W x 3 uint8
+        BGR, grey, or a path) as a static background with the polar geometry
+        of ``dpsym.cli.polar_front_end``; keywords as for StillCamera."""
+        return StillCamera(background=image, **kwargs)
 
     def model(self) -> UnifiedModel:
         """The unified model of the mirror (``to_unified()`` of a hyperboloidal one)."""
@@ -227,6 +240,281 @@ class _Optics:
         self.vignette = np.repeat(v[..., None], 3, axis=2).astype(np.float32)
         self.size = (w, h)
         self.centre = (cx, cy)
+
+
+# ----------------------------------------------------------------------------- a real still as the background
+
+_RIMS: dict = {}
+
+
+def _load_still(image) -> np.ndarray:
+    """A still as a contiguous H x W x 3 uint8 BGR array (own copy); a path is read."""
+    if isinstance(image, (str, os.PathLike)):
+        img = cv2.imread(os.fspath(image), cv2.IMREAD_COLOR)
+        if img is None:
+            raise OSError(f"cannot read the still {os.fspath(image)!r}")
+    else:
+        img = np.asarray(image)
+    if img.dtype != np.uint8:
+        raise TypeError(f"the still must be uint8, got {img.dtype}")
+    if img.ndim == 2:
+        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
+    elif img.ndim == 3 and img.shape[2] == 1:
+        img = cv2.cvtColor(img[..., 0], cv2.COLOR_GRAY2BGR)
+    elif img.ndim != 3 or img.shape[2] != 3:
+        raise TypeError(f"the still must be H x W (grey) or H x W x 3 (BGR), got shape {img.shape}")
+    if img.shape[0] < 16 or img.shape[1] < 16:
+        raise TypeError(f"the still is too small: {img.shape}")
+    return np.array(img, dtype=np.uint8, order="C", copy=True)
+
+
+@dataclass(eq=False)
+class StillCamera(Camera):
+    """A real raw catadioptric still (``background``, H x W x 3 uint8 BGR, or
+    grey, or a path) as the static background of a simulation, with a polar
+    geometry instead of a mirror model: what :func:`dpsym.cli.polar_front_end`
+    assumes of an uncalibrated camera. Make one with
+    :meth:`Camera.from_still` or :meth:`StillCamera.sample` (the packaged
+    OpenCV sample).
+
+    ``rim`` is the mirror rim (None: :func:`dpsym.estimate_mirror_region` of
+    the still). The annulus (``region``, set from the rim and never to be
+    given) is the polar front end's: from ``inner`` times the rim radius to
+    the largest radius that lies on the image, at most ``outer`` times the
+    rim radius. A raw pixel at azimuth theta (image +x towards +y) and
+    radius rho from the rim's centre looks along the bearing
+    ``azimuth_offset - theta`` (``flip``; else ``theta - azimuth_offset``),
+    as a ``dpsym.PolarUnwrap`` panorama reads it, and at the elevation that
+    is linear in rho: ``min_elevation`` at the annulus's inner radius,
+    ``max_elevation`` at its outer radius (extrapolated beyond both).
+    People are drawn over the still between the inner radius and the rim
+    (``rim.outer_radius - 1.5``), up to elevation +34 degrees; inside the
+    inner radius the still's camera and mount stay in front. ``height`` is
+    the mirror's height above the floor the people stand on. The figures'
+    colours are scaled by ``figure_gain`` to the still's exposure (None: the
+    95th percentile of the still's grey levels in the annulus / 200, clipped
+    to 0.2..1; 0.45 for the sample; the rendered rooms' bright walls are
+    about 200). The still is static: only the lighting (as a gain on the
+    whole frame), ``vignetting`` (default 0: the still has its own) and the
+    sensor ``noise`` change it.
+    ``mirror`` and ``rim_margin`` are not used (:meth:`model` raises).
+    ``image_size`` is the still's. Give the arguments by keyword (the
+    fields added to Camera's come after them)."""
+
+    mirror: Mirror = field(default_factory=_default_mirror, repr=False)
+    background: np.ndarray | None = field(default=None, repr=False)
+    rim: MirrorRegion | None = None
+    inner: float = 0.2
+    outer: float = 0.97
+    region: MirrorRegion | None = None
+    min_elevation: float = -40.0
+    max_elevation: float = 25.0
+    vignetting: float = 0.0
+    figure_gain: float | None = None
+    digest: str = field(default="", init=False)
+
+    def __post_init__(self) -> None:
+        if self.background is None:
+            raise ValueError("a StillCamera needs a background image (the raw still)")
+        img = _load_still(self.background)
+        img.setflags(write=False)
+        self.background = img
+        h, w = img.shape[:2]
+        self.image_size = (w, h)
+        import hashlib
+        self.digest = hashlib.sha1(img.tobytes()).hexdigest()
+        if self.rim is None:
+            rim = _RIMS.get(self.digest)
+            if rim is None:
+                if len(_RIMS) > 8:
+                    _RIMS.clear()
+                from . import estimate_mirror_region
+                rim = _RIMS[self.digest] = estimate_mirror_region(img)
+            self.rim = rim
+        if not 0.0 <= self.inner < self.outer:
+            raise ValueError(f"need 0 <= inner < outer, got inner={self.inner}, outer={self.outer}")
+        if not self.min_elevation < self.max_elevation:
+            raise ValueError(f"need min_elevation < max_elevation, got {self.min_elevation}, {self.max_elevation}")
+        cx, cy = self.rim.centre
+        R = float(self.rim.outer_radius)
+        outer = min(self.outer * R, cx, cy, w - 1 - cx, h - 1 - cy)
+        inner_r = self.inner * R
+        if not outer > inner_r + 4:
+            raise ValueError(f"the mirror rim (centre ({cx:.1f}, {cy:.1f}), radius {R:.1f}) leaves no annulus "
+                             f"on the image")
+        self.region = MirrorRegion((cx, cy), inner_r, outer)
+        if self.figure_gain is None:
+            grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)[self.region.mask((h, w)) > 0]
+            self.figure_gain = float(np.clip(np.percentile(grey, 95) / 200.0, 0.2, 1.0)) if grey.size else 1.0
+        if not self.figure_gain > 0:
+            raise ValueError(f"figure_gain must be > 0, got {self.figure_gain}")
+
+    @classmethod
+    def sample(cls, **kwargs) -> "StillCamera":
+        """The packaged real still (``dpsym.demo.sample_path()``: OpenCV's
+        ccalib sample, 640x480, a camera looking into a mirror, no
+        calibration); keywords as for the class."""
+        from .demo import sample_path
+        img = _SAMPLE.get("image")
+        if img is None:
+            img = _SAMPLE["image"] = _load_still(sample_path())
+        return cls(background=img, **kwargs)
+
+    def model(self) -> UnifiedModel:
+        """Not available: a still has no calibrated mirror model (see :meth:`polar`)."""
+        raise TypeError("a StillCamera has no mirror model; its geometry is polar() (a dpsym.PolarUnwrap)")
+
+    def mirror_region(self) -> MirrorRegion:
+        """The annulus of the polar front end."""
+        assert self.region is not None
+        return self.region
+
+    def polar(self) -> PolarUnwrap:
+        """The ``dpsym.PolarUnwrap`` of the annulus (what ``polar_front_end`` builds)."""
+        r = self.mirror_region()
+        return PolarUnwrap(r.centre, r.inner_radius, r.outer_radius)
+
+    def panorama_params(self, width: int = 720, height: int | None = None, **kwargs) -> PanoramaParams:
+        """``polar_front_end``'s panorama: ``width`` columns, one row per
+        pixel of radius unless ``height`` is given, offset and flip of the
+        camera. Its min/max_elevation fields are PanoramaParams' defaults and
+        mean nothing for a polar unwrap: :meth:`row_elevations` gives the
+        simulator's elevations of the rows."""
+        r = self.mirror_region()
+        rows = height or int(round(r.outer_radius - r.inner_radius))
+        kw: dict = dict(width=width, height=rows, azimuth_offset=self.azimuth_offset, flip=self.flip)
+        kw.update(kwargs)
+        return PanoramaParams(**kw)
+
+    def front_end(self, width: int = 720, height: int | None = None, preprocess=None,
+                  **panorama_kwargs) -> OmniFrontEnd:
+        """The ``dpsym.OmniFrontEnd`` with the ``PolarUnwrap`` of the annulus:
+        the same as ``dpsym.cli.polar_front_end(still)`` (with the default
+        ``inner`` and ``outer``), whose panorama column u looks along the
+        bearing ``(u + 0.5) * 360 / width - 180`` of the ground truth."""
+        pano = self.panorama_params(width, height, **panorama_kwargs)
+        kw = {} if preprocess is None else {"preprocess": preprocess}
+        return OmniFrontEnd(self.polar(), self.image_size, panorama=pano, **kw)
+
+    def elevation_at(self, radius):
+        """Elevation (degrees) of image radius ``radius`` (pixels from the rim's centre)."""
+        r = self.mirror_region()
+        k = (self.max_elevation - self.min_elevation) / (r.outer_radius - r.inner_radius)
+        return self.min_elevation + (np.asarray(radius, np.float64) - r.inner_radius) * k
+
+    def radius_at(self, elevation):
+        """Image radius (pixels) of ``elevation`` (degrees); the inverse of :meth:`elevation_at`."""
+        r = self.mirror_region()
+        k = (r.outer_radius - r.inner_radius) / (self.max_elevation - self.min_elevation)
+        return r.inner_radius + (np.asarray(elevation, np.float64) - self.min_elevation) * k
+
+    def row_elevations(self, height: int | None = None) -> np.ndarray:
+        """The elevation at the centre of each row of the ``front_end(height=height)``
+        panorama (rows are linear in radius, so in elevation: ``max_elevation``
+        at the top edge of row 0, ``min_elevation`` at the bottom edge of the last)."""
+        H = self.panorama_params(height=height).height
+        return self.max_elevation - (np.arange(H) + 0.5) * (self.max_elevation - self.min_elevation) / H
+
+    def directions(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(bearing, elevation) in degrees of raw image points (..., 2) (x, y)."""
+        p = np.asarray(points, np.float64)
+        cx, cy = self.mirror_region().centre
+        dx, dy = p[..., 0] - cx, p[..., 1] - cy
+        theta = np.degrees(np.arctan2(dy, dx))
+        bearing = _wrap(self.azimuth_offset - theta) if self.flip else _wrap(theta - self.azimuth_offset)
+        return bearing, self.elevation_at(np.hypot(dx, dy))
+
+    def to_image(self, bearing, elevation) -> np.ndarray:
+        """Raw image points (..., 2) of (bearing, elevation) in degrees."""
+        cx, cy = self.mirror_region().centre
+        b = np.asarray(bearing, np.float64)
+        theta = np.radians(self.azimuth_offset - b if self.flip else b + self.azimuth_offset)
+        rho = self.radius_at(elevation)
+        return np.stack(np.broadcast_arrays(cx + rho * np.cos(theta), cy + rho * np.sin(theta)), -1)
+
+    def _key(self) -> tuple:
+        r = self.mirror_region()
+        assert self.rim is not None
+        return ("still", self.digest, tuple(self.image_size), tuple(r.centre), r.inner_radius, r.outer_radius,
+                float(self.rim.outer_radius), self.min_elevation, self.max_elevation, self.azimuth_offset,
+                bool(self.flip), self.vignetting)
+
+
+_SAMPLE: dict = {}
+
+
+class _StillOptics:
+    """Per-pixel tables of a StillCamera: raw pixel -> the people layer over
+    (bearing, elevation) (fixed-point tables), -> the lighting grid, the mask
+    where people may be drawn, the vignetting."""
+
+    def __init__(self, cam: StillCamera):
+        w, h = cam.image_size
+        region = cam.mirror_region()
+        assert cam.rim is not None and cam.background is not None
+        xs, ys = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+        bearing, phi = cam.directions(np.stack([xs, ys], -1))
+        cx, cy = region.centre
+        rho = np.hypot(xs - cx, ys - cy)
+        self.rim = float(cam.rim.outer_radius) - 1.5
+        self.inner_radius = float(region.inner_radius)
+        mx = ((bearing + 180.0) / RES - 0.5 + PAD).astype(np.float32)
+        my = ((E_MAX - np.clip(phi, E_MIN - 4 * RES, E_MAX + 4 * RES)) / RES - 0.5).astype(np.float32)
+        self.map1, self.map2 = cv2.convertMaps(mx, my, cv2.CV_16SC2)
+        # people cover the still between the inner radius and the rim (1-pixel soft edges)
+        draw = np.clip(rho - self.inner_radius + 0.5, 0, 1) * np.clip(self.rim - rho + 0.5, 0, 1)
+        self.draw = draw.astype(np.float32)[..., None]
+        hw, hh = (w + 1) // 2, (h + 1) // 2
+        hx, hy = np.meshgrid(2.0 * np.arange(hw) + 0.5, 2.0 * np.arange(hh) + 0.5)
+        bh, ph = cam.directions(np.stack([hx, hy], -1))
+        lmx = ((bh + 180.0) / LRES - 0.5 + LPAD).astype(np.float32)
+        lmy = ((E_MAX - np.clip(ph, E_MIN, E_MAX)) / LRES - 0.5).astype(np.float32)
+        self.lmap1, self.lmap2 = cv2.convertMaps(lmx, lmy, cv2.CV_16SC2)
+        v = 1.0 - cam.vignetting * np.clip(rho / cam.rim.outer_radius, 0.0, 1.0) ** 2
+        self.vignette = np.repeat(v[..., None], 3, axis=2).astype(np.float32)
+        self.size = (w, h)
+        self.centre = (cx, cy)
+        self.cam = cam
+
+    def box(self, r0: int, r1: int, c0: int, c1: int) -> tuple[int, int, int, int] | None:
+        """The raw image box (x0, y0, x1, y1), exclusive ends, holding every pixel
+        that reads the layer's rows r0..r1, unwrapped columns c0..c1; None if off the image."""
+        cam = self.cam
+        b_lo, b_hi = c0 * RES - 180.0 - RES, c1 * RES - 180.0 + RES
+        e_hi, e_lo = E_MAX - (r0 - 1) * RES, E_MAX - (r1 + 1) * RES
+        rad = np.clip(cam.radius_at(np.array([e_lo, e_hi])), self.inner_radius - 1.0, self.rim + 1.0)
+        n = int(math.ceil(b_hi - b_lo)) + 2
+        b = np.linspace(b_lo, b_hi, n)
+        cx, cy = self.centre
+        theta = np.radians(cam.azimuth_offset - b if cam.flip else b + cam.azimuth_offset)
+        rr = np.concatenate([np.full(n, rad[0]), np.full(n, rad[1])])
+        tt = np.concatenate([theta, theta])
+        xs, ys = cx + rr * np.cos(tt), cy + rr * np.sin(tt)
+        w, h = self.size
+        x0, x1 = max(0, int(math.floor(xs.min())) - 2), min(w, int(math.ceil(xs.max())) + 3)
+        y0, y1 = max(0, int(math.floor(ys.min())) - 2), min(h, int(math.ceil(ys.max())) + 3)
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return x0, y0, x1, y1
+
+
+def _merge_boxes(boxes: list[tuple[int, int, int, int]]) -> list[tuple[int, int, int, int]]:
+    """Overlapping boxes merged into their bounding boxes until none overlap."""
+    out = list(boxes)
+    merged = True
+    while merged:
+        merged = False
+        for a in range(len(out)):
+            for b in range(a + 1, len(out)):
+                p, q = out[a], out[b]
+                if p[0] < q[2] and q[0] < p[2] and p[1] < q[3] and q[1] < p[3]:
+                    out[a] = (min(p[0], q[0]), min(p[1], q[1]), max(p[2], q[2]), max(p[3], q[3]))
+                    del out[b]
+                    merged = True
+                    break
+            if merged:
+                break
+    return out
 
 
 # ----------------------------------------------------------------------------- textures
@@ -628,8 +916,12 @@ class _Sprite:
         self.half = bgra.shape[1] * SPRITE_RES / 2
 
 
-def _composite(env: np.ndarray, sprite: _Sprite, bearing: float, distance: float, cam_height: float) -> None:
-    """Draws `sprite` into the (padded, uint8 or float) map at `bearing`, `distance`."""
+def _composite(env: np.ndarray, sprite: _Sprite, bearing: float, distance: float,
+               cam_height: float) -> tuple[int, int, int, int] | None:
+    """Draws `sprite` into the (padded, uint8 or float) map at `bearing`, `distance`.
+    A 4-channel (float, premultiplied BGRA) map gets the alpha too (a layer to
+    put over a still). Returns the rows r0..r1 and unwrapped columns c0..c1
+    (column c is map column ``c % ENV_W + PAD``) it touched, None if nothing."""
     half = math.degrees(math.atan(sprite.half / distance))
     c0 = int(math.floor((bearing - half + 180.0) / RES - 0.5))
     c1 = int(math.ceil((bearing + half + 180.0) / RES - 0.5)) + 1
@@ -642,19 +934,23 @@ def _composite(env: np.ndarray, sprite: _Sprite, bearing: float, distance: float
     r0 = max(0, int(math.floor((E_MAX - e_hi) / RES - 0.5)))
     r1 = min(ENV_H, int(math.ceil((E_MAX - e_lo) / RES - 0.5)) + 1)
     if r1 <= r0:
-        return
+        return None
     e = np.radians(E_MAX - (np.arange(r0, r1) + 0.5) * RES)
     z = cam_height + r[None, :] * np.tan(e)[:, None]
     mx = np.broadcast_to(((x + sprite.half) / SPRITE_RES - 0.5)[None, :], z.shape).astype(np.float32)
     my = ((sprite.top - z) / SPRITE_RES - 0.5).astype(np.float32)
     patch = cv2.remap(sprite.bgra, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
     a = patch[..., 3:4]
-    dst_cols = (cols % ENV_W) + PAD
+    dst_cols: slice | np.ndarray = slice(c0 + PAD, c1 + PAD) if 0 <= c0 and c1 <= ENV_W else (cols % ENV_W) + PAD
     dst = env[r0:r1, dst_cols].astype(np.float32)
-    out = patch[..., :3] + (1.0 - a) * dst
+    if env.shape[2] == 4:
+        out = patch + (1.0 - a) * dst
+    else:
+        out = patch[..., :3] + (1.0 - a) * dst
     if env.dtype == np.uint8:
         out = np.clip(out + 0.5, 0, 255).astype(np.uint8)
     env[r0:r1, dst_cols] = out
+    return r0, r1, c0, c1
 
 
 def _finish_sprite(labels: np.ndarray, palette: dict, textures: dict, top: float, shade_w: float) -> _Sprite:
@@ -1039,15 +1335,22 @@ class Simulation:
         self.room = room if room is not None else Room.generate(self.seed)
         cam = self.camera
         self._optics = _optics_for(cam)
-        env, self.items = _room_env(self.room, cam.height, self.seed)
-        env = env.copy()
-        for k, prop in enumerate(self.props):
-            sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
-            padded = _pad(env)
-            _composite(padded, sp, float(_wrap(prop.bearing)), prop.distance, cam.height)
-            env = padded[:, PAD:-PAD]
-        self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
-        self._static = self._static_layers()
+        self._still: np.ndarray | None = None
+        if isinstance(cam, StillCamera):
+            # a real still: no room; props and people go over it as a layer
+            self.items: list[dict] = []
+            self._still = self._still_background()
+            self._env = self._static = np.zeros((1, 1, 3), np.uint8)
+        else:
+            env, self.items = _room_env(self.room, cam.height, self.seed)
+            env = env.copy()
+            for k, prop in enumerate(self.props):
+                sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
+                padded = _pad(env)
+                _composite(padded, sp, float(_wrap(prop.bearing)), prop.distance, cam.height)
+                env = padded[:, PAD:-PAD]
+            self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
+            self._static = self._static_layers()
         self._sprites = []
         for k, p in enumerate(self.people):
             look = p.look if p.look is not None else None
@@ -1080,9 +1383,58 @@ class Simulation:
         self._field_cache: tuple = (None, None)
 
     # -- set-up helpers
+    def _still_background(self) -> np.ndarray:
+        """The still (float32) with the props drawn over it."""
+        o = self._optics
+        cam = self.camera
+        assert isinstance(o, _StillOptics) and isinstance(cam, StillCamera) and cam.background is not None
+        still = cam.background.astype(np.float32)
+        if self.props:
+            layer = np.zeros((ENV_H, ENV_W + 2 * PAD, 4), np.float32)
+            for k, prop in enumerate(self.props):
+                sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
+                _composite(layer, sp, float(_wrap(prop.bearing)), prop.distance, cam.height)
+            layer[:, :PAD] = layer[:, ENV_W:ENV_W + PAD]
+            layer[:, ENV_W + PAD:] = layer[:, PAD:2 * PAD]
+            lay = cv2.remap(layer, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+            still = still * (1.0 - lay[..., 3:4] * o.draw) + lay[..., :3] * (o.draw * np.float32(cam.figure_gain))
+        return np.ascontiguousarray(still, dtype=np.float32)
+
+    def _over_still(self, i: int, order: list[tuple[int, float, float]]) -> list[tuple[tuple[int, int, int, int], np.ndarray]]:
+        """The people of frame i over the still: (box, float32 pixels of the box)."""
+        o = self._optics
+        assert isinstance(o, _StillOptics) and self._still is not None
+        # a fresh layer per frame (calloc'd: only the pages drawn on are touched)
+        layer = np.zeros((ENV_H, ENV_W + 2 * PAD, 4), np.float32)
+        assert isinstance(self.camera, StillCamera) and self.camera.figure_gain is not None
+        gain = np.float32(self.camera.figure_gain)
+        touched = []
+        for k, b, d in order:
+            phase = self._people_states[k][i][3]
+            t = _composite(layer, self._sprites[k][phase], b, d, self.camera.height)
+            if t is not None:
+                touched.append(t)
+        if not touched:
+            return []
+        ra, rb = min(t[0] for t in touched), max(t[1] for t in touched)
+        layer[ra:rb, :PAD] = layer[ra:rb, ENV_W:ENV_W + PAD]
+        layer[ra:rb, ENV_W + PAD:] = layer[ra:rb, PAD:2 * PAD]
+        boxes = _merge_boxes([bx for bx in (o.box(*t) for t in touched) if bx is not None])
+        out = []
+        for x0, y0, x1, y1 in boxes:
+            m1 = np.ascontiguousarray(o.map1[y0:y1, x0:x1])
+            m2 = np.ascontiguousarray(o.map2[y0:y1, x0:x1])
+            lay = cv2.remap(layer, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+            m = o.draw[y0:y1, x0:x1]
+            cover = lay[..., 3:4] * m
+            px = self._still[y0:y1, x0:x1] * (1.0 - cover) + lay[..., :3] * (m * gain)
+            out.append(((x0, y0, x1, y1), px))
+        return out
+
     def _static_layers(self) -> np.ndarray:
         """Raw-image layers outside the map: the mirror housing and rim, the robot and camera."""
         o = self._optics
+        assert isinstance(o, _Optics)
         w, h = o.size
         rng = np.random.default_rng([self.seed, 5])
         img = np.empty((h, w, 3), np.float32)
@@ -1251,16 +1603,22 @@ class Simulation:
         w, h = o.size
         start = 3 * int(rng.integers(0, self._bank_offsets + 1))
         truth, order = self.truth(i)
-        env = self._env
-        if order:
-            env = env.copy()
-            for k, b, d in order:
-                phase = self._people_states[k][i][3]
-                _composite(env, self._sprites[k][phase], b, d, cam.height)
-            env[:, :PAD] = env[:, ENV_W:ENV_W + PAD]
-            env[:, ENV_W + PAD:] = env[:, PAD:2 * PAD]
-        raw = cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        cv2.copyTo(self._static, o.static_mask, raw)
+        patches: list[tuple[tuple[int, int, int, int], np.ndarray]] = []
+        if self._still is not None:
+            raw = self._still
+            patches = self._over_still(i, order)
+        else:
+            assert isinstance(o, _Optics)
+            env = self._env
+            if order:
+                env = env.copy()
+                for k, b, d in order:
+                    phase = self._people_states[k][i][3]
+                    _composite(env, self._sprites[k][phase], b, d, cam.height)
+                env[:, :PAD] = env[:, ENV_W:ENV_W + PAD]
+                env[:, ENV_W + PAD:] = env[:, PAD:2 * PAD]
+            raw = cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            cv2.copyTo(self._static, o.static_mask, raw)
         grid, base, gain = self._light(i, np.random.default_rng([self.seed, 6, i]))
         if grid is None:
             key = tuple(base.tolist())
@@ -1271,6 +1629,8 @@ class Simulation:
             half = cv2.remap(grid, o.lmap1, o.lmap2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
             field_ = cv2.multiply(cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR), o.vignette)
         out = cv2.multiply(raw, field_, dtype=cv2.CV_32F)
+        for (x0, y0, x1, y1), px in patches:               # the people over a still, lit the same way
+            out[y0:y1, x0:x1] = cv2.multiply(px, field_[y0:y1, x0:x1], dtype=cv2.CV_32F)
         if cam.noise > 0:
             noise = self._bank[start:start + h * w * 3].reshape(h, w, 3)
             out = cv2.scaleAdd(noise, float(cam.noise), out)
@@ -1374,13 +1734,13 @@ _OPTICS: dict = {}
 _ROOMS: dict = {}
 
 
-def _optics_for(cam: Camera) -> _Optics:
+def _optics_for(cam: Camera) -> _Optics | _StillOptics:
     key = cam._key()
     o = _OPTICS.get(key)
     if o is None:
         if len(_OPTICS) > 8:
             _OPTICS.clear()
-        o = _OPTICS[key] = _Optics(cam)
+        o = _OPTICS[key] = _StillOptics(cam) if isinstance(cam, StillCamera) else _Optics(cam)
     return o
 
 
@@ -1417,6 +1777,11 @@ SCENARIOS: dict[str, str] = {
     "symmetric_object": "no people; a strongly symmetric vase on a pedestal at bearing 60, 2 m; sensor noise 6",
     "empty": "no people, constant light",
 }
+# the same people and lighting over the real still (StillCamera.sample())
+_REAL = ("walk", "dimming", "lamp", "flicker", "lamp_flicker", "shadows", "drift", "exposure", "two_people",
+         "three_people", "symmetric_object", "empty")
+SCENARIOS.update({"real_" + k: SCENARIOS[k] + "; over the real catadioptric still (the packaged OpenCV sample)"
+                  for k in _REAL})
 
 
 def _walker(T: float, fps: float, **kw) -> Person:
@@ -1429,13 +1794,22 @@ def _walker(T: float, fps: float, **kw) -> Person:
 def scenario(name: str, seed: int = 0, frames: int | None = None, fps: float = 15.0,
              camera: Camera | None = None) -> Simulation:
     """The preset ``name`` (see ``SCENARIOS``) with ``frames`` frames
-    (default 120) at ``fps``; event times scale with the run's length."""
+    (default 120) at ``fps``; event times scale with the run's length.
+    ``real_<name>`` is preset ``<name>`` over a real still: ``camera`` a
+    :class:`StillCamera`, default :meth:`StillCamera.sample`."""
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
+    real = name.startswith("real_")
+    full, name = name, name[len("real_"):] if real else name
     n = 120 if frames is None else int(frames)
     T = n / fps
     at = lambda frac: round(frac * n) / fps            # a time on a frame
-    cam = camera if camera is not None else Camera()
+    if real:
+        if camera is not None and not isinstance(camera, StillCamera):
+            raise ValueError(f"scenario {full!r} needs a StillCamera (Camera.from_still), got {type(camera).__name__}")
+        cam: Camera = camera if camera is not None else StillCamera.sample()
+    else:
+        cam = camera if camera is not None else Camera()
     people: list[Person] = []
     lighting: list[Lighting] = []
     props: list[Prop] = []
@@ -1472,4 +1846,4 @@ def scenario(name: str, seed: int = 0, frames: int | None = None, fps: float = 1
         props = [Prop(bearing=60.0, distance=2.0, kind="vase")]
         cam = replace(cam, noise=6.0)
     return Simulation(camera=cam, people=people, lighting=lighting, frames=n, fps=fps, seed=seed, props=props,
-                      name=name)
+                      name=full)

@@ -28,7 +28,8 @@ import numpy as np
 
 from . import column_bearing, motion_roi
 
-__all__ = ["COLUMNS", "TRUTH_COLUMNS", "read_truth", "row", "truth_columns", "roi_overlaps", "Mog2Columns", "Summary",
+__all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "read_truth", "row", "best_track", "track_columns",
+           "truth_columns_at", "truth_columns", "roi_overlaps", "Mog2Columns", "Summary",
            "summarise"]
 
 COLUMNS = ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing", "error"]
@@ -95,10 +96,50 @@ def roi_overlaps(roi_start: int, roi_width: int, W: int, bearing: float, width: 
     return abs(_wrap(roi_mid - bearing)) <= roi_width * deg / 2 + width / 2
 
 
-def truth_columns(r: dict, truth: dict, W: int) -> dict:
-    """The truth columns of row ``r`` from one truth row (as
-    :func:`dpsym.simulate.read_truth` gives: person<k>_bearing, person<k>_width,
-    None when that person is not visible)."""
+TRACK_COLUMNS = ["tracks", "track_id", "track_bearing", "track_velocity", "track_std"]
+
+
+def best_track(tracks: Sequence):
+    """The confirmed track of the highest score this frame (ties: the older id), or None."""
+    conf = [t for t in tracks if t.confirmed]
+    return min(conf, key=lambda t: (-t.score, t.id)) if conf else None
+
+
+def track_columns(tracks: Sequence) -> dict:
+    """The CSV columns of the tracker: how many tracks are confirmed, and the best one."""
+    best = best_track(tracks)
+    out: dict = {"tracks": sum(1 for t in tracks if t.confirmed)}
+    if best is not None:
+        out.update(track_id=best.id, track_bearing=float(best.bearing), track_velocity=float(best.velocity),
+                   track_std=float(best.bearing_std))
+    return out
+
+
+def truth_columns_at(bearing: Optional[float], roi_width: int, truth: dict, W: int) -> dict:
+    """hit / hit_any / bearing_error of an ROI of ``roi_width`` columns centred
+    at ``bearing`` (a track's), or misses when there is none."""
+    people = _visible(truth)
+    out: dict = {}
+    p0 = next((p for p in people if p[0] == 0), None)
+    if bearing is None:
+        out["hit_any"] = False if people else None
+        if p0 is not None:
+            out["hit"] = False
+        return out
+    deg = 360.0 / W
+
+    def on(b, w):
+        return abs(_wrap(bearing - b)) <= roi_width * deg / 2 + w / 2
+
+    out["hit_any"] = any(on(b, w) for _, b, w in people) if people else None
+    if p0 is not None:
+        out["hit"] = on(p0[1], p0[2])
+        out["bearing_error"] = abs(_wrap(bearing - p0[1]))
+    return out
+
+
+def _visible(truth: dict) -> list:
+    """(k, bearing, width) of every visible person of a truth row."""
     people = []
     k = 0
     while f"person{k}_bearing" in truth:
@@ -106,6 +147,14 @@ def truth_columns(r: dict, truth: dict, W: int) -> dict:
         if b is not None and w is not None:
             people.append((k, float(b), float(w)))
         k += 1
+    return people
+
+
+def truth_columns(r: dict, truth: dict, W: int) -> dict:
+    """The truth columns of row ``r`` from one truth row (as
+    :func:`dpsym.simulate.read_truth` gives: person<k>_bearing, person<k>_width,
+    None when that person is not visible)."""
+    people = _visible(truth)
     out: dict = {"people": len(people)}
     p0 = next((p for p in people if p[0] == 0), None)
     if p0 is not None:
@@ -163,7 +212,7 @@ class Summary:
         return [self.name, str(self.frames), pct(self.hit), pct(self.hit_any), deg(self.median_error),
                 deg(self.p90_error), "-" if self.ms_per_frame is None else f"{self.ms_per_frame:.2f}"]
 
-    HEADER = ["method", "frames scored", "ROI on person 0", "ROI on anyone", "median |bearing error| (deg)",
+    HEADER = ["method", "frames scored", "ROI on person 0", "ROI on anyone", "median bearing error (deg)",
               "90th pct (deg)", "ms per frame"]
 
 

@@ -16,7 +16,11 @@ target_compile_features(consumer_pkgconfig PRIVATE cxx_std_17)
 add_executable(motion_cmake motion.cpp)
 target_link_libraries(motion_cmake PRIVATE dpsym::dpsym)
 
+add_executable(tracker_cmake tracker.cpp)
+target_link_libraries(tracker_cmake PRIVATE dpsym::dpsym)
+
 enable_testing()
 add_test(NAME worked_example_cmake COMMAND consumer_cmake)
 add_test(NAME motion_from_raw_frames_cmake COMMAND motion_cmake)
+add_test(NAME bearing_tracker_cmake COMMAND tracker_cmake)
 add_test(NAME worked_example_pkgconfig COMMAND consumer_pkgconfig)

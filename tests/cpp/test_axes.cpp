@@ -9,6 +9,7 @@
 #include "reference_axes.hpp"
 #include "signature_test_util.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
@@ -141,6 +142,77 @@ TEST(RandomRowsExtra, LargeImageMatchesReference) {
       EXPECT_EQ(dpsym_test::compareGrid(runLib(S, q, wrap ? Border::Wrap : Border::Clip), CV_16UC1,
                                         dpsym_test::refRowMaxima(dpsym_test::toGrid(S), q, wrap), ""),
                 0);
+    }
+}
+
+// The paths of the implementation (detail/axes_impl.hpp): plateaus of 1 to
+// 4 pixels decided branch-free, longer ones walked; windows by shifted rows
+// (q <= 16) or by a sliding maximum (q > 16); runs across the seam; widths
+// small enough for a pattern to meet itself modulo W under wrap.
+TEST(Paths, EveryPlateauLengthAtEveryOffset) {
+  int mismatches = 0;
+  for (int W = 1; W <= 14; ++W)
+    for (int len = 1; len <= W; ++len)
+      for (int at = 0; at < W; ++at)
+        for (int outside : {1, 3, 5}) {  // the other pixels: smaller, equal (constant row), larger
+          // columns at .. at+len-1 (mod W) are 3, the rest `outside`
+          std::vector<double> row(W, outside);
+          for (int i = 0; i < len; ++i) row[(at + i) % W] = 3;
+          for (int q : {1, 2, 3, 17, W}) {
+            if (q < 1) continue;
+            for (bool wrap : {false, true}) {
+              const Grid S{row};
+              const cv::Mat N = runLib(dpsym_test::matOf(CV_16UC1, S), q, wrap ? Border::Wrap : Border::Clip);
+              mismatches += dpsym_test::compareGrid(N, CV_16UC1, dpsym_test::refRowMaxima(S, q, wrap),
+                                                    "W=" + std::to_string(W) + " len=" + std::to_string(len) +
+                                                        " at=" + std::to_string(at) + " q=" + std::to_string(q) +
+                                                        " " + dpsym_test::borderText(wrap));
+              if (mismatches > 5) FAIL() << "too many mismatches";
+            }
+          }
+        }
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST(Paths, WideWindowsOnLongRows) {
+  // q past 16 (the sliding maximum), up to and past the width; long runs
+  cv::RNG rng(11);
+  for (int depth : {CV_8U, CV_16U, CV_32F})
+    for (int iter = 0; iter < 6; ++iter) {
+      const int cols = rng.uniform(40, 400);
+      cv::Mat S = dpsym_test::randomMap(rng, 3, cols, depth, depth == CV_32F ? -3 : 0, 4);
+      // a few long plateaus, one of them across the seam
+      S.colRange(0, 7).setTo(3);
+      S.colRange(cols - 9, cols).setTo(3);
+      S.colRange(cols / 2, cols / 2 + 12).setTo(2);
+      for (int q : {16, 17, 25, cols / 2, cols - 1, cols, cols + 7})
+        for (bool wrap : {false, true}) {
+          SCOPED_TRACE("depth " + std::to_string(depth) + " cols " + std::to_string(cols) + " q=" +
+                       std::to_string(q) + " " + dpsym_test::borderText(wrap));
+          EXPECT_EQ(dpsym_test::compareGrid(runLib(S, q, wrap ? Border::Wrap : Border::Clip), S.type(),
+                                            dpsym_test::refRowMaxima(dpsym_test::toGrid(S), q, wrap), ""),
+                    0);
+        }
+    }
+}
+
+TEST(Paths, SymmetryLikeRowsOfAPanorama) {
+  // S-like rows: a smooth random walk with steps -1..1, so most runs are
+  // short plateaus, at the panorama's width
+  cv::RNG rng(12);
+  cv::Mat S(8, 1024, CV_16UC1);
+  for (int y = 0; y < S.rows; ++y) {
+    int v = rng.uniform(0, 30);
+    for (int x = 0; x < S.cols; ++x) {
+      v = std::max(0, v + rng.uniform(-1, 2));
+      S.at<ushort>(y, x) = static_cast<ushort>(v);
+    }
+  }
+  for (int q : {1, 2, 5})
+    for (bool wrap : {false, true}) {
+      SCOPED_TRACE(std::to_string(q) + dpsym_test::borderText(wrap));
+      const Grid ref = dpsym_test::refRowMaxima(dpsym_test::toGrid(S), q, wrap);
+      EXPECT_EQ(dpsym_test::compareGrid(runLib(S, q, wrap ? Border::Wrap : Border::Clip), CV_16UC1, ref, ""), 0);
     }
 }
 

@@ -10,6 +10,7 @@
 #include "reference_axes.hpp"
 #include "signature_test_util.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -223,6 +224,101 @@ TEST(RandomImagesExtra, LargeImageMatchesReference) {
   cv::RNG rng(5);
   const cv::Mat N = dpsym_test::randomMap(rng, 60, 120, CV_16U, -20, 10);  // about 2/3 zeros
   EXPECT_EQ(compareAll(N, 3, 8, "large"), 0);
+}
+
+// Both ways of detail/hysteresis_impl.hpp, each forced, against the
+// reference: the flood (sparse images) and the labelling (dense ones).
+int compareMethod(const cv::Mat& N, double low, double high, dpsym::detail::HysteresisMethod method,
+                  const std::string& what) {
+  int bad = 0;
+  for (bool wrap : {false, true})
+    for (bool binary : {false, true}) {
+      cv::Mat H;
+      dpsym::detail::hysteresisWith(N, H, low, high, wrap ? Border::Wrap : Border::Clip, binary, method);
+      bad += dpsym_test::compareGrid(H, binary ? CV_8UC1 : N.type(),
+                                     dpsym_test::refHysteresis(dpsym_test::toGrid(N), low, high, wrap, binary),
+                                     what + " low=" + std::to_string(low) + " high=" + std::to_string(high) + " " +
+                                         dpsym_test::borderText(wrap) + (binary ? " binary" : " grey") + "\nN=\n" +
+                                         dpsym_test::gridText(dpsym_test::toGrid(N)));
+    }
+  return bad;
+}
+
+TEST(Methods, FloodAndLabelsMatchReference) {
+  using dpsym::detail::HysteresisMethod;
+  const double thresholds[] = {-1, 0, 1, 2, 2.5, 4, 7, 11, 300};
+  for (int depth : {CV_8U, CV_16U, CV_32F}) {
+    cv::RNG rng(300 + depth);
+    int bad = 0;
+    for (int iter = 0; iter < 200 && bad == 0; ++iter) {
+      // widths and heights from 1 (a pixel is its own neighbour across the seam when W = 1)
+      const int rows = rng.uniform(1, 10), cols = rng.uniform(1, 12);
+      const cv::Mat N = dpsym_test::randomMap(rng, rows, cols, depth, -rng.uniform(0, 20), 12);
+      double low = thresholds[rng.uniform(0, 9)], high = thresholds[rng.uniform(0, 9)];
+      if (low > high) std::swap(low, high);
+      for (HysteresisMethod m : {HysteresisMethod::Flood, HysteresisMethod::Labels})
+        bad += compareMethod(N, low, high, m, std::string(m == HysteresisMethod::Flood ? "flood" : "labels") +
+                                                  " iteration " + std::to_string(iter));
+    }
+    EXPECT_EQ(bad, 0) << "depth " << depth;
+  }
+}
+
+TEST(Methods, LongChainsZigzagAcrossTheSeam) {
+  // One 8-connected chain down 120 rows that crosses the seam every 10 rows,
+  // strong only at its bottom end; the flood must follow it up and across.
+  using dpsym::detail::HysteresisMethod;
+  const int rows = 120, cols = 9;
+  Grid g(rows, std::vector<double>(cols, 0));
+  int x = 0, dir = -1;
+  for (int y = 0; y < rows; ++y) {
+    g[y][x] = 5;
+    if (y % 10 == 9) dir = -dir;
+    x = ((x + dir) % cols + cols) % cols;
+  }
+  g[rows - 1][(x - dir + cols) % cols] = 9;
+  const cv::Mat N = dpsym_test::matOf(CV_8UC1, g);
+  for (HysteresisMethod m : {HysteresisMethod::Auto, HysteresisMethod::Flood, HysteresisMethod::Labels})
+    EXPECT_EQ(compareMethod(N, 5, 9, m, "zigzag"), 0);
+  const auto kept = dpsym_test::refHysteresisKeep(dpsym_test::toGrid(N), 5, 9, true);
+  EXPECT_TRUE(kept[0][0]) << "the chain is one component under wrap";
+}
+
+TEST(Methods, SparseAndDenseImagesOfPanoramaSize) {
+  // an axes-like image (about 8 % of the pixels, short vertical chains: the
+  // flood) and a dense one (the labelling), 256 x 1024
+  cv::RNG rng(31);
+  cv::Mat sparse(256, 1024, CV_16UC1, cv::Scalar(0));
+  for (int c = 0; c < 5000; ++c) {
+    int x = rng.uniform(0, 1024), y = rng.uniform(0, 256);
+    for (int len = rng.uniform(1, 9); len > 0 && y < 256; --len, ++y) {
+      sparse.at<ushort>(y, x) = static_cast<ushort>(rng.uniform(1, 40));
+      x = (x + rng.uniform(-1, 2) + 1024) % 1024;
+    }
+  }
+  ASSERT_LT(cv::countNonZero(sparse), 256 * 1024 / 8);
+  EXPECT_EQ(compareAll(sparse, 8, 16, "sparse"), 0);
+  cv::Mat dense = dpsym_test::randomMap(rng, 256, 1024, CV_16U, 0, 40);
+  EXPECT_EQ(compareAll(dense, 20, 35, "dense"), 0);
+}
+
+TEST(Methods, InPlace) {
+  cv::RNG rng(32);
+  for (int type : {CV_8UC1, CV_16UC1, CV_32FC1}) {
+    const cv::Mat N = dpsym_test::randomMap(rng, 12, 17, CV_MAT_DEPTH(type), -10, 10);
+    for (bool wrap : {false, true}) {
+      cv::Mat m = N.clone();
+      dpsym::hysteresis(m, m, 3, 7, wrap ? Border::Wrap : Border::Clip, false);
+      EXPECT_EQ(dpsym_test::compareGrid(m, type, dpsym_test::refHysteresis(dpsym_test::toGrid(N), 3, 7, wrap, false),
+                                        "in place"),
+                0);
+    }
+  }
+  cv::Mat m = dpsym_test::randomMap(rng, 12, 17, CV_8U, -10, 10), before = m.clone();
+  dpsym::hysteresis(m, m, 3, 7, Border::Wrap, true);
+  EXPECT_EQ(dpsym_test::compareGrid(m, CV_8UC1, dpsym_test::refHysteresis(dpsym_test::toGrid(before), 3, 7, true, true),
+                                    "binary in place"),
+            0);
 }
 
 TEST(RandomImagesExtra, NonContinuousInputAndPreallocatedOutput) {

@@ -1,14 +1,16 @@
 // The lockstep kernels (detail/dps_lockstep.hpp) against the scalar
-// reference kernel, bit for bit: every mask they serve, both borders, both
-// orientations, 1 and 3 channels, every depth, integral and non-integral
-// weights, thresholds at and around the 16-bit saturation bound; the choice
-// of kernel; and memory that follows the mask, not max_radius^2.
+// reference kernel, bit for bit: every mask (custom masks also against the
+// plain-loop reference), both borders, both orientations, 1 and 3 channels,
+// every depth, integral and non-integral weights, thresholds at and around
+// the 16-bit saturation bound; the choice of kernel; and memory that follows
+// the mask, not max_radius^2.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
 
 #include <dpsym/symmetry.hpp>
 
+#include "reference_dps.hpp"
 #include "test_util.hpp"
 
 #include <algorithm>
@@ -89,8 +91,26 @@ TEST(Kernels, TheFastKernelIsChosenWhereItApplies) {
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::LockstepU16);
         p.threshold = std::numeric_limits<double>::infinity();
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepDouble);
+        // custom masks: the 16-bit mode where no cell can saturate (2 n max(w) 255 cn < 65535) or
+        // where every valid cell has a valid successor; the double mode otherwise
+        p = SymmetryParams();
         p.mask = MaskType::Custom;
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::Scalar);
+        p.maxRadius = 200;
+        p.customMask = cv::Mat::ones(201, 201, CV_8UC1);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepU16);  // successors everywhere
+        p.customMask = cv::Mat::eye(201, 201, CV_8UC1);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::LockstepU16);  // the diagonal
+        p.customMask.at<uchar>(150, 150) = 0;  // (149, 149) has no successor
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepDouble);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 150), Kernel::LockstepDouble);  // B_149 is before n
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 149), Kernel::LockstepU16);     // its last step
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 128), Kernel::LockstepU16);  // 2 * 128 * 255 < 65535
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3, 128), Kernel::LockstepU16);  // still (a) there
+        p.customMask.at<uchar>(100, 100) = 0;
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 128), Kernel::LockstepU16);   // (b)
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 129), Kernel::LockstepDouble);  // 2 * 129 * 255 > 65535
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3, 128), Kernel::LockstepDouble);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_16U, 1, 10), Kernel::LockstepDouble);
     }
     KernelEnv forced("scalar");
     EXPECT_EQ(dpsym::detail::chooseKernel(SymmetryParams(), CV_8U, 1), Kernel::Scalar);
@@ -120,6 +140,45 @@ TEST(Kernels, EveryWidthThisMachineHasIsListedAndRuns) {
     }
 }
 
+// A random custom mask, (R+1)^2, of one of several shapes (values 1..255 for
+// valid cells; (0,0) is valid whatever it holds).
+cv::Mat randomCustomMask(cv::RNG& rng, int R) {
+    const int shape = rng.uniform(0, 9);
+    const double density = rng.uniform(0.3, 1.0);
+    const int b = rng.uniform(0, 4), cut = rng.uniform(0, R + 2);
+    cv::Mat M(R + 1, R + 1, CV_8UC1);
+    for (int l = 0; l <= R; ++l)
+        for (int r = 0; r <= R; ++r) {
+            bool v = false;
+            switch (shape) {
+                case 0: v = rng.uniform(0.0, 1.0) < density; break;                                    // holes anywhere
+                case 1: v = std::abs(l - r) <= b && rng.uniform(0.0, 1.0) < density; break;           // band, holes
+                case 2: v = l < r || rng.uniform(0.0, 1.0) < 0.05; break;                             // ends on (j, k)
+                case 3: v = l > r; break;                                                              // ends on (k, j)
+                case 4: v = l == 0 || (l == r && l < cut); break;            // an edge path, the diagonal dies
+                case 5: v = (l + r) % 2 == 0 && rng.uniform(0.0, 1.0) < density; break;  // diagonal moves only
+                case 6: v = std::max(l, r) < cut && std::abs(l - r) <= b; break;  // every step from `cut` unreachable
+                case 7: v = std::abs(l - r) <= b || (std::abs(l - r) > b + 1 && rng.uniform(0.0, 1.0) < 0.3); break;
+                default: v = rng.uniform(0.0, 1.0) < 0.02; break;  // nearly empty
+            }
+            M.at<uchar>(l, r) = v ? static_cast<uchar>(rng.uniform(1, 256)) : 0;
+        }
+    if (rng.uniform(0, 2)) M.at<uchar>(0, 0) = 0;
+    return M;
+}
+
+// The plain-loop reference's answer in the library's types (cost as float).
+Result reference(const cv::Mat& img, const SymmetryParams& p) {
+    cv::Mat S, PL, PR, cost;
+    dpsym_test::refSymmetry(img, p, S, PL, PR, cost);
+    Result r;
+    PL.convertTo(r.PL, CV_16U);
+    PR.convertTo(r.PR, CV_16U);
+    S.convertTo(r.S, CV_16U);
+    cost.convertTo(r.cost, CV_32F);
+    return r;
+}
+
 using KernelCase = std::tuple<int /*type*/, MaskType, Border, Orientation>;
 class LockstepVsScalar : public ::testing::TestWithParam<KernelCase> {};
 
@@ -133,7 +192,8 @@ TEST_P(LockstepVsScalar, BitExact) {
     const double weights[][3] = {{1, 1, 1}, {2, 1, 3}, {0, 1, 1}, {0.3, 0.7, 1.1}, {0.7, 0.7, 0.7}, {1.0 / 3, 1, 2}};
     const int cn = CV_MAT_CN(type);
     const double hi = CV_MAT_DEPTH(type) == CV_8U ? 256 : CV_MAT_DEPTH(type) == CV_16U ? 4096 : 64;
-    for (int run = 0; run < 16; ++run) {
+    const int runs = mask == MaskType::Custom ? 40 : 16;  // many mask shapes
+    for (int run = 0; run < runs; ++run) {
         const int rows = rng.uniform(1, 5), cols = rng.uniform(1, 70);
         const double range = run % 3 == 0 ? hi : run % 3 == 1 ? hi / 16 : 4;
         const cv::Mat img = randomImage(rng, rows, cols, type, range);
@@ -150,8 +210,12 @@ TEST_P(LockstepVsScalar, BitExact) {
         p.maxRadius = rng.uniform(0, 40);
         p.border = border;
         p.orientation = orient;
+        if (mask == MaskType::Custom) p.customMask = randomCustomMask(rng, p.maxRadius);
         SCOPED_TRACE(describe(img, p));
         const Result ref = compute(img, p, "scalar");
+        if (mask == MaskType::Custom) {
+            EXPECT_EQ(differences(ref, reference(img, p)), 0) << "scalar vs plain loops";
+        }
         for (const std::string& k : dpsym::availableKernels()) {
             SCOPED_TRACE("kernel " + k);
             EXPECT_EQ(differences(ref, compute(img, p, k.c_str())), 0);
@@ -163,7 +227,7 @@ std::string kernelCaseName(const ::testing::TestParamInfo<KernelCase>& info) {
     const int type = std::get<0>(info.param);
     std::string s = cv::typeToString(type).substr(3);
     const MaskType m = std::get<1>(info.param);
-    s += m == MaskType::None ? "_None" : m == MaskType::Band ? "_Band" : "_Sector";
+    s += m == MaskType::None ? "_None" : m == MaskType::Band ? "_Band" : m == MaskType::Sector ? "_Sector" : "_Custom";
     s += std::get<2>(info.param) == Border::Wrap ? "_Wrap" : "_Clip";
     s += std::get<3>(info.param) == Orientation::Horizontal ? "_Horizontal" : "_Vertical";
     return s;
@@ -171,7 +235,8 @@ std::string kernelCaseName(const ::testing::TestParamInfo<KernelCase>& info) {
 
 INSTANTIATE_TEST_SUITE_P(AllKinds, LockstepVsScalar,
                          ::testing::Combine(::testing::Values(CV_8UC1, CV_8UC3, CV_16UC1, CV_32FC1, CV_32FC3),
-                                            ::testing::Values(MaskType::None, MaskType::Band, MaskType::Sector),
+                                            ::testing::Values(MaskType::None, MaskType::Band, MaskType::Sector,
+                                                              MaskType::Custom),
                                             ::testing::Values(Border::Clip, Border::Wrap),
                                             ::testing::Values(Orientation::Vertical, Orientation::Horizontal)),
                          kernelCaseName);
@@ -188,9 +253,19 @@ TEST(Kernels, SaturationBoundIsExact) {
         SymmetryParams p;
         p.w1 = p.w2 = p.w3 = 40;
         p.threshold = 65535 - 40.0 * 255 * cn - rng.uniform(0, 3);  // u16 path, with 0..2 to spare, or past it
-        p.mask = run % 3 == 0 ? MaskType::None : MaskType::Band;
+        p.mask = run % 3 == 0 ? MaskType::None : run % 3 == 1 ? MaskType::Band : MaskType::Custom;
         p.band = rng.uniform(1, 4);
         p.maxRadius = 119;
+        if (p.mask == MaskType::Custom) {  // random holes, but every valid cell keeps its diagonal successor
+            cv::Mat& M = p.customMask;
+            M.create(120, 120, CV_8UC1);
+            rng.fill(M, cv::RNG::UNIFORM, 0, 4);
+            M = M == 0;
+            M.at<uchar>(0, 0) = 1;
+            for (int l = 0; l < 119; ++l)
+                for (int r = 0; r < 119; ++r)
+                    if (M.at<uchar>(l, r)) M.at<uchar>(l + 1, r + 1) = 1;
+        }
         p.border = run % 4 < 2 ? Border::Clip : Border::Wrap;
         SCOPED_TRACE(describe(img, p));
         const Kernel k = dpsym::detail::chooseKernel(p, CV_8U, cn);
@@ -205,6 +280,43 @@ TEST(Kernels, SaturationBoundIsExact) {
         if (k == Kernel::LockstepU16) costMax = std::max(costMax, m);
     }
     EXPECT_GT(costMax, 60000) << "the u16 runs should reach costs near the bound";
+}
+
+// A custom mask without condition (a) of the 16-bit mode: the diagonal
+// (cost 0 on this row) ends at step 300, after which only the edge path
+// (0, r) goes on, its cost 255 r past 65535 by step 301. The scalar kernel
+// returns (0, 301) with that cost (Pe > T); saturating lanes would take the
+// step for unreachable and keep (300, 300). The double mode must run.
+TEST(Kernels, CustomMaskPastTheSaturationBound) {
+    const int R = 400, c = 400;
+    cv::Mat img(1, 2 * c + 1, CV_8UC1, cv::Scalar(255));
+    img.at<uchar>(0, c) = 0;
+    SymmetryParams p;
+    p.mask = MaskType::Custom;
+    p.maxRadius = R;
+    p.customMask = cv::Mat::zeros(R + 1, R + 1, CV_8UC1);
+    p.customMask.row(0).setTo(1);
+    p.customMask(cv::Rect(0, 0, 301, 301)).diag().setTo(1);
+    SCOPED_TRACE(describe(img, p));
+    EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, R), Kernel::LockstepDouble);
+    const Result ref = compute(img, p, "scalar");
+    ASSERT_EQ(ref.PL.at<ushort>(0, c), 0);
+    ASSERT_EQ(ref.PR.at<ushort>(0, c), 301);
+    EXPECT_EQ(ref.cost.at<float>(0, c), 255.0f * 301);
+    for (const std::string& k : dpsym::availableKernels()) {
+        SCOPED_TRACE("kernel " + k);
+        EXPECT_EQ(differences(ref, compute(img, p, k.c_str())), 0);
+    }
+#if DPSYM_HAVE_LOCKSTEP
+    // the hazard is real: the 16-bit mode forced on this mask gets the centre wrong
+    Result u16;
+    u16.PL.create(img.size(), CV_16UC1);
+    u16.PR.create(img.size(), CV_16UC1);
+    u16.cost.create(img.size(), CV_32FC1);
+    dpsym::detail::lockstepRows(img, p, Kernel::LockstepU16, dpsym::detail::Simd::V128, u16.PL, u16.PR, u16.cost);
+    EXPECT_EQ(u16.PL.at<ushort>(0, c), 300);
+    EXPECT_GT(differences(ref, u16), 0);
+#endif
 }
 
 TEST(Kernels, NarrowRowsAndLanesPastTheRow) {
@@ -234,32 +346,47 @@ TEST(Kernels, NarrowRowsAndLanesPastTheRow) {
 // Measured as the peak resident size of a child: this program run again with
 // DPSYM_TEST_MEMORY_CHILD set, which computes that image and exits before
 // the tests start (a fork of a threaded process could not run OpenCV's pool).
+// With DPSYM_TEST_MEMORY_CUSTOM set, a custom mask instead: the band |l-r| <= 2
+// as a 6001 x 6001 matrix (36 MB) on a row that is a palindrome around its
+// centre, so that the centre's path runs to step 6000 (the scalar kernel
+// once kept a (k+1)^2 table of doubles, 288 MB there).
+constexpr int kCustomRadius = 6000;
 const bool kMemoryChild = [] {
     const char* kernel = std::getenv("DPSYM_TEST_MEMORY_CHILD");
     if (!kernel) return false;
     setenv("DPSYM_KERNEL", kernel, 1);
-    cv::Mat img(1, 40001, CV_8UC1), S;
+    const bool custom = std::getenv("DPSYM_TEST_MEMORY_CUSTOM") != nullptr;
+    const int R = custom ? kCustomRadius : 20000;
+    cv::Mat img(1, 2 * R + 1, CV_8UC1), S;
     cv::RNG rng(1);
     rng.fill(img, cv::RNG::UNIFORM, 0, 256);
     SymmetryParams p;
-    p.maxRadius = 20000;
-    dpsym::computeSymmetry(img, S, p);
-    std::_Exit(S.cols == 40001 ? 0 : 1);
+    p.maxRadius = R;
+    if (custom) {
+        for (int i = 1; i <= R; ++i) img.at<uchar>(0, R + i) = img.at<uchar>(0, R - i);
+        p.mask = MaskType::Custom;
+        p.customMask = cv::Mat::zeros(R + 1, R + 1, CV_8UC1);
+        for (int l = 0; l <= R; ++l)
+            for (int r = std::max(0, l - 2); r <= std::min(R, l + 2); ++r) p.customMask.at<uchar>(l, r) = 1;
+    }
+    cv::Mat PL;
+    dpsym::computeSymmetry(img, S, p, PL);
+    std::_Exit(S.cols == 2 * R + 1 && (!custom || PL.at<ushort>(0, R) == R) ? 0 : 1);
 }();
 
-long peakChildRssKb(const char* kernel) {
+long peakChildRssKb(const char* kernel, bool custom) {
     const pid_t pid = fork();
     if (pid == 0) {
         setenv("DPSYM_TEST_MEMORY_CHILD", kernel, 1);
+        if (custom) setenv("DPSYM_TEST_MEMORY_CUSTOM", "1", 1);
         execl("/proc/self/exe", "test_kernels", static_cast<char*>(nullptr));
         _exit(127);
     }
     int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
     rusage u{};
-    getrusage(RUSAGE_CHILDREN, &u);
-    return u.ru_maxrss;  // the largest child so far, kB
+    wait4(pid, &status, 0, &u);  // this child's own usage
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+    return u.ru_maxrss;  // kB
 }
 
 TEST(Kernels, MemoryFollowsTheMaskNotTheRadius) {
@@ -267,9 +394,22 @@ TEST(Kernels, MemoryFollowsTheMaskNotTheRadius) {
     GTEST_SKIP() << "AddressSanitizer's shadow memory inflates the resident size";
 #endif
     for (const char* kernel : {"auto", "scalar"}) {
-        const long kb = peakChildRssKb(kernel);
+        const long kb = peakChildRssKb(kernel, false);
         ASSERT_GT(kb, 0) << kernel << ": the child failed";
         EXPECT_LT(kb, 100 * 1024) << kernel << ": peak resident " << kb << " kB";
+    }
+}
+
+// A custom mask: its own (R+1)^2 bytes, and nothing of that order per thread.
+TEST(Kernels, CustomMaskMemoryIsTheMaskItself) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer's shadow memory inflates the resident size";
+#endif
+    const long maskKb = static_cast<long>(kCustomRadius + 1) * (kCustomRadius + 1) / 1024;
+    for (const char* kernel : {"auto", "scalar"}) {
+        const long kb = peakChildRssKb(kernel, true);
+        ASSERT_GT(kb, 0) << kernel << ": the child failed";
+        EXPECT_LT(kb, maskKb + 64 * 1024) << kernel << ": peak resident " << kb << " kB, mask " << maskKb << " kB";
     }
 }
 

@@ -2,7 +2,8 @@
 // pipeline against the chain of independent references (reference_dps.hpp,
 // reference_axes.hpp, reference_signature.hpp), the front-end hook with a
 // test-only FrontEnd, the motion detector's reference bookkeeping, parameter
-// files, and a small synthetic panorama whose moving bar crosses the seam.
+// files, a small synthetic panorama whose moving bar crosses the seam, and the
+// detector's tracker option against a separately driven BearingTracker.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -15,6 +16,7 @@
 #include "reference_signature.hpp"
 #include "signature_test_util.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -151,6 +153,18 @@ MotionDetectorParams nonDefaultParams() {
   p.motion.updateRate = 0.125;
   p.motion.smoothing = 2;
   p.motion.roiWidth = 17;
+  p.motion.error = dpsym::MotionError::ZScore;
+  p.motion.varianceFloor = 2.5;
+  p.motion.peaks = 3;
+  p.motion.peakSeparation = 11;
+  p.motion.tracker = true;
+  p.motion.frameRate = 12.5;
+  p.tracker.processNoise = 40;
+  p.tracker.gate = 4.5;
+  p.tracker.birthHits = 2;
+  p.tracker.birthWindow = 4;
+  p.tracker.maxMisses = 6;
+  p.tracker.maxTracks = 7;
   return p;
 }
 
@@ -170,6 +184,20 @@ void expectSame(const MotionDetectorParams& a, const MotionDetectorParams& b) {
   EXPECT_EQ(a.motion.updateRate, b.motion.updateRate);
   EXPECT_EQ(a.motion.smoothing, b.motion.smoothing);
   EXPECT_EQ(a.motion.roiWidth, b.motion.roiWidth);
+  EXPECT_EQ(a.motion.error, b.motion.error);
+  EXPECT_EQ(a.motion.varianceFloor, b.motion.varianceFloor);
+  EXPECT_EQ(a.motion.peaks, b.motion.peaks);
+  EXPECT_EQ(a.motion.peakSeparation, b.motion.peakSeparation);
+  EXPECT_EQ(a.motion.tracker, b.motion.tracker);
+  EXPECT_EQ(a.motion.frameRate, b.motion.frameRate);
+  EXPECT_EQ(a.tracker.processNoise, b.tracker.processNoise);
+  EXPECT_EQ(a.tracker.measurementNoise, b.tracker.measurementNoise);
+  EXPECT_EQ(a.tracker.gate, b.tracker.gate);
+  EXPECT_EQ(a.tracker.birthHits, b.tracker.birthHits);
+  EXPECT_EQ(a.tracker.birthWindow, b.tracker.birthWindow);
+  EXPECT_EQ(a.tracker.maxMisses, b.tracker.maxMisses);
+  EXPECT_EQ(a.tracker.initialVelocityStd, b.tracker.initialVelocityStd);
+  EXPECT_EQ(a.tracker.maxTracks, b.tracker.maxTracks);
 }
 
 TEST(PipelineParams, OneFileForEveryStage) {
@@ -178,7 +206,9 @@ TEST(PipelineParams, OneFileForEveryStage) {
   p.write(out);
   const std::string yaml = out.releaseAndGetString();
   SCOPED_TRACE(yaml);
-  for (const char* node : {"symmetry:", "axes:", "hysteresis:", "motion:", "running"})
+  for (const char* node : {"symmetry:", "axes:", "hysteresis:", "motion:", "running", "error: zscore",
+                           "variance_floor:", "peaks: 3", "peak_separation: 11", "tracker: 1", "frame_rate: 1.25",
+                           "\ntracker:", "birth_window: 4", "max_tracks: 7"})
     EXPECT_NE(yaml.find(node), std::string::npos) << node;
   cv::FileStorage in(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   MotionDetectorParams q;
@@ -190,7 +220,13 @@ TEST(PipelineParams, OneFileForEveryStage) {
   MotionDetectorParams viaPipeline;
   viaPipeline.pipeline = pp;
   viaPipeline.motion = p.motion;
+  viaPipeline.tracker = p.tracker;
   expectSame(p, viaPipeline);
+  // and as tracker parameters, its "tracker" node
+  dpsym::TrackerParams tp;
+  tp.read(in.root()["tracker"]);
+  EXPECT_EQ(tp.birthHits, 2);
+  EXPECT_EQ(tp.gate, 4.5);
 }
 
 TEST(PipelineParams, AbsentNodesAndFieldsKeepTheirValues) {
@@ -204,9 +240,45 @@ TEST(PipelineParams, AbsentNodesAndFieldsKeepTheirValues) {
   EXPECT_EQ(p.motion.update, ReferenceUpdate::Running);
   EXPECT_EQ(p.motion.referenceFrames, 1);
   EXPECT_EQ(p.motion.roiWidth, dpsym::MotionParams().roiWidth);
+  EXPECT_EQ(p.motion.error, dpsym::MotionError::Paper);
+  EXPECT_EQ(p.motion.varianceFloor, 1.0);
+  EXPECT_EQ(p.motion.peaks, 1);
+  EXPECT_EQ(p.motion.peakSeparation, 0);
+  EXPECT_FALSE(p.motion.tracker);
+  EXPECT_EQ(p.motion.frameRate, 15.0);
+  EXPECT_EQ(p.tracker.gate, dpsym::TrackerParams().gate);  // no tracker node: the tracker defaults
+  EXPECT_EQ(p.tracker.birthHits, dpsym::TrackerParams().birthHits);
+  cv::FileStorage partial("%YAML:1.0\nmotion: { tracker: 1, frame_rate: 30 }\ntracker: { gate: 2.5 }\n",
+                          cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  MotionDetectorParams t;
+  t.read(partial.root());
+  EXPECT_TRUE(t.motion.tracker);
+  EXPECT_EQ(t.motion.frameRate, 30.0);
+  EXPECT_EQ(t.motion.peaks, 1);
+  EXPECT_EQ(t.tracker.gate, 2.5);
+  EXPECT_EQ(t.tracker.maxMisses, dpsym::TrackerParams().maxMisses);
+  cv::FileStorage badTracker("%YAML:1.0\ntracker: { birth_hits: 6 }\n",
+                             cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  MotionDetectorParams bt;
+  bt.read(badTracker.root());
+  dpsym_test::expectCvError([&] { bt.validate(); }, dpsym_test::kValueErr, {"birth_hits", "birth_window"},
+                            "tracker node validated");
+  dpsym_test::expectCvError([&] { MotionDetector::create(bt); }, dpsym_test::kValueErr, {"birth_hits"},
+                            "create validates the tracker");
   cv::FileStorage bad("%YAML:1.0\nmotion: { update: sometimes }\n", cv::FileStorage::READ | cv::FileStorage::MEMORY);
   dpsym_test::expectCvError([&] { p.read(bad.root()); }, dpsym_test::kValueErr, {"update", "fixed", "running"},
                             "unknown update");
+  cv::FileStorage badError("%YAML:1.0\nmotion: { error: squared }\n", cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  dpsym_test::expectCvError([&] { p.read(badError.root()); }, dpsym_test::kValueErr,
+                            {"error", "paper", "zscore", "signature_difference", "symmetry_difference"},
+                            "unknown error");
+  cv::FileStorage hand("%YAML:1.0\nmotion: { error: symmetry_difference, variance_floor: 0.5, peaks: 4 }\n",
+                       cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  MotionDetectorParams h;
+  h.read(hand.root());
+  EXPECT_EQ(h.motion.error, dpsym::MotionError::SymmetryDifference);
+  EXPECT_EQ(h.motion.varianceFloor, 0.5);
+  EXPECT_EQ(h.motion.peaks, 4);
 }
 
 TEST(MotionParams, Validate) {
@@ -224,6 +296,20 @@ TEST(MotionParams, Validate) {
   expectBad([](dpsym::MotionParams& p) { p.updateRate = std::nan(""); }, "update_rate");
   expectBad([](dpsym::MotionParams& p) { p.smoothing = -1; }, "smoothing");
   expectBad([](dpsym::MotionParams& p) { p.roiWidth = 0; }, "roi_width");
+  expectBad([](dpsym::MotionParams& p) { p.varianceFloor = 0; }, "variance_floor");
+  expectBad([](dpsym::MotionParams& p) { p.varianceFloor = -1; }, "variance_floor");
+  expectBad([](dpsym::MotionParams& p) { p.varianceFloor = std::nan(""); }, "variance_floor");
+  expectBad([](dpsym::MotionParams& p) { p.varianceFloor = INFINITY; }, "variance_floor");
+  expectBad([](dpsym::MotionParams& p) { p.peaks = 0; }, "peaks");
+  expectBad([](dpsym::MotionParams& p) { p.peakSeparation = -1; }, "peak_separation");
+  expectBad([](dpsym::MotionParams& p) { p.error = static_cast<dpsym::MotionError>(9); }, "error");
+  for (double rate : {0.0, -15.0, std::nan(""), double(INFINITY), 1e-320})  // 1e-320: 1 / rate overflows
+    expectBad([rate](dpsym::MotionParams& p) { p.frameRate = rate; }, "frame_rate");
+  {
+    dpsym::MotionParams off;  // checked with the tracker off too
+    off.frameRate = 0;
+    dpsym_test::expectCvError([&] { off.validate(); }, dpsym_test::kValueErr, {"frame_rate", "> 0"}, "off");
+  }
   EXPECT_NO_THROW(dpsym::MotionParams().validate());
 }
 
@@ -333,6 +419,7 @@ TEST(SignaturePipeline, ParamsAndFileStorage) {
   MotionDetectorParams got;
   got.pipeline = b->getParams();
   got.motion = mp.motion;
+  got.tracker = mp.tracker;
   expectSame(mp, got);
   // a rejected setParams keeps the previous parameters
   PipelineParams bad = mp.pipeline;
@@ -528,6 +615,224 @@ TEST(MotionDetector, GetPipelineIsACopy) {
   }
 }
 
+// ------------------------------------------------------------ error options and several ROIs
+
+MotionDetectorParams optionParams(dpsym::MotionError error, int referenceFrames) {
+  MotionDetectorParams p = smallMotion(referenceFrames);
+  p.motion.error = error;
+  return p;
+}
+
+void expectNear(const Vec& got, const Vec& want, const std::string& what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  for (size_t x = 0; x < want.size(); ++x) EXPECT_NEAR(got[x], want[x], 1e-9 * (1 + std::abs(want[x]))) << what << " " << x;
+}
+
+TEST(MotionOptions, DefaultIsThePaperWithOneRoi) {
+  cv::RNG rng(70);
+  cv::Ptr<MotionDetector> det = MotionDetector::create(smallMotion(1));
+  EXPECT_EQ(det->getParams().motion.error, dpsym::MotionError::Paper);
+  const cv::Mat f0 = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+  EXPECT_TRUE(det->apply(f0).rois.empty());
+  for (int i = 0; i < 3; ++i) {
+    const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+    const dpsym::MotionResult r = det->apply(f);
+    EXPECT_EQ(toVec(r.error), dpsym_test::refError(refPipeline(f0, smallMotion(1).pipeline).signature,
+                                                  refPipeline(f, smallMotion(1).pipeline).signature));
+    ASSERT_EQ(r.rois.size(), 1u);
+    EXPECT_EQ(r.rois[0].center, r.roi.center);
+    EXPECT_EQ(r.rois[0].start, r.roi.start);
+    EXPECT_EQ(r.rois[0].error, r.roi.error);
+    EXPECT_EQ(r.rois[0].extentStart, r.roi.extentStart);
+    EXPECT_EQ(r.rois[0].extentEnd, r.roi.extentEnd);
+  }
+}
+
+TEST(MotionOptions, ZScoreWithAFixedReference) {
+  cv::RNG rng(71);
+  for (double floor : {1.0, 40.0}) {
+    MotionDetectorParams p = optionParams(dpsym::MotionError::ZScore, 3);
+    p.motion.varianceFloor = floor;
+    cv::Ptr<MotionDetector> det = MotionDetector::create(p);
+    std::vector<Vec> refs;
+    for (int i = 0; i < 3; ++i) {
+      const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+      ASSERT_TRUE(det->apply(f).isReference);
+      refs.push_back(refPipeline(f, p.pipeline).signature);
+    }
+    // the population variance (two-pass) and the z-score, from the contract
+    const Vec mean = dpsym_test::refMean(refs);
+    Vec var(mean.size(), 0.0);
+    for (const Vec& s : refs)
+      for (size_t x = 0; x < mean.size(); ++x) var[x] += (s[x] - mean[x]) * (s[x] - mean[x]) / 3;
+    for (int i = 0; i < 3; ++i) {
+      const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+      const Vec s = refPipeline(f, p.pipeline).signature;
+      const dpsym::MotionResult r = det->apply(f);
+      Vec want(s.size());
+      for (size_t x = 0; x < s.size(); ++x) want[x] = (mean[x] - s[x]) * (mean[x] - s[x]) / std::max(var[x], floor);
+      expectNear(toVec(r.error), want, "zscore");
+      EXPECT_EQ(toVec(r.score), toVec(r.error));
+    }
+  }
+  // one reference frame: variance 0, so with the floor 1 the z-score is the paper's error, bit for bit
+  cv::Ptr<MotionDetector> z = MotionDetector::create(optionParams(dpsym::MotionError::ZScore, 1));
+  cv::Ptr<MotionDetector> paper = MotionDetector::create(smallMotion(1));
+  for (int i = 0; i < 4; ++i) {
+    const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+    const dpsym::MotionResult a = z->apply(f), b = paper->apply(f);
+    EXPECT_EQ(toVec(a.error), toVec(b.error));
+    EXPECT_EQ(a.roi.center, b.roi.center);
+  }
+}
+
+TEST(MotionOptions, ZScoreWithARunningReferenceAndSmoothing) {
+  cv::RNG rng(72);
+  MotionDetectorParams p = optionParams(dpsym::MotionError::ZScore, 2);
+  p.motion.update = ReferenceUpdate::Running;
+  p.motion.updateRate = 0.25;
+  p.motion.smoothing = 1;
+  p.motion.varianceFloor = 3;
+  cv::Ptr<MotionDetector> det = MotionDetector::create(p);
+  std::vector<Vec> refs;
+  for (int i = 0; i < 2; ++i) {
+    const cv::Mat f = randomPanorama(rng, 5, 21, CV_8UC1, 4);
+    det->apply(f);
+    refs.push_back(refPipeline(f, p.pipeline).signature);
+  }
+  Vec mean = dpsym_test::refMean(refs), var(mean.size());
+  for (size_t x = 0; x < mean.size(); ++x) var[x] = (refs[0][x] - refs[1][x]) * (refs[0][x] - refs[1][x]) / 4;
+  for (int i = 0; i < 5; ++i) {
+    const cv::Mat f = randomPanorama(rng, 5, 21, CV_8UC1, 4);
+    const Vec s = refPipeline(f, p.pipeline).signature;
+    const dpsym::MotionResult r = det->apply(f);
+    Vec want(s.size());
+    for (size_t x = 0; x < s.size(); ++x) want[x] = (mean[x] - s[x]) * (mean[x] - s[x]) / std::max(var[x], 3.0);
+    expectNear(toVec(r.error), want, "running zscore " + std::to_string(i));
+    expectNear(toVec(r.score), dpsym_test::refSmooth(want, 1), "smoothed");
+    // then the reference and its variance take the frame (the variance with the mean before)
+    for (size_t x = 0; x < s.size(); ++x) {
+      const double d = s[x] - mean[x];
+      var[x] = 0.75 * (var[x] + 0.25 * d * d);
+      mean[x] = 0.75 * mean[x] + 0.25 * s[x];
+    }
+  }
+}
+
+TEST(MotionOptions, SignatureDifferenceOverSeveralFrames) {
+  cv::RNG rng(73);
+  for (ReferenceUpdate update : {ReferenceUpdate::Fixed, ReferenceUpdate::Running}) {
+    MotionDetectorParams p = optionParams(dpsym::MotionError::SignatureDifference, 2);
+    p.motion.update = update;
+    cv::Ptr<MotionDetector> det = MotionDetector::create(p);
+    Vec prev;
+    for (int i = 0; i < 2; ++i) {
+      const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+      ASSERT_TRUE(det->apply(f).isReference);
+      prev = refPipeline(f, p.pipeline).signature;  // the last reference frame is the first previous
+    }
+    for (int i = 0; i < 5; ++i) {
+      const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+      const Vec s = refPipeline(f, p.pipeline).signature;
+      const dpsym::MotionResult r = det->apply(f);
+      const Vec want = dpsym_test::refError(prev, s);
+      EXPECT_GT(*std::max_element(want.begin(), want.end()), 0.0);
+      EXPECT_EQ(toVec(r.error), want) << i;
+      prev = s;
+    }
+    // an explicit reference signature becomes the previous one; reset forgets it
+    Vec extra(24);
+    for (double& x : extra) x = rng.uniform(0, 100);
+    det->addReferenceSignature(toRowMat(extra));
+    const cv::Mat f = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+    EXPECT_EQ(toVec(det->apply(f).error), dpsym_test::refError(extra, refPipeline(f, p.pipeline).signature));
+    det->resetReference();
+    const cv::Mat g = randomPanorama(rng, 5, 24, CV_8UC1, 4), h = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+    EXPECT_TRUE(det->apply(g).isReference);
+    EXPECT_TRUE(det->apply(h).isReference);
+    const cv::Mat k = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+    EXPECT_EQ(toVec(det->apply(k).error),
+              dpsym_test::refError(refPipeline(h, p.pipeline).signature, refPipeline(k, p.pipeline).signature));
+  }
+}
+
+// sum over rows of |S_t - S_prev|, plain loops
+Vec refSymmetryDifference(const Grid& prev, const Grid& cur) {
+  Vec e(cur.at(0).size(), 0.0);
+  for (size_t y = 0; y < cur.size(); ++y)
+    for (size_t x = 0; x < e.size(); ++x) e[x] += std::abs(cur[y][x] - prev[y][x]);
+  return e;
+}
+
+TEST(MotionOptions, SymmetryDifferenceOverSeveralFrames) {
+  cv::RNG rng(74);
+  MotionDetectorParams p = optionParams(dpsym::MotionError::SymmetryDifference, 1);
+  p.motion.smoothing = 1;
+  cv::Ptr<MotionDetector> det = MotionDetector::create(p);
+  const cv::Mat f0 = randomPanorama(rng, 6, 24, CV_8UC1, 5);
+  cv::Mat S;
+  ASSERT_TRUE(det->apply(f0, S).isReference);
+  Grid prev = refPipeline(f0, p.pipeline).S;
+  EXPECT_EQ(dpsym_test::toGrid(S), prev);  // the symmetry output still reaches the caller
+  for (int i = 0; i < 4; ++i) {
+    const cv::Mat f = randomPanorama(rng, 6, 24, CV_8UC1, 5);
+    const Grid cur = refPipeline(f, p.pipeline).S;
+    const dpsym::MotionResult r = det->apply(f, S);
+    EXPECT_EQ(dpsym_test::toGrid(S), cur);
+    const Vec want = refSymmetryDifference(prev, cur);
+    EXPECT_GT(*std::max_element(want.begin(), want.end()), 0.0);  // the frames differ
+    EXPECT_EQ(toVec(r.error), want) << i;
+    expectNear(toVec(r.score), dpsym_test::refSmooth(want, 1), "smoothed");
+    EXPECT_EQ(r.roi.center, dpsym_test::refArgmax(toVec(r.score)));
+    prev = cur;
+  }
+  // the frames must keep their height; a failed frame leaves the detector as it was
+  dpsym_test::expectCvError([&] { det->apply(randomPanorama(rng, 7, 24, CV_8UC1, 5)); }, {cv::Error::StsUnmatchedSizes},
+                            {"symmetry image", "6x24", "7x24"}, "other height");
+  const cv::Mat f = randomPanorama(rng, 6, 24, CV_8UC1, 5);
+  EXPECT_EQ(toVec(det->apply(f).error), refSymmetryDifference(prev, refPipeline(f, p.pipeline).S));
+  // addReference(frame) gives a previous image; a reference of signatures only does not
+  cv::Ptr<MotionDetector> sigOnly = MotionDetector::create(optionParams(dpsym::MotionError::SymmetryDifference, 0));
+  sigOnly->addReferenceSignature(toRowMat(Vec(24, 1.0)));
+  dpsym_test::expectCvError([&] { sigOnly->apply(f); }, dpsym_test::kStateErr, {"symmetry_difference", "add_reference"},
+                            "no previous image");
+  sigOnly->addReference(f0);
+  EXPECT_EQ(toVec(sigOnly->apply(f).error),
+            refSymmetryDifference(refPipeline(f0, p.pipeline).S, refPipeline(f, p.pipeline).S));
+  // setParams forgets the previous frame (and the reference)
+  sigOnly->setParams(optionParams(dpsym::MotionError::SymmetryDifference, 0));
+  sigOnly->addReferenceSignature(toRowMat(Vec(24, 1.0)));
+  dpsym_test::expectCvError([&] { sigOnly->apply(f); }, dpsym_test::kStateErr, {"symmetry_difference"},
+                            "forgotten by setParams");
+}
+
+TEST(MotionOptions, SeveralRois) {
+  cv::RNG rng(75);
+  MotionDetectorParams p = smallMotion(1);
+  p.motion.peaks = 3;
+  p.motion.roiWidth = 4;
+  p.motion.smoothing = 1;
+  cv::Ptr<MotionDetector> det = MotionDetector::create(p);
+  det->apply(randomPanorama(rng, 5, 30, CV_8UC1, 4));
+  for (int i = 0; i < 5; ++i) {
+    const dpsym::MotionResult r = det->apply(randomPanorama(rng, 5, 30, CV_8UC1, 4));
+    const std::vector<dpsym::MotionRoi> want = dpsym::motionRois(r.score, 4, 3, 4);
+    ASSERT_EQ(r.rois.size(), want.size());
+    ASSERT_GE(r.rois.size(), 1u);
+    for (size_t j = 0; j < want.size(); ++j) {
+      EXPECT_EQ(r.rois[j].center, want[j].center);
+      EXPECT_EQ(r.rois[j].extentStart, want[j].extentStart);
+      EXPECT_EQ(r.rois[j].extentEnd, want[j].extentEnd);
+      for (size_t k = 0; k < j; ++k) {
+        const int d = std::abs(r.rois[j].center - r.rois[k].center);
+        EXPECT_GE(std::min(d, 30 - d), 4);  // peak_separation 0: roi_width
+      }
+    }
+    EXPECT_EQ(r.rois[0].center, r.roi.center);
+    EXPECT_EQ(r.rois[0].error, r.roi.error);
+  }
+}
+
 // ------------------------------------------------------------ a small scene
 
 // An equalised 360-degree panorama (one column per degree): blurred noise
@@ -585,6 +890,215 @@ TEST(Scene, BarAxesAndABarMovingAcrossTheSeam) {
   EXPECT_LE(err, 3.0) << "ROI centre " << moved.roi.center << " bearing " << moved.roi.bearing;
   std::printf("scene: ROI centre %d, bearing %.1f (bar from %.1f to %.1f)\n", moved.roi.center, moved.roi.bearing,
               from, to);
+}
+
+// ------------------------------------------------------------ the tracker option
+
+void expectSameTracks(const std::vector<dpsym::BearingTrack>& got, const std::vector<dpsym::BearingTrack>& want,
+                      const std::string& what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  for (size_t i = 0; i < want.size(); ++i) {
+    SCOPED_TRACE(what + " track " + std::to_string(i));
+    EXPECT_EQ(got[i].id, want[i].id);
+    EXPECT_EQ(got[i].bearing, want[i].bearing);  // bit for bit: the same filter, fed the same
+    EXPECT_EQ(got[i].velocity, want[i].velocity);
+    EXPECT_EQ(got[i].bearingStd, want[i].bearingStd);
+    EXPECT_EQ(got[i].velocityStd, want[i].velocityStd);
+    EXPECT_EQ(got[i].age, want[i].age);
+    EXPECT_EQ(got[i].hits, want[i].hits);
+    EXPECT_EQ(got[i].misses, want[i].misses);
+    EXPECT_EQ(got[i].confirmed, want[i].confirmed);
+    EXPECT_EQ(got[i].score, want[i].score);
+  }
+}
+
+void expectSameResult(const dpsym::MotionResult& a, const dpsym::MotionResult& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.isReference, b.isReference);
+  EXPECT_EQ(toVec(a.signature), toVec(b.signature));
+  EXPECT_EQ(a.error.empty(), b.error.empty());
+  if (!a.error.empty()) {
+    EXPECT_EQ(toVec(a.error), toVec(b.error));
+    EXPECT_EQ(toVec(a.score), toVec(b.score));
+  }
+  ASSERT_EQ(a.rois.size(), b.rois.size());
+  for (size_t j = 0; j < a.rois.size(); ++j) {
+    EXPECT_EQ(a.rois[j].center, b.rois[j].center);
+    EXPECT_EQ(a.rois[j].bearing, b.rois[j].bearing);
+    EXPECT_EQ(a.rois[j].error, b.rois[j].error);
+    EXPECT_EQ(a.rois[j].extentStart, b.rois[j].extentStart);
+    EXPECT_EQ(a.rois[j].extentEnd, b.rois[j].extentEnd);
+  }
+  EXPECT_EQ(a.roi.center, b.roi.center);
+}
+
+std::vector<dpsym::BearingMeasurement> measurementsOf(const dpsym::MotionResult& r) {
+  std::vector<dpsym::BearingMeasurement> m;
+  for (const dpsym::MotionRoi& roi : r.rois) m.push_back({roi.bearing, roi.error});
+  return m;
+}
+
+// The bar of the scene at column x_t = 330 + 4 t (wrapping): 4 degrees per
+// frame, across the seam at t = 8.
+int barColumn(int t) { return (330 + 4 * t) % 360; }
+
+TEST(MotionTracker, TracksAreThoseOfASeparateTrackerFedTheRois) {
+  MotionDetectorParams on;  // the defaults: a panorama
+  on.motion.referenceFrames = 2;
+  on.motion.error = dpsym::MotionError::SignatureDifference;  // the change since the last frame
+  on.motion.peaks = 2;
+  on.motion.peakSeparation = 20;
+  on.motion.tracker = true;
+  on.motion.frameRate = 10;
+  on.tracker.birthHits = 2;
+  on.tracker.birthWindow = 3;
+  MotionDetectorParams off = on;
+  off.motion.tracker = false;
+  cv::Ptr<MotionDetector> withTracker = MotionDetector::create(on), without = MotionDetector::create(off);
+  cv::Ptr<dpsym::BearingTracker> separate = dpsym::BearingTracker::create(on.tracker);
+  const std::vector<int> still = {60, 150, 240};
+  bool followed = false;
+  for (int t = 0; t < 16; ++t) {
+    std::vector<int> bars = still;
+    bars.push_back(barColumn(t));
+    const cv::Mat frame = scene(bars, 1);
+    const dpsym::MotionResult a = withTracker->apply(frame), b = without->apply(frame);
+    const std::string what = "frame " + std::to_string(t);
+    expectSameResult(a, b, what);  // the tracker changes nothing else
+    EXPECT_TRUE(b.tracks.empty()) << what;
+    if (t < 2) {
+      EXPECT_TRUE(a.isReference);
+      EXPECT_TRUE(a.tracks.empty()) << what;  // a reference frame does not reach the tracker
+      continue;
+    }
+    ASSERT_FALSE(a.isReference);
+    ASSERT_EQ(a.rois.size(), 2u);
+    const std::vector<dpsym::BearingTrack> want = separate->update(measurementsOf(b), 0.1);
+    expectSameTracks(a.tracks, want, what);
+    // and the tracker follows the bar (its centre column's bearing)
+    const double bar = dpsym::columnBearing(barColumn(t), 360);
+    for (const dpsym::BearingTrack& tr : a.tracks)
+      if (tr.confirmed && angleDiff(tr.bearing, bar) <= 6.0 && t >= 6) followed = true;
+    std::printf("frame %d: bar %.1f, rois %.1f %.1f, tracks", t, bar, a.rois[0].bearing, a.rois[1].bearing);
+    for (const dpsym::BearingTrack& tr : a.tracks)
+      std::printf(" [%d%s %.1f deg %.1f deg/s]", tr.id, tr.confirmed ? "" : "?", tr.bearing, tr.velocity);
+    std::printf("\n");
+  }
+  EXPECT_TRUE(followed) << "no confirmed track near the moving bar";
+  // the detector's tracker is its own: the separate one is where the detector's is
+  expectSameTracks(withTracker->apply(scene({60, 150, 240, barColumn(16)}, 1)).tracks,
+                   separate->update(measurementsOf(without->apply(scene({60, 150, 240, barColumn(16)}, 1))), 0.1),
+                   "frame 16");
+}
+
+TEST(MotionTracker, OffByDefaultAndEveryOptionUnchanged) {
+  EXPECT_FALSE(dpsym::MotionParams().tracker);
+  EXPECT_EQ(dpsym::MotionParams().frameRate, 15.0);
+  cv::RNG rng(90);
+  for (dpsym::MotionError error : {dpsym::MotionError::Paper, dpsym::MotionError::ZScore,
+                                   dpsym::MotionError::SignatureDifference, dpsym::MotionError::SymmetryDifference}) {
+    MotionDetectorParams off = optionParams(error, 2);
+    off.motion.peaks = 3;
+    off.motion.smoothing = 1;
+    off.motion.update = ReferenceUpdate::Running;
+    MotionDetectorParams on = off;
+    on.motion.tracker = true;
+    on.motion.frameRate = 25;
+    cv::Ptr<MotionDetector> a = MotionDetector::create(on), b = MotionDetector::create(off);
+    cv::Ptr<dpsym::BearingTracker> separate = dpsym::BearingTracker::create();
+    for (int i = 0; i < 6; ++i) {
+      const cv::Mat f = randomPanorama(rng, 5, 30, CV_8UC1, 4);
+      const dpsym::MotionResult ra = a->apply(f), rb = b->apply(f);
+      expectSameResult(ra, rb, "frame " + std::to_string(i));
+      EXPECT_TRUE(rb.tracks.empty());
+      if (!ra.isReference) expectSameTracks(ra.tracks, separate->update(measurementsOf(rb), 1.0 / 25), "random");
+      EXPECT_EQ(toVec(a->getReference()), toVec(b->getReference()));
+    }
+  }
+}
+
+TEST(MotionTracker, ResetReferenceAndSetParamsResetTheTracker) {
+  cv::RNG rng(91);
+  MotionDetectorParams p = smallMotion(1);
+  p.motion.tracker = true;
+  p.motion.peaks = 2;
+  cv::Ptr<MotionDetector> det = MotionDetector::create(p);
+  std::vector<cv::Mat> fs;
+  for (int i = 0; i < 5; ++i) fs.push_back(randomPanorama(rng, 5, 24, CV_8UC1, 4));
+  det->apply(fs[0]);
+  std::vector<dpsym::BearingTrack> last;
+  for (int i = 1; i < 5; ++i) last = det->apply(fs[i]).tracks;
+  ASSERT_FALSE(last.empty());
+  EXPECT_GT(last.back().id, 2);  // two measurements a frame: ids beyond the first frame's
+  // resetReference: the reference and the tracks go; the ids start from 1
+  det->resetReference();
+  EXPECT_TRUE(det->apply(fs[0]).tracks.empty());  // a reference frame again
+  cv::Ptr<dpsym::BearingTracker> fresh = dpsym::BearingTracker::create(p.tracker);
+  cv::Ptr<MotionDetector> twin = MotionDetector::create(p);
+  twin->apply(fs[0]);
+  for (int i = 1; i < 5; ++i) {
+    const dpsym::MotionResult r = det->apply(fs[i]), w = twin->apply(fs[i]);
+    const std::vector<dpsym::BearingTrack> want = fresh->update(measurementsOf(r), 1.0 / 15);
+    expectSameTracks(r.tracks, want, "after reset " + std::to_string(i));
+    expectSameTracks(r.tracks, w.tracks, "as a new detector " + std::to_string(i));
+  }
+  EXPECT_EQ(det->apply(fs[1]).tracks.front().id, 1);
+  // setParams: new tracker parameters (birth_hits 1: confirmed at birth) and no tracks
+  MotionDetectorParams q = p;
+  q.tracker.birthHits = 1;
+  q.motion.frameRate = 5;
+  det->setParams(q);
+  EXPECT_EQ(det->getParams().tracker.birthHits, 1);
+  EXPECT_EQ(det->getParams().motion.frameRate, 5.0);
+  EXPECT_TRUE(det->apply(fs[0]).isReference);
+  const dpsym::MotionResult r = det->apply(fs[1]);
+  ASSERT_EQ(r.tracks.size(), r.rois.size());
+  for (size_t j = 0; j < r.tracks.size(); ++j) {
+    EXPECT_EQ(r.tracks[j].id, static_cast<int>(j) + 1);
+    EXPECT_TRUE(r.tracks[j].confirmed);
+    EXPECT_EQ(r.tracks[j].age, 1);
+  }
+  cv::Ptr<dpsym::BearingTracker> byHand = dpsym::BearingTracker::create(q.tracker);
+  byHand->update(measurementsOf(r), 0.2);
+  const dpsym::MotionResult r2 = det->apply(fs[2]);
+  expectSameTracks(r2.tracks, byHand->update(measurementsOf(r2), 0.2), "dt 1/5");
+  // a bad tracker parameter is refused and changes nothing
+  MotionDetectorParams bad = q;
+  bad.tracker.gate = -1;
+  dpsym_test::expectCvError([&] { det->setParams(bad); }, dpsym_test::kValueErr, {"gate"}, "bad gate");
+  EXPECT_EQ(det->getReferenceCount(), 1);
+  const dpsym::MotionResult r3 = det->apply(fs[3]);
+  expectSameTracks(r3.tracks, byHand->update(measurementsOf(r3), 0.2), "after the refused setParams");
+  // turning the tracker off: no tracks
+  q.motion.tracker = false;
+  det->setParams(q);
+  det->apply(fs[0]);
+  EXPECT_TRUE(det->apply(fs[1]).tracks.empty());
+}
+
+TEST(MotionTracker, FileStorageOfTheDetector) {
+  cv::Ptr<MotionDetector> det = MotionDetector::create(nonDefaultParams());
+  cv::FileStorage out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  det->write(out);
+  const std::string yaml = out.releaseAndGetString();
+  SCOPED_TRACE(yaml);
+  cv::FileStorage in(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  cv::Ptr<MotionDetector> det2 = MotionDetector::create();
+  det2->read(in.root());
+  expectSame(det2->getParams(), nonDefaultParams());
+  // through a file: saveParams / loadParams of MotionDetectorParams
+  for (const char* ext : {".yml", ".json", ".xml"}) {
+    const std::string path = cv::tempfile(ext);
+    dpsym::saveParams(path, nonDefaultParams());
+    MotionDetectorParams back;
+    dpsym::loadParams(path, back);
+    expectSame(back, nonDefaultParams());
+    // the same file serves TrackerParams (its "tracker" node)
+    dpsym::TrackerParams tp;
+    dpsym::loadParams(path, tp);
+    EXPECT_EQ(tp.maxTracks, 7) << ext;
+    std::remove(path.c_str());
+  }
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -466,6 +467,345 @@ TEST(MotionRoi, InvalidInput) {
   cv::Mat n = e.clone();
   n.at<double>(0, 3) = std::numeric_limits<double>::quiet_NaN();
   dpsym_test::expectCvError([&] { dpsym::motionRoi(n, 1); }, dpsym_test::kValueErr, {"error", "NaN"}, "NaN");
+}
+
+// ------------------------------------------------ reference variance (docs/signatures.md)
+
+// Plain loops written from the contract text. The population variance of
+// the signatures by the two-pass formula (mean first, then the mean of the
+// squared deviations): what Welford's update computes, up to rounding.
+Vec twoPassVariance(const std::vector<Vec>& sigs) {
+  const Vec m = dpsym_test::refMean(sigs);
+  Vec v(m.size(), 0.0);
+  for (const Vec& s : sigs)
+    for (size_t x = 0; x < m.size(); ++x) v[x] += (s[x] - m[x]) * (s[x] - m[x]);
+  for (double& x : v) x /= static_cast<double>(sigs.size());
+  return v;
+}
+
+// The contract's update, literally: sum, mean = sum / n, m2 += (s - mean_old)(s - mean_new)
+// (below 0 -> 0), variance = m2 / n. This file is built with -ffp-contract=off.
+Vec welfordVariance(const std::vector<Vec>& sigs) {
+  const size_t W = sigs.at(0).size();
+  Vec sum(W, 0.0), mean(W, 0.0), m2(W, 0.0);
+  for (size_t n = 0; n < sigs.size(); ++n) {
+    for (size_t x = 0; x < W; ++x) {
+      sum[x] = sum[x] + sigs[n][x];
+      const double meanNew = sum[x] / static_cast<double>(n + 1);
+      if (n > 0) {
+        const double t = m2[x] + (sigs[n][x] - mean[x]) * (sigs[n][x] - meanNew);
+        m2[x] = t < 0 ? 0 : t;
+      }
+      mean[x] = meanNew;
+    }
+  }
+  Vec v(W);
+  for (size_t x = 0; x < W; ++x) v[x] = m2[x] / static_cast<double>(sigs.size());
+  return v;
+}
+
+TEST(ReferenceVariance, HandChecked) {
+  dpsym::ReferenceSignature r;
+  r.add(toRowMat({0, 3, 4}));
+  EXPECT_EQ(toVec(r.variance()), (Vec{0, 0, 0}));  // one signature: 0
+  r.add(toRowMat({2, 3, 0}));
+  EXPECT_EQ(toVec(r.variance()), (Vec{1, 0, 4}));
+  r.add(toRowMat({4, 3, 8}));
+  // {0, 2, 4}: mean 2, variance 8/3; {4, 0, 8}: mean 4, variance 32/3
+  const Vec v = toVec(r.variance());
+  EXPECT_DOUBLE_EQ(v[0], 8.0 / 3);
+  EXPECT_EQ(v[1], 0.0);
+  EXPECT_DOUBLE_EQ(v[2], 32.0 / 3);
+  // a copy
+  r.variance().setTo(99);
+  EXPECT_EQ(toVec(r.variance())[1], 0.0);
+  r.reset();
+  dpsym_test::expectCvError([&] { r.variance(); }, dpsym_test::kStateErr, {"reference is empty"}, "empty");
+}
+
+TEST(ReferenceVariance, FixedMeanIsThePopulationVariance) {
+  cv::RNG rng(61);
+  for (int iter = 0; iter < 200; ++iter) {
+    const int n = rng.uniform(1, 9), W = rng.uniform(1, 40);
+    // large offsets with small spread: the case the naive sum-of-squares formula gets wrong
+    const double offset = rng.uniform(0, 3) == 0 ? 1e9 : 0;
+    std::vector<Vec> sigs;
+    dpsym::ReferenceSignature r;
+    for (int i = 0; i < n; ++i) {
+      Vec s = randomIntVec(rng, W, 0, 5000);
+      for (double& x : s) x += offset;
+      sigs.push_back(s);
+      r.add(toRowMat(s));
+      ASSERT_EQ(toVec(r.variance()), welfordVariance(sigs)) << iter;  // the contract's update, bit for bit
+      const Vec want = twoPassVariance(sigs), got = toVec(r.variance());
+      // Welford's error grows with ulp(mean) * |deviation|, not with mean^2 (the naive
+      // sum-of-squares formula would be off by about 1e2 here at offset 1e9)
+      for (int x = 0; x < W; ++x)
+        ASSERT_NEAR(got[x], want[x], 1e-9 * (1 + want[x]) + 1e-15 * offset * 5000) << iter << " " << x;
+    }
+  }
+}
+
+TEST(ReferenceVariance, BlendIsTheExponentiallyWeightedVariance) {
+  cv::RNG rng(62);
+  for (int iter = 0; iter < 100; ++iter) {
+    const int W = rng.uniform(1, 30), n = rng.uniform(1, 4);
+    dpsym::ReferenceSignature r;
+    std::vector<Vec> sigs;
+    for (int i = 0; i < n; ++i) {
+      sigs.push_back(randomIntVec(rng, W, 0, 1000));
+      r.add(toRowMat(sigs.back()));
+    }
+    Vec mean = dpsym_test::refMean(sigs), var = twoPassVariance(sigs);
+    for (int step = 0; step < 6; ++step) {
+      const double a = rng.uniform(0.01, 1.0);
+      const Vec s = randomIntVec(rng, W, 0, 1000);
+      r.blend(toRowMat(s), a);
+      for (int x = 0; x < W; ++x) {
+        const double d = s[x] - mean[x];
+        var[x] = (1 - a) * (var[x] + a * d * d);
+        mean[x] = (1 - a) * mean[x] + a * s[x];
+      }
+      const Vec got = toVec(r.variance()), gotMean = toVec(r.mean());
+      for (int x = 0; x < W; ++x) {
+        ASSERT_NEAR(got[x], var[x], 1e-9 * (1 + var[x])) << iter << " " << step << " " << x;
+        ASSERT_NEAR(gotMean[x], mean[x], 1e-9 * (1 + mean[x]));
+      }
+    }
+    // rate 1: the newest signature only, variance 0
+    r.blend(toRowMat(sigs[0]), 1.0);
+    EXPECT_EQ(toVec(r.variance()), Vec(W, 0.0));
+  }
+}
+
+TEST(ReferenceVariance, AddAfterBlendContinuesFromTheBlendedState) {
+  dpsym::ReferenceSignature r;
+  r.add(toRowMat({0}));
+  r.add(toRowMat({4}));            // mean 2, variance 4, m2 8
+  r.blend(toRowMat({6}), 0.5);     // d = 4: variance 0.5 * (4 + 0.5 * 16) = 6; mean 4, sum 8, m2 12
+  EXPECT_EQ(toVec(r.variance()), (Vec{6}));
+  EXPECT_EQ(toVec(r.mean()), (Vec{4}));
+  r.add(toRowMat({1}));            // sum 9, mean 3: m2 = 12 + (1 - 4)(1 - 3) = 18, variance 6
+  EXPECT_EQ(toVec(r.mean()), (Vec{3}));
+  EXPECT_EQ(toVec(r.variance()), (Vec{6}));
+}
+
+TEST(ReferenceVariance, OverflowIsAnErrorOfVarianceOnly) {
+  dpsym::ReferenceSignature r;
+  r.add(toRowMat({1e200, 1}));
+  r.add(toRowMat({-1e200, 3}));  // the mean (0, 2) is fine, the variance 1e400 is not
+  EXPECT_EQ(toVec(r.mean()), (Vec{0, 2}));
+  dpsym_test::expectCvError([&] { r.variance(); }, {cv::Error::StsOutOfRange},
+                            {"variance of the reference signatures", "column 0"}, "variance overflow");
+  r.reset();
+  r.add(toRowMat({1, 1}));
+  EXPECT_EQ(toVec(r.variance()), (Vec{0, 0}));
+}
+
+// ------------------------------------------------ z-score and symmetry difference
+
+TEST(ZScoreError, HandCheckedAndFloor) {
+  cv::Mat e;
+  dpsym::zscoreError(toRowMat({10, 10, 10}), toRowMat({4, 0.5, 100}), toRowMat({7, 10, 20}), 1.0, e);
+  // (3^2) / 4, 0 / 1 (0.5 below the floor), 100 / 100
+  EXPECT_EQ(toVec(e), (Vec{2.25, 0, 1}));
+  dpsym::zscoreError(toRowMat({10, 10}), toRowMat({0, 0}), toRowMat({7, 13}), 0.25, e);
+  EXPECT_EQ(toVec(e), (Vec{36, 36}));
+  for (double floor : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+    dpsym_test::expectCvError(
+        [&] { dpsym::zscoreError(toRowMat({1}), toRowMat({0}), toRowMat({1}), floor, e); }, dpsym_test::kValueErr,
+        {"variance_floor"}, "floor " + std::to_string(floor));
+  dpsym_test::expectCvError([&] { dpsym::zscoreError(toRowMat({1}), toRowMat({-1}), toRowMat({1}), 1, e); },
+                            dpsym_test::kValueErr, {"variance", ">= 0"}, "negative variance");
+  dpsym_test::expectCvError([&] { dpsym::zscoreError(toRowMat({1, 2}), toRowMat({1}), toRowMat({1, 2}), 1, e); },
+                            dpsym_test::kSizeErr, {"variance", "length mismatch"}, "variance width");
+  dpsym_test::expectCvError([&] { dpsym::zscoreError(toRowMat({1e154}), toRowMat({0}), toRowMat({0}), 1e-300, e); },
+                            {cv::Error::StsOutOfRange}, {"z-score", "overflows"}, "overflow");
+}
+
+TEST(ZScoreError, RandomMatchesPlainLoop) {
+  cv::RNG rng(63);
+  for (int iter = 0; iter < 300; ++iter) {
+    const int W = rng.uniform(1, 50);
+    const Vec r = randomIntVec(rng, W, 0, 3000), s = randomIntVec(rng, W, 0, 3000);
+    Vec v = randomIntVec(rng, W, 0, 50);
+    for (double& x : v) x = x / 8;  // some below the floor, some 0
+    const double floor = rng.uniform(0.1, 4.0);
+    cv::Mat e;
+    dpsym::zscoreError(toRowMat(r), toRowMat(v), toRowMat(s), floor, e);
+    const Vec paper = dpsym_test::refError(r, s);
+    Vec want(W);
+    for (int x = 0; x < W; ++x) want[x] = paper[x] / std::max(v[x], floor);
+    ASSERT_EQ(toVec(e), want) << iter;
+  }
+}
+
+TEST(SymmetryDifference, RandomMatchesPlainLoop) {
+  cv::RNG rng(64);
+  for (int depth : {CV_8U, CV_16U, CV_32F})
+    for (int iter = 0; iter < 50; ++iter) {
+      const int rows = rng.uniform(1, 20), cols = rng.uniform(1, 40);
+      const cv::Mat a = dpsym_test::randomMap(rng, rows, cols, depth, depth == CV_32F ? -400 : 0,
+                                              depth == CV_8U ? 256 : 65536);
+      const cv::Mat b = dpsym_test::randomMap(rng, rows, cols, depth, depth == CV_32F ? -400 : 0,
+                                              depth == CV_8U ? 256 : 65536);
+      cv::Mat e;
+      dpsym::symmetryDifference(a, b, e);
+      const Grid ga = dpsym_test::toGrid(a), gb = dpsym_test::toGrid(b);
+      Vec want(cols, 0.0);
+      for (int x = 0; x < cols; ++x)
+        for (int y = 0; y < rows; ++y) want[x] += std::abs(gb[y][x] - ga[y][x]);
+      ASSERT_EQ(e.type(), CV_64FC1);
+      ASSERT_EQ(toVec(e), want) << depth << " " << iter;
+    }
+  cv::Mat e;
+  dpsym_test::expectCvError(
+      [&] { dpsym::symmetryDifference(cv::Mat(3, 4, CV_16U, cv::Scalar(0)), cv::Mat(4, 4, CV_16U, cv::Scalar(0)), e); },
+      {cv::Error::StsUnmatchedSizes}, {"size mismatch", "3x4", "4x4"}, "heights");
+  dpsym_test::expectCvError(
+      [&] { dpsym::symmetryDifference(cv::Mat(3, 4, CV_16U, cv::Scalar(0)), cv::Mat(3, 4, CV_8U, cv::Scalar(0)), e); },
+      {cv::Error::StsUnmatchedSizes}, {"type mismatch"}, "types");
+}
+
+// ------------------------------------------------ several ROIs (docs/signatures.md)
+
+int circDist(int a, int b, int W) {
+  const int d = std::abs(a - b);
+  return std::min(d, W - d);
+}
+
+// The extent from the contract, by brute force: among the circular arcs
+// (start, length) that contain c and whose columns all have score >= v[c]/2,
+// the longest; the whole circle is reported as 0 .. W-1.
+std::pair<int, int> bruteExtent(const Vec& v, int c) {
+  const int W = static_cast<int>(v.size());
+  const double half = v[c] * 0.5;
+  int bestStart = c, bestLen = 1;
+  for (int len = 1; len <= W; ++len)
+    for (int off = 0; off < len; ++off) {  // c is the off-th column of the arc
+      bool ok = true;
+      for (int j = 0; j < len && ok; ++j) {
+        const int x = ((c - off + j) % W + W) % W;
+        ok = x == c || v[x] >= half;
+      }
+      if (ok && len > bestLen) bestLen = len, bestStart = ((c - off) % W + W) % W;
+    }
+  if (bestLen == W) return {0, W - 1};
+  return {bestStart, (bestStart + bestLen - 1) % W};
+}
+
+// The greedy selection, literally.
+std::vector<int> refPeaks(const Vec& v, int k, int sep) {
+  const int W = static_cast<int>(v.size());
+  std::vector<int> chosen;
+  while (static_cast<int>(chosen.size()) < k) {
+    int best = -1;
+    for (int x = 0; x < W; ++x) {
+      bool far = true;
+      for (int c : chosen) far = far && circDist(x, c, W) >= sep;
+      if (far && (best < 0 || v[x] > v[best])) best = x;
+    }
+    if (best < 0) break;
+    chosen.push_back(best);
+  }
+  return chosen;
+}
+
+TEST(MotionRois, HandChecked) {
+  const Vec v = {7, 0, 9, 1, 0, 6, 1, 8, 0, 0};
+  // separation 3: 9 at column 2 rules out columns 0..4, 8 at column 7 rules out 5..9: two ROIs
+  std::vector<dpsym::MotionRoi> r = dpsym::motionRois(toRowMat(v), 3, 4, 3);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].center, 2);
+  EXPECT_EQ(r[1].center, 7);
+  EXPECT_EQ(r[1].error, 8.0);
+  EXPECT_EQ(r[1].start, 6);
+  EXPECT_EQ(r[1].bearing, dpsym_test::refBearing(7, 10));
+  // separation 2: then 7 at column 0 (2 from column 2, 3 from column 7 across the seam), then 6 at column 5
+  r = dpsym::motionRois(toRowMat(v), 3, 4, 2);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_EQ(r[2].center, 0);
+  EXPECT_EQ(r[2].start, 9);
+  EXPECT_EQ(r[3].center, 5);
+  // k = 1 is motionRoi
+  r = dpsym::motionRois(toRowMat(v), 3, 1, 2);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].center, dpsym::motionRoi(toRowMat(v), 3).center);
+}
+
+TEST(MotionRois, RandomMatchesReference) {
+  cv::RNG rng(65);
+  for (int iter = 0; iter < 2000; ++iter) {
+    const int W = rng.uniform(1, 40);
+    const Vec v = randomIntVec(rng, W, 0, rng.uniform(1, 6));  // few values: many ties
+    const int width = rng.uniform(1, W + 1), k = rng.uniform(1, 8);
+    const int separation = rng.uniform(0, W + 2);
+    const int sep = separation == 0 ? width : separation;
+    SCOPED_TRACE("iter " + std::to_string(iter) + " W=" + std::to_string(W) + " k=" + std::to_string(k) +
+                 " sep=" + std::to_string(sep));
+    const std::vector<dpsym::MotionRoi> got = dpsym::motionRois(toRowMat(v), width, k, separation);
+    const std::vector<int> want = refPeaks(v, k, sep);
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < want.size(); ++i) {
+      const int c = want[i];
+      ASSERT_EQ(got[i].center, c) << i;
+      ASSERT_EQ(got[i].width, width);
+      ASSERT_EQ(got[i].start, dpsym_test::refRoiStart(c, width, W));
+      ASSERT_EQ(got[i].bearing, dpsym_test::refBearing(c, W));
+      ASSERT_EQ(got[i].error, v[c]);
+      const std::pair<int, int> ext = bruteExtent(v, c);
+      ASSERT_EQ(got[i].extentStart, ext.first) << i;
+      ASSERT_EQ(got[i].extentEnd, ext.second) << i;
+    }
+    // the first is motionRoi's
+    const dpsym::MotionRoi one = dpsym::motionRoi(toRowMat(v), width);
+    ASSERT_EQ(one.center, got[0].center);
+    ASSERT_EQ(one.extentStart, got[0].extentStart);
+    ASSERT_EQ(one.extentEnd, got[0].extentEnd);
+  }
+}
+
+TEST(MotionRois, ExtentsWrapAndTies) {
+  // the peak 5 at column 5; 3 at column 4 and 4 at column 0 are >= 2.5: the run 4, 5, 0 crosses the seam
+  std::vector<dpsym::MotionRoi> r = dpsym::motionRois(toRowMat({4, 0, 0, 0, 3, 5}), 1, 1);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].center, 5);
+  EXPECT_EQ(r[0].extentStart, 4);
+  EXPECT_EQ(r[0].extentEnd, 0);
+  // every column >= half: the whole circle, 0 .. W-1
+  r = dpsym::motionRois(toRowMat({3, 4, 2, 3}), 1, 1);
+  EXPECT_EQ(r[0].center, 1);
+  EXPECT_EQ(std::make_pair(r[0].extentStart, r[0].extentEnd), std::make_pair(0, 3));
+  // exactly half counts; a tie of the maximum goes to the smallest column
+  r = dpsym::motionRois(toRowMat({1, 2, 0, 2, 1, 0}), 1, 5, 2);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].center, 1);
+  EXPECT_EQ(std::make_pair(r[0].extentStart, r[0].extentEnd), std::make_pair(0, 1));
+  EXPECT_EQ(r[1].center, 3);  // distance 2 from 1
+  EXPECT_EQ(std::make_pair(r[1].extentStart, r[1].extentEnd), std::make_pair(3, 4));
+  EXPECT_EQ(r[2].center, 5);  // 0 is 1 from 1; 5 is 2 from 3 and 2 from 1 (across the seam)
+  // k beyond the separable peaks: fewer ROIs; separation > W/2: one
+  EXPECT_EQ(dpsym::motionRois(toRowMat({1, 2, 0, 2, 1, 0}), 1, 10, 4).size(), 1u);
+  EXPECT_EQ(dpsym::motionRois(toRowMat({1, 2, 0, 2, 1, 0}), 1, 10, 1).size(), 6u);
+  // separation 0: the ROI width
+  r = dpsym::motionRois(toRowMat({9, 8, 7, 6, 5, 4, 3, 2}), 3, 3, 0);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].center, 0);
+  EXPECT_EQ(r[1].center, 3);
+}
+
+TEST(MotionRois, InvalidInput) {
+  const cv::Mat e = toRowMat({1, 2, 3, 4});
+  dpsym_test::expectCvError([&] { dpsym::motionRois(e, 0, 1, 1); }, dpsym_test::kValueErr, {"roi_width"}, "width");
+  dpsym_test::expectCvError([&] { dpsym::motionRois(e, 5, 1, 1); }, dpsym_test::kValueErr, {"roi_width"}, "width");
+  dpsym_test::expectCvError([&] { dpsym::motionRois(e, 1, 0, 1); }, dpsym_test::kValueErr, {"peaks"}, "k");
+  dpsym_test::expectCvError([&] { dpsym::motionRois(e, 1, 1, -1); }, dpsym_test::kValueErr, {"peak_separation"},
+                            "separation");
+  dpsym_test::expectCvError([&] { dpsym::motionRois(cv::Mat(), 1, 1, 1); }, dpsym_test::kValueErr, {"score", "empty"},
+                            "empty");
+  cv::Mat n = e.clone();
+  n.at<double>(0, 1) = std::numeric_limits<double>::infinity();
+  dpsym_test::expectCvError([&] { dpsym::motionRois(n, 1, 1, 1); }, dpsym_test::kValueErr, {"score"}, "inf");
 }
 
 // ------------------------------------------------------------------ bearing

@@ -200,3 +200,109 @@ def angle_difference(a, b):
     """Absolute difference of two bearings in degrees, in [0, 180]."""
     d = math.fmod(abs(a - b), 360.0)
     return min(d, 360.0 - d)
+
+
+# --------------------------------------------------------------------------
+# noise-aware error options and several ROIs (docs/signatures.md)
+# --------------------------------------------------------------------------
+
+def welford_variance(signatures):
+    """(choice) The reference variance of added signatures, as the contract
+    states it: per column sum += s, mean_new = sum / n, m2 += (s - mean_old) *
+    (s - mean_new) (a result below 0 is 0), variance = m2 / n."""
+    W = len(signatures[0])
+    total = [0.0] * W
+    mean_ = [0.0] * W
+    m2 = [0.0] * W
+    for n, s in enumerate(signatures, start=1):
+        for x in range(W):
+            v = float(s[x])
+            total[x] = total[x] + v
+            new = total[x] / n
+            if n > 1:
+                t = m2[x] + (v - mean_[x]) * (v - new)
+                m2[x] = 0.0 if t < 0 else t
+            mean_[x] = new
+    return [m / len(signatures) for m in m2]
+
+
+def population_variance(signatures):
+    """The textbook two-pass population variance: mean first, then the mean
+    of the squared deviations."""
+    m = mean(signatures)
+    n = len(signatures)
+    return [sum((float(s[x]) - m[x]) ** 2 for s in signatures) / n for x in range(len(m))]
+
+
+def blend(mean_, var, s, rate):
+    """One running update: var <- (1 - rate) * (var + rate * d^2) with d = s -
+    mean (the mean before), mean <- (1 - rate) * mean + rate * s."""
+    new_var = [(1 - rate) * (v + rate * (float(si) - m) ** 2) for m, v, si in zip(mean_, var, s)]
+    new_mean = [(1 - rate) * m + rate * float(si) for m, si in zip(mean_, s)]
+    return new_mean, new_var
+
+
+def zscore(reference, var, s, floor):
+    """e_x = (ref_x - s_x)^2 / max(var_x, floor), the numerator as d * d."""
+    return [e / max(float(v), floor) for e, v in zip(error(reference, s), var)]
+
+
+def symmetry_difference(S_prev, S):
+    """e_x = sum over rows of |S(y,x) - S_prev(y,x)|, summed from row 0 down."""
+    a, b = _rows(S_prev), _rows(S)
+    W = len(b[0])
+    out = [0.0] * W
+    for x in range(W):
+        for y in range(len(b)):
+            out[x] = out[x] + abs(b[y][x] - a[y][x])
+    return out
+
+
+def circular_distance(a, b, W):
+    d = abs(a - b)
+    return min(d, W - d)
+
+
+def extent(score, c):
+    """(choice) The peak's extent by brute force: the longest circular arc
+    through c whose other columns all have score >= score[c] / 2, as (first,
+    last) column, reading rightwards; the whole circle is (0, W - 1)."""
+    W = len(score)
+    half = score[c] * 0.5
+    best = (c, 1)
+    for length in range(1, W + 1):
+        for off in range(length):
+            cols = [(c - off + j) % W for j in range(length)]
+            if all(x == c or score[x] >= half for x in cols) and length > best[1]:
+                best = ((c - off) % W, length)
+    if best[1] == W:
+        return 0, W - 1
+    return best[0], (best[0] + best[1] - 1) % W
+
+
+def peaks(score, k, separation):
+    """(choice) The greedy peaks: the largest score (ties: the smallest column)
+    among the columns at circular distance >= separation from every centre
+    chosen so far, until k are chosen or none is left."""
+    W = len(score)
+    chosen = []
+    while len(chosen) < k:
+        best = None
+        for x in range(W):
+            if all(circular_distance(x, c, W) >= separation for c in chosen):
+                if best is None or score[x] > score[best]:
+                    best = x
+        if best is None:
+            break
+        chosen.append(best)
+    return chosen
+
+
+def motion_rois(score, width, k, separation):
+    """Up to k ROIs as 7-tuples (centre, width, start, bearing, score at the
+    centre, extent first, extent last); separation 0 is the width."""
+    score = [float(v) for v in score]
+    W = len(score)
+    sep = width if separation == 0 else separation
+    return [(c, width, (c - width // 2) % W, bearing(c, W), score[c], *extent(score, c))
+            for c in peaks(score, k, sep)]

@@ -412,3 +412,40 @@ def test_demo_on_the_empty_room_scores_nothing_and_still_draws(tmp_path):
     p = run("demo", "-o", tmp_path / "d", "--scenario", "empty", "--frames", 8, "-q", check=0)
     assert "| 0 " in p.stdout  # no frame with a person to score
     assert cv2.imread(str(tmp_path / "d" / "fig9_panel.png")) is not None
+
+
+def test_track_with_the_tracker_equals_a_tracker_fed_the_rois(tmp_path):
+    frames = panoramas(14, start=40, step=4)
+    write_folder(tmp_path / "p", frames)
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 3, "--fps", 10,
+        "--tracker", "--no-video", "-q", check=0)
+    rows = read_csv(tmp_path / "out" / "track.csv")
+    assert "track_bearing" in rows[0]
+    det = dpsym.MotionDetector(motion=dpsym.MotionParams(reference_frames=3, peaks=3))
+    trk = dpsym.BearingTracker()
+    for r, f in zip(rows, frames):
+        res = det.apply(f)
+        if res.is_reference:
+            assert r["tracks"] == ""
+            continue
+        tracks = trk.update([(x.bearing, x.error) for x in res.rois], 0.1)
+        conf = [t for t in tracks if t.confirmed]
+        assert int(r["tracks"]) == len(conf)
+        if conf:
+            best = min(conf, key=lambda t: (-t.score, t.id))
+            assert int(r["track_id"]) == best.id and float(r["track_bearing"]) == best.bearing
+        else:
+            assert r["track_id"] == ""
+    assert any(r["tracks"] not in ("", "0") for r in rows), "the moving figure is tracked at some point"
+
+
+@pytest.mark.parametrize("method", ["mog2", "framediff", "framediff_lognorm"])
+def test_track_offers_the_intensity_methods_labelled(tmp_path, method):
+    frames = panoramas(8)
+    write_folder(tmp_path / "p", frames)
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 3, "--method", method,
+            "--no-video", check=0)
+    rows = read_csv(tmp_path / "out" / "track.csv")
+    assert [r["reference"] for r in rows] == ["1"] * 3 + ["0"] * 5
+    assert all(r["bearing"] != "" for r in rows[3:])
+    assert "intensity" in p.stdout or "frames: 8" in p.stdout

@@ -78,7 +78,8 @@ def test_one_parameter_file(tmp_path, ext):
         axes=dpsym.AxesParams(radius=3, border="wrap"),
         hysteresis=dpsym.HysteresisParams(low=2.5, high=7.75, border="clip", binary=True))
     m = dpsym.MotionParams(reference_frames=4, update="running", update_rate=0.125, smoothing=2,
-                           roi_width=21)
+                           roi_width=21, error="signature_difference", variance_floor=6.25, peaks=3,
+                           peak_separation=9)
     path = tmp_path / f"params.{ext}"
     p.save(path, motion=m)
     assert dpsym.PipelineParams.load(path) == p
@@ -155,10 +156,15 @@ def test_uninitialised_detector_raises_instead_of_crashing(what):
 def test_motion_params():
     m = dpsym.MotionParams()
     assert (m.reference_frames, m.update, m.smoothing) == (1, "fixed", 0)
+    assert (m.error, m.variance_floor, m.peaks, m.peak_separation) == ("paper", 1.0, 1, 0)
     assert pickle.loads(pickle.dumps(m)) == m
     for kw, word in ((dict(reference_frames=-1), "reference_frames"), (dict(update="sliding"), "update"),
                      (dict(update_rate=0), "update_rate"), (dict(update_rate=2), "update_rate"),
-                     (dict(smoothing=-1), "smoothing"), (dict(roi_width=0), "roi_width")):
+                     (dict(smoothing=-1), "smoothing"), (dict(roi_width=0), "roi_width"),
+                     (dict(error="squared"), "error"), (dict(variance_floor=0), "variance_floor"),
+                     (dict(variance_floor=-2), "variance_floor"), (dict(variance_floor=float("nan")), "variance_floor"),
+                     (dict(variance_floor=float("inf")), "variance_floor"), (dict(peaks=0), "peaks"),
+                     (dict(peak_separation=-1), "peak_separation")):
         with pytest.raises(ValueError, match=word):
             dpsym.MotionParams(**kw)
 
@@ -248,7 +254,7 @@ def test_first_frames_form_the_reference():
         f = random_frame(10 + i)
         r = det.apply(f)
         sigs.append(reference_chain(f, p)[3])
-        assert r.is_reference and r.error is None and r.roi is None and r.score is None
+        assert r.is_reference and r.error is None and r.roi is None and r.score is None and r.rois is None
         assert r.signature.tolist() == sigs[-1]
         assert det.reference.tolist() == ref.mean(sigs)
     mean = ref.mean(sigs)
@@ -260,7 +266,8 @@ def test_first_frames_form_the_reference():
         assert not r.is_reference
         assert r.error.tolist() == e and r.score.tolist() == e
         c, w, start, bearing, err = ref.roi(e, 5)
-        assert r.roi == dpsym.MotionROI(c, w, start, bearing, err)
+        assert r.roi == dpsym.MotionROI(c, w, start, bearing, err, *ref.extent(e, c))
+        assert r.rois == [r.roi]
         assert det.reference.tolist() == mean and det.reference_count == 3
     det.reset_reference()
     assert det.reference is None

@@ -162,7 +162,10 @@ def test_smoothing_overflow_is_a_value_error():
 
 def test_roi_hand_checked():
     roi = dpsym.motion_roi([0, 5, 2, 5], 3)
-    assert roi == dpsym.MotionROI(center=1, width=3, start=0, bearing=-45.0, error=5.0)
+    assert roi == dpsym.MotionROI(center=1, width=3, start=0, bearing=-45.0, error=5.0, extent_start=1,
+                                  extent_end=1)
+    # the fields of before, by name and as the first five
+    assert (roi.center, roi.width, roi.start, roi.bearing, roi.error) == roi[:5] == (1, 3, 0, -45.0, 5.0)
     roi = dpsym.motion_roi([7, 1, 0, 0, 0, 0, 0, 0, 0, 1], 4)
     assert (roi.center, roi.start, roi.bearing) == (0, 8, -162.0)
     assert roi.columns(10).tolist() == [8, 9, 0, 1]
@@ -184,6 +187,7 @@ def test_roi_matches_reference(data):
     c, w, start, bearing, err = ref.roi(e, width, k)
     roi = dpsym.motion_roi(np.array(e, np.int64), width, k)
     assert (roi.center, roi.width, roi.start) == (c, w, start)
+    assert (roi.extent_start, roi.extent_end) == ref.extent(ref.smooth(e, k) if k else [float(v) for v in e], c)
     assert roi.bearing == bearing
     assert roi.error == pytest.approx(err, rel=1e-12, abs=1e-12)
 

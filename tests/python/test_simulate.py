@@ -377,3 +377,226 @@ def test_write_video_and_frames(tmp_path):
         sim.write_video(tmp_path / "clip.gif", progress=False)
     with pytest.raises(OSError):
         sim.write_video(tmp_path / "missing" / "clip.avi", progress=False)
+
+
+# ----------------------------------------------------------------------------- a real still as the background
+
+REAL_NEEDED = {"real_walk", "real_dimming", "real_lamp", "real_flicker", "real_exposure", "real_two_people",
+               "real_empty"}
+
+
+@pytest.fixture(scope="module")
+def still_cam():
+    return simulate.StillCamera.sample()
+
+
+@pytest.fixture(scope="module")
+def polar(still_cam):
+    return still_cam.front_end().remapper
+
+
+def test_still_camera_is_the_polar_front_end(still_cam):
+    from dpsym.cli import polar_front_end
+    from dpsym.demo import sample_path
+    img = cv2.imread(sample_path(), cv2.IMREAD_COLOR)
+    assert still_cam.background.tobytes() == img.tobytes() and still_cam.image_size == (640, 480)
+    fe, ref = still_cam.front_end(), polar_front_end(img)
+    assert isinstance(fe, dpsym.OmniFrontEnd) and isinstance(fe.model, dpsym.PolarUnwrap)
+    assert fe.model.centre == pytest.approx(ref.model.centre)
+    assert fe.model.inner_radius == pytest.approx(ref.model.inner_radius)
+    assert fe.model.outer_radius == pytest.approx(ref.model.outer_radius)
+    assert (fe.panorama.width, fe.panorama.height) == (ref.panorama.width, ref.panorama.height) == (720, 165)
+    assert fe.panorama.flip == ref.panorama.flip and fe.panorama.azimuth_offset == ref.panorama.azimuth_offset
+    np.testing.assert_array_equal(fe(img), ref(img))
+    # the region and the rim: the sample's documented estimate
+    r = still_cam.mirror_region()
+    assert r.centre == pytest.approx((314.6, 217.7), abs=0.1) and still_cam.rim.outer_radius == pytest.approx(264.5, abs=0.1)
+    assert r.inner_radius == pytest.approx(0.2 * still_cam.rim.outer_radius) and r.outer_radius == pytest.approx(r.centre[1])
+    # polar_front_end of a simulated frame (people, lighting, noise) finds the same annulus
+    sim = simulate.scenario("real_two_people", frames=FRAMES)
+    for i in (0, 30, 59):
+        got = polar_front_end(sim.render(i).image).model
+        assert np.hypot(*np.subtract(got.centre, fe.model.centre)) < 0.5
+        assert abs(got.outer_radius - fe.model.outer_radius) < 0.5
+    # other ways to make one; no mirror model
+    assert simulate.Camera.from_still(sample_path())._key() == still_cam._key()
+    grey = simulate.Camera.from_still(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY))
+    assert grey.background.shape == (480, 640, 3)
+    with pytest.raises(TypeError, match="no mirror model"):
+        still_cam.model()
+    with pytest.raises(TypeError):
+        simulate.Camera.from_still(img.astype(np.float32))
+    with pytest.raises(ValueError):
+        simulate.StillCamera()
+    with pytest.raises(ValueError, match="StillCamera"):
+        simulate.scenario("real_walk", camera=simulate.Camera())
+
+
+def test_still_geometry_matches_the_panorama(still_cam, polar):
+    """A raw point of panorama column u, row y looks along bearing
+    (u + 0.5) * 360 / W - 180 and the row's elevation; to_image inverts it."""
+    W, H = polar.params.width, polar.params.height
+    rng = np.random.default_rng(0)
+    u = rng.integers(0, W, 200)
+    y = rng.integers(0, H, 200)
+    pts = np.array([polar.to_image((float(a), float(b))) for a, b in zip(u, y)])
+    bearing, elevation = still_cam.directions(pts)
+    np.testing.assert_allclose(wrap(bearing - ((u + 0.5) * 360 / W - 180)), 0, atol=1e-6)
+    np.testing.assert_allclose(elevation, still_cam.row_elevations()[y], atol=1e-6)
+    np.testing.assert_allclose(still_cam.to_image(bearing, elevation), pts, atol=1e-6)
+    e = still_cam.row_elevations()
+    assert e[0] == pytest.approx(25 - 65 / H / 2) and e[-1] == pytest.approx(-40 + 65 / H / 2)
+    assert still_cam.elevation_at(still_cam.mirror_region().inner_radius) == pytest.approx(-40)
+    assert still_cam.radius_at(25.0) == pytest.approx(still_cam.mirror_region().outer_radius)
+
+
+@pytest.mark.parametrize("name", ["real_walk", "real_two_people", "real_three_people"])
+def test_real_people_where_the_truth_says(name, polar):
+    sim = simulate.scenario(name, seed=2, frames=FRAMES)
+    cam = sim.camera
+    assert isinstance(cam, simulate.StillCamera)
+    bg = empty_like(sim)
+    rows_e = cam.row_elevations()
+    checked = 0
+    for i in range(0, FRAMES, 4):
+        f, e = sim.render(i), bg.render(i)
+        for p in f.people:
+            if not p.visible or p.occlusion > 0:
+                continue
+            others = [q for q in f.people if q.id != p.id and q.present]
+            if any(abs(wrap(q.bearing - p.bearing)) < (q.width + p.width) / 2 + 4 for q in others):
+                continue
+            b, width = locate(polar, f, e, p)
+            assert abs(wrap(b - p.bearing)) < 1.5, (name, i, p, b)
+            assert abs(width - p.width) < 0.35 * p.width + 2, (name, i, p, width)
+            # and at the elevations of its feet and head
+            W = polar.params.width
+            bearings = (np.arange(W) + 0.5) * 360 / W - 180
+            cols = np.abs(wrap(bearings - p.bearing)) < 0.4 * p.width
+            d = np.abs(pano(polar, f.image) - pano(polar, e.image)).sum(-1)[:, cols]
+            hit = rows_e[(d > 30).any(1)]
+            feet = math.degrees(math.atan2(-cam.height, p.distance))
+            head = math.degrees(math.atan2(sim.people[p.id].height - cam.height, p.distance))
+            assert hit.min() > feet - 2 and hit.max() < min(head, cam.max_elevation) + 2, (name, i, p)
+            assert hit.min() < feet + 4 and hit.max() > min(head, cam.max_elevation) - 6, (name, i, p)
+            checked += 1
+    assert checked >= 10
+
+
+def test_real_walk_crosses_the_seam(polar):
+    sim = simulate.scenario("real_walk", seed=0, frames=FRAMES)
+    bg = empty_like(sim)
+    b = np.array([r["person0_bearing"] if r["person0_bearing"] is not None else np.nan for r in sim.truth_rows()])
+    jumps = np.nonzero(np.abs(np.diff(b)) > 180)[0]
+    assert len(jumps) == 1
+    for i in (jumps[0], jumps[0] + 1):
+        f = sim.render(int(i))
+        got, _ = locate(polar, f, bg.render(int(i)), f.people[0])
+        assert abs(wrap(got - f.people[0].bearing)) < 1.5
+
+
+def test_real_still_stays_static(still_cam):
+    sim = simulate.scenario("real_empty", seed=1, frames=FRAMES)
+    assert all(r["people"] == 0 for r in sim.truth_rows()) and not sim.people
+    assert all(sim.render(i).empty for i in (0, FRAMES - 1))
+    bgr = still_cam.background.astype(int)
+    for i in (0, 1, FRAMES - 1):                            # only sensor noise on the still
+        d = sim.render(i).image.astype(int) - bgr
+        assert abs(d.mean()) < 0.3 and 1.5 < d.std() < 2.5
+    quiet = simulate.Simulation(camera=replace_noise(still_cam, 0.0), frames=3)
+    assert quiet.render(2).image.tobytes() == still_cam.background.tobytes()
+    # a person changes the still only where it stands, inside the mirror
+    walk = simulate.Simulation(camera=replace_noise(still_cam, 0.0), frames=3,
+                               people=[simulate.Person.standing(45.0, 2.5)])
+    f = walk.render(1)
+    diff = np.abs(f.image.astype(int) - bgr).max(-1) > 0
+    ys, xs = np.nonzero(diff)
+    bearing, elevation = still_cam.directions(np.stack([xs, ys], -1).astype(float))
+    assert diff.sum() > 1000
+    assert np.abs(wrap(bearing - 45.0)).max() < f.people[0].width / 2 + 1
+    rho = np.hypot(xs - still_cam.mirror_region().centre[0], ys - still_cam.mirror_region().centre[1])
+    assert rho.min() >= still_cam.mirror_region().inner_radius - 1 and rho.max() <= still_cam.rim.outer_radius
+
+
+def replace_noise(cam, noise):
+    import dataclasses
+    return dataclasses.replace(cam, noise=noise)
+
+
+def test_real_deterministic():
+    a = simulate.scenario("real_two_people", seed=5, frames=30)
+    b = simulate.scenario("real_two_people", seed=5, frames=30)
+    fa = [a.render(i).image for i in (0, 15, 29)]
+    fb = [b.render(i).image for i in (29, 15, 0)][::-1]
+    for x, y in zip(fa, fb):
+        assert x.tobytes() == y.tobytes()
+    assert a.render(15).image.tobytes() == fa[1].tobytes()
+    assert a.truth_rows() == b.truth_rows()
+    assert simulate.scenario("real_two_people", seed=6, frames=30).render(15).image.tobytes() != fa[1].tobytes()
+    # the same seed: the same noise on the same still, with or without people or lighting
+    assert a.render(0).image.tobytes() == simulate.scenario("real_empty", seed=5, frames=30).render(0).image.tobytes()
+
+
+@pytest.mark.parametrize("name,prefix,ratio", [("real_dimming", "dim_start", None), ("real_exposure", "exposure", 1.5),
+                                               ("real_flicker", "flicker_start", None)])
+def test_real_global_lighting_follows_the_gain(name, prefix, ratio):
+    sim = simulate.scenario(name, seed=3, frames=FRAMES)
+    bg = empty_like(sim)                                    # the still alone, lit the same way
+    k = event_frame(sim, prefix)
+    frames = [bg.render(i) for i in range(FRAMES)]
+    gains = np.array([f.gain for f in frames])
+    assert np.all(gains[:k] == 1.0) and np.abs(gains[k:] - 1.0).max() > 0.2
+    if ratio is not None:
+        assert gains[k] == pytest.approx(ratio)
+    still = sim.camera.background.astype(np.float64)
+    mid = (still.max(-1) < 150) & (still.min(-1) > 40)    # away from clipping and the noise floor
+    for f in frames[k - 2:]:
+        assert np.median(f.image[mid] / still[mid]) == pytest.approx(f.gain, abs=0.03), (name, f.index)
+    # the people are lit the same way: they stay where the truth says
+    f = sim.render(k + 3)
+    p = f.people[0]
+    assert p.visible
+    b, _ = locate(sim.camera.front_end().remapper, f, frames[k + 3], p)
+    assert abs(wrap(b - p.bearing)) < 1.5
+
+
+def test_real_lamp_brightens_its_sector_only(polar):
+    sim = simulate.scenario("real_lamp", seed=4, frames=FRAMES)
+    lamp = sim.lighting[0]
+    k = event_frame(sim, f"lamp_on@{lamp.bearing:g}")
+    bg = empty_like(sim)
+    W = polar.params.width
+    bearings = (np.arange(W) + 0.5) * 360 / W - 180
+
+    def sector(img, b, half=20):
+        return float(pano(polar, img)[:, np.abs(wrap(bearings - b)) < half].mean())
+
+    pre, prev, on = bg.render(k - 2).image, bg.render(k - 1).image, bg.render(k).image
+    assert sector(on, lamp.bearing) / sector(prev, lamp.bearing) > 1.3
+    assert sector(on, lamp.bearing + 180) / sector(prev, lamp.bearing + 180) == pytest.approx(1.0, abs=0.03)
+    assert sector(prev, lamp.bearing) / sector(pre, lamp.bearing) == pytest.approx(1.0, abs=0.02)
+    assert sim.render(k).gain == 1.0
+
+
+def test_real_scenarios_build(still_cam):
+    names = [n for n in simulate.SCENARIOS if n.startswith("real_")]
+    assert REAL_NEEDED <= set(names)
+    for name in names:
+        sim = simulate.scenario(name, frames=20)
+        assert isinstance(sim.camera, simulate.StillCamera) and sim.name == name
+        assert sim.camera._key()[1:] == still_cam._key()[1:] or name == "real_symmetric_object"
+        fe = sim.camera.front_end()
+        assert isinstance(fe.model, dpsym.PolarUnwrap)
+        f = sim.render(19)
+        assert f.image.shape == (480, 640, 3) and fe(f.image).shape == (165, 720)
+        base = simulate.scenario(name[len("real_"):], frames=20)
+        assert sim.truth_rows() == base.truth_rows()        # the same people and lighting events
+    sym = simulate.scenario("real_symmetric_object", frames=3)
+    assert sym.camera.noise == 6.0 and sym.render(0).empty
+    plain = simulate.Simulation(camera=sym.camera, frames=3, seed=sym.seed)
+    fe = sym.camera.front_end()
+    d = np.abs(pano(fe.remapper, sym.render(0).image) - pano(fe.remapper, plain.render(0).image)).sum(-1)
+    W = fe.panorama.width
+    prof = (d > 40).sum(0)
+    u = int((sym.props[0].bearing + 180) * W / 360)
+    assert prof[u - 3:u + 3].min() > 10 and prof[(u + W // 2) % W] == 0

@@ -55,8 +55,9 @@ struct CellMask {
 };
 
 // Solves one pixel. Holds the cost table so that a thread reuses it across
-// pixels; one solver per thread. The table grows with the step a path
-// reaches, B_k stored after B_0..B_{k-1} (k^2 cells before it).
+// pixels; one solver per thread. A cell of B_k depends only on cells of B_k
+// and B_{k-1}, so the table is those two borders (B_k overwrites B_{k-2}):
+// 2 (2k+1) doubles for the step a path reaches, never (R+1)^2.
 class DpsSolver {
 public:
     DpsSolver(const DpsWeights& w, const CellMask& mask) : w_(w), mask_(mask) {}
@@ -74,8 +75,8 @@ public:
         if (result.cost > w_.threshold || n == 0) return result;
 
         for (int k = 1; k <= n; ++k) {
-            const size_t need = static_cast<size_t>(k + 1) * (k + 1);
-            if (C_.size() < need) C_.resize(need);
+            std::vector<double>& border = B_[k & 1];
+            if (border.size() < static_cast<size_t>(2 * k + 1)) border.resize(static_cast<size_t>(2 * k + 1));
             // Border B_k in dependency order: (k, r) and (r, k) for r < k,
             // each after its neighbour r-1, then the corner (k, k).
             for (int r = 0; r < k; ++r) at(k, r) = cell(k, r);
@@ -99,11 +100,11 @@ public:
 private:
     static constexpr double kInf = std::numeric_limits<double>::infinity();
 
-    // (k, r) and (r, k), r < k, then (k, k): B_k's 2k+1 cells after the k^2 of B_0..B_{k-1}
+    // B_k's 2k+1 cells: (k, r) and (r, k), r < k, then (k, k); B_k in B_[k % 2]
+    // (only B_k and B_{k-1} are ever read)
     double& at(int l, int r) {
         const int k = std::max(l, r);
-        const size_t base = static_cast<size_t>(k) * k;
-        return C_[base + (l == r ? 2 * k : (l == k ? r : k + l))];
+        return B_[k & 1][l == r ? 2 * k : (l == k ? r : k + l)];
     }
 
     // T(l, r) = |L_l - R_r|, L1 over channels.
@@ -125,7 +126,7 @@ private:
 
     DpsWeights w_;
     const CellMask& mask_;
-    std::vector<double> C_ = std::vector<double>(1);
+    std::vector<double> B_[2] = {std::vector<double>(1), {}};
     const double* L_ = nullptr;
     const double* R_ = nullptr;
     int cn_ = 1;

@@ -2,28 +2,41 @@
 // one SIMD lane each (OpenCV's 128-bit universal intrinsics: SSE2 on x86_64,
 // NEON on aarch64, whatever the consumer compiles for). Their patterns are
 // neighbouring loads (L_i of pixel x0+j is I[x0+j-i]). It gives exactly what
-// the scalar kernel (dps_kernel.hpp) gives, for the masks whose valid cells
-// at step k are a diagonal band |l - r| <= D_k (none, band, sector; not
-// custom), and holds only that band: memory O(D), not O(n^2).
+// the scalar kernel (dps_kernel.hpp) gives, for every mask. The mask is the
+// same for every pixel, so a cell is valid or not in all lanes at once.
+// Memory O(R) per thread: two borders of the search space, never a table.
 //
-// At step k the border cells are (k, k-j) and (k-j, k), j = 1..D_k, and the
-// corner (k, k); indexing them by d = l - r, each depends on the previous
-// border at d-1, d, d+1 and on its neighbour of the same border nearer the
-// edge (spec order: (k, r) after (k, r-1), (r, k) after (r-1, k)):
+// At step k the border cells are (k, k-j), j = 1..Dl_k, (k-j, k), j =
+// 1..Dr_k, and the corner (k, k); Dl and Dr are non-decreasing envelopes of
+// the valid cells (none, band, sector: the band |l - r| <= D_k, both sides;
+// custom: the farthest valid cell of each side at this step or an earlier
+// one); cells past them are invalid. Indexing the cells by d = l - r, each
+// depends on the previous border at d-1, d, d+1 and on its neighbour of the
+// same border nearer the edge (spec order: (k, r) after (k, r-1), (r, k)
+// after (r-1, k)):
 //   (k, k-j): min(P[j-1] + w1 t, N[j+1] + w2 t, P[j] + w3 t)
 //   (k-j, k): min(N[-j-1] + w1 t, P[1-j] + w2 t, P[-j] + w3 t)
 //   (k, k):   min(N[-1] + w1 t, N[1] + w2 t, P[0] + w3 t)
-// with P the previous border, N the current one, +inf outside |d| <= D.
+// with P the previous border, N the current one, +inf for invalid cells and
+// past the envelopes (never written: since they do not shrink, each step
+// overwrites everything the border two steps back left in N).
 //
 // Two numeric modes:
 //  - Double: the scalar kernel's arithmetic lane by lane (pixels as double,
 //    |L - R| summed over channels in order, each product rounded, then added).
-//  - Saturating uint16, for 8-bit input with integral weights when
-//    T + max(w) * 255 * channels < 65535: costs are integers, and a cost that
-//    saturates at 65535 can never matter: a lane's best cell at step k-1 costs
-//    <= T, its diagonal successor is valid under these masks, so the step-k
-//    minimum is <= T + w3 * t_max < 65535 and exact, ties compare exactly,
-//    and Pe > T is decided on exact values.
+//  - Saturating uint16, for 8-bit input with integral weights: costs are
+//    integers and a cell holds min(its cost, 65535) (saturation commutes with
+//    min and with adding a non-negative term), 65535 also standing for +inf.
+//    Exact when T + max(w) * 255 * channels < 65535 and either
+//    (a) every valid cell before step n has a valid successor in the next
+//        border (none, band, sector: the diagonal one; a custom mask is
+//        checked): a live lane's best cell at step k-1 costs <= T, so the
+//        step-k minimum is <= T + max(w) * t_max < 65535 and exact, a
+//        saturated cell never wins or ties, and Pe > T is decided on exact
+//        values; or
+//    (b) 2 n max(w) * 255 * channels < 65535: a path to B_n has at most 2n
+//        moves, so no cell saturates at all (a custom mask that fails (a)).
+//    chooseKernel (symmetry_impl.hpp) checks this.
 #ifndef DPSYM_DETAIL_DPS_LOCKSTEP_HPP
 #define DPSYM_DETAIL_DPS_LOCKSTEP_HPP
 
@@ -144,7 +157,10 @@ struct LockstepParams {
     double w1, w2, w3, threshold;
     int maxRadius;
     bool wrap;
-    std::vector<int> D;  // D[k]: the valid cells of step k are |l - r| <= D[k] (non-decreasing)
+    // Dl[k], Dr[k] (non-decreasing): step k computes (k, k-j), j <= Dl[k], and
+    // (k-j, k), j <= Dr[k]; under none, band and sector all of them are valid
+    std::vector<int> Dl, Dr;
+    cv::Mat custom;  // a custom mask: which of those cells are valid (custom(l, r) != 0); else empty
 };
 
 // The per-thread state: the two borders, one Vec per d in [-D-1, D+1].
@@ -175,7 +191,8 @@ struct LockstepWork {
 // EqualWeights (w1 = w2 = w3 = w, the default): a cell is min(a, b, c) + w t,
 // which equals min(a + w t, b + w t, c + w t) exactly (saturation and
 // rounding are monotone), with one product and one sum instead of three.
-template <class Lanes, bool EqualWeights>
+// Custom: p.custom says which cells inside the envelopes are valid.
+template <class Lanes, bool EqualWeights, bool Custom>
 void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const int* n, int x0,
                    LockstepWork<Lanes>& work, ushort* plOut, ushort* prOut, float* costOut) {
     using Vec = typename Lanes::Vec;
@@ -190,14 +207,14 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
         kmax = std::max(kmax, n[j]);
         nLane[j] = static_cast<Elem>(n[j]);
     }
-    const int Dmax = p.D[kmax] + 1;  // a border reads one past its own band: +inf there
+    const int Dmax = std::max(p.Dl[kmax], p.Dr[kmax]) + 1;  // a border reads one past its envelope: +inf there
     const size_t size = static_cast<size_t>(2 * Dmax + 1);
     work.reserve(size);
     const Vec inf = Lanes::inf(), zero = Lanes::all(0);
     for (size_t i = 0; i < size; ++i) work.P[i] = work.N[i] = inf;
     for (int j = 0; j <= Dmax; ++j) work.J[j] = Lanes::all(j);
     const Vec* J = work.J;
-    Vec* P = work.P + Dmax;  // P[d], d in [-Dmax, Dmax]; +inf where |d| > D of its step
+    Vec* P = work.P + Dmax;  // P[d], d in [-Dmax, Dmax]; +inf at invalid cells and past the envelopes
     Vec* N = work.N + Dmax;
     P[0] = zero;  // C(0,0) = w3 * T(0,0) = 0: both patterns start at the pixel
 
@@ -224,18 +241,32 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
 
     const Vec one = Lanes::all(1);
     Vec kv = zero;
+    // the custom mask's row k and column k (cells (k, r) and (r, k)); true otherwise
+    const uchar* mrow = nullptr;
+    const uchar* mcol = nullptr;
+    const size_t mstep = Custom ? p.custom.step[0] : 0;
+    auto validL = [&](int r) { return !Custom || mrow[r] != 0; };          // (k, r)
+    auto validR = [&](int l) { return !Custom || mcol[l * mstep] != 0; };  // (l, k)
+
     for (int k = 1; k <= kmax && Lanes::any(active); ++k) {
         kv = Lanes::add(kv, one);
-        const int Dk = p.D[k];
-        // (k, k-j) from the edge in: j = Dk .. 1
-        for (int j = Dk; j >= 1; --j) N[j] = cell(P[j - 1], N[j + 1], P[j], transition(k, k - j));
+        if constexpr (Custom) {
+            mrow = p.custom.ptr<uchar>(k);
+            mcol = p.custom.ptr<uchar>(0) + k;
+        }
+        const int Dl = p.Dl[k], Dr = p.Dr[k];
+        // (k, k-j) from the edge in: j = Dl .. 1
+        for (int j = Dl; j >= 1; --j)
+            N[j] = validL(k - j) ? cell(P[j - 1], N[j + 1], P[j], transition(k, k - j)) : inf;
         // (k-j, k) from the edge in
-        for (int j = Dk; j >= 1; --j) N[-j] = cell(N[-j - 1], P[1 - j], P[-j], transition(k - j, k));
-        N[0] = cell(N[-1], N[1], P[0], transition(k, k));
+        for (int j = Dr; j >= 1; --j)
+            N[-j] = validR(k - j) ? cell(N[-j - 1], P[1 - j], P[-j], transition(k - j, k)) : inf;
+        N[0] = validL(k) ? cell(N[-1], N[1], P[0], transition(k, k)) : inf;
 
         // the cheapest border cell; ties to the first of (k,k), (k,k-1), (k-1,k), (k,k-2), ...
+        // (invalid cells, and those past an envelope, hold +inf and never win)
         Vec best = N[0], bpl = kv, bpr = kv;
-        for (int j = 1; j <= Dk; ++j) {
+        for (int j = 1, D = std::max(Dl, Dr); j <= D; ++j) {
             const Vec kj = Lanes::sub(kv, J[j]);
             const Mask a = Lanes::lt(N[j], best);
             best = Lanes::select(a, N[j], best);

@@ -173,6 +173,17 @@ inline void checkSignatureWidths(const cv::Mat& a, const cv::Mat& b, const char*
                    nameA, a.cols, nameB, b.cols);
 }
 
+// Two images compared pixel by pixel (the symmetry images of two frames):
+// the same size and type.
+inline void checkSameImageSize(const cv::Mat& a, const cv::Mat& b, const char* nameA, const char* nameB) {
+    if (a.size() != b.size())
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "image size mismatch: %s is %dx%d, %s is %dx%d (rows x columns)",
+                   nameA, a.rows, a.cols, nameB, b.rows, b.cols);
+    if (a.type() != b.type())
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "image type mismatch: %s is %s, %s is %s", nameA,
+                   cv::typeToString(a.type()).c_str(), nameB, cv::typeToString(b.type()).c_str());
+}
+
 }  // namespace detail
 }  // namespace dpsym
 

@@ -6,6 +6,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <vector>
+
 #include "../pipeline.hpp"
 #include "errors.hpp"
 
@@ -72,14 +74,23 @@ public:
     MotionDetectorImpl(const MotionDetectorParams& p, const cv::Ptr<FrontEnd>& f) : params_(p) {
         params_.validate();
         pipeline_ = SignaturePipeline::create(params_.pipeline, f);
+        tracker_ = BearingTracker::create(params_.tracker);
     }
 
     MotionResult apply(cv::InputArray frame, cv::OutputArray symmetry, cv::OutputArray axes,
                        cv::OutputArray hysteresis, cv::OutputArray panorama) override {
+        const MotionParams& m = params_.motion;
         MotionResult r;
-        pipeline_->compute(frame, r.signature, symmetry, axes, hysteresis, panorama);
-        if (reference_.count() < params_.motion.referenceFrames) {
+        cv::Mat S;  // kept only for symmetry_difference
+        if (m.error == MotionError::SymmetryDifference) {
+            pipeline_->compute(frame, r.signature, S, axes, hysteresis, panorama);
+            if (symmetry.needed()) S.copyTo(symmetry);
+        } else {
+            pipeline_->compute(frame, r.signature, symmetry, axes, hysteresis, panorama);
+        }
+        if (reference_.count() < m.referenceFrames) {
             reference_.add(r.signature);
+            remember(r.signature.clone(), S);
             r.isReference = true;
             return r;
         }
@@ -87,20 +98,59 @@ public:
             DPSYM_FAIL(cv::Error::StsError,
                        "the reference is empty: reference_frames is 0, so add reference frames first "
                        "(addReference / add_reference)");
-        signatureError(reference_.mean(), r.signature, r.error);
-        r.roi = motionRoi(r.error, params_.motion.roiWidth, params_.motion.smoothing, r.score);
-        if (params_.motion.update == ReferenceUpdate::Running)
-            reference_.blend(r.signature, params_.motion.updateRate);
+        switch (m.error) {
+            case MotionError::Paper: signatureError(reference_.mean(), r.signature, r.error); break;
+            case MotionError::ZScore:
+                zscoreError(reference_.mean(), reference_.variance(), r.signature, m.varianceFloor, r.error);
+                break;
+            case MotionError::SignatureDifference:
+                detail::checkSignatureWidths(reference_.mean(), r.signature, "reference", "signature");
+                signatureError(previousSignature_, r.signature, r.error);
+                break;
+            case MotionError::SymmetryDifference:
+                detail::checkSignatureWidths(reference_.mean(), r.signature, "reference", "signature");
+                if (previousSymmetry_.empty())
+                    DPSYM_FAIL(cv::Error::StsError,
+                               "error 'symmetry_difference' needs the previous frame's symmetry image, and the "
+                               "reference was built from signatures only: add a frame (addReference / "
+                               "add_reference) first");
+                symmetryDifference(previousSymmetry_, S, r.error);
+                break;
+        }
+        r.roi = motionRoi(r.error, m.roiWidth, m.smoothing, r.score);
+        if (m.peaks > 1)
+            r.rois = motionRois(r.score, m.roiWidth, m.peaks, m.peakSeparation);
+        else
+            r.rois = {r.roi};
+        if (m.tracker) {  // before any change of state: a failed update leaves the detector as it was
+            std::vector<BearingMeasurement> measurements;
+            measurements.reserve(r.rois.size());
+            for (const MotionRoi& roi : r.rois) measurements.push_back({roi.bearing, roi.error});
+            r.tracks = tracker_->update(measurements, 1.0 / m.frameRate);
+        }
+        if (m.update == ReferenceUpdate::Running) reference_.blend(r.signature, m.updateRate);
+        remember(r.signature.clone(), S);
         return r;
     }
 
     void addReference(cv::InputArray frame) override {
-        cv::Mat s;
-        pipeline_->compute(frame, s);
+        cv::Mat s, S;
+        if (params_.motion.error == MotionError::SymmetryDifference)
+            pipeline_->compute(frame, s, S);
+        else
+            pipeline_->compute(frame, s);
         reference_.add(s);
+        remember(s, S);
     }
-    void addReferenceSignature(cv::InputArray signature) override { reference_.add(signature); }
-    void resetReference() override { reference_.reset(); }
+    void addReferenceSignature(cv::InputArray signature) override {
+        reference_.add(signature);
+        previousSignature_ = signature.getMat().clone();  // the previous symmetry image stays
+    }
+    void resetReference() override {
+        reference_.reset();
+        forget();
+        tracker_->reset();
+    }
     cv::Mat getReference() const override { return reference_.empty() ? cv::Mat() : reference_.mean(); }
     int getReferenceCount() const override { return reference_.count(); }
 
@@ -108,8 +158,11 @@ public:
     void setParams(const MotionDetectorParams& p) override {
         p.validate();
         pipeline_->setParams(p.pipeline);
+        tracker_->setParams(p.tracker);
         params_ = p;
         reference_.reset();
+        forget();
+        tracker_->reset();
     }
     cv::Ptr<SignaturePipeline> getPipeline() const override {
         return SignaturePipeline::create(params_.pipeline, pipeline_->getFrontEnd());
@@ -127,9 +180,24 @@ public:
     cv::String getDefaultName() const override { return "dpsym.MotionDetector"; }
 
 private:
+    // The previous frame of the difference options: the last signature the
+    // detector took (apply, addReference, addReferenceSignature) and the
+    // symmetry image of the last frame through the pipeline (apply,
+    // addReference), kept under symmetry_difference only.
+    void remember(const cv::Mat& signature, const cv::Mat& S) {
+        previousSignature_ = signature;
+        previousSymmetry_ = S;
+    }
+    void forget() {
+        previousSignature_.release();
+        previousSymmetry_.release();
+    }
+
     MotionDetectorParams params_;
     cv::Ptr<SignaturePipeline> pipeline_;
     ReferenceSignature reference_;
+    cv::Mat previousSignature_, previousSymmetry_;
+    cv::Ptr<BearingTracker> tracker_;  // updated under MotionParams::tracker only
 };
 
 }  // namespace detail

@@ -114,28 +114,63 @@ inline Simd simdLevel() {
                "'avx512'; got '%s'", e);
 }
 
-// The numeric mode for `simd` (simdLevel(): read once per call).
-inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, Simd simd) {
-    if (simd == Simd::Scalar || p.mask == MaskType::Custom) return Kernel::Scalar;
-    const double wmax = std::max({p.w1, p.w2, p.w3});
-    const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
-    if (depth == CV_8U && integral && p.threshold + wmax * 255.0 * cn < 65535.0) return Kernel::LockstepU16;
-    return Kernel::LockstepDouble;
-}
-inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
-    return chooseKernel(p, depth, cn, simdLevel());
+// Condition (a) of the 16-bit mode (dps_lockstep.hpp) for a custom mask M:
+// every valid cell (l, r) of B_k, k = max(l, r) < n, has a valid successor in
+// B_{k+1}: (l+1, r+1), or (k+1, r) when l = k, or (l, k+1) when r = k.
+inline bool everyCellHasASuccessor(const cv::Mat& M, int n) {
+    for (int l = 0; l < n; ++l) {
+        const uchar* row = M.ptr<uchar>(l);
+        const uchar* next = M.ptr<uchar>(l + 1);
+        for (int r = 0; r < n; ++r) {
+            if (!row[r] && (l || r)) continue;  // invalid ((0,0) is always valid)
+            const int k = std::max(l, r);
+            if (!next[r + 1] && !(l == k && next[r]) && !(r == k && row[r + 1])) return false;
+        }
+    }
+    return true;
 }
 
-// D[k], k = 0..n: the valid cells of step k are exactly |l - r| <= D[k]
-// (masks none, band, sector; the same predicate as CellMask::valid).
-inline std::vector<int> bandOfSteps(const CellMask& m, int n) {
-    std::vector<int> D(static_cast<size_t>(n) + 2, 0);
-    for (int k = 1; k <= n + 1; ++k) {
-        int d = m.kind == CellMask::Band ? std::min(m.band, k) : k;
-        while (d > 0 && !m.valid(k, k - d)) --d;  // sector: the largest d <= s*k
-        D[k] = std::max(d, D[k - 1]);             // s*k grows with k: no gaps
+// The numeric mode for `simd` (simdLevel(): read once per call); nmax is the
+// largest effective radius of the image's pixels.
+inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, Simd simd, int nmax) {
+    if (simd == Simd::Scalar) return Kernel::Scalar;
+    const double wmax = std::max({p.w1, p.w2, p.w3});
+    const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
+    if (depth != CV_8U || !integral || !(p.threshold + wmax * 255.0 * cn < 65535.0)) return Kernel::LockstepDouble;
+    // none, band, sector: the diagonal successor is always valid (condition (a))
+    if (p.mask != MaskType::Custom) return Kernel::LockstepU16;
+    // custom: (b), no cell can saturate; else (a), checked on the mask
+    if (2.0 * nmax * wmax * 255.0 * cn < 65535.0 || everyCellHasASuccessor(p.customMask, nmax))
+        return Kernel::LockstepU16;
+    return Kernel::LockstepDouble;
+}
+inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, int nmax) {
+    return chooseKernel(p, depth, cn, simdLevel(), nmax);
+}
+inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
+    return chooseKernel(p, depth, cn, p.maxRadius);
+}
+
+// The envelopes of the lockstep kernel, k = 0..n (dps_lockstep.hpp): Dl[k]
+// the farthest j with (k', k'-j) valid at some step k' <= k, Dr[k] the same
+// for (k'-j, k'). Under none, band and sector the valid cells of step k are
+// exactly |l - r| <= D[k] (the predicate of CellMask::valid): Dl = Dr = D.
+inline void stepEnvelopes(const CellMask& m, int n, std::vector<int>& Dl, std::vector<int>& Dr) {
+    Dl.assign(static_cast<size_t>(n) + 1, 0);
+    Dr.assign(Dl.size(), 0);
+    for (int k = 1; k <= n; ++k) {
+        int l = 0, r = 0;
+        if (m.kind == CellMask::Custom) {
+            for (int j = k; j > 0 && !l; --j) l = m.valid(k, k - j) ? j : 0;
+            for (int j = k; j > 0 && !r; --j) r = m.valid(k - j, k) ? j : 0;
+        } else {
+            l = m.kind == CellMask::Band ? std::min(m.band, k) : k;
+            while (l > 0 && !m.valid(k, k - l)) --l;  // sector: the largest d <= s*k
+            r = l;
+        }
+        Dl[k] = std::max(l, Dl[k - 1]);  // envelopes: s*k grows with k anyway
+        Dr[k] = std::max(r, Dr[k - 1]);
     }
-    return D;
 }
 
 inline void scalarRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
@@ -219,6 +254,7 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
     row.planes.resize(static_cast<size_t>(row.stride) * cn);
     LockstepWork<Lanes> work;
     const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
+    const bool custom = !job.lp.custom.empty();
     ushort pl[L], pr[L];
     float c[L];
     int n[L];
@@ -227,8 +263,13 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
         for (int b = 0; b < blocks; ++b) {
             const int x0 = b * L;
             for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(job.p, x0 + j, W) : 0;
-            if (equal) lockstepBlock<Lanes, true>(row, job.lp, n, x0, work, pl, pr, c);
-            else lockstepBlock<Lanes, false>(row, job.lp, n, x0, work, pl, pr, c);
+            if (custom) {
+                if (equal) lockstepBlock<Lanes, true, true>(row, job.lp, n, x0, work, pl, pr, c);
+                else lockstepBlock<Lanes, false, true>(row, job.lp, n, x0, work, pl, pr, c);
+            } else {
+                if (equal) lockstepBlock<Lanes, true, false>(row, job.lp, n, x0, work, pl, pr, c);
+                else lockstepBlock<Lanes, false, false>(row, job.lp, n, x0, work, pl, pr, c);
+            }
             const int m = std::min(L, W - x0);
             std::copy_n(pl, m, job.PL.ptr<ushort>(y) + x0);
             std::copy_n(pr, m, job.PR.ptr<ushort>(y) + x0);
@@ -270,11 +311,11 @@ inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
 
 inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, Simd simd, cv::Mat& PL,
                          cv::Mat& PR, cv::Mat& cost) {
-    const int nmax = maxEffectiveRadius(p, src.cols);
-    LockstepJob job{src, p,
-                    LockstepParams{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap,
-                                   bandOfSteps(cellMask(p), std::max(nmax, 0))},
-                    nmax, PL, PR, cost};
+    const int nmax = std::max(maxEffectiveRadius(p, src.cols), 0);
+    LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap, {}, {}, {}};
+    stepEnvelopes(cellMask(p), nmax, lp.Dl, lp.Dr);
+    if (p.mask == MaskType::Custom) lp.custom = p.customMask;  // shared, read only
+    LockstepJob job{src, p, std::move(lp), nmax, PL, PR, cost};
     const LockstepRangeFn run = lockstepFunction(k, simd);
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) { run(job, rows.start, rows.end); });
 }
@@ -285,7 +326,7 @@ inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, 
 inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
                          cv::Mat& cost) {
     const Simd simd = simdLevel();
-    const Kernel k = chooseKernel(p, src.depth(), src.channels(), simd);
+    const Kernel k = chooseKernel(p, src.depth(), src.channels(), simd, std::max(maxEffectiveRadius(p, src.cols), 0));
 #if DPSYM_HAVE_LOCKSTEP
     if (k != Kernel::Scalar) return lockstepRows(src, p, k, simd, PL, PR, cost);
 #endif

@@ -11,6 +11,7 @@
 #include <dpsym/pipeline.hpp>
 #include <dpsym/preprocess.hpp>
 #include <dpsym/symmetry.hpp>
+#include <dpsym/tracking.hpp>
 
 #include "py_params.hpp"
 
@@ -29,7 +30,7 @@ struct ParamsTypes {
 using KnownParams =
     ParamsTypes<dpsym::SymmetryParams, dpsym::AxesParams, dpsym::HysteresisParams, dpsym::MotionParams,
                 dpsym::PipelineParams, dpsym::MirrorRegion, dpsym::HyperbolicMirror, dpsym::UnifiedModel,
-                dpsym::PolarUnwrap, dpsym::PanoramaParams, dpsym::PreprocessParams>;
+                dpsym::PolarUnwrap, dpsym::PanoramaParams, dpsym::PreprocessParams, dpsym::TrackerParams>;
 
 // A new struct of the type named `type`, holding its defaults.
 inline std::shared_ptr<AnyParams> makeParams(const std::string& type) { return KnownParams::make(type); }

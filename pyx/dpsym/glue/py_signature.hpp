@@ -13,6 +13,7 @@
 #include <dpsym/hysteresis.hpp>
 #include <dpsym/pipeline.hpp>
 #include <dpsym/signature.hpp>
+#include <dpsym/tracking.hpp>
 
 #include "py_errors.hpp"
 #include "py_view.hpp"
@@ -71,6 +72,10 @@ inline dpsym::MotionRoi motionRoi(const View& e, int width, int smoothing, View&
     return roi;
 }
 
+inline std::vector<dpsym::MotionRoi> motionRois(const View& score, int width, int k, int separation) {
+    return dpsym::motionRois(score.mat(), width, k, separation);
+}
+
 inline void columnBearings(const double* u, long long n, int width, double* out) {
     for (long long i = 0; i < n; ++i) out[i] = dpsym::columnBearing(u[i], width);
 }
@@ -86,12 +91,25 @@ inline std::vector<double> referenceMean(const dpsym::ReferenceSignature& r) {
     return r.empty() ? std::vector<double>() : toVector(r.mean());
 }
 
+// A copy of the per-column variance (empty while the reference is empty).
+inline std::vector<double> referenceVariance(const dpsym::ReferenceSignature& r) {
+    return r.empty() ? std::vector<double>() : toVector(r.variance());
+}
+
 // ------------------------------------------------------------ parameter files
 
 // The one file of a pipeline and its motion detector (nodes symmetry, axes,
-// hysteresis, motion).
+// hysteresis, motion, tracker).
 inline void saveDetectorParams(const std::string& path, const dpsym::MotionDetectorParams& p) {
     dpsym::saveParams(path, p);
+}
+
+// The detector's parameters of a file, validated; absent nodes and keys keep
+// their defaults (MotionDetector.load takes the tracker node from here).
+inline dpsym::MotionDetectorParams loadDetectorParams(const std::string& path) {
+    dpsym::MotionDetectorParams p;
+    dpsym::loadParams(path, p);
+    return p;
 }
 
 // ------------------------------------------------------------ pipeline
@@ -128,9 +146,10 @@ public:
     }
 
     // The frame is a panorama (any front end ran in Python). sig, err, score
-    // hold the frame's width of doubles; err and score are left untouched for
-    // a reference frame.
-    void apply(const View& src, View& sig, View& err, View& score, dpsym::MotionRoi& roi, bool& isReference) {
+    // hold the frame's width of doubles; err, score, roi, rois and tracks are
+    // left untouched for a reference frame.
+    void apply(const View& src, View& sig, View& err, View& score, dpsym::MotionRoi& roi,
+               std::vector<dpsym::MotionRoi>& rois, std::vector<dpsym::BearingTrack>& tracks, bool& isReference) {
         std::lock_guard<std::mutex> lock(m_);
         const cv::Mat f = frame(src);
         const dpsym::MotionResult r = detector().apply(f);
@@ -140,6 +159,8 @@ public:
             copyRow(r.error, err);
             copyRow(r.score, score);
             roi = r.roi;
+            rois = r.rois;
+            tracks = r.tracks;
         }
     }
 
