@@ -581,13 +581,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                 if csv is not None:
                     csv.write(r)
                 if video is not None or on_frame is not None:
-                    people = []
-                    if gt is not None:
-                        k = 0
-                        while f"person{k}_bearing" in gt:
-                            if gt[f"person{k}_bearing"] is not None:
-                                people.append((gt[f"person{k}_bearing"], gt[f"person{k}_width"]))
-                            k += 1
+                    people = [(b, w) for _, b, w in track_mod.visible_people(gt)] if gt is not None else []
                     label = f"frame {i}" + (f"  t={t:.2f} s" if t is not None else "") + \
                         ("  reference" if res.is_reference else "")
                     other = [(mroi, (0, 140, 255), "MOG2")] if mroi is not None else []
@@ -785,7 +779,8 @@ def cmd_evaluate(a) -> int:
         results = evaluate.run(scenarios, methods, frames=a.frames, seed=a.seed, progress=not a.quiet)
         what = (f"the simulated scenarios ({', '.join(scenarios)}), seed {a.seed}"
                 + (f", {a.frames} frames each" if a.frames else ""))
-    text = evaluate.report(results, what, time.perf_counter() - t0, plot=a.plot)
+    link = os.path.relpath(a.plot, os.path.dirname(os.path.abspath(a.output)) if a.output else ".") if a.plot else None
+    text = evaluate.report(results, what, time.perf_counter() - t0, plot=link)
     if a.output:
         with open(a.output, "w", encoding="utf-8") as f:
             f.write(text)

@@ -246,16 +246,6 @@ class Result:
     frames: int = 0
 
 
-def _people(truth: dict) -> list:
-    out, k = [], 0
-    while f"person{k}_bearing" in truth:
-        b, w = truth.get(f"person{k}_bearing"), truth.get(f"person{k}_width")
-        if b is not None and w is not None:
-            out.append((k, float(b), float(w)))
-        k += 1
-    return out
-
-
 def _wrap(d: float) -> float:
     return (d + 180.0) % 360.0 - 180.0
 
@@ -283,7 +273,7 @@ class Tally:
 
     def observe(self, fs: FrameScore, truth: dict, seconds: float = 0.0) -> None:
         """One scored frame against its truth row."""
-        people = _people(truth)
+        people = track_mod.visible_people(truth)
         p0 = next((p for p in people if p[0] == 0), None)
         self.seconds += seconds
         self.frames += 1
@@ -462,7 +452,8 @@ def heatmap(results: Sequence[Result], metric: str = "person0", cell: tuple = (6
 
 
 def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[str] = None) -> str:
-    """The Markdown report: machine, what was run, the methods, the table."""
+    """The Markdown report: machine, what was run, the methods, the table;
+    ``plot``: the heat map's path relative to the report, linked below it."""
     import os
     import platform
     seen = list(dict.fromkeys(r.method for r in results))
@@ -486,5 +477,5 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
               "others are rendered rooms (docs/simulator.md). The definitions are in `dpsym/evaluate.py`.",
               "", markdown(results), ""]
     if plot:
-        lines += [f"![ROI on person 0, scenario x method]({os.path.basename(plot)})", ""]
+        lines += [f"![ROI on person 0 and false alarms, scenario x method]({plot})", ""]
     return "\n".join(lines)

@@ -29,7 +29,7 @@ import numpy as np
 from . import column_bearing, motion_roi
 
 __all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "read_truth", "row", "best_track", "track_columns",
-           "truth_columns_at", "truth_columns", "roi_overlaps", "Mog2Columns", "Summary",
+           "truth_columns_at", "visible_people", "truth_columns", "roi_overlaps", "Mog2Columns", "Summary",
            "summarise"]
 
 COLUMNS = ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing", "error"]
@@ -118,7 +118,7 @@ def track_columns(tracks: Sequence) -> dict:
 def truth_columns_at(bearing: Optional[float], roi_width: int, truth: dict, W: int) -> dict:
     """hit / hit_any / bearing_error of an ROI of ``roi_width`` columns centred
     at ``bearing`` (a track's), or misses when there is none."""
-    people = _visible(truth)
+    people = visible_people(truth)
     out: dict = {}
     p0 = next((p for p in people if p[0] == 0), None)
     if bearing is None:
@@ -138,7 +138,7 @@ def truth_columns_at(bearing: Optional[float], roi_width: int, truth: dict, W: i
     return out
 
 
-def _visible(truth: dict) -> list:
+def visible_people(truth: dict) -> list:
     """(k, bearing, width) of every visible person of a truth row."""
     people = []
     k = 0
@@ -154,7 +154,7 @@ def truth_columns(r: dict, truth: dict, W: int) -> dict:
     """The truth columns of row ``r`` from one truth row (as
     :func:`dpsym.simulate.read_truth` gives: person<k>_bearing, person<k>_width,
     None when that person is not visible)."""
-    people = _visible(truth)
+    people = visible_people(truth)
     out: dict = {"people": len(people)}
     p0 = next((p for p in people if p[0] == 0), None)
     if p0 is not None:
