@@ -33,6 +33,7 @@
 #ifndef DPSYM_PARAMS_HPP
 #define DPSYM_PARAMS_HPP
 
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <limits>
@@ -151,6 +152,24 @@ struct IsOptional<std::optional<T>> : std::true_type {};
 
 // ---- reading one value (absent keys keep the member's value)
 
+// What a node holds, for the messages of the strict readers below.
+inline std::string nodeKind(const cv::FileNode& n) {
+    if (n.isString()) {
+        std::string s = static_cast<std::string>(n);
+        if (s.size() > 40) s = s.substr(0, 40) + "...";
+        for (char& c : s)  // the message stays printable whatever the file holds
+            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+        return "the string '" + s + "'";
+    }
+    if (n.isSeq()) return "a sequence";
+    if (n.isMap()) return "a map";
+    if (n.isNone()) return "nothing";
+    return "a value of another type";
+}
+
+// A file's value is what it says or an error naming the key: a string, a
+// sequence or nothing is never read as a number (FileNode's own operators
+// would give a default or a huge value silently).
 inline void readValue(const cv::FileNode& n, const char* key, double& v) {
     if (n.isMap()) {  // a 1x1 matrix, as cv::omnidir::calibrate writes xi
         cv::Mat m;
@@ -160,17 +179,46 @@ inline void readValue(const cv::FileNode& n, const char* key, double& v) {
         v = m.at<double>(0);
         return;
     }
+    if (!n.isInt() && !n.isReal())
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a number, got %s", key, nodeKind(n).c_str());
+    v = n.isInt() ? static_cast<double>(static_cast<int>(n)) : static_cast<double>(n);
+}
+inline void readValue(const cv::FileNode& n, const char* key, int& v) {
+    if (n.isInt()) {
+        v = static_cast<int>(n);
+        return;
+    }
+    if (!n.isReal()) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be an integer, got %s", key, nodeKind(n).c_str());
+    const double d = static_cast<double>(n);  // 41.0 is 41; 40.6 or 1e12 is refused, not rounded or wrapped
+    if (!(d == std::floor(d) && d >= INT_MIN && d <= INT_MAX))
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s must be an integer in [%d, %d], got %.17g", key, INT_MIN, INT_MAX, d);
+    v = static_cast<int>(d);
+}
+inline void readValue(const cv::FileNode& n, const char* key, bool& v) {
+    if (n.isInt() && (static_cast<int>(n) == 0 || static_cast<int>(n) == 1)) {  // as save() writes it
+        v = static_cast<int>(n) != 0;
+        return;
+    }
+    if (n.isString()) {
+        std::string s = static_cast<std::string>(n);
+        for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (s == "true" || s == "false") {
+            v = s == "true";
+            return;
+        }
+    }
+    DPSYM_FAIL(cv::Error::StsBadArg, "%s must be 0, 1, true or false, got %s", key,
+               n.isInt() ? std::to_string(static_cast<int>(n)).c_str() : nodeKind(n).c_str());
+}
+inline void readValue(const cv::FileNode& n, const char* key, cv::Mat& v) {
+    if (!n.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a matrix (an opencv-matrix node), got %s", key,
+                               nodeKind(n).c_str());
     n >> v;
 }
-inline void readValue(const cv::FileNode& n, const char*, int& v) { n >> v; }
-inline void readValue(const cv::FileNode& n, const char*, bool& v) {
-    int i = 0;
-    n >> i;
-    v = i != 0;
-}
-inline void readValue(const cv::FileNode& n, const char*, cv::Mat& v) { n >> v; }
 template <int R, int C>
 void readValue(const cv::FileNode& n, const char* key, cv::Matx<double, R, C>& v) {
+    if (!n.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a matrix (an opencv-matrix node), got %s", key,
+                               nodeKind(n).c_str());
     cv::Mat m;
     n >> m;
     if (C == 1 && m.total() * m.channels() != R)  // a vector: any layout of its R elements

@@ -181,6 +181,36 @@ TEST(FieldTable, MatricesReadFromAnyLayoutOfTheirElementsAndRefuseOthers) {
 
 // ------------------------------------------------------------------ files
 
+// Values of the wrong type are refused with the key named, never read as a
+// default or a huge number (FileNode's operators would: "abc" >> double gives
+// 1.8e308, "abc" >> int INT_MAX, 40.6 >> int 41).
+TEST(FieldTable, ValuesOfTheWrongTypeAreRefusedNamingTheKey) {
+    const auto doc = [](const std::string& body) { return "%YAML:1.0\n---\nall:\n   " + body + "\n"; };
+    const std::pair<std::string, std::string> bad[] = {
+        {"number: abc", "number must be a number, got the string 'abc'"},
+        {"number: [1, 2]", "number must be a number, got a sequence"},
+        {"number: \"12\"", "number must be a number, got the string '12'"},
+        {"count: abc", "count must be an integer, got the string 'abc'"},
+        {"count: 40.6", "count must be an integer in"},
+        {"count: 1.0e12", "count must be an integer in"},
+        {"flag: abc", "flag must be 0, 1, true or false, got the string 'abc'"},
+        {"flag: 2", "flag must be 0, 1, true or false, got 2"},
+        {"cx: abc", "cx must be a number"},
+        {"width: 2.5", "width must be an integer in"},
+        {"D: abc", "D must be a matrix"},
+        {"mask: abc", "mask must be a matrix"},
+    };
+    for (const auto& [body, message] : bad)
+        expectCvError([&] { readFromString(doc(body)); }, {cv::Error::StsBadArg}, {message.c_str()}, body);
+    // what save() writes, and the integral and boolean spellings a person types, still read
+    AllKinds a = readFromString(doc("number: 3\n   count: 7.0\n   flag: true"));
+    EXPECT_EQ(a.number, 3.0);
+    EXPECT_EQ(a.count, 7);
+    EXPECT_TRUE(a.flag);
+    EXPECT_FALSE(readFromString(doc("flag: FALSE"), a).flag);
+    EXPECT_TRUE(readFromString(doc("flag: 1")).flag);
+}
+
 TEST(ParamsFile, IsTaggedWithItsTypeAndFormat) {
     TempFile f("tagged.yml");
     dpsym::SymmetryParams p;

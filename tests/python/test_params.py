@@ -147,3 +147,21 @@ def test_every_exported_name_exists_once():
     assert len(dpsym.__all__) == len(set(dpsym.__all__))
     for name in dpsym.__all__:
         assert hasattr(dpsym, name), name
+
+
+@pytest.mark.parametrize("cls,body,words", [
+    ("SymmetryParams", "symmetry:\n   threshold: abc\n", ["threshold must be a number", "'abc'"]),
+    ("SymmetryParams", "symmetry:\n   threshold: [1, 2]\n", ["threshold must be a number", "sequence"]),
+    ("SymmetryParams", "symmetry:\n   max_radius: 40.6\n", ["max_radius must be an integer"]),
+    ("MotionParams", "motion:\n   reference_frames: abc\n", ["reference_frames must be an integer"]),
+    ("PanoramaParams", "panorama:\n   flip: abc\n", ["flip must be 0, 1, true or false"]),
+])
+def test_a_file_value_of_the_wrong_type_is_refused_naming_the_field(tmp_path, cls, body, words):
+    # found by fuzzing (the hardening issue): these loaded as 1.8e308, 41, INT_MAX or true
+    import dpsym
+    path = tmp_path / "p.yml"
+    path.write_text("%YAML:1.0\n---\n" + body)
+    with pytest.raises(ValueError) as e:
+        getattr(dpsym, cls).load(str(path))
+    for w in words:
+        assert w in str(e.value)
