@@ -19,7 +19,8 @@ from ._params cimport params_copy, params_struct
 from ._params import Params
 from ._convert import as_bool, as_float, as_int
 from ._symmetry cimport CSymmetryParams
-from ._tracking import BearingTrack, TrackerParams
+from ._tracking cimport CBearingTrack, CTrackerParams, track_list
+from ._tracking import TrackerParams
 
 cnp.import_array()
 
@@ -27,16 +28,6 @@ __all__ = ["row_maxima", "hysteresis", "signature", "signature_error", "smooth_e
            "motion_rois", "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
            "MotionParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
            "MotionDetector"]
-
-cdef extern from "dpsym/tracking.hpp" namespace "dpsym" nogil:
-    cdef cppclass CTrackerParams "dpsym::TrackerParams":
-        void validate() except +raise_py_error
-    cdef cppclass CBearingTrack "dpsym::BearingTrack":
-        int id
-        double bearing, velocity, bearingStd, velocityStd
-        int age, hits, misses
-        cbool confirmed
-        double score
 
 cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
     cdef cppclass CAxesParams "dpsym::AxesParams":
@@ -264,13 +255,6 @@ cdef object _roi(const CMotionRoi& r):
 
 cdef list _rois(const vector[CMotionRoi]& v):
     return [_roi(v[i]) for i in range(v.size())]
-
-
-cdef list _tracks(const vector[CBearingTrack]& v):
-    """dpsym.BearingTrack tuples, as dpsym.BearingTracker.update returns them."""
-    return [BearingTrack(v[i].id, v[i].bearing, v[i].velocity, v[i].bearingStd, v[i].velocityStd,
-                         v[i].age, v[i].hits, v[i].misses, v[i].confirmed, v[i].score)
-            for i in range(v.size())]
 
 
 def motion_roi(error, width, smoothing=0):
@@ -663,7 +647,7 @@ cdef class MotionDetector:
             self.h.apply(src, vs, ve, vc, r, rs, ts, is_ref)
         if is_ref:
             return MotionResult(True, sig, None, None, None, None, None)
-        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), _tracks(ts))
+        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), track_list(ts))
 
     def add_reference(self, frame):
         """Add a frame's signature to the reference."""

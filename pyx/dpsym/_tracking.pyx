@@ -22,14 +22,6 @@ cnp.import_array()
 __all__ = ["TrackerParams", "BearingTrack", "BearingTracker", "wrap_bearing"]
 
 cdef extern from "dpsym/tracking.hpp" namespace "dpsym" nogil:
-    cdef cppclass CTrackerParams "dpsym::TrackerParams":
-        void validate() except +raise_py_error
-    cdef cppclass CBearingTrack "dpsym::BearingTrack":
-        int id
-        double bearing, velocity, bearingStd, velocityStd
-        int age, hits, misses
-        cbool confirmed
-        double score
     double cppWrapBearing "dpsym::wrapBearing"(double)
 
 cdef extern from "glue/py_tracking.hpp" namespace "dpsym_py" nogil:
@@ -75,7 +67,7 @@ class BearingTrack(NamedTuple):
     score: float         #: the score of this frame's measurement; 0.0 when it had none
 
 
-cdef list _tracks(const vector[CBearingTrack]& v):
+cdef list track_list(const vector[CBearingTrack]& v):
     return [BearingTrack(v[i].id, v[i].bearing, v[i].velocity, v[i].bearingStd, v[i].velocityStd,
                          v[i].age, v[i].hits, v[i].misses, v[i].confirmed, v[i].score)
             for i in range(v.size())]
@@ -152,7 +144,7 @@ cdef class BearingTracker:
         cdef vector[CBearingTrack] out
         with nogil:
             out = self.h.update(pb, ps, k, d)
-        return _tracks(out)
+        return track_list(out)
 
     @property
     def tracks(self):
@@ -160,7 +152,7 @@ cdef class BearingTracker:
         cdef vector[CBearingTrack] out
         with nogil:
             out = self.h.tracks()
-        return _tracks(out)
+        return track_list(out)
 
     def reset(self):
         """Delete every track; the next id is 1."""

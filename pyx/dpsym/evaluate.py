@@ -177,19 +177,16 @@ class _Columns:
 
 
 class _Tracked:
-    """Any method's k ROIs fed to the bearing tracker as measurements; the ROI
-    reported is the confirmed track of the highest score, and the method fires
-    when a confirmed track exists."""
+    """A method's k ROIs fed to the bearing tracker as measurements (only on
+    frames where the method fires); the ROI reported is the confirmed track of
+    the highest score, and it fires when a confirmed track exists."""
 
-    def __init__(self, inner, dt: float):
-        from . import BearingTracker  # type: ignore[attr-defined]
-        self.inner, self.dt = inner, dt
+    def __init__(self, dt: float):
+        from . import BearingTracker
+        self.dt = dt
         self.tracker = BearingTracker()
 
-    def apply(self, pano: np.ndarray, plain: np.ndarray) -> Optional[FrameScore]:
-        fs = self.inner.apply(pano, plain)
-        if fs is None:
-            return None
+    def follow(self, fs: FrameScore) -> FrameScore:
         meas = [(float(r.bearing), float(r.error)) for r in fs.rois] if fs.fires else []
         tracks = [t for t in self.tracker.update(meas, self.dt) if t.confirmed]
         tracks.sort(key=lambda t: (-t.score, t.id))
@@ -201,7 +198,7 @@ class Method:
     name: str
     label: str
     make: Callable[..., object]
-    tracker: bool = False
+    base: Optional[str] = None  # a tracker variant: the method whose ROIs it follows
 
 
 def _methods(roi_width: int, smoothing: int, k: int, separation: int) -> dict:
@@ -228,8 +225,7 @@ def _methods(roi_width: int, smoothing: int, k: int, separation: int) -> dict:
     out = {m.name: m for m in base}
     for m in base:
         out[m.name + "+tracker"] = Method(m.name + "+tracker", m.label + ", with the bearing tracker",
-                                          (lambda make: lambda W, n, dt: _Tracked(make(W, n), dt))(m.make),
-                                          tracker=True)
+                                          lambda dt: _Tracked(dt), base=m.name)
     return out
 
 
@@ -317,21 +313,28 @@ def run_sequence(frames, truth: Sequence[dict], front_end: OmniFrontEnd, methods
     plain_fe = OmniFrontEnd(front_end.model, front_end.image_size, panorama=front_end.panorama,
                             preprocess=PreprocessParams(equalize=False), region=front_end.region)
     W = front_end.panorama.width
-    runners, tallies = {}, {}
-    for name in methods:
-        m = table[name]
-        runners[name] = m.make(W, reference, 1.0 / fps) if m.tracker else m.make(W, reference)
-        tallies[name] = Tally(W, roi_width, k)
+    # each base method runs once per frame; its tracker variant follows the same scores
+    bases = list(dict.fromkeys(table[m].base or m for m in methods))
+    runners: dict = {b: table[b].make(W, reference) for b in bases}
+    trackers: dict = {m: table[m].make(1.0 / fps) for m in methods if table[m].base}
+    tallies = {m: Tally(W, roi_width, k) for m in methods}
     for i, raw in enumerate(frames):
         if i >= len(truth):
             raise ValueError(f"the truth has {len(truth)} rows, the sequence more frames")
         pano, plain = front_end(raw), plain_fe(raw)
-        for name, r in runners.items():
+        scores = {}
+        for b, r in runners.items():
             t0 = time.perf_counter()
-            fs = r.apply(pano, plain)
-            dt = time.perf_counter() - t0
-            if fs is not None:
-                tallies[name].observe(fs, truth[i], dt)
+            scores[b] = (r.apply(pano, plain), time.perf_counter() - t0)
+        for name in methods:
+            fs, dt = scores[table[name].base or name]
+            if fs is None:
+                continue
+            if name in trackers:
+                t0 = time.perf_counter()
+                fs = trackers[name].follow(fs)
+                dt += time.perf_counter() - t0
+            tallies[name].observe(fs, truth[i], dt)
         if progress is not None:
             progress()
     return {name: (t.metrics(), t.frames) for name, t in tallies.items()}

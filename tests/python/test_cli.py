@@ -439,13 +439,36 @@ def test_track_with_the_tracker_equals_a_tracker_fed_the_rois(tmp_path):
     assert any(r["tracks"] not in ("", "0") for r in rows), "the moving figure is tracked at some point"
 
 
+def intensity_scores(frames, method, reference=3):
+    """Column scores of the intensity peers, written here from their
+    definitions (docs/cli.md): MOG2 foreground counts, or the column sums of
+    |frame - previous frame|; the first `reference` frames only train."""
+    mog = cv2.createBackgroundSubtractorMOG2(history=500, varThreshold=16, detectShadows=False)
+    out, prev = [], None
+    for i, f in enumerate(frames):
+        if method == "mog2":
+            score = (mog.apply(f) > 0).sum(axis=0).astype(np.float64)
+        else:
+            cur = f.astype(np.float64)
+            score = np.zeros(f.shape[1]) if prev is None else np.abs(cur - prev).sum(axis=0)
+            prev = cur
+        if i >= reference:
+            out.append(score)
+    return out
+
+
 @pytest.mark.parametrize("method", ["mog2", "framediff", "framediff_lognorm"])
 def test_track_offers_the_intensity_methods_labelled(tmp_path, method):
     frames = panoramas(8)
     write_folder(tmp_path / "p", frames)
+    with open(tmp_path / "truth.csv", "w") as f:  # a truth, so the summary names the method
+        f.write("frame,person0_bearing,person0_width\n" + "".join(f"{i},0.5,10\n" for i in range(8)))
     p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 3, "--method", method,
-            "--no-video", check=0)
+            "--truth", tmp_path / "truth.csv", "--no-video", check=0)
     rows = read_csv(tmp_path / "out" / "track.csv")
     assert [r["reference"] for r in rows] == ["1"] * 3 + ["0"] * 5
-    assert all(r["bearing"] != "" for r in rows[3:])
-    assert "intensity" in p.stdout or "frames: 8" in p.stdout
+    assert "| intensity: " in p.stdout
+    if method != "framediff_lognorm":  # the log-normalised peer needs the raw frames: checked by running
+        for r, score in zip(rows[3:], intensity_scores(frames, method)):
+            roi = dpsym.motion_roi(score, 32)
+            assert int(r["roi_column"]) == roi.center and float(r["bearing"]) == roi.bearing
