@@ -74,7 +74,7 @@ demo: python
 # scenario; writes docs/EVALUATION.md and its heat map.
 .PHONY: evaluate
 evaluate: python
-	$(VENV)/bin/dpsym evaluate --output docs/EVALUATION.md --plot docs/img/evaluation.png
+	$(VENV)/bin/dpsym evaluate --heldout-seed 1 --output docs/EVALUATION.md --plot docs/img/evaluation.png
 
 # Benchmarks (bench/run.py): DPS kernels and threads, the pipeline and its
 # peers; prints the tables and writes docs/BENCHMARKS.md. The benchmark-only

@@ -737,7 +737,11 @@ def cmd_evaluate(a) -> int:
     for p, flag in ((a.output, "-o"), (a.plot, "--plot")):
         if p:
             _need_folder(p, flag)
+    if a.heldout_seed is not None and (a.input or a.heldout_seed == a.seed):
+        raise UsageError("--heldout-seed goes with the simulated scenarios and a seed other than --seed")
     t0 = time.perf_counter()
+    load0 = os.getloadavg()[0]
+    heldout = None
     if a.input:  # a user's sequence with its truth
         if not a.truth:
             raise UsageError("dpsym evaluate IN needs --truth CSV")
@@ -777,10 +781,14 @@ def cmd_evaluate(a) -> int:
                              f"{', '.join(simulate.SCENARIOS)}")
         Progress.started = True  # from here on a failure is a failure of the run
         results = evaluate.run(scenarios, methods, frames=a.frames, seed=a.seed, progress=not a.quiet)
+        if a.heldout_seed is not None:
+            heldout = (a.heldout_seed, evaluate.run(scenarios, methods, frames=a.frames, seed=a.heldout_seed,
+                                                    progress=not a.quiet))
         what = (f"the simulated scenarios ({', '.join(scenarios)}), seed {a.seed}"
                 + (f", {a.frames} frames each" if a.frames else ""))
     link = os.path.relpath(a.plot, os.path.dirname(os.path.abspath(a.output)) if a.output else ".") if a.plot else None
-    text = evaluate.report(results, what, time.perf_counter() - t0, plot=link)
+    load = f"load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end"
+    text = evaluate.report(results, what, time.perf_counter() - t0, plot=link, heldout=heldout, load=load)
     if a.output:
         with open(a.output, "w", encoding="utf-8") as f:
             f.write(text)
@@ -888,6 +896,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", help="comma-separated methods (default: all; see dpsym.evaluate.METHODS)")
     p.add_argument("--frames", type=int, help="frames per scenario (default: the scenario's)")
     p.add_argument("--seed", type=int, default=0, help="simulator seed (default 0)")
+    p.add_argument("--heldout-seed", type=int, metavar="SEED",
+                   help="also run every scenario rendered from SEED and report it as a held-out section")
     p.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
     p.add_argument("--plot", metavar="PNG", help="write scenario x method heat maps of 'ROI on person 0' and of "
                                                  "false alarms")

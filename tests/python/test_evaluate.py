@@ -98,6 +98,30 @@ def test_cli_evaluate_writes_the_report_and_the_plot(tmp_path):
     assert cv2.imread(str(tmp_path / "E.png")) is not None
 
 
+def test_cli_evaluate_heldout_seed_reports_the_other_renderings(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "dpsym", "evaluate", "--scenarios", "walk", "--methods",
+                        "paper,mog2", "--frames", "10", "--heldout-seed", "1", "-o", str(tmp_path / "E.md"), "-q"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    md = (tmp_path / "E.md").read_text()
+    main, held = md.split("## Held-out check: the same scenarios rendered from seed 1")
+    # the held-out table is the run on seed 1, the main one the run on seed 0 (ms left out: timing differs)
+    names = ("person0", "anyone", "among_k", "tracked", "false_alarm", "err_median")
+    tables = []
+    for seed, part in ((0, main), (1, held)):
+        rows = evaluate.markdown(evaluate.run(["walk"], ["paper", "mog2"], frames=10, seed=seed, progress=False),
+                                 names).splitlines()[2:]
+        got = [" | ".join(c.strip() for c in line.split("|")[1:-2]) for line in part.splitlines()
+               if line.startswith("| walk ")]
+        assert got == [" | ".join(c.strip() for c in r.split("|")[1:-1]) for r in rows]
+        tables.append(got)
+    assert tables[0] != tables[1]  # the two seeds render different scenes
+    assert "load average" in md
+    bad = subprocess.run([sys.executable, "-m", "dpsym", "evaluate", "--scenarios", "walk", "--seed", "1",
+                          "--heldout-seed", "1", "-q"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--heldout-seed" in bad.stderr
+
+
 def test_cli_evaluate_on_a_users_sequence(tmp_path):
     sim = dpsym.simulate.scenario("walk", frames=10)
     sim.write_frames(tmp_path / "seq", progress=False)
