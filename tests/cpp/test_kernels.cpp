@@ -78,38 +78,38 @@ TEST(Kernels, TheFastKernelIsChosenWhereItApplies) {
     SymmetryParams p;
     {
         KernelEnv env(nullptr);
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepU16);
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::LockstepU16);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::Lockstep16);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::Lockstep16);
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_16U, 1), Kernel::LockstepDouble);
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_32F, 3), Kernel::LockstepDouble);
         p.w2 = 0.5;  // not integral
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepDouble);
         p.w2 = 2;
-        p.threshold = 65535 - 2 * 255 * 3;  // T + max(w) * 255 * cn = 65535: past the bound
+        p.threshold = dpsym::detail::kCost16Limit - 2 * 255 * 3;  // T + max(w) * 255 * cn = the limit: past it
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::LockstepDouble);
         p.threshold -= 1;
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::LockstepU16);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::Lockstep16);
         p.threshold = std::numeric_limits<double>::infinity();
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepDouble);
-        // custom masks: the 16-bit mode where no cell can saturate (2 n max(w) 255 cn < 65535) or
+        // custom masks: the 16-bit mode where no cell can saturate (2 n max(w) 255 cn < 32767) or
         // where every valid cell has a valid successor; the double mode otherwise
         p = SymmetryParams();
         p.mask = MaskType::Custom;
         p.maxRadius = 200;
         p.customMask = cv::Mat::ones(201, 201, CV_8UC1);
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepU16);  // successors everywhere
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::Lockstep16);  // successors everywhere
         p.customMask = cv::Mat::eye(201, 201, CV_8UC1);
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::LockstepU16);  // the diagonal
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3), Kernel::Lockstep16);  // the diagonal
         p.customMask.at<uchar>(150, 150) = 0;  // (149, 149) has no successor
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1), Kernel::LockstepDouble);
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 150), Kernel::LockstepDouble);  // B_149 is before n
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 149), Kernel::LockstepU16);     // its last step
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 128), Kernel::LockstepU16);  // 2 * 128 * 255 < 65535
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3, 128), Kernel::LockstepU16);  // still (a) there
-        p.customMask.at<uchar>(100, 100) = 0;
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 128), Kernel::LockstepU16);   // (b)
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 129), Kernel::LockstepDouble);  // 2 * 129 * 255 > 65535
-        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3, 128), Kernel::LockstepDouble);
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 149), Kernel::Lockstep16);     // its last step
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 64), Kernel::Lockstep16);  // 2 * 64 * 255 < 32767
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3, 64), Kernel::Lockstep16);  // still (a) there
+        p.customMask.at<uchar>(50, 50) = 0;
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 64), Kernel::Lockstep16);   // (b)
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, 65), Kernel::LockstepDouble);  // 2 * 65 * 255 > 32767
+        EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 3, 64), Kernel::LockstepDouble);
         EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_16U, 1, 10), Kernel::LockstepDouble);
     }
     KernelEnv forced("scalar");
@@ -241,18 +241,18 @@ INSTANTIATE_TEST_SUITE_P(AllKinds, LockstepVsScalar,
                                             ::testing::Values(Orientation::Vertical, Orientation::Horizontal)),
                          kernelCaseName);
 
-// Around the bound of the 16-bit path: costs near 65535, thresholds just
-// inside it (the u16 kernel runs) and just outside (the double one runs).
+// Around the bound of the 16-bit path: costs near its limit, thresholds just
+// inside it (the 16-bit kernel runs) and just outside (the double one runs).
 TEST(Kernels, SaturationBoundIsExact) {
     cv::RNG rng(65535);
-    double costMax = 0;  // of the u16 runs
+    double costMax = 0;  // of the 16-bit runs
     for (int run = 0; run < 40; ++run) {
         const int cn = run % 2 ? 3 : 1;
         cv::Mat img(2, 240, CV_MAKETYPE(CV_8U, cn));
         rng.fill(img, cv::RNG::UNIFORM, 0, 256);  // large differences: costs grow fast
         SymmetryParams p;
-        p.w1 = p.w2 = p.w3 = 40;
-        p.threshold = 65535 - 40.0 * 255 * cn - rng.uniform(0, 3);  // u16 path, with 0..2 to spare, or past it
+        p.w1 = p.w2 = p.w3 = 20;
+        p.threshold = dpsym::detail::kCost16Limit - 20.0 * 255 * cn - rng.uniform(0, 3);  // 0..2 to spare, or past
         p.mask = run % 3 == 0 ? MaskType::None : run % 3 == 1 ? MaskType::Band : MaskType::Custom;
         p.band = rng.uniform(1, 4);
         p.maxRadius = 119;
@@ -269,7 +269,8 @@ TEST(Kernels, SaturationBoundIsExact) {
         p.border = run % 4 < 2 ? Border::Clip : Border::Wrap;
         SCOPED_TRACE(describe(img, p));
         const Kernel k = dpsym::detail::chooseKernel(p, CV_8U, cn);
-        EXPECT_EQ(k, p.threshold + 40.0 * 255 * cn < 65535 ? Kernel::LockstepU16 : Kernel::LockstepDouble);
+        EXPECT_EQ(k, p.threshold + 20.0 * 255 * cn < dpsym::detail::kCost16Limit ? Kernel::Lockstep16
+                                                                                 : Kernel::LockstepDouble);
         const Result ref = compute(img, p, "scalar");
         for (const std::string& name : dpsym::availableKernels()) {
             SCOPED_TRACE("kernel " + name);
@@ -277,18 +278,20 @@ TEST(Kernels, SaturationBoundIsExact) {
         }
         double m = 0;
         cv::minMaxLoc(ref.cost, nullptr, &m);
-        if (k == Kernel::LockstepU16) costMax = std::max(costMax, m);
+        if (k == Kernel::Lockstep16) costMax = std::max(costMax, m);
     }
-    EXPECT_GT(costMax, 60000) << "the u16 runs should reach costs near the bound";
+    EXPECT_GT(costMax, 30000) << "the 16-bit runs should reach costs near the bound";
 }
 
 // A custom mask without condition (a) of the 16-bit mode: the diagonal
-// (cost 0 on this row) ends at step 300, after which only the edge path
-// (0, r) goes on, its cost 255 r past 65535 by step 301. The scalar kernel
-// returns (0, 301) with that cost (Pe > T); saturating lanes would take the
-// step for unreachable and keep (300, 300). The double mode must run.
+// (cost 0 on this row) ends at step E = 128, after which only the edge path
+// (0, r) goes on, its cost 255 r past the 16-bit limit (32767) at step 129.
+// The scalar kernel returns (0, 129) with that cost (Pe > T); saturating
+// lanes would take the step for unreachable and keep (128, 128). The double
+// mode must run.
 TEST(Kernels, CustomMaskPastTheSaturationBound) {
-    const int R = 400, c = 400;
+    const int R = 400, c = 400, E = dpsym::detail::kCost16Limit / 255;  // 255 E <= limit < 255 (E + 1)
+    ASSERT_EQ(E, 128);
     cv::Mat img(1, 2 * c + 1, CV_8UC1, cv::Scalar(255));
     img.at<uchar>(0, c) = 0;
     SymmetryParams p;
@@ -296,26 +299,26 @@ TEST(Kernels, CustomMaskPastTheSaturationBound) {
     p.maxRadius = R;
     p.customMask = cv::Mat::zeros(R + 1, R + 1, CV_8UC1);
     p.customMask.row(0).setTo(1);
-    p.customMask(cv::Rect(0, 0, 301, 301)).diag().setTo(1);
+    p.customMask(cv::Rect(0, 0, E + 1, E + 1)).diag().setTo(1);
     SCOPED_TRACE(describe(img, p));
     EXPECT_EQ(dpsym::detail::chooseKernel(p, CV_8U, 1, R), Kernel::LockstepDouble);
     const Result ref = compute(img, p, "scalar");
     ASSERT_EQ(ref.PL.at<ushort>(0, c), 0);
-    ASSERT_EQ(ref.PR.at<ushort>(0, c), 301);
-    EXPECT_EQ(ref.cost.at<float>(0, c), 255.0f * 301);
+    ASSERT_EQ(ref.PR.at<ushort>(0, c), E + 1);
+    EXPECT_EQ(ref.cost.at<float>(0, c), 255.0f * (E + 1));
     for (const std::string& k : dpsym::availableKernels()) {
         SCOPED_TRACE("kernel " + k);
         EXPECT_EQ(differences(ref, compute(img, p, k.c_str())), 0);
     }
 #if DPSYM_HAVE_LOCKSTEP
     // the hazard is real: the 16-bit mode forced on this mask gets the centre wrong
-    Result u16;
-    u16.PL.create(img.size(), CV_16UC1);
-    u16.PR.create(img.size(), CV_16UC1);
-    u16.cost.create(img.size(), CV_32FC1);
-    dpsym::detail::lockstepRows(img, p, Kernel::LockstepU16, dpsym::detail::Simd::V128, u16.PL, u16.PR, u16.cost);
-    EXPECT_EQ(u16.PL.at<ushort>(0, c), 300);
-    EXPECT_GT(differences(ref, u16), 0);
+    Result i16;
+    i16.PL.create(img.size(), CV_16UC1);
+    i16.PR.create(img.size(), CV_16UC1);
+    i16.cost.create(img.size(), CV_32FC1);
+    dpsym::detail::lockstepRows(img, p, Kernel::Lockstep16, dpsym::detail::Simd::V128, i16.PL, i16.PR, i16.cost);
+    EXPECT_EQ(i16.PL.at<ushort>(0, c), E);
+    EXPECT_GT(differences(ref, i16), 0);
 #endif
 }
 

@@ -411,6 +411,49 @@ TEST(RefVsLibExtra, LargeMaxRadiusIsBoundedByTheImage) {
   }
 }
 
+// The kernel writes straight into the caller's outputs unless one shares
+// memory with src: src passed as an output (16-bit, so PL or S fits it
+// without reallocation) must give what separate outputs give; outputs that
+// already hold other data, or views into a larger matrix, are overwritten.
+TEST(RefVsLibExtra, OutputsSharingMemoryWithSrc) {
+  cv::RNG rng(79);
+  const cv::Mat img = randomImage(rng, 9, 40, CV_16U, 1, 0, 6);
+  for (Border b : {Border::Clip, Border::Wrap}) {
+    const SymmetryParams p =
+        makeParams(4, 1, 1, 1, MaskType::Band, 2, 0.5, cv::Mat(), 12, b, Orientation::Vertical);
+    SCOPED_TRACE(describe(p));
+    cv::Mat S, PL, PR, cost;
+    dpsym::computeSymmetry(img, S, p, PL, PR, cost);
+    ASSERT_EQ(compareWithRef(img, p), 0);
+    {
+      cv::Mat a = img.clone();  // PL is src
+      cv::Mat S2, PR2, cost2;
+      dpsym::computeSymmetry(a, S2, p, a, PR2, cost2);
+      EXPECT_EQ(cv::norm(a, PL, cv::NORM_INF), 0);
+      EXPECT_EQ(cv::norm(S2, S, cv::NORM_INF), 0);
+      EXPECT_EQ(cv::norm(cost2, cost, cv::NORM_INF), 0);
+    }
+    {
+      cv::Mat a = img.clone();  // S is src, PR a view of it
+      cv::Mat PL2, cost2, PR2 = a(cv::Rect(0, 0, a.cols, a.rows));
+      dpsym::computeSymmetry(a, a, p, PL2, PR2, cost2);
+      EXPECT_EQ(cv::norm(PL2, PL, cv::NORM_INF), 0);
+      EXPECT_EQ(cv::norm(a, S, cv::NORM_INF), 0);  // S written last
+    }
+    {
+      cv::Mat big(img.rows + 2, img.cols + 3, CV_16UC1, cv::Scalar(7777));  // PL a view into a larger matrix
+      cv::Mat view = big(cv::Rect(1, 1, img.cols, img.rows));
+      cv::Mat S2(img.size(), CV_16UC1, cv::Scalar(9)), PR2, cost2;
+      dpsym::computeSymmetry(img, S2, p, view, PR2, cost2);
+      EXPECT_EQ(view.ptr<uint16_t>(0), big.ptr<uint16_t>(1) + 1);  // written in place, not reallocated
+      EXPECT_EQ(cv::norm(view, PL, cv::NORM_INF), 0);
+      EXPECT_EQ(cv::norm(S2, S, cv::NORM_INF), 0);
+      EXPECT_EQ(big.at<uint16_t>(0, 0), 7777);
+      EXPECT_EQ(big.at<uint16_t>(img.rows + 1, img.cols + 2), 7777);
+    }
+  }
+}
+
 TEST(RefVsLibExtra, InfiniteThresholdIsAccepted) {
   // T >= 0 includes +inf: never stops, the result is the cheapest cell of B_n.
   cv::RNG rng(78);

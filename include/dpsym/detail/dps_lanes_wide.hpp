@@ -1,4 +1,4 @@
-// Wider lanes for the lockstep kernel on x86_64 with GCC: AVX2 (16 uint16 /
+// Wider lanes for the lockstep kernel on x86_64 with GCC: AVX2 (16 int16 /
 // 4 double lanes) and AVX-512BW (32 / 8), chosen at run time from the CPU,
 // with no -m flags. The lanes are GCC vector types; the functions that
 // run them carry __attribute__((target(...), flatten)), so the whole kernel
@@ -27,6 +27,8 @@
 #endif
 
 #if DPSYM_HAVE_WIDE_LANES
+#include <immintrin.h>  // the __v16hi / __v32hi types of the saturating-add builtins
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"  // vectors pass by value only inside the flattened kernels
 
@@ -48,8 +50,6 @@ struct GccVec;
     struct GccVec<T, B> {   \
         typedef T type __attribute__((vector_size(B), aligned(B))); \
     };
-DPSYM_GCC_VEC(std::uint16_t, 32)
-DPSYM_GCC_VEC(std::uint16_t, 64)
 DPSYM_GCC_VEC(std::int16_t, 32)
 DPSYM_GCC_VEC(std::int16_t, 64)
 DPSYM_GCC_VEC(std::uint64_t, 32)
@@ -60,26 +60,33 @@ DPSYM_GCC_VEC(std::int64_t, 32)
 DPSYM_GCC_VEC(std::int64_t, 64)
 #undef DPSYM_GCC_VEC
 
-// Saturating uint16 lanes, Bytes wide (the u16 mode of dps_lockstep.hpp).
+// Saturating int16 lanes, Bytes wide (the 16-bit mode of dps_lockstep.hpp):
+// costs in 0..kCost16Limit, every operation one native signed instruction.
 template <int Bytes>
-struct WideU16 {
-    using Vec = typename GccVec<std::uint16_t, Bytes>::type;
-    using Mask = typename GccVec<std::int16_t, Bytes>::type;
-    using Elem = ushort;
+struct WideI16 {
+    using Vec = typename GccVec<std::int16_t, Bytes>::type;
+    using Mask = Vec;
+    using Elem = short;
     static constexpr int kLanes = Bytes / 2;
-    DPSYM_LANE static Vec all(double v) { return Vec{} + static_cast<std::uint16_t>(v); }
-    DPSYM_LANE static Vec inf() { return all(65535); }
+    DPSYM_LANE static Vec all(double v) { return Vec{} + static_cast<std::int16_t>(v); }
+    DPSYM_LANE static Vec inf() { return all(kCost16Limit); }
     DPSYM_LANE static Vec load(const Elem* p) {
         Vec v;
         std::memcpy(&v, p, sizeof v);
         return v;
     }
-    DPSYM_LANE static Vec absdiff(Vec a, Vec b) { return a > b ? a - b : b - a; }
-    // min(a + b, 65535) = b + min(a, 65535 - b): two operations after ~b, which
-    // does not depend on a (the kernel passes the running cost as a)
-    DPSYM_LANE static Vec add(Vec a, Vec b) { return b + min(a, ~b); }
+    DPSYM_LANE static Vec absdiff(Vec a, Vec b) {  // pixels 0..255: a - b cannot overflow
+        const Vec d = a - b;
+        return d < 0 ? -d : d;
+    }
+    DPSYM_LANE static Vec add(Vec a, Vec b) {  // min(a + b, 32767) for a, b >= 0 (GCC has no generic form)
+        if constexpr (Bytes == 32)
+            return (Vec)__builtin_ia32_paddsw256((__v16hi)a, (__v16hi)b);
+        else
+            return (Vec)__builtin_ia32_paddsw512_mask((__v32hi)a, (__v32hi)b, (__v32hi)a, (__mmask32)-1);
+    }
     DPSYM_LANE static Vec sub(Vec a, Vec b) { return a - b; }  // a >= b here
-    DPSYM_LANE static Vec mul(Vec w, Vec t) { return w * t; }  // w*t < 65535: exact
+    DPSYM_LANE static Vec mul(Vec w, Vec t) { return w * t; }  // w*t < 32767: exact
     DPSYM_LANE static Vec min(Vec a, Vec b) { return a < b ? a : b; }
     DPSYM_LANE static Mask lt(Vec a, Vec b) { return a < b; }
     DPSYM_LANE static Mask le(Vec a, Vec b) { return a <= b; }

@@ -24,17 +24,18 @@
 // Two numeric modes:
 //  - Double: the scalar kernel's arithmetic lane by lane (pixels as double,
 //    |L - R| summed over channels in order, each product rounded, then added).
-//  - Saturating uint16, for 8-bit input with integral weights: costs are
-//    integers and a cell holds min(its cost, 65535) (saturation commutes with
-//    min and with adding a non-negative term), 65535 also standing for +inf.
-//    Exact when T + max(w) * 255 * channels < 65535 and either
+//  - Saturating 16-bit, for 8-bit input with integral weights: costs are
+//    integers and a cell holds min(its cost, L), L = kCost16Limit = 32767
+//    (saturation commutes with min and with adding a non-negative term), L
+//    also standing for +inf. Exact when T + max(w) * 255 * channels < L and
+//    either
 //    (a) every valid cell before step n has a valid successor in the next
 //        border (none, band, sector: the diagonal one; a custom mask is
 //        checked): a live lane's best cell at step k-1 costs <= T, so the
-//        step-k minimum is <= T + max(w) * t_max < 65535 and exact, a
+//        step-k minimum is <= T + max(w) * t_max < L and exact, a
 //        saturated cell never wins or ties, and Pe > T is decided on exact
 //        values; or
-//    (b) 2 n max(w) * 255 * channels < 65535: a path to B_n has at most 2n
+//    (b) 2 n max(w) * 255 * channels < L: a path to B_n has at most 2n
 //        moves, so no cell saturates at all (a custom mask that fails (a)).
 //    chooseKernel (symmetry_impl.hpp) checks this.
 #ifndef DPSYM_DETAIL_DPS_LOCKSTEP_HPP
@@ -65,21 +66,27 @@
 namespace dpsym {
 namespace detail {
 
+// The largest cost of the 16-bit lanes; it also stands for +inf there.
+constexpr int kCost16Limit = 32767;
+
 #if DPSYM_HAVE_LOCKSTEP
 
-// The two lane types, with what the kernel needs of each.
-struct LanesU16 {
-    using Vec = cv::v_uint16x8;
+// The two lane types, with what the kernel needs of each. The 16-bit lanes
+// are signed with costs in 0..kCost16Limit, so that on x86 every operation
+// is one native instruction (SSE2 and AVX2 have signed 16-bit compares,
+// minima and saturating sums; unsigned ones take two to four).
+struct LanesI16 {
+    using Vec = cv::v_int16x8;
     using Mask = Vec;
-    using Elem = ushort;
+    using Elem = short;
     static constexpr int kLanes = 8;
-    static Vec all(double v) { return cv::v_setall_u16(static_cast<ushort>(v)); }
-    static Vec inf() { return cv::v_setall_u16(65535); }
+    static Vec all(double v) { return cv::v_setall_s16(static_cast<short>(v)); }
+    static Vec inf() { return cv::v_setall_s16(kCost16Limit); }
     static Vec load(const Elem* p) { return cv::v_load(p); }
-    static Vec absdiff(const Vec& a, const Vec& b) { return cv::v_absdiff(a, b); }
-    static Vec add(const Vec& a, const Vec& b) { return a + b; }  // saturating
+    static Vec absdiff(const Vec& a, const Vec& b) { return cv::v_reinterpret_as_s16(cv::v_absdiff(a, b)); }  // <= 255
+    static Vec add(const Vec& a, const Vec& b) { return a + b; }  // saturating at 32767
     static Vec sub(const Vec& a, const Vec& b) { return a - b; }  // a >= b here
-    static Vec mul(const Vec& w, const Vec& t) { return cv::v_mul_wrap(w, t); }  // w*t < 65535: exact
+    static Vec mul(const Vec& w, const Vec& t) { return cv::v_mul_wrap(w, t); }  // w*t < 32767: exact
     static Vec min(const Vec& a, const Vec& b) { return cv::v_min(a, b); }
     static Mask lt(const Vec& a, const Vec& b) { return a < b; }  // lanes all ones where a < b
     static Mask le(const Vec& a, const Vec& b) { return a <= b; }

@@ -48,12 +48,12 @@ inline int effectiveRadius(const SymmetryParams& p, int x, int W) {
                                     : std::min({p.maxRadius, x, W - 1 - x});
 }
 
-// Which kernel runs: the numeric mode (scalar reference, lockstep on uint16
+// Which kernel runs: the numeric mode (scalar reference, lockstep on 16-bit
 // or double lanes) and the lane width. DPSYM_KERNEL in the environment:
 // "scalar" (the reference), "simd128", "avx2" or "avx512" (that width, an
 // error where the CPU or build has none), "auto" or unset (the widest there
 // is, AVX-512 only by name for now).
-enum class Kernel { Scalar, LockstepDouble, LockstepU16 };
+enum class Kernel { Scalar, LockstepDouble, Lockstep16 };
 enum class Simd { Scalar, V128, Avx2, Avx512 };
 
 inline const char* simdName(Simd s) {
@@ -136,12 +136,12 @@ inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, Simd simd
     if (simd == Simd::Scalar) return Kernel::Scalar;
     const double wmax = std::max({p.w1, p.w2, p.w3});
     const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
-    if (depth != CV_8U || !integral || !(p.threshold + wmax * 255.0 * cn < 65535.0)) return Kernel::LockstepDouble;
+    if (depth != CV_8U || !integral || !(p.threshold + wmax * 255.0 * cn < kCost16Limit)) return Kernel::LockstepDouble;
     // none, band, sector: the diagonal successor is always valid (condition (a))
-    if (p.mask != MaskType::Custom) return Kernel::LockstepU16;
+    if (p.mask != MaskType::Custom) return Kernel::Lockstep16;
     // custom: (b), no cell can saturate; else (a), checked on the mask
-    if (2.0 * nmax * wmax * 255.0 * cn < 65535.0 || everyCellHasASuccessor(p.customMask, nmax))
-        return Kernel::LockstepU16;
+    if (2.0 * nmax * wmax * 255.0 * cn < kCost16Limit || everyCellHasASuccessor(p.customMask, nmax))
+        return Kernel::Lockstep16;
     return Kernel::LockstepDouble;
 }
 inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, int nmax) {
@@ -237,6 +237,7 @@ struct LockstepJob {
     const SymmetryParams& p;
     LockstepParams lp;
     int nmax;
+    std::vector<int> n;  // the effective radius of each column (the same in every row)
     cv::Mat &PL, &PR, &cost;
 };
 
@@ -262,7 +263,7 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
         fillLockstepRow(job.src, y, job.lp.wrap, row);
         for (int b = 0; b < blocks; ++b) {
             const int x0 = b * L;
-            for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(job.p, x0 + j, W) : 0;
+            for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? job.n[x0 + j] : 0;
             if (custom) {
                 if (equal) lockstepBlock<Lanes, true, true>(row, job.lp, n, x0, work, pl, pr, c);
                 else lockstepBlock<Lanes, false, true>(row, job.lp, n, x0, work, pl, pr, c);
@@ -281,15 +282,15 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
 #if DPSYM_HAVE_WIDE_LANES
 // The same compiled for AVX2 / AVX-512BW: flatten inlines the whole kernel
 // here, so only these functions use those instructions (dps_lanes_wide.hpp).
-__attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2U16(const LockstepJob& j, int a, int b) {
-    lockstepRange<Twice<WideU16<32>>>(j, a, b);
+__attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2I16(const LockstepJob& j, int a, int b) {
+    lockstepRange<Twice<WideI16<32>>>(j, a, b);
 }
 __attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2F64(const LockstepJob& j, int a, int b) {
     lockstepRange<Twice<WideF64<32>>>(j, a, b);
 }
-__attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512U16(const LockstepJob& j, int a,
+__attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512I16(const LockstepJob& j, int a,
                                                                                        int b) {
-    lockstepRange<Twice<WideU16<64>>>(j, a, b);
+    lockstepRange<Twice<WideI16<64>>>(j, a, b);
 }
 __attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512F64(const LockstepJob& j, int a,
                                                                                        int b) {
@@ -300,13 +301,13 @@ __attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAv
 using LockstepRangeFn = void (*)(const LockstepJob&, int, int);
 
 inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
-    const bool u16 = k == Kernel::LockstepU16;
+    const bool i16 = k == Kernel::Lockstep16;
 #if DPSYM_HAVE_WIDE_LANES
-    if (s == Simd::Avx512) return u16 ? lockstepRangeAvx512U16 : lockstepRangeAvx512F64;
-    if (s == Simd::Avx2) return u16 ? lockstepRangeAvx2U16 : lockstepRangeAvx2F64;
+    if (s == Simd::Avx512) return i16 ? lockstepRangeAvx512I16 : lockstepRangeAvx512F64;
+    if (s == Simd::Avx2) return i16 ? lockstepRangeAvx2I16 : lockstepRangeAvx2F64;
 #endif
     (void)s;
-    return u16 ? lockstepRange<Twice<LanesU16>> : lockstepRange<Twice<LanesF64>>;
+    return i16 ? lockstepRange<Twice<LanesI16>> : lockstepRange<Twice<LanesF64>>;
 }
 
 inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, Simd simd, cv::Mat& PL,
@@ -315,7 +316,9 @@ inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, 
     LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap, {}, {}, {}};
     stepEnvelopes(cellMask(p), nmax, lp.Dl, lp.Dr);
     if (p.mask == MaskType::Custom) lp.custom = p.customMask;  // shared, read only
-    LockstepJob job{src, p, std::move(lp), nmax, PL, PR, cost};
+    std::vector<int> n(static_cast<size_t>(src.cols));
+    for (int x = 0; x < src.cols; ++x) n[x] = effectiveRadius(p, x, src.cols);
+    LockstepJob job{src, p, std::move(lp), nmax, std::move(n), PL, PR, cost};
     const LockstepRangeFn run = lockstepFunction(k, simd);
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) { run(job, rows.start, rows.end); });
 }
@@ -353,10 +356,20 @@ inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const Symmetr
     if (transposed) cv::transpose(img, rows);
     else rows = img;
 
-    cv::Mat pl(rows.size(), CV_16UC1), pr(rows.size(), CV_16UC1), c(rows.size(), CV_32FC1);
+    // Untransposed, the kernel writes straight into the caller's outputs,
+    // except into one that shares memory with src (not relying on the kernels
+    // reading each row before they write its results).
+    const uchar* srcBegin = img.datastart;
+    const uchar* srcEnd = img.dataend;
+    auto target = [&](cv::OutputArray out, int type) {
+        if (transposed || !out.needed() || out.kind() != cv::_InputArray::MAT) return cv::Mat(rows.size(), type);
+        out.create(img.size(), type);
+        cv::Mat m = out.getMat();
+        const bool shared = m.datastart < srcEnd && srcBegin < m.dataend;
+        return shared ? cv::Mat(rows.size(), type) : m;
+    };
+    cv::Mat pl = target(PL, CV_16UC1), pr = target(PR, CV_16UC1), c = target(cost, CV_32FC1);
     detail::symmetryRows(rows, params, pl, pr, c);
-    cv::Mat s;
-    cv::add(pl, pr, s);  // <= 2 * kMaxRadiusLimit, no saturation
 
     auto emit = [&](const cv::Mat& m, cv::OutputArray out) {
         if (!out.needed()) return;
@@ -364,14 +377,21 @@ inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const Symmetr
             out.create(img.size(), m.type());
             cv::Mat dst = out.getMat();
             cv::transpose(m, dst);
-        } else {
+        } else if (out.kind() != cv::_InputArray::MAT || out.getMat().data != m.data) {
             m.copyTo(out);
         }
     };
-    emit(s, S);
     emit(pl, PL);
     emit(pr, PR);
     emit(c, cost);
+    if (!S.needed()) return;
+    if (transposed) {
+        cv::Mat s;
+        cv::add(pl, pr, s);  // <= 2 * kMaxRadiusLimit, no saturation
+        emit(s, S);
+    } else {
+        cv::add(pl, pr, S);  // after the kernel: S may share memory with src
+    }
 }
 
 
