@@ -8,6 +8,7 @@
 #include "axes.hpp"
 #include "frontend.hpp"
 #include "hysteresis.hpp"
+#include "localisation.hpp"
 #include "mirror.hpp"
 #include "omni_frontend.hpp"
 #include "panorama.hpp"

@@ -1,0 +1,410 @@
+// Bodies of localisation.hpp: the place descriptor and the place map.
+#ifndef DPSYM_DETAIL_LOCALISATION_IMPL_HPP
+#define DPSYM_DETAIL_LOCALISATION_IMPL_HPP
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "errors.hpp"
+#include "fp.hpp"
+#include "names.hpp"
+#include "storage.hpp"
+
+namespace dpsym {
+
+namespace detail {
+
+constexpr int kPlaceMapFormat = 1;  // the layout of a map file's "places" node
+
+inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* name) {
+    if (d.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a %d x W CV_64F matrix", name, bands);
+    if (d.type() != CV_64FC1)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has type %s: expected CV_64FC1 (float64)", name,
+                   cv::typeToString(d.type()).c_str());
+    if (d.dims != 2 || d.rows != bands)
+        DPSYM_FAIL(cv::Error::StsBadSize, "%s has %d rows: this map's descriptors have bands = %d rows", name,
+                   d.rows, bands);
+    if (width > 0 && d.cols != width)
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "%s has width %d: this map's places have width %d", name, d.cols,
+                   width);
+    if (d.cols < 3) DPSYM_FAIL(cv::Error::StsBadSize, "%s has width %d: expected at least 3 columns", name, d.cols);
+    for (int r = 0; r < d.rows; ++r) {
+        const double* p = d.ptr<double>(r);
+        for (int x = 0; x < d.cols; ++x)
+            if (!std::isfinite(p[x]))
+                DPSYM_FAIL(cv::Error::StsBadArg, "%s has a NaN or infinite value at row %d, column %d", name, r, x);
+    }
+}
+
+// x wrapped into [-W/2, W/2).
+inline double wrapShift(double x, int W) {
+    const double half = W / 2.0;
+    double s = std::fmod(x + half, static_cast<double>(W));
+    if (s < 0) s += W;
+    return s - half;
+}
+
+inline double headingOf(double shift, int W) {
+    const double h = -shift * 360.0 / W;
+    double s = std::fmod(h + 180.0, 360.0);
+    if (s < 0) s += 360.0;
+    return s - 180.0;
+}
+
+// Zero mean per row, then unit Frobenius norm (all zero stays zero).
+inline cv::Mat normalisedDescriptor(const cv::Mat& d) {
+    cv::Mat out(d.size(), CV_64F);
+    for (int r = 0; r < d.rows; ++r) {
+        const double* p = d.ptr<double>(r);
+        double sum = 0;
+        for (int x = 0; x < d.cols; ++x) sum += p[x];
+        const double mean = sum / d.cols;
+        double* o = out.ptr<double>(r);
+        for (int x = 0; x < d.cols; ++x) o[x] = p[x] - mean;
+    }
+    double ss = 0;
+    for (int r = 0; r < out.rows; ++r) {
+        const double* o = out.ptr<double>(r);
+        for (int x = 0; x < out.cols; ++x) ss += rounded(o[x] * o[x]);
+    }
+    if (ss > 0) out /= std::sqrt(ss);
+    return out;
+}
+
+// Weighted magnitudes of a CCS-packed row spectrum (k = 0 .. W/2): sqrt(2)
+// for the coefficients that stand for a conjugate pair, so that the dot
+// product of two such rows is sum over all k of |A_k| |B_k|.
+inline void ccsMagnitudes(const double* ccs, int W, float* out) {
+    const int half = W / 2;
+    const double root2 = std::sqrt(2.0);
+    out[0] = static_cast<float>(std::abs(ccs[0]));
+    for (int k = 1; k <= half; ++k) {
+        if (2 * k == W) {
+            out[k] = static_cast<float>(std::abs(ccs[W - 1]));
+        } else {
+            out[k] = static_cast<float>(root2 * std::hypot(ccs[2 * k - 1], ccs[2 * k]));
+        }
+    }
+}
+
+struct RankedPlace {
+    int index;
+    double score, shift;
+};
+
+inline bool betterPlace(const RankedPlace& a, const RankedPlace& b) {
+    return a.score > b.score || (a.score == b.score && a.index < b.index);
+}
+
+class PlaceMapImpl final : public PlaceMap {
+public:
+    explicit PlaceMapImpl(const LocalisationParams& p) : p_(p) { p_.validate(); }
+
+    int add(cv::InputArray descriptor, const std::string& label, const std::optional<PlacePose>& pose) override {
+        const cv::Mat d = descriptor.getMat();
+        checkDescriptor(d, p_.bands, W_, "descriptor");
+        const int W = d.cols;
+        if (p_.descriptor == PlaceDescriptor::Fourier && p_.fourierCoefficients > W / 2 + 1)
+            DPSYM_FAIL(cv::Error::StsOutOfRange,
+                       "fourier_coefficients must be <= W/2+1 = %d for descriptors of width %d, got %d", W / 2 + 1,
+                       W, p_.fourierCoefficients);
+        if (pose) {
+            checkFinite(pose->x, "pose x");
+            checkFinite(pose->y, "pose y");
+            checkFinite(pose->heading, "pose heading");
+        }
+        // everything checked: from here on nothing throws short of memory
+        W_ = W;
+        raw_.push_back(cv::Mat(d));
+        if (fourier()) {
+            cv::Mat F;
+            cv::dft(d, F, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+            cv::Mat mags(1, p_.bands * p_.fourierCoefficients, CV_64F), first(1, 2 * p_.bands, CV_64F);
+            for (int b = 0; b < p_.bands; ++b) {
+                const cv::Vec2d* f = F.ptr<cv::Vec2d>(b);
+                for (int k = 0; k < p_.fourierCoefficients; ++k)
+                    mags.at<double>(b * p_.fourierCoefficients + k) = std::hypot(f[k][0], f[k][1]);
+                first.at<double>(2 * b) = f[1][0];
+                first.at<double>(2 * b + 1) = f[1][1];
+            }
+            coarse64_.push_back(mags);
+            first_.push_back(first);
+        } else {
+            cv::Mat spec;
+            cv::dft(normalisedDescriptor(d), spec, cv::DFT_ROWS);  // CCS-packed
+            spectra_.push_back(spec);
+            cv::Mat mags(1, p_.bands * (W / 2 + 1), CV_32F);
+            for (int b = 0; b < p_.bands; ++b) ccsMagnitudes(spec.ptr<double>(b), W, mags.ptr<float>() + b * (W / 2 + 1));
+            coarse_.push_back(mags);
+        }
+        labels_.push_back(label);
+        poses_.push_back(pose);
+        return static_cast<int>(labels_.size()) - 1;
+    }
+
+    std::vector<PlaceMatch> locate(cv::InputArray descriptor, int k) const override {
+        if (k < 1) DPSYM_FAIL(cv::Error::StsOutOfRange, "k must be >= 1, got %d", k);
+        const cv::Mat q = checkedQuery(descriptor);
+        const int N = size();
+        std::vector<RankedPlace> ranked;
+        if (fourier()) {
+            ranked = fourierScores(q);
+        } else {
+            const cv::Mat qspec = querySpectrum(q);
+            std::vector<int> cand(N);
+            std::iota(cand.begin(), cand.end(), 0);
+            if (p_.candidates > 0 && p_.candidates < N) {
+                // coarse: the bound sum_k |Q_k| |M_k| / W >= the correlation at every shift
+                cv::Mat qm(1, p_.bands * (W_ / 2 + 1), CV_32F), bound;
+                for (int b = 0; b < p_.bands; ++b)
+                    ccsMagnitudes(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * (W_ / 2 + 1));
+                cv::gemm(coarse_, qm, 1.0, cv::noArray(), 0.0, bound, cv::GEMM_2_T);
+                const float* pb = bound.ptr<float>();
+                std::partial_sort(cand.begin(), cand.begin() + p_.candidates, cand.end(), [&](int a, int b) {
+                    return pb[a] > pb[b] || (pb[a] == pb[b] && a < b);
+                });
+                cand.resize(p_.candidates);
+            }
+            ranked = correlate(qspec, cand);
+        }
+        const int n = std::min<int>(k, static_cast<int>(ranked.size()));
+        std::partial_sort(ranked.begin(), ranked.begin() + n, ranked.end(), betterPlace);
+        std::vector<PlaceMatch> out(n);
+        for (int i = 0; i < n; ++i) {
+            const RankedPlace& r = ranked[i];
+            out[i].index = r.index;
+            out[i].label = labels_[r.index];
+            out[i].score = r.score;
+            out[i].shift = r.shift;
+            out[i].heading = headingOf(r.shift, W_);
+            out[i].pose = poses_[r.index];
+        }
+        return out;
+    }
+
+    void scores(cv::InputArray descriptor, cv::OutputArray score, cv::OutputArray shift) const override {
+        const cv::Mat q = checkedQuery(descriptor);
+        std::vector<RankedPlace> r;
+        if (fourier()) {
+            r = fourierScores(q);
+        } else {
+            std::vector<int> all(size());
+            std::iota(all.begin(), all.end(), 0);
+            r = correlate(querySpectrum(q), all);
+        }
+        cv::Mat s(1, size(), CV_64F), h(1, size(), CV_64F);
+        for (const RankedPlace& p : r) {
+            s.at<double>(p.index) = p.score;
+            h.at<double>(p.index) = p.shift;
+        }
+        if (score.needed()) s.copyTo(score);
+        if (shift.needed()) h.copyTo(shift);
+    }
+
+    int size() const override { return static_cast<int>(labels_.size()); }
+    bool empty() const override { return labels_.empty(); }
+    int width() const override { return W_; }
+    std::string label(int index) const override { return labels_[checkedIndex(index)]; }
+    std::optional<PlacePose> pose(int index) const override { return poses_[checkedIndex(index)]; }
+    cv::Mat descriptor(int index) const override {
+        const int i = checkedIndex(index);
+        return raw_.rowRange(i * p_.bands, (i + 1) * p_.bands).clone();
+    }
+    LocalisationParams getParams() const override { return p_; }
+
+    void save(const std::string& path) const override {
+        cv::FileStorage fs = openStorage(path, cv::FileStorage::WRITE);
+        fs << "dpsym_format" << kFormatVersion << "dpsym_params" << "PlaceMap" << "dpsym_map_format"
+           << kPlaceMapFormat;
+        fs << LocalisationParams::kNodeName << "{";
+        p_.write(fs);
+        fs << "}";
+        fs << "places" << "{" << "count" << size() << "width" << W_ << "labels" << "[";
+        for (const std::string& l : labels_) fs << l;
+        fs << "]";
+        cv::Mat poses(size(), 4, CV_64F, cv::Scalar(0));
+        for (int i = 0; i < size(); ++i)
+            if (poses_[i]) {
+                double* p = poses.ptr<double>(i);
+                p[0] = 1;
+                p[1] = poses_[i]->x;
+                p[2] = poses_[i]->y;
+                p[3] = poses_[i]->heading;
+            }
+        if (size() > 0) fs << "poses" << poses << "descriptors" << raw_;
+        fs << "}";
+    }
+
+private:
+    bool fourier() const { return p_.descriptor == PlaceDescriptor::Fourier; }
+
+    int checkedIndex(int i) const {
+        if (i < 0 || i >= size())
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "index must be in [0, %d), got %d", size(), i);
+        return i;
+    }
+
+    cv::Mat checkedQuery(cv::InputArray descriptor) const {
+        if (empty()) DPSYM_FAIL(cv::Error::StsError, "the place map is empty: add a place before locate");
+        const cv::Mat q = descriptor.getMat();
+        checkDescriptor(q, p_.bands, W_, "descriptor");
+        return q;
+    }
+
+    cv::Mat querySpectrum(const cv::Mat& q) const {
+        cv::Mat spec;
+        cv::dft(normalisedDescriptor(q), spec, cv::DFT_ROWS);
+        return spec;
+    }
+
+    // The circular correlation of the query with each candidate (every band
+    // summed in the frequency domain, one inverse DFT per candidate, batched),
+    // its integer peak and the parabolic sub-column shift.
+    std::vector<RankedPlace> correlate(const cv::Mat& qspec, const std::vector<int>& cand) const {
+        const int B = p_.bands, W = W_;
+        std::vector<RankedPlace> out;
+        out.reserve(cand.size());
+        const int block = 256;
+        cv::Mat prod, sums, corr;
+        for (size_t c0 = 0; c0 < cand.size(); c0 += block) {
+            const int n = static_cast<int>(std::min<size_t>(block, cand.size() - c0));
+            sums.create(n, W, CV_64F);
+            for (int j = 0; j < n; ++j) {
+                const int i = cand[c0 + j];
+                cv::mulSpectrums(qspec, spectra_.rowRange(i * B, (i + 1) * B), prod, cv::DFT_ROWS, true);
+                if (B == 1) {
+                    prod.copyTo(sums.row(j));
+                } else {
+                    cv::reduce(prod, sums.row(j), 0, cv::REDUCE_SUM, CV_64F);
+                }
+            }
+            cv::dft(sums, corr, cv::DFT_INVERSE | cv::DFT_ROWS | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+            for (int j = 0; j < n; ++j) {
+                const double* r = corr.ptr<double>(j);
+                int d = 0;
+                for (int x = 1; x < W; ++x)
+                    if (r[x] > r[d]) d = x;
+                const double a = r[(d + W - 1) % W], b = r[d], c = r[(d + 1) % W];
+                const double den = a - 2.0 * b + c;
+                const double delta = den < 0 ? 0.5 * (a - c) / den : 0.0;
+                out.push_back({cand[c0 + j], b, wrapShift(d + delta, W)});
+            }
+        }
+        return out;
+    }
+
+    // minus the L1 distance of the magnitudes / W; shift from the phase of
+    // the first harmonic summed over the bands.
+    std::vector<RankedPlace> fourierScores(const cv::Mat& q) const {
+        const int B = p_.bands, K = p_.fourierCoefficients, W = W_;
+        cv::Mat F;
+        cv::dft(q, F, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+        std::vector<double> qm(B * K);
+        for (int b = 0; b < B; ++b)
+            for (int k = 0; k < K; ++k) qm[b * K + k] = std::hypot(F.at<cv::Vec2d>(b, k)[0], F.at<cv::Vec2d>(b, k)[1]);
+        std::vector<RankedPlace> out(size());
+        const double pi = 3.14159265358979323846;
+        for (int i = 0; i < size(); ++i) {
+            const double* m = coarse64_.ptr<double>(i);
+            double l1 = 0;
+            for (int j = 0; j < B * K; ++j) l1 += std::abs(qm[j] - m[j]);
+            const double* f1 = first_.ptr<double>(i);
+            double re = 0, im = 0;  // sum_b Q_b(1) conj(M_b(1))
+            for (int b = 0; b < B; ++b) {
+                const cv::Vec2d z = F.at<cv::Vec2d>(b, 1);
+                re += rounded(z[0] * f1[2 * b]) + rounded(z[1] * f1[2 * b + 1]);
+                im += rounded(z[1] * f1[2 * b]) - rounded(z[0] * f1[2 * b + 1]);
+            }
+            const double shift = (re == 0 && im == 0) ? 0.0 : -std::atan2(im, re) * W / (2 * pi);
+            out[i] = {i, -l1 / W, wrapShift(shift, W)};
+        }
+        return out;
+    }
+
+    LocalisationParams p_;
+    int W_ = 0;
+    cv::Mat raw_;        // (N*B) x W: the descriptors as added
+    cv::Mat spectra_;    // (N*B) x W: CCS spectra of the normalised descriptors (correlation)
+    cv::Mat coarse_;     // N x B*(W/2+1) CV_32F: their weighted magnitudes (correlation)
+    cv::Mat coarse64_;   // N x B*K: DFT magnitudes (fourier)
+    cv::Mat first_;      // N x 2B: the first harmonic per band (fourier)
+    std::vector<std::string> labels_;
+    std::vector<std::optional<PlacePose>> poses_;
+};
+
+}  // namespace detail
+
+inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, const LocalisationParams& params) {
+    params.validate();
+    const cv::Mat m = image.getMat();
+    detail::checkOneChannelImage(m, "image");
+    const int B = params.bands, R = m.rows;
+    if (R < B)
+        DPSYM_FAIL(cv::Error::StsBadSize, "image has %d rows: bands = %d needs at least as many rows", R, B);
+    const bool means = params.descriptor == PlaceDescriptor::ColumnMeans || params.descriptor == PlaceDescriptor::Fourier;
+    cv::Mat out(B, m.cols, CV_64F);
+    for (int b = 0; b < B; ++b) {
+        const int r0 = static_cast<int>(static_cast<long long>(b) * R / B);
+        const int r1 = static_cast<int>(static_cast<long long>(b + 1) * R / B);
+        cv::Mat row = out.row(b);
+        cv::reduce(m.rowRange(r0, r1), row, 0, cv::REDUCE_SUM, CV_64F);
+        if (means) {  // a true division (Mat / n multiplies by 1/n)
+            double* v = row.ptr<double>();
+            for (int x = 0; x < m.cols; ++x) v[x] /= (r1 - r0);
+        }
+    }
+    out.copyTo(descriptor);
+}
+
+inline cv::Ptr<PlaceMap> PlaceMap::create(const LocalisationParams& params) {
+    return cv::makePtr<detail::PlaceMapImpl>(params);
+}
+
+inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
+    cv::FileStorage fs = detail::openStorage(path, cv::FileStorage::READ);
+    const cv::FileNode root = fs.root();
+    const cv::FileNode what = root["dpsym_params"];
+    if (!what.isString() || static_cast<std::string>(what) != "PlaceMap")
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s is not a dpsym place map (dpsym_params is %s)", path.c_str(),
+                   what.isString() ? ("'" + static_cast<std::string>(what) + "'").c_str() : "absent");
+    const cv::FileNode format = root["dpsym_map_format"];
+    if (!format.isInt() || static_cast<int>(format) != detail::kPlaceMapFormat)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s has dpsym_map_format %s: this dpsym reads place maps of format %d",
+                   path.c_str(), format.isInt() ? std::to_string(static_cast<int>(format)).c_str() : "(absent)",
+                   detail::kPlaceMapFormat);
+    LocalisationParams p;
+    p.read(detail::paramsNode<LocalisationParams>(fs, path));
+    p.validate();
+    cv::Ptr<PlaceMap> map = create(p);
+    const cv::FileNode places = root["places"];
+    if (!places.isMap()) DPSYM_FAIL(cv::Error::StsParseError, "%s has no 'places' node", path.c_str());
+    const int count = places["count"].isInt() ? static_cast<int>(places["count"]) : -1;
+    const cv::FileNode labels = places["labels"];
+    if (count < 0 || !labels.isSeq() || static_cast<int>(labels.size()) != count)
+        DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' must hold count and as many labels", path.c_str());
+    if (count == 0) return map;
+    cv::Mat poses, desc;
+    places["poses"] >> poses;
+    places["descriptors"] >> desc;
+    if (poses.type() != CV_64F || poses.rows != count || poses.cols != 4 || desc.type() != CV_64F ||
+        desc.rows != count * p.bands)
+        DPSYM_FAIL(cv::Error::StsParseError,
+                   "%s: 'places' must hold a %d x 4 float64 matrix poses and a %d x W float64 matrix descriptors",
+                   path.c_str(), count, count * p.bands);
+    for (int i = 0; i < count; ++i) {
+        const double* q = poses.ptr<double>(i);
+        std::optional<PlacePose> pose;
+        if (q[0] != 0) pose = PlacePose{q[1], q[2], q[3]};
+        map->add(desc.rowRange(i * p.bands, (i + 1) * p.bands), static_cast<std::string>(labels[i]), pose);
+    }
+    return map;
+}
+
+}  // namespace dpsym
+
+#endif

@@ -1,0 +1,150 @@
+// Localisation by place descriptors of 360-degree panoramas: a place map with
+// the heading from the circular shift (docs/localisation.md).
+//
+//   dpsym::LocalisationParams p;                    // descriptor "axes", 1 band
+//   auto map = dpsym::PlaceMap::create(p);
+//   cv::Mat d;
+//   dpsym::placeDescriptor(H, d, p);                // B x W CV_64F (H: the hysteresis image)
+//   map->add(d, "kitchen", dpsym::PlacePose{1.0, 2.0, 90.0});
+//   for (const dpsym::PlaceMatch& m : map->locate(query, 5))
+//       std::cout << m.label << " " << m.score << " " << m.heading << "\n";
+//   map->save("map.yml");                           // PlaceMap::load("map.yml")
+//
+// A descriptor is a B x W CV_64F matrix, one row per horizontal band of the
+// panorama, one column per panorama column (placeDescriptor builds it from H,
+// S or the grey panorama). A turn of the robot is a circular shift of its
+// columns. The correlation descriptors (axes, symmetry, column_means) are
+// compared by normalised circular cross-correlation computed with cv::dft;
+// the Fourier signature (fourier) by the L1 distance of the magnitudes of
+// its first DFT coefficients, with the heading from the phase of the first.
+//
+// Map file: a FileStorage file with dpsym_format 1, dpsym_params "PlaceMap",
+// dpsym_map_format (the map layout version), the node "localisation" (the
+// parameters) and the node "places".
+#ifndef DPSYM_LOCALISATION_HPP
+#define DPSYM_LOCALISATION_HPP
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "detail/errors.hpp"
+#include "params.hpp"
+
+namespace dpsym {
+
+// What a descriptor's rows are (each row one band of the panorama's rows).
+enum class PlaceDescriptor {
+    Axes,         // column sums of H (the paper's axes signature), per band
+    Symmetry,     // column sums of S (no non-maximum suppression), per band
+    ColumnMeans,  // grey-level column means of the panorama, per band (baseline)
+    Fourier,      // grey-level column means, compared by DFT magnitudes (baseline, Menegatti et al.)
+};
+
+namespace detail {
+inline constexpr std::pair<PlaceDescriptor, const char*> kPlaceDescriptorNames[] = {
+    {PlaceDescriptor::Axes, "axes"},
+    {PlaceDescriptor::Symmetry, "symmetry"},
+    {PlaceDescriptor::ColumnMeans, "column_means"},
+    {PlaceDescriptor::Fourier, "fourier"}};
+}  // namespace detail
+
+struct LocalisationParams {
+    PlaceDescriptor descriptor = PlaceDescriptor::Axes;
+    int bands = 1;                 // horizontal bands of the panorama, one descriptor row each
+    int fourierCoefficients = 16;  // K: DFT coefficients 0..K-1 per band (fourier)
+    int candidates = 64;           // places verified by the full correlation; 0: every place
+
+    static constexpr const char* kTypeName = "LocalisationParams";
+    static constexpr const char* kNodeName = "localisation";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.descriptor, "descriptor", detail::kPlaceDescriptorNames,
+          "axes: column sums of H; symmetry: column sums of S; column_means: grey-level column means; "
+          "fourier: DFT magnitudes of the grey-level column means");
+        v(s.bands, "bands", accept::between(1, 4096),
+          "the panorama's rows split into this many horizontal bands (band b: rows floor(b*R/B) to "
+          "floor((b+1)*R/B)-1), one descriptor row each");
+        v(s.fourierCoefficients, "fourier_coefficients", accept::atLeast(1),
+          "fourier: the DFT coefficients 0..K-1 of each band compared (at most W/2+1)");
+        v(s.candidates, "candidates", accept::atLeast(0),
+          "correlation descriptors: the places of largest spectral bound verified by the full circular "
+          "correlation; 0: every place");
+    }
+    void validate() const { validateFields(*this); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
+};
+
+// Where a place was recorded: position (any unit) and heading in degrees.
+struct PlacePose {
+    double x = 0.0;
+    double y = 0.0;
+    double heading = 0.0;
+};
+
+// One ranked place.
+struct PlaceMatch {
+    int index = -1;      // the place's index (order of add)
+    std::string label;   // its label
+    double score = 0.0;  // larger is better: correlation in [-1, 1]; fourier: minus the L1 distance / W
+    // The query's descriptor is the place's rolled by `shift` columns,
+    // query(x) ~ place((x - shift) mod W), shift in [-W/2, W/2),
+    // to a fraction of a column (parabolic peak interpolation).
+    double shift = 0.0;
+    // The query's heading minus the place's, degrees in [-180, 180): -shift * 360 / W
+    // (a landmark at bearing b in the place is at b - heading in the query).
+    double heading = 0.0;
+    std::optional<PlacePose> pose;  // the place's pose, when it was given
+};
+
+// The descriptor of a panorama (B x W CV_64F, B = params.bands, W its width):
+// axes: `image` is H; symmetry: S; column_means and fourier: the grey
+// panorama. Row b holds the column sums (axes, symmetry) or column means
+// (column_means, fourier) of the image's rows floor(b*R/B) .. floor((b+1)*R/B)-1.
+// `image`: single channel CV_8U, CV_16U or CV_32F with at least B rows.
+inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, const LocalisationParams& params);
+
+// The place map. Not thread-safe: one object per thread (const calls may run
+// concurrently).
+class PlaceMap : public cv::Algorithm {
+public:
+    using Params = LocalisationParams;
+
+    static cv::Ptr<PlaceMap> create(const LocalisationParams& params = LocalisationParams());
+    // A map saved by save(); an error naming the file for anything else.
+    static cv::Ptr<PlaceMap> load(const std::string& path);
+
+    // Adds a place: `descriptor` B x W CV_64F finite (B = params.bands;
+    // every place the first one's W, W >= 3; fourier: W/2+1 >= K). Returns its index.
+    virtual int add(cv::InputArray descriptor, const std::string& label,
+                    const std::optional<PlacePose>& pose = std::nullopt) = 0;
+
+    // The k (>= 1) best places for a descriptor of the map's shape, best
+    // first (ties: smaller index); fewer when the map has fewer places (or
+    // fewer candidates). An empty map is an error.
+    virtual std::vector<PlaceMatch> locate(cv::InputArray descriptor, int k = 1) const = 0;
+
+    // Every place's score and shift for a query (1 x N CV_64F each), no
+    // coarse ranking: what locate ranks with candidates = 0.
+    virtual void scores(cv::InputArray descriptor, cv::OutputArray score, cv::OutputArray shift) const = 0;
+
+    virtual int size() const = 0;
+    virtual int width() const = 0;  // W; 0 while empty
+    virtual std::string label(int index) const = 0;
+    virtual std::optional<PlacePose> pose(int index) const = 0;
+    virtual cv::Mat descriptor(int index) const = 0;  // a copy, as added
+
+    virtual LocalisationParams getParams() const = 0;
+    virtual void save(const std::string& path) const = 0;
+};
+
+}  // namespace dpsym
+
+#include "detail/localisation_impl.hpp"
+
+#endif

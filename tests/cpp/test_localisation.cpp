@@ -1,0 +1,442 @@
+// Unit tests of the place map (dpsym/localisation.hpp, docs/localisation.md):
+// the descriptor against plain band sums, scores and shifts against a
+// plain-loop O(W^2) circular correlation and Fourier signature written from
+// the documented definitions, the heading of rolled descriptors (whole and
+// fractional columns, across the seam), the coarse ranking, save/load and
+// bad input.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <dpsym/dpsym.hpp>  // the umbrella holds localisation.hpp
+
+#include "test_util.hpp"
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+using dpsym::LocalisationParams;
+using dpsym::PlaceDescriptor;
+using dpsym::PlaceMap;
+using dpsym::PlaceMatch;
+using dpsym::PlacePose;
+using dpsym_test::expectCvError;
+
+const double kPi = 3.14159265358979323846;
+
+// ---------------------------------------------------------------- references
+
+// Zero mean per row, unit Frobenius norm.
+std::vector<std::vector<double>> refNormalise(const cv::Mat& d) {
+    std::vector<std::vector<double>> out(d.rows, std::vector<double>(d.cols));
+    double ss = 0;
+    for (int r = 0; r < d.rows; ++r) {
+        double mean = 0;
+        for (int x = 0; x < d.cols; ++x) mean += d.at<double>(r, x);
+        mean /= d.cols;
+        for (int x = 0; x < d.cols; ++x) {
+            out[r][x] = d.at<double>(r, x) - mean;
+            ss += out[r][x] * out[r][x];
+        }
+    }
+    for (auto& row : out)
+        for (double& v : row) v = ss > 0 ? v / std::sqrt(ss) : 0.0;
+    return out;
+}
+
+// c(s) = sum_b sum_x q_b(x) m_b((x - s) mod W), s = 0..W-1.
+std::vector<double> refCorrelation(const cv::Mat& q, const cv::Mat& m) {
+    const auto a = refNormalise(q), b = refNormalise(m);
+    const int W = q.cols;
+    std::vector<double> c(W, 0.0);
+    for (int s = 0; s < W; ++s)
+        for (size_t r = 0; r < a.size(); ++r)
+            for (int x = 0; x < W; ++x) c[s] += a[r][x] * b[r][((x - s) % W + W) % W];
+    return c;
+}
+
+struct RefResult {
+    double score, shift;
+};
+
+// The peak (first of the largest), parabolic offset, shift wrapped to [-W/2, W/2).
+RefResult refCorrelate(const cv::Mat& q, const cv::Mat& m) {
+    const std::vector<double> c = refCorrelation(q, m);
+    const int W = q.cols;
+    int d = 0;
+    for (int x = 1; x < W; ++x)
+        if (c[x] > c[d]) d = x;
+    const double a = c[(d + W - 1) % W], b = c[d], e = c[(d + 1) % W];
+    const double den = a - 2 * b + e;
+    double s = d + (den < 0 ? 0.5 * (a - e) / den : 0.0);
+    while (s >= W / 2.0) s -= W;
+    while (s < -W / 2.0) s += W;
+    return {b, s};
+}
+
+std::complex<double> refDft(const cv::Mat& d, int row, int k) {
+    std::complex<double> z = 0;
+    for (int x = 0; x < d.cols; ++x) z += d.at<double>(row, x) * std::polar(1.0, -2 * kPi * k * x / d.cols);
+    return z;
+}
+
+RefResult refFourier(const cv::Mat& q, const cv::Mat& m, int K) {
+    double l1 = 0;
+    std::complex<double> z1 = 0;
+    for (int b = 0; b < q.rows; ++b) {
+        for (int k = 0; k < K; ++k) l1 += std::abs(std::abs(refDft(q, b, k)) - std::abs(refDft(m, b, k)));
+        z1 += refDft(q, b, 1) * std::conj(refDft(m, b, 1));
+    }
+    double s = -std::arg(z1) * q.cols / (2 * kPi);
+    while (s >= q.cols / 2.0) s -= q.cols;
+    while (s < -q.cols / 2.0) s += q.cols;
+    return {-l1 / q.cols, s};
+}
+
+// ---------------------------------------------------------------- helpers
+
+// A smooth random periodic descriptor: a few harmonics per band, so that a
+// fractional roll (by the DFT shift theorem) is exact.
+cv::Mat randomDescriptor(cv::RNG& rng, int bands, int W, int harmonics = 12) {
+    cv::Mat d(bands, W, CV_64F, cv::Scalar(0));
+    for (int b = 0; b < bands; ++b)
+        for (int h = 1; h <= harmonics; ++h) {
+            const double amp = rng.uniform(0.2, 1.0) / h, ph = rng.uniform(0.0, 2 * kPi);
+            for (int x = 0; x < W; ++x) d.at<double>(b, x) += amp * std::cos(2 * kPi * h * x / W + ph);
+        }
+    return d + 5.0;
+}
+
+// d rolled by s columns (any real s): out(x) = d(x - s), band-limited interpolation.
+cv::Mat rolled(const cv::Mat& d, double s) {
+    cv::Mat F, out;
+    cv::dft(d, F, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+    const int W = d.cols;
+    for (int b = 0; b < d.rows; ++b)
+        for (int k = 0; k < W; ++k) {
+            const int kk = k <= W / 2 ? k : k - W;
+            std::complex<double> z(F.at<cv::Vec2d>(b, k)[0], F.at<cv::Vec2d>(b, k)[1]);
+            z *= std::polar(1.0, -2 * kPi * kk * s / W);
+            F.at<cv::Vec2d>(b, k) = cv::Vec2d(z.real(), z.imag());
+        }
+    cv::dft(F, out, cv::DFT_INVERSE | cv::DFT_ROWS | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    return out;
+}
+
+cv::Mat rolledWhole(const cv::Mat& d, int s) {
+    cv::Mat out(d.size(), CV_64F);
+    const int W = d.cols;
+    for (int b = 0; b < d.rows; ++b)
+        for (int x = 0; x < W; ++x) out.at<double>(b, x) = d.at<double>(b, ((x - s) % W + W) % W);
+    return out;
+}
+
+LocalisationParams params(PlaceDescriptor d, int bands = 1, int candidates = 0) {
+    LocalisationParams p;
+    p.descriptor = d;
+    p.bands = bands;
+    p.candidates = candidates;
+    return p;
+}
+
+std::string tempPath(const char* name) { return testing::TempDir() + name; }
+
+// ---------------------------------------------------------------- descriptor
+
+TEST(PlaceDescriptor, BandSumsAndMeans) {
+    cv::RNG rng(3);
+    cv::Mat img(10, 7, CV_16U);
+    rng.fill(img, cv::RNG::UNIFORM, 0, 1000);
+    for (int B : {1, 3, 10}) {
+        for (PlaceDescriptor kind : {PlaceDescriptor::Axes, PlaceDescriptor::ColumnMeans}) {
+            cv::Mat d;
+            dpsym::placeDescriptor(img, d, params(kind, B));
+            ASSERT_EQ(d.rows, B);
+            ASSERT_EQ(d.cols, 7);
+            ASSERT_EQ(d.type(), CV_64F);
+            for (int b = 0; b < B; ++b) {
+                const int r0 = b * 10 / B, r1 = (b + 1) * 10 / B;
+                for (int x = 0; x < 7; ++x) {
+                    double s = 0;
+                    for (int y = r0; y < r1; ++y) s += img.at<unsigned short>(y, x);
+                    if (kind == PlaceDescriptor::ColumnMeans) s /= (r1 - r0);
+                    EXPECT_EQ(d.at<double>(b, x), s) << B << " " << b << " " << x;
+                }
+            }
+        }
+    }
+    cv::Mat d;
+    expectCvError([&] { dpsym::placeDescriptor(img, d, params(PlaceDescriptor::Axes, 11)); },
+                  cv::Error::StsBadSize, "bands = 11");
+    expectCvError([&] { dpsym::placeDescriptor(cv::Mat(4, 4, CV_64F), d, params(PlaceDescriptor::Axes)); },
+                  {cv::Error::StsUnsupportedFormat}, {"image"}, "float64 image");
+}
+
+// ---------------------------------------------------------------- scores
+
+TEST(PlaceMap, ScoresMatchPlainCorrelation) {
+    cv::RNG rng(11);
+    for (int W : {16, 17, 64}) {
+        for (int B : {1, 3}) {
+            auto map = PlaceMap::create(params(PlaceDescriptor::Symmetry, B));
+            std::vector<cv::Mat> places;
+            for (int i = 0; i < 6; ++i) {
+                cv::Mat d(B, W, CV_64F);
+                rng.fill(d, cv::RNG::UNIFORM, -3.0, 7.0);
+                places.push_back(d);
+                EXPECT_EQ(map->add(d, "p" + std::to_string(i)), i);
+            }
+            cv::Mat q(B, W, CV_64F);
+            rng.fill(q, cv::RNG::UNIFORM, -3.0, 7.0);
+            cv::Mat score, shift;
+            map->scores(q, score, shift);
+            for (int i = 0; i < 6; ++i) {
+                const RefResult r = refCorrelate(q, places[i]);
+                EXPECT_NEAR(score.at<double>(i), r.score, 1e-12) << W << " " << B << " " << i;
+                EXPECT_NEAR(shift.at<double>(i), r.shift, 1e-9) << W << " " << B << " " << i;
+            }
+            // locate ranks by score, ties to the smaller index
+            const std::vector<PlaceMatch> m = map->locate(q, 10);
+            ASSERT_EQ(m.size(), 6u);
+            for (size_t j = 1; j < m.size(); ++j) EXPECT_GE(m[j - 1].score, m[j].score);
+            for (const PlaceMatch& x : m) {
+                EXPECT_EQ(x.label, "p" + std::to_string(x.index));
+                EXPECT_DOUBLE_EQ(x.score, score.at<double>(x.index));
+            }
+        }
+    }
+}
+
+TEST(PlaceMap, FourierMatchesPlainDft) {
+    cv::RNG rng(5);
+    const int W = 40, B = 2, K = 7;
+    LocalisationParams p = params(PlaceDescriptor::Fourier, B);
+    p.fourierCoefficients = K;
+    auto map = PlaceMap::create(p);
+    std::vector<cv::Mat> places;
+    for (int i = 0; i < 5; ++i) {
+        places.push_back(randomDescriptor(rng, B, W));
+        map->add(places.back(), "f");
+    }
+    const cv::Mat q = rolled(places[2], 3.4);
+    cv::Mat score, shift;
+    map->scores(q, score, shift);
+    for (int i = 0; i < 5; ++i) {
+        const RefResult r = refFourier(q, places[i], K);
+        EXPECT_NEAR(score.at<double>(i), r.score, 1e-9 * (1 + std::abs(r.score)));
+        EXPECT_NEAR(shift.at<double>(i), r.shift, 1e-9);
+    }
+    const std::vector<PlaceMatch> m = map->locate(q, 1);
+    EXPECT_EQ(m[0].index, 2);
+    EXPECT_NEAR(m[0].shift, 3.4, 1e-9);  // a pure roll: the first harmonic's phase is exact
+}
+
+// ---------------------------------------------------------------- heading
+
+TEST(PlaceMap, WholeColumnRollsGiveTheirShiftAndHeading) {
+    cv::RNG rng(7);
+    const int W = 360;
+    for (PlaceDescriptor kind : {PlaceDescriptor::Axes, PlaceDescriptor::Symmetry, PlaceDescriptor::ColumnMeans,
+                                 PlaceDescriptor::Fourier}) {
+        auto map = PlaceMap::create(params(kind, 2, 4));
+        std::vector<cv::Mat> places;
+        for (int i = 0; i < 8; ++i) {
+            cv::Mat d(2, W, CV_64F);
+            rng.fill(d, cv::RNG::UNIFORM, 0.0, 10.0);
+            places.push_back(d);
+            map->add(d, "place" + std::to_string(i), PlacePose{double(i), -double(i), 10.0 * i});
+        }
+        // the seam: shifts near +-W/2, and rolls that move columns across column 0
+        for (int s : {0, 1, -1, 5, 90, -90, 179, -180, 177, -177}) {
+            const int i = (s + 400) % 8;
+            const std::vector<PlaceMatch> m = map->locate(rolledWhole(places[i], s), 3);
+            ASSERT_FALSE(m.empty());
+            EXPECT_EQ(m[0].index, i) << dpsym::detail::enumName(dpsym::detail::kPlaceDescriptorNames, kind);
+            if (kind == PlaceDescriptor::Fourier) {  // white-ish noise is not a pure first harmonic
+                EXPECT_NEAR(m[0].shift, s, 1e-6);
+            } else {
+                EXPECT_NEAR(m[0].score, 1.0, 1e-12);
+                EXPECT_NEAR(m[0].shift, s, 1e-9);
+            }
+            EXPECT_NEAR(m[0].heading, dpsym::wrapBearing(-s * 360.0 / W), 1e-6);
+            ASSERT_TRUE(m[0].pose.has_value());
+            EXPECT_EQ(m[0].pose->heading, 10.0 * i);
+        }
+    }
+}
+
+TEST(PlaceMap, FractionalRollsWithinATenthOfAColumn) {
+    cv::RNG rng(9);
+    const int W = 256;
+    auto map = PlaceMap::create(params(PlaceDescriptor::Axes, 1));
+    std::vector<cv::Mat> places;
+    for (int i = 0; i < 4; ++i) {
+        places.push_back(randomDescriptor(rng, 1, W, 6));
+        map->add(places.back(), "p");
+    }
+    // the parabola's vertex is within 0.1 column of the true fractional peak
+    // for these smooth descriptors (measured worst case 0.03)
+    for (double s : {0.25, 0.5, -0.5, 10.3, -127.6, 127.4, -0.9}) {
+        const std::vector<PlaceMatch> m = map->locate(rolled(places[1], s), 1);
+        EXPECT_EQ(m[0].index, 1);
+        double err = std::fabs(m[0].shift - s);
+        err = std::min(err, W - err);
+        EXPECT_LT(err, 0.1) << s;
+    }
+}
+
+// ---------------------------------------------------------------- coarse ranking
+
+TEST(PlaceMap, CoarseRankingKeepsTheTrueMatchAndIsABound) {
+    cv::RNG rng(13);
+    const int W = 128;
+    auto exact = PlaceMap::create(params(PlaceDescriptor::Axes, 1, 0));
+    auto fast = PlaceMap::create(params(PlaceDescriptor::Axes, 1, 8));
+    std::vector<cv::Mat> places;
+    for (int i = 0; i < 200; ++i) {
+        places.push_back(randomDescriptor(rng, 1, W));
+        exact->add(places.back(), "p");
+        fast->add(places.back(), "p");
+    }
+    for (int i : {0, 57, 199}) {
+        cv::Mat noise(1, W, CV_64F);
+        rng.fill(noise, cv::RNG::NORMAL, 0.0, 0.05);
+        const cv::Mat q = rolledWhole(places[i], 33) + noise;
+        const auto a = exact->locate(q, 3), b = fast->locate(q, 3);
+        ASSERT_EQ(b.size(), 3u);
+        EXPECT_EQ(a[0].index, i);
+        EXPECT_EQ(b[0].index, i);
+        EXPECT_EQ(a[0].score, b[0].score);
+        EXPECT_EQ(a[0].shift, b[0].shift);
+    }
+    // fewer candidates than k: only the candidates come back
+    auto few = PlaceMap::create(params(PlaceDescriptor::Axes, 1, 2));
+    for (int i = 0; i < 5; ++i) few->add(places[i], "p");
+    EXPECT_EQ(few->locate(places[0], 5).size(), 2u);
+}
+
+// ---------------------------------------------------------------- files
+
+TEST(PlaceMap, SaveLoadRoundTrip) {
+    cv::RNG rng(17);
+    for (PlaceDescriptor kind : {PlaceDescriptor::Symmetry, PlaceDescriptor::Fourier}) {
+        LocalisationParams p = params(kind, 2, 3);
+        p.fourierCoefficients = 5;
+        auto map = PlaceMap::create(p);
+        for (int i = 0; i < 6; ++i) {
+            cv::Mat d(2, 50, CV_64F);
+            rng.fill(d, cv::RNG::UNIFORM, -1.0, 1.0);
+            if (i % 2)
+                map->add(d, "room: " + std::to_string(i) + " \"quoted\"", PlacePose{0.1 * i, 1e-17, -179.5});
+            else
+                map->add(d, "");
+        }
+        for (const char* ext : {".yml", ".xml", ".json"}) {
+            const std::string path = tempPath((std::string("map") + ext).c_str());
+            map->save(path);
+            auto back = PlaceMap::load(path);
+            EXPECT_EQ(back->size(), 6);
+            EXPECT_EQ(back->width(), 50);
+            const LocalisationParams q = back->getParams();
+            EXPECT_EQ(q.descriptor, kind);
+            EXPECT_EQ(q.bands, 2);
+            EXPECT_EQ(q.candidates, 3);
+            EXPECT_EQ(q.fourierCoefficients, 5);
+            for (int i = 0; i < 6; ++i) {
+                EXPECT_EQ(back->label(i), map->label(i));
+                EXPECT_EQ(cv::norm(back->descriptor(i), map->descriptor(i), cv::NORM_INF), 0.0);
+                ASSERT_EQ(back->pose(i).has_value(), map->pose(i).has_value());
+                if (map->pose(i)) {
+                    EXPECT_EQ(back->pose(i)->x, map->pose(i)->x);
+                    EXPECT_EQ(back->pose(i)->y, map->pose(i)->y);
+                    EXPECT_EQ(back->pose(i)->heading, map->pose(i)->heading);
+                }
+            }
+            const cv::Mat q0 = map->descriptor(3);
+            const auto a = map->locate(q0, 6), b = back->locate(q0, 6);
+            ASSERT_EQ(a.size(), b.size());
+            for (size_t j = 0; j < a.size(); ++j) {
+                EXPECT_EQ(a[j].index, b[j].index);
+                EXPECT_EQ(a[j].score, b[j].score);
+                EXPECT_EQ(a[j].shift, b[j].shift);
+            }
+            std::remove(path.c_str());
+        }
+    }
+    // an empty map saves and loads
+    const std::string path = tempPath("empty_map.yml");
+    PlaceMap::create()->save(path);
+    EXPECT_EQ(PlaceMap::load(path)->size(), 0);
+    std::remove(path.c_str());
+}
+
+void writeText(const std::string& path, const std::string& text) {
+    FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_TRUE(f);
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+}
+
+TEST(PlaceMap, LoadRefusesOtherFiles) {
+    const std::string path = tempPath("not_a_map.yml");
+    dpsym::saveParams(path, dpsym::TrackerParams());
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"not a dpsym place map", "TrackerParams"},
+                  "parameter file");
+    writeText(path,
+              "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 2\n"
+              "localisation:\n  descriptor: axes\nplaces:\n  count: 0\n  width: 0\n  labels: []\n");
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"dpsym_map_format 2", "format 1"},
+                  "map format 2");
+    writeText(path,
+              "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 1\n"
+              "localisation:\n  descriptor: sift\nplaces:\n  count: 0\n  width: 0\n  labels: []\n");
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"descriptor", "sift"}, "descriptor");
+    writeText(path,
+              "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 1\n"
+              "localisation:\n  descriptor: axes\nplaces:\n  count: 2\n  width: 4\n  labels: [a]\n");
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsParseError}, {"labels"}, "count mismatch");
+    std::remove(path.c_str());
+}
+
+// ---------------------------------------------------------------- bad input
+
+TEST(PlaceMap, BadInputIsAClearError) {
+    auto map = PlaceMap::create(params(PlaceDescriptor::Axes, 2));
+    const cv::Mat d(2, 30, CV_64F, cv::Scalar(1));
+    expectCvError([&] { map->locate(d, 1); }, cv::Error::StsError, "empty");
+    map->add(d, "a");
+    expectCvError([&] { map->add(cv::Mat(2, 31, CV_64F, cv::Scalar(1)), "b"); }, cv::Error::StsUnmatchedSizes,
+                  "width 31: this map's places have width 30");
+    expectCvError([&] { map->locate(cv::Mat(2, 29, CV_64F, cv::Scalar(1)), 1); }, cv::Error::StsUnmatchedSizes,
+                  "width 29");
+    expectCvError([&] { map->add(cv::Mat(1, 30, CV_64F, cv::Scalar(1)), "b"); }, cv::Error::StsBadSize, "bands = 2");
+    expectCvError([&] { map->add(cv::Mat(2, 30, CV_32F, cv::Scalar(1)), "b"); }, cv::Error::StsUnsupportedFormat,
+                  "CV_64FC1");
+    cv::Mat nan = d.clone();
+    nan.at<double>(1, 4) = std::nan("");
+    expectCvError([&] { map->add(nan, "b"); }, cv::Error::StsBadArg, "row 1, column 4");
+    expectCvError([&] { map->add(d, "b", PlacePose{0, std::nan(""), 0}); }, cv::Error::StsBadArg, "pose y");
+    expectCvError([&] { map->locate(d, 0); }, cv::Error::StsOutOfRange, "k must be >= 1");
+    expectCvError([&] { map->label(1); }, cv::Error::StsOutOfRange, "index");
+    EXPECT_EQ(map->size(), 1);  // the rejected adds left it as it was
+
+    LocalisationParams p = params(PlaceDescriptor::Fourier);
+    p.fourierCoefficients = 17;
+    auto f = PlaceMap::create(p);
+    expectCvError([&] { f->add(cv::Mat(1, 30, CV_64F, cv::Scalar(1)), "a"); }, cv::Error::StsOutOfRange,
+                  "fourier_coefficients must be <= W/2+1 = 16");
+    LocalisationParams bad;
+    bad.bands = 0;
+    expectCvError([&] { PlaceMap::create(bad); }, cv::Error::StsOutOfRange, "bands");
+    // a flat descriptor correlates 0 with everything
+    auto flat = PlaceMap::create(params(PlaceDescriptor::Axes, 2));
+    flat->add(d, "flat");
+    EXPECT_EQ(flat->locate(d, 1)[0].score, 0.0);
+}
+
+}  // namespace
