@@ -14,7 +14,7 @@ numpy = dependency('numpy')
 ext_deps = [dpsym_dep, numpy, py.dependency()]
 ext_args = ['-DNPY_NO_DEPRECATED_API=NPY_1_7_API_VERSION']
 
-foreach ext : ['_params', '_symmetry', '_omni', '_signature', '_tracking']
+foreach ext : ['_params', '_symmetry', '_omni', '_signature', '_tracking', '_localisation']
   py.extension_module(ext, ext + '.pyx',
     dependencies: ext_deps, cpp_args: ext_args,
     override_options: ['cython_language=cpp'],

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include <dpsym/localisation.hpp>
 #include <dpsym/mirror.hpp>
 #include <dpsym/panorama.hpp>
 #include <dpsym/pipeline.hpp>
@@ -30,7 +31,8 @@ struct ParamsTypes {
 using KnownParams =
     ParamsTypes<dpsym::SymmetryParams, dpsym::AxesParams, dpsym::HysteresisParams, dpsym::MotionParams,
                 dpsym::PipelineParams, dpsym::MirrorRegion, dpsym::HyperbolicMirror, dpsym::UnifiedModel,
-                dpsym::PolarUnwrap, dpsym::PanoramaParams, dpsym::PreprocessParams, dpsym::TrackerParams>;
+                dpsym::PolarUnwrap, dpsym::PanoramaParams, dpsym::PreprocessParams, dpsym::TrackerParams,
+                dpsym::LocalisationParams>;
 
 // A new struct of the type named `type`, holding its defaults.
 inline std::shared_ptr<AnyParams> makeParams(const std::string& type) { return KnownParams::make(type); }

@@ -1,0 +1,248 @@
+# cython: language_level=3, boundscheck=False, wraparound=False
+"""Localisation by place descriptors of 360-degree panoramas: a place map
+whose matches carry the heading from the circular shift
+(docs/localisation.md).
+"""
+
+from libcpp cimport bool as cbool
+from libcpp.string cimport string
+from libcpp.vector cimport vector
+cimport numpy as cnp
+
+import os
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from ._cv cimport CV_64F, View, image_arg, new_array, raise_py_error, view_of
+from ._params cimport params_copy, params_struct
+from ._params import Params
+from ._convert import as_float, as_int
+
+cnp.import_array()
+
+__all__ = ["LocalisationParams", "PlacePose", "PlaceMatch", "PlaceMap", "place_descriptor"]
+
+cdef extern from "dpsym/localisation.hpp" namespace "dpsym" nogil:
+    cdef cppclass CLocalisationParams "dpsym::LocalisationParams":
+        int bands
+        void validate() except +raise_py_error
+
+cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
+    cdef cppclass PyPlaceMatch:
+        int index
+        string label
+        double score, shift, heading
+        cbool hasPose
+        double x, y, poseHeading
+    void cppPlaceDescriptor "dpsym_py::placeDescriptor"(const View&, const CLocalisationParams&, View&) \
+        except +raise_py_error
+    cdef cppclass PlaceMapHandle:
+        void create(const CLocalisationParams&) except +raise_py_error
+        void load(const string&) except +raise_py_error
+        int add(const View&, const string&, cbool, double, double, double) except +raise_py_error
+        vector[PyPlaceMatch] locate(const View&, int) except +raise_py_error
+        void scores(const View&, View&, View&) except +raise_py_error
+        int size() except +raise_py_error
+        int width() except +raise_py_error
+        string label(int) except +raise_py_error
+        cbool pose(int, double*) except +raise_py_error
+        void descriptor(int, View&) except +raise_py_error
+        CLocalisationParams params() except +raise_py_error
+        void save(const string&) except +raise_py_error
+
+
+class LocalisationParams(Params):
+    """Parameters of a place map (node ``localisation``).
+
+    ``descriptor``: 'axes' (column sums of the hysteresis image H, the
+    paper's signature), 'symmetry' (column sums of the symmetry image S),
+    'column_means' (grey-level column means) or 'fourier' (the Fourier
+    signature: DFT magnitudes of the grey-level column means); default
+    'axes'. ``bands`` (>= 1; default 1): the panorama's rows in this many
+    horizontal bands, one descriptor row each. ``fourier_coefficients`` K
+    (>= 1, <= W/2+1; default 16): the DFT coefficients 0..K-1 per band that
+    'fourier' compares. ``candidates`` (>= 0; default 64): the places of
+    largest spectral bound verified by the full circular correlation; 0:
+    every place.
+    """
+    _type = "LocalisationParams"
+
+
+class PlacePose(NamedTuple):
+    """Where a place was recorded."""
+    x: float        #: position, any unit
+    y: float        #: position, any unit
+    heading: float  #: heading in degrees
+
+
+class PlaceMatch(NamedTuple):
+    """One ranked place of :meth:`PlaceMap.locate`."""
+    index: int      #: the place's index (order of ``add``)
+    label: str      #: its label
+    score: float    #: larger is better: correlation in [-1, 1]; 'fourier': minus the L1 distance / W
+    shift: float    #: query(x) ~ place((x - shift) mod W), columns in [-W/2, W/2)
+    heading: float  #: the query's heading minus the place's, degrees in [-180, 180): -shift * 360 / W
+    pose: Optional[PlacePose]  #: the place's pose, None when it was not given
+
+
+cdef object _descriptor_arg(d, str name, View* out):
+    """A (B, W) descriptor (a 1-D (W,) is one band) as a C-contiguous float64 array."""
+    arr = np.asarray(d)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2:
+        raise TypeError(f"{name} must be a 2-D (bands, W) array, got shape {arr.shape}")
+    if arr.dtype == np.bool_ or not (np.issubdtype(arr.dtype, np.integer)
+                                     or np.issubdtype(arr.dtype, np.floating)):
+        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty, shape {arr.shape}")
+    if max(arr.shape) > np.iinfo(np.int32).max:
+        raise ValueError(f"{name} is too large: shape {arr.shape}")
+    return view_of(np.ascontiguousarray(arr, dtype=np.float64), CV_64F, out)
+
+
+cdef CLocalisationParams _params_of(params, keywords):
+    params = LocalisationParams._given(params, keywords, "LocalisationParams")
+    cdef CLocalisationParams c = (<CLocalisationParams*>params_struct(params, "LocalisationParams", "params"))[0]
+    c.validate()
+    return c
+
+
+def place_descriptor(image, params=None, **keywords):
+    """The descriptor of a panorama: float64 (bands, W).
+
+    ``image``: 2-D uint8, uint16 or float32 with at least ``bands`` rows: H
+    for 'axes', S for 'symmetry', the grey panorama for 'column_means' and
+    'fourier'. Row b holds the column sums ('axes', 'symmetry') or column
+    means of the image's rows ``b*R//B`` to ``(b+1)*R//B - 1``. ``params``: a
+    :class:`LocalisationParams`, or its fields as keywords.
+    """
+    cdef CLocalisationParams c = _params_of(params, keywords)
+    cdef View src, dst
+    arr = image_arg(image, "image", &src)
+    out = new_array((c.bands, src.cols), np.float64, &dst)
+    with nogil:
+        cppPlaceDescriptor(src, c, dst)
+    return out
+
+
+cdef class PlaceMap:
+    """Places, each a descriptor with a label and an optional pose, located by
+    a query descriptor with the heading offset (docs/localisation.md).
+
+    ``params``: a :class:`LocalisationParams` (default
+    ``LocalisationParams()``), or its fields as keywords. ``add(descriptor,
+    label, pose=None)`` appends a place (``descriptor`` float (bands, W);
+    ``pose`` (x, y, heading) or None) and returns its index;
+    ``locate(descriptor, k=1)`` the k best :class:`PlaceMatch`, best first;
+    ``scores(descriptor)`` every place's (score, shift) without the coarse
+    ranking. ``save(path)`` / ``PlaceMap.load(path)`` use the FileStorage map
+    file that C++ reads and writes. Calls release the GIL and are serialised
+    per map.
+    """
+    cdef PlaceMapHandle h
+
+    def __init__(self, params=None, **keywords):
+        cdef CLocalisationParams c = _params_of(params, keywords)
+        with nogil:
+            self.h.create(c)
+
+    @staticmethod
+    def load(path):
+        """The map saved in ``path`` (by ``save`` or by C++ ``PlaceMap::save``)."""
+        cdef PlaceMap m = PlaceMap.__new__(PlaceMap)
+        cdef string p = os.fsencode(path)
+        with nogil:
+            m.h.load(p)
+        return m
+
+    def save(self, path):
+        """Write the map (parameters, labels, poses, descriptors) to ``path`` (.yml, .xml, .json)."""
+        cdef string p = os.fsencode(path)
+        with nogil:
+            self.h.save(p)
+
+    def add(self, descriptor, label, pose=None):
+        """Add a place; returns its index."""
+        if not isinstance(label, str):
+            raise TypeError(f"label must be a str, got {type(label).__name__}")
+        cdef double x = 0, y = 0, hd = 0
+        cdef cbool has = pose is not None
+        if has:
+            if isinstance(pose, (str, bytes)) or len(pose) != 3:
+                raise TypeError(f"pose must be None or (x, y, heading), got {pose!r}")
+            x, y, hd = as_float(pose[0], "pose x"), as_float(pose[1], "pose y"), as_float(pose[2], "pose heading")
+        cdef View v
+        arr = _descriptor_arg(descriptor, "descriptor", &v)
+        cdef string lab = label.encode()
+        cdef int i
+        with nogil:
+            i = self.h.add(v, lab, has, x, y, hd)
+        return i
+
+    def locate(self, descriptor, k=1):
+        """The ``k`` best places for ``descriptor``, a list of :class:`PlaceMatch`, best first."""
+        cdef int kk = as_int(k, "k")
+        cdef View v
+        arr = _descriptor_arg(descriptor, "descriptor", &v)
+        cdef vector[PyPlaceMatch] out
+        with nogil:
+            out = self.h.locate(v, kk)
+        return [PlaceMatch(m.index, m.label.decode(), m.score, m.shift, m.heading,
+                           PlacePose(m.x, m.y, m.poseHeading) if m.hasPose else None) for m in out]
+
+    def scores(self, descriptor):
+        """Every place's (score, shift) for ``descriptor``: two float64 arrays of length ``len(self)``."""
+        cdef View v, vs, vh
+        arr = _descriptor_arg(descriptor, "descriptor", &v)
+        n = len(self)
+        s = new_array(n, np.float64, &vs)
+        h = new_array(n, np.float64, &vh)
+        with nogil:
+            self.h.scores(v, vs, vh)
+        return s, h
+
+    def __len__(self):
+        return self.h.size()
+
+    @property
+    def width(self):
+        """W, the descriptors' width; 0 while the map is empty."""
+        return self.h.width()
+
+    @property
+    def params(self):
+        """A copy of the parameters."""
+        cdef CLocalisationParams c = self.h.params()
+        return params_copy(&c, "LocalisationParams")
+
+    def label(self, index):
+        """The label of place ``index``."""
+        return self.h.label(as_int(index, "index")).decode()
+
+    @property
+    def labels(self):
+        """Every place's label, in order."""
+        return [self.h.label(i).decode() for i in range(self.h.size())]
+
+    def pose(self, index):
+        """The pose of place ``index`` (a :class:`PlacePose`), or None."""
+        cdef double xyh[3]
+        if self.h.pose(as_int(index, "index"), xyh):
+            return PlacePose(xyh[0], xyh[1], xyh[2])
+        return None
+
+    def descriptor(self, index):
+        """A copy of place ``index``'s descriptor, float64 (bands, W)."""
+        cdef int i = as_int(index, "index")
+        self.h.label(i)  # the index check
+        cdef View v
+        out = new_array((self.h.params().bands, self.h.width()), np.float64, &v)
+        self.h.descriptor(i, v)
+        return out
+
+    def __repr__(self):
+        p = self.params
+        return f"PlaceMap(descriptor={p.descriptor!r}, bands={p.bands}, places={len(self)}, width={self.width})"

@@ -1,0 +1,125 @@
+// Glue for the place map binding: the C++ PlaceMap behind a Python PlaceMap
+// (the parameters go through py_params.hpp).
+#ifndef DPSYM_PY_LOCALISATION_HPP
+#define DPSYM_PY_LOCALISATION_HPP
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <dpsym/localisation.hpp>
+
+#include "py_errors.hpp"
+#include "py_view.hpp"
+
+namespace dpsym_py {
+
+inline void placeDescriptor(const View& image, const dpsym::LocalisationParams& p, View& out) {
+    cv::Mat d = out.mat();
+    dpsym::placeDescriptor(image.mat(), d, p);
+    checkNotMoved(d, out, "descriptor");
+}
+
+// One match as plain fields (the pose flattened).
+struct PyPlaceMatch {
+    int index = -1;
+    std::string label;
+    double score = 0, shift = 0, heading = 0;
+    bool hasPose = false;
+    double x = 0, y = 0, poseHeading = 0;
+};
+
+// A mutex serialises calls from Python threads (they run without the GIL).
+// Until create() or load() (the Python __init__ / PlaceMap.load) every call fails.
+class PlaceMapHandle {
+public:
+    void create(const dpsym::LocalisationParams& p) {
+        auto m = dpsym::PlaceMap::create(p);
+        std::lock_guard<std::mutex> lock(m_);
+        map_ = m;
+    }
+    void load(const std::string& path) {
+        auto m = dpsym::PlaceMap::load(path);
+        std::lock_guard<std::mutex> lock(m_);
+        map_ = m;
+    }
+    int add(const View& d, const std::string& label, bool hasPose, double x, double y, double heading) {
+        std::optional<dpsym::PlacePose> pose;
+        if (hasPose) pose = dpsym::PlacePose{x, y, heading};
+        std::lock_guard<std::mutex> lock(m_);
+        return map().add(d.mat(), label, pose);
+    }
+    std::vector<PyPlaceMatch> locate(const View& d, int k) {
+        std::vector<dpsym::PlaceMatch> m;
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            m = map().locate(d.mat(), k);
+        }
+        std::vector<PyPlaceMatch> out(m.size());
+        for (size_t i = 0; i < m.size(); ++i) {
+            out[i].index = m[i].index;
+            out[i].label = m[i].label;
+            out[i].score = m[i].score;
+            out[i].shift = m[i].shift;
+            out[i].heading = m[i].heading;
+            out[i].hasPose = m[i].pose.has_value();
+            if (m[i].pose) {
+                out[i].x = m[i].pose->x;
+                out[i].y = m[i].pose->y;
+                out[i].poseHeading = m[i].pose->heading;
+            }
+        }
+        return out;
+    }
+    void scores(const View& d, View& score, View& shift) {
+        cv::Mat s = score.mat(), h = shift.mat();
+        std::lock_guard<std::mutex> lock(m_);
+        map().scores(d.mat(), s, h);
+        checkNotMoved(s, score, "score");
+        checkNotMoved(h, shift, "shift");
+    }
+    int size() {
+        std::lock_guard<std::mutex> lock(m_);
+        return map().size();
+    }
+    int width() {
+        std::lock_guard<std::mutex> lock(m_);
+        return map().width();
+    }
+    std::string label(int i) {
+        std::lock_guard<std::mutex> lock(m_);
+        return map().label(i);
+    }
+    // false when the place has no pose
+    bool pose(int i, double* xyh) {
+        std::lock_guard<std::mutex> lock(m_);
+        const auto p = map().pose(i);
+        if (!p) return false;
+        xyh[0] = p->x;
+        xyh[1] = p->y;
+        xyh[2] = p->heading;
+        return true;
+    }
+    void descriptor(int i, View& out) {
+        std::lock_guard<std::mutex> lock(m_);
+        copyInto(map().descriptor(i), out, "descriptor");
+    }
+    dpsym::LocalisationParams params() {
+        std::lock_guard<std::mutex> lock(m_);
+        return map().getParams();
+    }
+    void save(const std::string& path) {
+        std::lock_guard<std::mutex> lock(m_);
+        map().save(path);
+    }
+
+private:
+    dpsym::PlaceMap& map() const { return initialised(map_, "dpsym.PlaceMap"); }
+
+    std::mutex m_;
+    cv::Ptr<dpsym::PlaceMap> map_;
+};
+
+}  // namespace dpsym_py
+
+#endif
