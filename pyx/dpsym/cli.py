@@ -5,6 +5,7 @@
     dpsym signature IN -o sig.csv     symmetry signatures (one row per frame), --plot sig.png
     dpsym track IN                    motion ROI per frame: annotated video, CSV, summary
     dpsym demo [-o DIR]               a simulated walk around the robot, the paper's figures, accuracy
+    dpsym map build IN... -o map.yml  a place map; map locate IN --map map.yml -o out.csv; map evaluate
 
 Each subcommand has ``--help``. Parameters: ``--params FILE`` (the FileStorage
 file of ``PipelineParams.save(path, motion=...)``, which C++
@@ -906,6 +907,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="simulator seed (default 0)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_demo)
+
+    from .localise import add_map_parser
+    add_map_parser(sub, _params_options, _front_end_options, _common)
     return ap
 
 

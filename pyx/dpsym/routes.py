@@ -1,0 +1,243 @@
+"""Simulated routes for localisation: ``dpsym.routes``.
+
+A robot drives a route through a row of rooms and corridors (each a
+:class:`dpsym.simulate.Room` with its own furniture seed) and stops at
+places about a metre apart; the mapping run sees every place at heading 0
+under constant light. Revisits see the same places under another lighting
+condition (:data:`CONDITIONS`: dimmed, lamps in other sectors, daylight
+drift, auto-exposure, shadows and sun patches, people walking through, and
+all of them at once) and at another heading. Frames are raw catadioptric
+images rendered by :class:`dpsym.simulate.Simulation` with the simulator's
+camera, so :meth:`Route.front_end` unwarps them like any recording.
+
+Ground truth: the place's position (x, y) in metres in the route's world
+frame (x along the row of rooms) and the robot's heading in degrees. A
+heading h is the camera's ``azimuth_offset``: a landmark at world bearing b
+appears at bearing b - h in the panorama (the convention of
+:attr:`dpsym.PlaceMatch.heading`).
+
+Example::
+
+    from dpsym import routes
+    r = routes.Route.generate(places=24, seed=1)
+    fe = r.front_end()
+    for visit, frame in r.run("dimmed", seed=5):
+        pano = fe(frame)
+        print(visit.place.label, visit.heading, visit.condition)
+    r.write_run("lamps", "lamps_run", seed=2)    # PNG folder + lamps_run/poses.csv
+
+Cost: the room's environment map is built once per place (about a second);
+each visit then renders in a few tens of milliseconds, plus the mirror tables
+of its heading (about 0.15 s).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Iterator, Sequence
+
+import cv2
+import numpy as np
+
+from . import OmniFrontEnd
+from .simulate import Camera, Dimming, Drift, ExposureJump, Lamp, Patch, Person, Room, Simulation
+
+__all__ = ["CONDITIONS", "Place", "Visit", "Route", "POSE_COLUMNS"]
+
+CONDITIONS: dict[str, str] = {
+    "same": "the mapping run's light (another heading, other sensor noise)",
+    "dimmed": "the room light at 0.45",
+    "lamps": "two lamps switched on in random sectors (gain 0.9, warm)",
+    "drift": "daylight drift: the light at 0.6 and warmer",
+    "exposure": "auto-exposure at 1.6x",
+    "shadows": "a moving shadow and a sun patch in random sectors",
+    "people": "two people walking through at 1.2 to 2.5 m, constant light",
+    "all": "dimmed to 0.6, a lamp, a shadow and two people at once",
+}
+
+# The columns of a run's poses.csv (dpsym map build --poses, map locate --truth).
+POSE_COLUMNS = ["frame", "label", "x", "y", "heading", "condition"]
+
+_FPS = 15.0
+_FRAMES = 64  # frames per visit's simulation: visit k of a place renders frame k (its own sensor noise)
+
+
+@dataclass(frozen=True)
+class Place:
+    """A stop of the route: ``label`` (``area/k``), the area's ``room`` and
+    furniture ``seed``, the camera's world position ``x``, ``y`` (metres)."""
+
+    index: int
+    label: str
+    area: str
+    room: Room
+    seed: int
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class Visit:
+    """A place seen once: the robot's ``heading`` (degrees), the lighting
+    ``condition`` (a key of :data:`CONDITIONS`, ``map`` for the mapping run)."""
+
+    place: Place
+    heading: float
+    condition: str
+
+
+def _lighting(condition: str, rng) -> tuple[list, list]:
+    """(lighting, people) of a condition, drawn from rng."""
+    b = lambda: float(rng.uniform(-180.0, 180.0))
+    walkers = lambda n: [Person.walking(bearing=b(), distance=float(rng.uniform(1.2, 2.5)),
+                                        speed=float(rng.choice([-1, 1]) * rng.uniform(10, 30)),
+                                        look=int(rng.integers(1 << 30))) for _ in range(n)]
+    if condition in ("same", "map"):
+        return [], []
+    if condition == "dimmed":
+        return [Dimming(gain=0.45, start=0.0)], []
+    if condition == "lamps":
+        return [Lamp(bearing=b(), on=0.0, gain=0.9), Lamp(bearing=b(), on=0.0, gain=0.9)], []
+    if condition == "drift":
+        return [Drift(gain=0.6, start=0.0, end=0.0, colour=(0.85, 1.0, 1.1))], []
+    if condition == "exposure":
+        return [ExposureJump(time=0.0, gain=1.6)], []
+    if condition == "shadows":
+        return [Patch(bearing=b(), speed=0.0, gain=-0.5, elevation=-5.0, size=(15.0, 25.0), start=0.0),
+                Patch(bearing=b(), speed=0.0, gain=0.7, elevation=-25.0, size=(8.0, 6.0), start=0.0)], []
+    if condition == "people":
+        return [], walkers(2)
+    if condition == "all":
+        return [Dimming(gain=0.6, start=0.0), Lamp(bearing=b(), on=0.0, gain=0.9),
+                Patch(bearing=b(), speed=0.0, gain=-0.5, elevation=-5.0, size=(15.0, 25.0), start=0.0)], walkers(2)
+    raise ValueError(f"unknown condition {condition!r}; choose one of {', '.join(CONDITIONS)}")
+
+
+def _noise_frame(condition: str, seed: int) -> int:
+    """The frame of a visit's simulation a run renders: its own sensor noise."""
+    return 0 if condition == "map" else 1 + (list(CONDITIONS).index(condition) * 7 + int(seed)) % (_FRAMES - 1)
+
+
+def _wrap(h: float) -> float:
+    return (h + 180.0) % 360.0 - 180.0
+
+
+class Route:
+    """The places of a route and the camera that sees them
+    (:meth:`generate` makes one)."""
+
+    def __init__(self, places: Sequence[Place], camera: Camera | None = None, seed: int = 0):
+        self.places = list(places)
+        self.camera = camera if camera is not None else Camera()
+        self.seed = int(seed)
+
+    @classmethod
+    def generate(cls, places: int = 48, seed: int = 0, camera: Camera | None = None,
+                 spacing: float = 1.0) -> "Route":
+        """About ``places`` stops, ``spacing`` metres apart, through rooms and
+        corridors alternately (room first), laid in a row along x."""
+        if int(places) < 1 or int(seed) < 0 or not spacing > 0:
+            raise ValueError(f"places must be >= 1, seed >= 0 and spacing > 0, got {places}, {seed}, {spacing}")
+        rng = np.random.default_rng([int(seed), 77])
+        out: list[Place] = []
+        x0 = 0.0
+        k = 0
+        while len(out) < places:
+            corridor = k % 2 == 1
+            if corridor:
+                room = Room(depth=float(rng.uniform(8.0, 12.0)), width=float(rng.uniform(1.8, 2.4)), ceiling=2.5)
+                ys = [0.0]
+            else:
+                room = Room(depth=float(rng.uniform(6.0, 9.0)), width=float(rng.uniform(5.0, 7.5)),
+                            ceiling=float(rng.uniform(2.6, 2.9)))
+                ys = [-spacing / 2, spacing / 2]
+            area = f"{'corridor' if corridor else 'room'}{k}"
+            area_seed = int(seed) * 1000 + k
+            xs = np.arange(-room.depth / 2 + 0.8, room.depth / 2 - 0.8 + 1e-9, spacing)
+            # a serpentine through the area: along x, back along the next y
+            n = 0
+            for j, y in enumerate(ys):
+                for x in (xs if j % 2 == 0 else xs[::-1]):
+                    if len(out) >= places:
+                        break
+                    r = replace(room, offset=(float(x), float(y)))
+                    out.append(Place(len(out), f"{area}/{n}", area, r, area_seed,
+                                     round(x0 + room.depth / 2 + float(x), 4), round(float(y), 4)))
+                    n += 1
+            x0 += room.depth
+            k += 1
+        return cls(out, camera, seed)
+
+    def front_end(self, width: int = 720, height: int = 128) -> OmniFrontEnd:
+        """The front end that unwarps the route's frames (heading 0 geometry)."""
+        return self.camera.front_end(width, height)
+
+    def render(self, visit: Visit, frame: int = 0, people: Sequence[Person] = (),
+               lighting: Sequence = ()) -> np.ndarray:
+        """The raw frame (BGR uint8) of ``visit`` (frame ``frame`` < 64 of its
+        simulation: the sensor noise)."""
+        cam = replace(self.camera, azimuth_offset=float(visit.heading))
+        sim = Simulation(camera=cam, people=people, lighting=lighting, frames=_FRAMES, fps=_FPS,
+                         seed=visit.place.seed, room=visit.place.room)
+        return sim.render(frame).image
+
+    def visits(self, condition: str = "map", seed: int = 0) -> list[tuple[Visit, list, list]]:
+        """Every place's visit under ``condition`` (``map``: heading 0,
+        constant light; otherwise a heading drawn uniformly in [-180, 180) per
+        place) with its (lighting, people), drawn from ``seed``."""
+        if condition != "map" and condition not in CONDITIONS:
+            raise ValueError(f"unknown condition {condition!r}; choose 'map' or one of {', '.join(CONDITIONS)}")
+        out = []
+        for p in self.places:
+            rng = np.random.default_rng([self.seed, int(seed), p.index, 5])
+            heading = 0.0 if condition == "map" else round(float(rng.uniform(-180.0, 180.0)), 3)
+            lighting, people = _lighting(condition, rng)
+            out.append((Visit(p, heading, condition), lighting, people))
+        return out
+
+    def run(self, condition: str = "map", seed: int = 0) -> Iterator[tuple[Visit, np.ndarray]]:
+        """(visit, raw frame) of every place under ``condition``, in route order."""
+        frame = _noise_frame(condition, seed)
+        for v, lighting, people in self.visits(condition, seed):
+            yield v, self.render(v, frame, people, lighting)
+
+    def place_visits(self, index: int, runs: Sequence[tuple[str, int]]) -> list[tuple[Visit, np.ndarray]]:
+        """(visit, raw frame) of place ``index`` in each run (condition,
+        seed): the same frames as :meth:`run`, but the place's room is built
+        once for all of them (the simulator keeps a few rooms only)."""
+        out = []
+        for condition, seed in runs:
+            v, lighting, people = self.visits(condition, seed)[index]
+            out.append((v, self.render(v, _noise_frame(condition, seed), people, lighting)))
+        return out
+
+    def write_run(self, condition: str, folder: str | os.PathLike, seed: int = 0) -> Path:
+        """The run as ``folder/frame_00000.png ...`` and ``folder/poses.csv``
+        (:data:`POSE_COLUMNS`); returns the CSV's path."""
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        rows = []
+        for i, (v, img) in enumerate(self.run(condition, seed)):
+            if not cv2.imwrite(str(out / f"frame_{i:05d}.png"), img):
+                raise OSError(f"cannot write {out / f'frame_{i:05d}.png'}")
+            rows.append({"frame": i, "label": v.place.label, "x": v.place.x, "y": v.place.y,
+                         "heading": v.heading, "condition": condition})
+        path = out / "poses.csv"
+        with open(path, "w", newline="") as f:
+            w = csv.DictWriter(f, POSE_COLUMNS)
+            w.writeheader()
+            w.writerows(rows)
+        return path
+
+    def __repr__(self) -> str:
+        areas = sorted({p.area for p in self.places}, key=lambda a: int(a.strip("abcdefghijklmnopqrstuvwxyz")))
+        return f"Route({len(self.places)} places in {len(areas)} areas, seed {self.seed})"
+
+
+def heading_error(estimate: float, truth: float) -> float:
+    """|estimate - truth| in degrees on the circle, in [0, 180]."""
+    return abs(_wrap(float(estimate) - float(truth)))
