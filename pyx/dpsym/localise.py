@@ -299,15 +299,18 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
 
 
 def _synthetic(rng, n: int, bands: int, W: int) -> np.ndarray:
-    """n smooth random descriptors (a few harmonics per band)."""
+    """n synthetic descriptors like the route's axes signatures: 20 to 60
+    spikes of random height per band, each 1 to 3 columns wide, over a small
+    smooth background."""
     x = np.arange(W)
-    h = np.arange(1, 25)[:, None]
     out = np.empty((n, bands, W))
     for i in range(n):
         for b in range(bands):
-            amp = rng.uniform(0.2, 1.0, (24, 1)) / h
-            ph = rng.uniform(0, 2 * np.pi, (24, 1))
-            out[i, b] = 10 + (amp * np.cos(2 * np.pi * h * x / W + ph)).sum(0)
+            d = np.zeros(W)
+            k = int(rng.integers(20, 61))
+            np.add.at(d, rng.integers(0, W, k), rng.uniform(10, 300, k))
+            d = d + np.roll(d, 1) * rng.uniform(0, 1) + np.roll(d, -1) * rng.uniform(0, 1)
+            out[i, b] = d + 20 * (1 + np.cos(2 * np.pi * x / W + rng.uniform(0, 2 * np.pi)))
     return out
 
 
@@ -329,7 +332,7 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
             for q in range(queries):
                 i = int(rng.integers(n))
                 d = np.roll(pool[p.bands][i], int(rng.integers(width)), axis=1)
-                d = d + rng.normal(0, 0.05, d.shape)
+                d = d + rng.normal(0, 5.0, d.shape)
                 t0 = time.perf_counter()
                 got = m.locate(d, 5)
                 ms.append((time.perf_counter() - t0) * 1e3)
@@ -368,7 +371,8 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
         L.append("")
     L += ["## Query time", "",
           f"ms per query (`locate`, k = 5; median over the route's queries, and of 50 queries against maps of "
-          f"synthetic descriptors of width {W}: smooth random signatures, the query a rolled noisy copy). "
+          f"synthetic descriptors of width {W}: 20 to 60 spikes per band like the axes signatures, the query a "
+          f"rolled copy with noise). "
           f"Correlation descriptors: the spectral bound ranks every place, the best `candidates` = 64 get the "
           f"full circular correlation. 'found': the rolled place ranked first.", "",
           "| descriptor | route map (" + str(results["places"]) + " places) | " +

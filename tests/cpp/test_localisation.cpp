@@ -13,6 +13,7 @@
 #include "test_util.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <complex>
 #include <cstdio>
 #include <string>
@@ -313,6 +314,36 @@ TEST(PlaceMap, CoarseRankingKeepsTheTrueMatchAndIsABound) {
         EXPECT_EQ(b[0].index, i);
         EXPECT_EQ(a[0].score, b[0].score);
         EXPECT_EQ(a[0].shift, b[0].shift);
+    }
+    // the coarse rows bound W times the correlation at every shift (spiky
+    // descriptors, most of their energy beyond the coefficients compared)
+    for (int W2 : {50, 64, 300}) {
+        for (int t = 0; t < 20; ++t) {
+            cv::Mat a(2, W2, CV_64F, cv::Scalar(0)), b(2, W2, CV_64F, cv::Scalar(0));
+            for (int j = 0; j < 30; ++j) {
+                a.at<double>(j % 2, rng.uniform(0, W2)) += rng.uniform(0.0, 5.0);
+                b.at<double>(j % 2, rng.uniform(0, W2)) += rng.uniform(0.0, 5.0);
+            }
+            const std::vector<double> c = refCorrelation(a, b);
+            const double best = *std::max_element(c.begin(), c.end());
+            const int L = dpsym::detail::coarseLength(W2);
+            std::vector<float> ra(2 * L), rb(2 * L);
+            for (int band = 0; band < 2; ++band) {
+                cv::Mat fa, fb, na(1, W2, CV_64F), nb(1, W2, CV_64F);
+                const auto an = refNormalise(a), bn = refNormalise(b);
+                for (int x = 0; x < W2; ++x) {
+                    na.at<double>(x) = an[band][x];
+                    nb.at<double>(x) = bn[band][x];
+                }
+                cv::dft(na, fa);
+                cv::dft(nb, fb);
+                dpsym::detail::coarseRow(fa.ptr<double>(), W2, ra.data() + band * L);
+                dpsym::detail::coarseRow(fb.ptr<double>(), W2, rb.data() + band * L);
+            }
+            double dot = 0;
+            for (int j = 0; j < 2 * L; ++j) dot += double(ra[j]) * rb[j];
+            EXPECT_GE(dot / W2 + 1e-5, best) << W2 << " " << t;
+        }
     }
     // fewer candidates than k: only the candidates come back
     auto few = PlaceMap::create(params(PlaceDescriptor::Axes, 1, 2));

@@ -76,20 +76,39 @@ inline cv::Mat normalisedDescriptor(const cv::Mat& d) {
     return out;
 }
 
-// Weighted magnitudes of a CCS-packed row spectrum (k = 0 .. W/2): sqrt(2)
-// for the coefficients that stand for a conjugate pair, so that the dot
-// product of two such rows is sum over all k of |A_k| |B_k|.
-inline void ccsMagnitudes(const double* ccs, int W, float* out) {
-    const int half = W / 2;
+// The coarse ranking compares the magnitudes of the coefficients 0..F
+// (F = min(W/2, kCoarseCoefficients)) and bounds the rest by their norms.
+constexpr int kCoarseCoefficients = 32;
+
+inline int coarseCoefficients(int W) { return std::min(W / 2, kCoarseCoefficients); }
+inline int coarseLength(int W) { return coarseCoefficients(W) + 2; }  // per band: F+1 magnitudes, 1 tail norm
+
+// One band's coarse row from its CCS-packed spectrum: w_k |A_k| for k = 0..F
+// with w_k = sqrt(2) for the coefficients that stand for a conjugate pair
+// (1 for k = 0 and k = W/2), then sqrt(sum over k > F of w_k^2 |A_k|^2). The
+// dot product of two such rows is sum_{k<=F} w_k^2 |A_k||B_k| plus the
+// product of the tail norms, which is >= the tail's sum of w_k^2 |A_k||B_k|
+// (Cauchy-Schwarz): a bound of W times the correlation at every shift.
+inline void coarseRow(const double* ccs, int W, float* out) {
+    const int half = W / 2, F = coarseCoefficients(W);
     const double root2 = std::sqrt(2.0);
-    out[0] = static_cast<float>(std::abs(ccs[0]));
-    for (int k = 1; k <= half; ++k) {
-        if (2 * k == W) {
-            out[k] = static_cast<float>(std::abs(ccs[W - 1]));
+    double tail = 0;
+    for (int k = 0; k <= half; ++k) {
+        double m;
+        if (k == 0) {
+            m = std::abs(ccs[0]);
+        } else if (2 * k == W) {
+            m = std::abs(ccs[W - 1]);
         } else {
-            out[k] = static_cast<float>(root2 * std::hypot(ccs[2 * k - 1], ccs[2 * k]));
+            m = root2 * std::hypot(ccs[2 * k - 1], ccs[2 * k]);
+        }
+        if (k <= F) {
+            out[k] = static_cast<float>(m);
+        } else {
+            tail += rounded(m * m);
         }
     }
+    out[F + 1] = static_cast<float>(std::sqrt(tail));
 }
 
 struct RankedPlace {
@@ -138,8 +157,9 @@ public:
             cv::Mat spec;
             cv::dft(normalisedDescriptor(d), spec, cv::DFT_ROWS);  // CCS-packed
             spectra_.push_back(spec);
-            cv::Mat mags(1, p_.bands * (W / 2 + 1), CV_32F);
-            for (int b = 0; b < p_.bands; ++b) ccsMagnitudes(spec.ptr<double>(b), W, mags.ptr<float>() + b * (W / 2 + 1));
+            const int L = coarseLength(W);
+            cv::Mat mags(1, p_.bands * L, CV_32F);
+            for (int b = 0; b < p_.bands; ++b) coarseRow(spec.ptr<double>(b), W, mags.ptr<float>() + b * L);
             coarse_.push_back(mags);
         }
         labels_.push_back(label);
@@ -159,10 +179,10 @@ public:
             std::vector<int> cand(N);
             std::iota(cand.begin(), cand.end(), 0);
             if (p_.candidates > 0 && p_.candidates < N) {
-                // coarse: the bound sum_k |Q_k| |M_k| / W >= the correlation at every shift
-                cv::Mat qm(1, p_.bands * (W_ / 2 + 1), CV_32F), bound;
-                for (int b = 0; b < p_.bands; ++b)
-                    ccsMagnitudes(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * (W_ / 2 + 1));
+                // coarse: a bound of W times the correlation at every shift (coarseRow)
+                const int L = coarseLength(W_);
+                cv::Mat qm(1, p_.bands * L, CV_32F), bound;
+                for (int b = 0; b < p_.bands; ++b) coarseRow(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * L);
                 cv::gemm(coarse_, qm, 1.0, cv::noArray(), 0.0, bound, cv::GEMM_2_T);
                 const float* pb = bound.ptr<float>();
                 std::partial_sort(cand.begin(), cand.begin() + p_.candidates, cand.end(), [&](int a, int b) {
@@ -330,7 +350,7 @@ private:
     int W_ = 0;
     cv::Mat raw_;        // (N*B) x W: the descriptors as added
     cv::Mat spectra_;    // (N*B) x W: CCS spectra of the normalised descriptors (correlation)
-    cv::Mat coarse_;     // N x B*(W/2+1) CV_32F: their weighted magnitudes (correlation)
+    cv::Mat coarse_;     // N x B*(F+2) CV_32F: their coarse rows (correlation)
     cv::Mat coarse64_;   // N x B*K: DFT magnitudes (fourier)
     cv::Mat first_;      // N x 2B: the first harmonic per band (fourier)
     std::vector<std::string> labels_;
