@@ -76,6 +76,13 @@ demo: python
 evaluate: python
 	$(VENV)/bin/dpsym evaluate --output docs/EVALUATION.md --plot docs/img/evaluation.png
 
+# The localisation evaluation (dpsym map evaluate): a simulated route, every
+# place descriptor under every revisit condition, query times against maps
+# of 100 and 10,000 places; writes docs/LOCALISATION.md.
+.PHONY: evaluate-localisation
+evaluate-localisation: python
+	$(VENV)/bin/dpsym map evaluate --output docs/LOCALISATION.md
+
 # Benchmarks (bench/run.py): DPS kernels and threads, the pipeline and its
 # peers; prints the tables and writes docs/BENCHMARKS.md. The benchmark-only
 # packages go into .venv (imgsym without its dependencies: it pins

@@ -384,7 +384,64 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
         L.append(f"| {n} | {route_ms:.2f} | " + " | ".join(cells) + " |")
     L += ["", f"Rendering and describing the route ({results['places']} places x {len(conds) + 1} runs): "
           f"{results['render_s']:.0f} s.", ""]
+    L += _targets(results, timing)
     return "\n".join(L)
+
+
+def _targets(results: dict, timing: dict) -> list[str]:
+    """The issue's targets, checked against these numbers (the text follows them)."""
+    M, conds, W = results["metrics"], results["conditions"], results["width"]
+    column = 360.0 / W
+    lighting = [c for c in conds if c not in ("same", "people")]
+    sym = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] in ("axes", "symmetry")]
+    means = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "column_means"}
+    fourier = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "fourier"}
+    bands = {n: kw["bands"] for n, kw in EVAL_DESCRIPTORS}
+    r1 = lambda c, n: M[(c, n)]["recall1"]
+    pct = lambda v: f"{v:.0%}"
+    L = ["## Targets", ""]
+    if lighting:
+        # the strongest changes: those where column means of one band do worst
+        strongest = sorted(lighting, key=lambda c: r1(c, means[1]))[:2]
+        L.append(f"- Recall@1 >= 95 % under every lighting change ({', '.join(lighting)}):")
+        for n in sym:
+            worst = min(lighting, key=lambda c: r1(c, n))
+            ok = r1(worst, n) >= 0.95
+            L.append(f"  {n}: {'met' if ok else 'not met'} (lowest {pct(r1(worst, n))}, {worst}).")
+        L.append(f"- At least 20 points above grey-level column means of the same bands under the strongest "
+                 f"changes ({', '.join(strongest)}, where column means do worst):")
+        for n in sym:
+            gaps = [r1(c, n) - r1(c, means[bands[n]]) for c in strongest]
+            L.append(f"  {n}: {'met' if min(gaps) >= 0.2 else 'not met'} ("
+                     + ", ".join(f"{c} {pct(r1(c, n))} vs {pct(r1(c, means[bands[n]]))}" for c in strongest) + ").")
+    hm = lambda n: [M[(c, n)]["heading_median"] for c in conds if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
+    worst_h = {n: max(hm(n), default=float("nan")) for n in sym}
+    L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition: "
+             + "; ".join(f"{n} {'met' if v <= column else 'not met'} (largest {v:.2f})" if v == v
+                         else f"{n} not met (no place found)" for n, v in worst_h.items())
+             + ".")
+    big = max(k[1] for k in timing)
+    slow = max(timing[(n, big)]["ms"] for n, _ in EVAL_DESCRIPTORS)
+    L.append(f"- A query against {big} places in under 10 ms: {'met' if slow < 10 else 'not met'} for every "
+             f"descriptor (the slowest median {slow:.2f} ms).")
+    L += ["", "Where the Fourier signature wins or ties (recall@1 at least that of every symmetry descriptor of the "
+          "same bands):"]
+    wins = []
+    for b, fn in fourier.items():
+        same = [n for n in sym if bands[n] == b]
+        for c in conds:
+            if all(r1(c, fn) >= r1(c, n) for n in same):
+                wins.append(f"{fn} under {c} ({pct(r1(c, fn))} vs " + ", ".join(f"{n} {pct(r1(c, n))}" for n in same)
+                            + ")")
+    L += [f"- {w}" for w in wins] or ["- nowhere"]
+    fh = [v for n in fourier.values() for v in hm(n)]
+    sh = [v for n in sym for v in hm(n)]
+    if fh and sh:
+        L += ["", f"It is cheaper to query (no correlation: K magnitudes per band). Its heading, from the phase of the "
+              f"first harmonic, has a median error of {min(fh):.2f} to {max(fh):.2f} degrees over the conditions, "
+              f"the symmetry descriptors' {min(sh):.2f} to {max(sh):.2f} degrees (circular correlation)."]
+    L.append("")
+    return L
 
 
 # ------------------------------------------------------------------ the command line (dpsym map ...)

@@ -19,8 +19,12 @@ target_link_libraries(motion_cmake PRIVATE dpsym::dpsym)
 add_executable(tracker_cmake tracker.cpp)
 target_link_libraries(tracker_cmake PRIVATE dpsym::dpsym)
 
+add_executable(localisation_cmake localisation.cpp)
+target_link_libraries(localisation_cmake PRIVATE dpsym::dpsym)
+
 enable_testing()
 add_test(NAME worked_example_cmake COMMAND consumer_cmake)
 add_test(NAME motion_from_raw_frames_cmake COMMAND motion_cmake)
 add_test(NAME bearing_tracker_cmake COMMAND tracker_cmake)
+add_test(NAME place_map_cmake COMMAND localisation_cmake)
 add_test(NAME worked_example_pkgconfig COMMAND consumer_pkgconfig)
