@@ -500,7 +500,7 @@ def cmd_map_build(a) -> int:
             annotations.append(read_poses(p))
         except (OSError, ValueError) as e:
             raise UsageError(f"--{'poses' if a.poses else 'labels'} {p}: {e}")
-    total = 0
+    total: Optional[int] = 0
     for path in a.inputs:
         with open_frames(path, limit=a.limit) as src:  # every input opens before any work starts
             total = total + src.count if (src.count is not None and total is not None) else None
@@ -516,7 +516,7 @@ def cmd_map_build(a) -> int:
     m.save(a.output)
     if not a.quiet:
         how = f"Dask at {a.scheduler}" if a.scheduler else f"{min(jobs, len(specs))} process(es)"
-        print(f"map build: {len(m)} places of width {m.width} from {len(specs)} recording(s) ({how}, "
+        print(f"map build: {len(m.labels)} places of width {m.width} from {len(specs)} recording(s) ({how}, "
               f"{time.perf_counter() - t0:.1f} s) -> {a.output}", file=sys.stderr)
     return 0
 
