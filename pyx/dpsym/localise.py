@@ -621,7 +621,11 @@ def add_map_parser(sub, params_options, front_end_options, common) -> None:
                                    "evaluate on simulated routes",
                        description="Localisation by place descriptors of the panoramas (docs/localisation.md).")
     msub = p.add_subparsers(dest="map_command", metavar="MAP_COMMAND", parser_class=sub._parser_class)
-    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])  # `dpsym map` alone: usage
+    def usage(a) -> int:  # `dpsym map` alone, as `dpsym` alone
+        import sys
+        p.print_help(sys.stderr)
+        return 2
+    p.set_defaults(func=usage)
 
     def desc_options(q, defaults: bool):
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))

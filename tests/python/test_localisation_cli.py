@@ -154,6 +154,8 @@ def test_dask_cluster_gives_the_same_map(route_dir, tmp_path):
 
 def test_usage_errors(route_dir, tmp_path):
     d, _ = route_dir
+    p = run("map")
+    assert p.returncode == 2 and "build" in p.stderr and p.stdout == ""
     assert_usage(run("map", "build", d / "map", d / "map2", "--poses", d / "map" / "poses.csv", "-o",
                      tmp_path / "m.yml"), "--poses is given 1 time(s) for 2 input(s)")
     assert_usage(run("map", "build", d / "map", "--every", "0", "-o", tmp_path / "m.yml"), "--every")
