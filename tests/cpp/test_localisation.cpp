@@ -426,7 +426,8 @@ TEST(PlaceMap, LoadRefusesOtherFiles) {
     writeText(path,
               "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 1\n"
               "localisation:\n  descriptor: sift\nplaces:\n  count: 0\n  width: 0\n  labels: []\n");
-    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"descriptor", "sift"}, "descriptor");
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {path.c_str(), "descriptor", "sift"},
+                  "descriptor");
     writeText(path,
               "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 1\n"
               "localisation:\n  descriptor: axes\nplaces:\n  count: 2\n  width: 4\n  labels: [a]\n");

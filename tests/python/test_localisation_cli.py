@@ -203,3 +203,9 @@ def test_evaluation_report_on_a_tiny_route():
     for section in ("## Recall@1", "## Recall@5", "## Median heading error", "## Query time", "## Targets"):
         assert section in text
     assert text.count("| dimmed |") == 4
+
+
+@pytest.mark.parametrize("cmd", ["build", "locate", "evaluate"])
+def test_map_subcommands_have_help(cmd):
+    p = run("map", cmd, "--help")
+    assert p.returncode == 0 and p.stdout.startswith("usage: dpsym map " + cmd), p.stdout + p.stderr

@@ -398,8 +398,12 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
                    path.c_str(), format.isInt() ? std::to_string(static_cast<int>(format)).c_str() : "(absent)",
                    detail::kPlaceMapFormat);
     LocalisationParams p;
-    p.read(detail::paramsNode<LocalisationParams>(fs, path));
-    p.validate();
+    try {
+        p.read(detail::paramsNode<LocalisationParams>(fs, path));
+        p.validate();
+    } catch (const cv::Exception& e) {  // say which file
+        DPSYM_FAIL(e.code, "%s: %s", path.c_str(), e.err.c_str());
+    }
     cv::Ptr<PlaceMap> map = create(p);
     const cv::FileNode places = root["places"];
     if (!places.isMap()) DPSYM_FAIL(cv::Error::StsParseError, "%s has no 'places' node", path.c_str());
@@ -420,7 +424,11 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
         const double* q = poses.ptr<double>(i);
         std::optional<PlacePose> pose;
         if (q[0] != 0) pose = PlacePose{q[1], q[2], q[3]};
-        map->add(desc.rowRange(i * p.bands, (i + 1) * p.bands), static_cast<std::string>(labels[i]), pose);
+        try {
+            map->add(desc.rowRange(i * p.bands, (i + 1) * p.bands), static_cast<std::string>(labels[i]), pose);
+        } catch (const cv::Exception& e) {
+            DPSYM_FAIL(e.code, "%s, place %d: %s", path.c_str(), i, e.err.c_str());
+        }
     }
     return map;
 }
