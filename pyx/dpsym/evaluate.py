@@ -469,6 +469,7 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
              f"{platform.python_implementation()} {platform.python_version()}, in {seconds:.0f} s"
              + (f" ({load})" if load else "") + ". "
              "Percentages over the scored frames (the first 3 frames train every method and are not scored).",
+             "", "Localisation by place maps (recall, heading error, query times): [LOCALISATION.md](LOCALISATION.md).",
              "", "Methods:", ""]
     table = _methods(32, 4, 3, 32)
     lines += [f"- `{m}`: {table[m].label}" for m in seen]
