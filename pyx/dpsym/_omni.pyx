@@ -426,7 +426,11 @@ class PreprocessParams(Params):
     """Pre-processing of raw frames, the paper's steps in its order, each
     switchable: ``grayscale`` (BGR -> grey first), ``extract_region`` (0 outside
     the mirror region), ``median`` with aperture ``median_ksize`` (odd, 3..255),
-    ``equalize`` (histogram equalisation computed over the mirror region only).
+    ``equalize`` (histogram equalisation computed over the mirror region only):
+    ``equalization="global"`` (the paper, one histogram) or ``"clahe"``
+    (cv2.createCLAHE with ``clahe_clip`` > 0 and a ``clahe_tiles`` x
+    ``clahe_tiles`` grid on the region's bounding box, the outside set to the
+    region's mean first; see docs/omnidirectional.md).
     """
     _type = "PreprocessParams"
 

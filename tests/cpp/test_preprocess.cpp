@@ -10,6 +10,7 @@
 
 #include <dpsym/preprocess.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -379,6 +380,146 @@ TEST(EstimateMirrorRegion, FailsClearly) {
   expectCvError([&] { dpsym::estimateMirrorRegion(cv::Mat(8, 8, CV_8UC1, cv::Scalar(0))); }, cv::Error::StsBadSize,
                 "too small");
   expectCvError([&] { dpsym::estimateMirrorRegion(flat, 100, 50); }, cv::Error::StsBadArg, "max_radius");
+}
+
+// ------------------------------------------------------------ CLAHE and the noise estimate
+
+// claheMasked from its definition: the mask's bounding box (plain loops), the
+// pixels of the box outside the mask set to the rounded mean of those inside,
+// cv::createCLAHE on the box, the result copied into the mask.
+cv::Mat refClahe(const cv::Mat& src, const cv::Mat& mask, double clip, int tiles) {
+  int x0 = src.cols, y0 = src.rows, x1 = -1, y1 = -1;
+  double sum = 0, n = 0;
+  for (int y = 0; y < src.rows; ++y)
+    for (int x = 0; x < src.cols; ++x)
+      if (mask.at<uchar>(y, x)) {
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        sum += src.at<uchar>(y, x);
+        n += 1;
+      }
+  cv::Mat out = src.clone();
+  if (n == 0) return out;
+  const int fill = static_cast<int>(std::floor(sum / n + 0.5));
+  cv::Mat box(y1 - y0 + 1, x1 - x0 + 1, CV_8UC1);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      box.at<uchar>(y - y0, x - x0) = mask.at<uchar>(y, x) ? src.at<uchar>(y, x) : static_cast<uchar>(fill);
+  cv::Mat eq;
+  cv::createCLAHE(clip, cv::Size(tiles, tiles))->apply(box, eq);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      if (mask.at<uchar>(y, x)) out.at<uchar>(y, x) = eq.at<uchar>(y - y0, x - x0);
+  return out;
+}
+
+TEST(Preprocess, ClaheIsOpenCVsOnTheRegionsBox) {
+  cv::RNG rng(12);
+  const cv::Mat img = skewedImage(cv::Size(120, 100), rng);
+  const MirrorRegion region = makeRegion(70, 45, 8, 38);
+  const cv::Mat mask = region.mask(img.size());
+  for (double clip : {1.0, 2.0, 4.0})
+    for (int tiles : {1, 4, 8}) {
+      cv::Mat out;
+      dpsym::claheMasked(img, mask, out, clip, tiles);
+      EXPECT_EQ(cv::norm(out, refClahe(img, mask, clip, tiles), cv::NORM_INF), 0.0) << clip << " " << tiles;
+      cv::Mat whole, expected;
+      dpsym::claheMasked(img, cv::noArray(), whole, clip, tiles);
+      cv::createCLAHE(clip, cv::Size(tiles, tiles))->apply(img, expected);
+      EXPECT_EQ(cv::norm(whole, expected, cv::NORM_INF), 0.0);
+    }
+  // the outside does not change the result, and stays as it was
+  cv::Mat other = img.clone(), a, b;
+  other.setTo(cv::Scalar(250), ~mask);
+  dpsym::claheMasked(img, mask, a);
+  dpsym::claheMasked(other, mask, b);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF, mask), 0.0);
+  EXPECT_EQ(cv::norm(b, other, cv::NORM_INF, ~mask), 0.0);
+  // an empty region leaves the image as it is
+  cv::Mat none;
+  dpsym::claheMasked(img, cv::Mat::zeros(img.size(), CV_8UC1), none);
+  EXPECT_EQ(cv::norm(none, img, cv::NORM_INF), 0.0);
+}
+
+TEST(Preprocess, EqualizationChoiceInTheFrameSteps) {
+  cv::RNG rng(13);
+  const cv::Mat img = skewedImage(cv::Size(120, 100), rng);
+  const MirrorRegion region = makeRegion(60, 50, 5, 40);
+  const cv::Mat mask = region.mask(img.size());
+  PreprocessParams p = makeParams(true, true, true, 3, true);
+  p.equalization = dpsym::Equalization::Clahe;
+  p.claheClip = 3.0;
+  p.claheTiles = 4;
+  cv::Mat out, inside(img.size(), CV_8UC1, cv::Scalar(0)), med;
+  dpsym::preprocessFrame(img, out, p, region);
+  img.copyTo(inside, mask);
+  cv::medianBlur(inside, med, 3);
+  med.setTo(cv::Scalar(0), ~mask);
+  EXPECT_EQ(cv::norm(out, refClahe(med, mask, 3.0, 4), cv::NORM_INF), 0.0);
+  // global stays the paper's equalisation
+  p.equalization = dpsym::Equalization::Global;
+  dpsym::preprocessFrame(img, out, p, region);
+  EXPECT_EQ(cv::norm(out, refEqualize(med, mask), cv::NORM_INF), 0.0);
+  // a file without the new keys (written before them) keeps global
+  cv::FileStorage fs("%YAML:1.0\n---\npreprocess: { equalize: 1, median_ksize: 5 }\n",
+                     cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  PreprocessParams q;
+  q.equalization = dpsym::Equalization::Global;
+  q.read(fs["preprocess"]);
+  EXPECT_EQ(q.equalization, dpsym::Equalization::Global);
+  EXPECT_EQ(q.medianKsize, 5);
+  cv::FileStorage fs2("%YAML:1.0\n---\npreprocess: { equalization: clahe, clahe_clip: 1.5, clahe_tiles: 3 }\n",
+                      cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  q.read(fs2["preprocess"]);
+  EXPECT_EQ(q.equalization, dpsym::Equalization::Clahe);
+  EXPECT_EQ(q.claheClip, 1.5);
+  EXPECT_EQ(q.claheTiles, 3);
+  q.claheClip = 0;
+  expectCvError([&] { q.validate(); }, {cv::Error::StsBadArg, cv::Error::StsOutOfRange}, {"clahe_clip"}, "clip 0");
+  q.claheClip = 2;
+  q.claheTiles = 0;
+  expectCvError([&] { q.validate(); }, {cv::Error::StsBadArg, cv::Error::StsOutOfRange}, {"clahe_tiles"}, "tiles 0");
+  expectCvError([&] { dpsym::claheMasked(img, mask, out, -1.0, 8); }, cv::Error::StsOutOfRange, "clahe_clip");
+}
+
+// The noise estimate from its definition: the sorted absolute neighbour
+// differences, element (n-1)/2, over 0.6745 sqrt(2).
+double refNoise(const cv::Mat& img) {
+  std::vector<double> d;
+  const int cn = img.channels();
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x + 1 < img.cols; ++x)
+      for (int c = 0; c < cn; ++c) {
+        double a, b;
+        if (img.depth() == CV_8U) {
+          a = img.ptr<uchar>(y)[x * cn + c], b = img.ptr<uchar>(y)[(x + 1) * cn + c];
+        } else if (img.depth() == CV_16U) {
+          a = img.ptr<ushort>(y)[x * cn + c], b = img.ptr<ushort>(y)[(x + 1) * cn + c];
+        } else {
+          a = img.ptr<float>(y)[x * cn + c], b = img.ptr<float>(y)[(x + 1) * cn + c];
+        }
+        d.push_back(std::abs(b - a));
+      }
+  std::sort(d.begin(), d.end());
+  return d[(d.size() - 1) / 2] / (0.6745 * std::sqrt(2.0));
+}
+
+TEST(EstimateNoise, IsTheScaledMedianOfNeighbourDifferences) {
+  cv::RNG rng(14);
+  for (int type : {CV_8UC1, CV_8UC3, CV_16UC1, CV_32FC1})
+    for (int i = 0; i < 4; ++i) {
+      cv::Mat img(rng.uniform(1, 9), rng.uniform(2, 30), type);
+      rng.fill(img, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(i == 0 ? 2 : 200));
+      EXPECT_EQ(dpsym::estimateNoise(img), refNoise(img)) << type << " " << i;
+    }
+  // Gaussian noise of sigma 6 on a smooth ramp with a few edges: about 6
+  cv::Mat f(120, 400, CV_32FC1);
+  for (int y = 0; y < f.rows; ++y)
+    for (int x = 0; x < f.cols; ++x) f.at<float>(y, x) = static_cast<float>(0.2 * x + (x % 50 == 0 ? 80 : 0));
+  cv::Mat noise(f.size(), CV_32FC1);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 6);
+  EXPECT_NEAR(dpsym::estimateNoise(f + noise), 6.0, 0.4);
+  expectCvError([&] { dpsym::estimateNoise(cv::Mat(5, 1, CV_8UC1)); }, cv::Error::StsBadSize, "2 columns");
+  expectCvError([&] { dpsym::estimateNoise(cv::Mat(5, 5, CV_64FC1)); }, cv::Error::StsUnsupportedFormat, "CV_8U");
 }
 
 }  // namespace

@@ -76,7 +76,10 @@ inline void preprocessMasked(const cv::Mat& img, cv::OutputArray dst, const Prep
     }
     if (params.equalize) {
         cv::Mat out;
-        equalizeHistMasked(cur, mask, out);
+        if (params.equalization == Equalization::Clahe)
+            claheMasked(cur, mask, out, params.claheClip, params.claheTiles);
+        else
+            equalizeHistMasked(cur, mask, out);
         cur = out;
     }
     if (cur.data == img.data) cur = cur.clone();  // every step off: still a copy
@@ -176,6 +179,78 @@ inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::Outp
     cv::Mat out = img.clone();
     eq.copyTo(out, m);
     out.copyTo(dst);
+}
+
+inline void claheMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray dst, double clip, int tiles) {
+    const cv::Mat img = src.getMat();
+    detail::check8UImage(img, "src");
+    const cv::Mat m = mask.getMat();
+    if (!m.empty()) {
+        if (m.type() != CV_8UC1)
+            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "mask has type %s: expected CV_8UC1",
+                       cv::typeToString(m.type()).c_str());
+        if (m.size() != img.size())
+            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "mask is %dx%d but src is %dx%d", m.cols, m.rows, img.cols,
+                       img.rows);
+    }
+    if (!(clip > 0) || !std::isfinite(clip))
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_clip must be a finite number > 0, got %g", clip);
+    if (tiles < 1 || tiles > 64) DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_tiles must be in [1, 64], got %d", tiles);
+    if (img.channels() == 3) {
+        cv::Mat ycc, planes[3];
+        cv::cvtColor(img, ycc, cv::COLOR_BGR2YCrCb);
+        cv::split(ycc, planes);
+        claheMasked(planes[0], m, planes[0], clip, tiles);
+        cv::merge(planes, 3, ycc);
+        cv::Mat eq;
+        cv::cvtColor(ycc, eq, cv::COLOR_YCrCb2BGR);
+        cv::Mat out = img.clone();
+        eq.copyTo(out, m.empty() ? cv::Mat(img.size(), CV_8UC1, cv::Scalar(255)) : m);
+        out.copyTo(dst);
+        return;
+    }
+    const cv::Rect box = m.empty() ? cv::Rect(0, 0, img.cols, img.rows) : cv::boundingRect(m);
+    if (box.empty()) {  // nothing inside: nothing to equalise
+        img.copyTo(dst);
+        return;
+    }
+    cv::Mat crop = img(box).clone();
+    if (!m.empty()) {
+        const cv::Mat inside = m(box);
+        const double mean = cv::mean(crop, inside)[0];
+        crop.setTo(cv::Scalar(std::floor(mean + 0.5)), inside == 0);
+    }
+    cv::Mat eq;
+    cv::createCLAHE(clip, cv::Size(tiles, tiles))->apply(crop, eq);
+    cv::Mat out = img.clone();
+    if (m.empty())
+        eq.copyTo(out);
+    else
+        eq.copyTo(out(box), m(box));
+    out.copyTo(dst);
+}
+
+inline double estimateNoise(cv::InputArray image) {
+    const cv::Mat img = image.getMat();
+    detail::checkImage(img, "image");
+    if (img.depth() != CV_8U && img.depth() != CV_16U && img.depth() != CV_32F)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "image has type %s: expected CV_8U, CV_16U or CV_32F",
+                   cv::typeToString(img.type()).c_str());
+    if (img.cols < 2)
+        DPSYM_FAIL(cv::Error::StsBadSize, "image is %dx%d: the noise estimate needs at least 2 columns", img.cols,
+                   img.rows);
+    cv::Mat f;
+    img.convertTo(f, CV_64F);  // exact for every accepted depth
+    const int cn = f.channels();
+    std::vector<double> d;
+    d.reserve(static_cast<size_t>(f.rows) * (f.cols - 1) * cn);
+    for (int y = 0; y < f.rows; ++y) {
+        const double* p = f.ptr<double>(y);
+        for (int i = 0; i < (f.cols - 1) * cn; ++i) d.push_back(std::abs(p[i + cn] - p[i]));
+    }
+    const size_t k = (d.size() - 1) / 2;
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    return d[k] / (0.6745 * std::sqrt(2.0));
 }
 
 inline void preprocessFrame(cv::InputArray src, cv::OutputArray dst, const PreprocessParams& params,
