@@ -22,8 +22,10 @@
 #ifndef DPSYM_PIPELINE_HPP
 #define DPSYM_PIPELINE_HPP
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,12 +37,65 @@
 #include "detail/names.hpp"
 #include "frontend.hpp"
 #include "hysteresis.hpp"
+#include "preprocess.hpp"
 #include "signature.hpp"
 #include "symmetry.hpp"
 #include "tracking.hpp"
 
 namespace dpsym {
 
+// Which signature the pipeline gives (docs/signatures.md, "Soft signatures").
+// Axes: the paper's column sums of the hysteresis output H. Symmetry: the
+// column sums of the dense symmetry image S. SymmetryAbove: the column sums
+// of max(S - level, 0).
+enum class SignatureKind { Axes, Symmetry, SymmetryAbove };
+
+namespace detail {
+inline constexpr std::pair<SignatureKind, const char*> kSignatureKindNames[] = {
+    {SignatureKind::Axes, "axes"}, {SignatureKind::Symmetry, "symmetry"}, {SignatureKind::SymmetryAbove, "symmetry_above"}};
+}  // namespace detail
+
+// The signature of the pipeline (node "signature"); the default is the paper's.
+struct SignatureParams {
+    SignatureKind kind = SignatureKind::Axes;
+    double level = 0.0;
+
+    static constexpr const char* kTypeName = "SignatureParams";
+    static constexpr const char* kNodeName = "signature";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.kind, "kind", detail::kSignatureKindNames,
+          "axes: column sums of H (the paper); symmetry: column sums of S; symmetry_above: column sums of "
+          "max(S - level, 0)");
+        v(s.level, "level", accept::finite(), "symmetry_above: the level subtracted from S (in S's units)");
+    }
+    void validate() const { validateFields(*this); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
+};
+
+// A DPS threshold relative to the frame's noise (node "noise_threshold"):
+// with factor k > 0 every panorama is thresholded at
+// T = max(k * estimateNoise(panorama), minimum) instead of symmetry.threshold;
+// k = 0 (the default) keeps symmetry.threshold.
+struct NoiseThresholdParams {
+    double factor = 0.0;
+    double minimum = 1.0;
+
+    static constexpr const char* kTypeName = "NoiseThresholdParams";
+    static constexpr const char* kNodeName = "noise_threshold";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.factor, "factor", accept::atLeast(0),
+          "k: DPS threshold T = max(k * sigma, minimum), sigma the panorama's noise estimate; 0: symmetry.threshold");
+        v(s.minimum, "minimum", accept::above(0), "the least T under factor > 0 (a noiseless or flat panorama)");
+    }
+    void validate() const { validateFields(*this); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
+};
 
 // The parameters of every stage from a panorama to its signature. The DPS
 // border defaults to wrap here (a 360-degree panorama), and the axes and
@@ -49,6 +104,8 @@ struct PipelineParams {
     SymmetryParams symmetry;
     AxesParams axes;
     HysteresisParams hysteresis;
+    SignatureParams signature;
+    NoiseThresholdParams noiseThreshold;
 
     PipelineParams() { symmetry.border = Border::Wrap; }
 
@@ -60,6 +117,8 @@ struct PipelineParams {
         v(s.symmetry, "symmetry", "DPS (border wrap by default: a 360-degree panorama)");
         v(s.axes, "axes", "the axes: row maxima of S");
         v(s.hysteresis, "hysteresis", "the hysteresis threshold of the axes");
+        v(s.signature, "signature", "which signature: the paper's axes (default) or a soft one of S");
+        v(s.noiseThreshold, "noise_threshold", "a DPS threshold relative to the panorama's noise (default off)");
     }
 
     void validate() const {
@@ -81,23 +140,62 @@ struct PipelineParams {
     void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
+// The DPS threshold the pipeline uses on `panorama`: symmetry.threshold, or
+// under noise_threshold.factor > 0, max(factor * estimateNoise(panorama),
+// minimum); `noise` (when given) receives the estimate, NaN when it is off.
+inline double pipelineThreshold(cv::InputArray panorama, const PipelineParams& params, double* noise = nullptr) {
+    double sigma = std::numeric_limits<double>::quiet_NaN(), T = params.symmetry.threshold;
+    if (params.noiseThreshold.factor > 0) {
+        sigma = estimateNoise(panorama);
+        T = std::max(params.noiseThreshold.factor * sigma, params.noiseThreshold.minimum);
+    }
+    if (noise) *noise = sigma;
+    return T;
+}
+
+// What the pipeline reports beside its images: the panorama's noise estimate
+// (NaN unless noise_threshold.factor > 0) and the DPS threshold used.
+struct PipelineStats {
+    double noise = std::numeric_limits<double>::quiet_NaN();
+    double threshold = 0.0;
+};
+
 // One-shot: the signature of a panorama, and optionally the symmetry image S
 // (CV_16U), the axes image N (CV_16U) and the hysteresis output H (CV_16U, or
 // CV_8U 255 when binary). The panorama is what computeSymmetry accepts
-// (normally CV_8UC1 or CV_8UC3).
+// (normally CV_8UC1 or CV_8UC3). The signature is params.signature's kind; N
+// and H are computed for the soft kinds only when asked for. `stats` (when
+// given) receives the noise estimate and the threshold used.
 inline void panoramaSignature(cv::InputArray panorama, cv::OutputArray signature, const PipelineParams& params,
                               cv::OutputArray symmetry = cv::noArray(), cv::OutputArray axes = cv::noArray(),
-                              cv::OutputArray hysteresisImage = cv::noArray()) {
+                              cv::OutputArray hysteresisImage = cv::noArray(), PipelineStats* stats = nullptr) {
     params.validate();
+    PipelineStats st;
+    const cv::Mat pano = panorama.getMat();
+    st.threshold = pipelineThreshold(pano, params, &st.noise);
     cv::Mat S, N, H;
-    computeSymmetry(panorama, S, params.symmetry);
-    rowMaxima(S, N, params.axes.radius, params.axesBorder());
-    hysteresis(N, H, params.hysteresis.low, params.hysteresis.high, params.hysteresisBorder(),
-               params.hysteresis.binary);
-    computeSignature(H, signature);
+    if (params.noiseThreshold.factor > 0) {
+        SymmetryParams sp = params.symmetry;
+        sp.threshold = st.threshold;
+        computeSymmetry(pano, S, sp);
+    } else {
+        computeSymmetry(pano, S, params.symmetry);
+    }
+    const bool axesSignature = params.signature.kind == SignatureKind::Axes;
+    if (axesSignature || axes.needed() || hysteresisImage.needed()) {
+        rowMaxima(S, N, params.axes.radius, params.axesBorder());
+        hysteresis(N, H, params.hysteresis.low, params.hysteresis.high, params.hysteresisBorder(),
+                   params.hysteresis.binary);
+    }
+    switch (params.signature.kind) {
+        case SignatureKind::Axes: computeSignature(H, signature); break;
+        case SignatureKind::Symmetry: symmetrySignature(S, signature, 0.0); break;
+        case SignatureKind::SymmetryAbove: symmetrySignature(S, signature, params.signature.level); break;
+    }
     if (symmetry.needed()) S.copyTo(symmetry);
     if (axes.needed()) N.copyTo(axes);
     if (hysteresisImage.needed()) H.copyTo(hysteresisImage);
+    if (stats) *stats = st;
 }
 
 // The pipeline as a cv::Algorithm, configured once. With a front end, frames
@@ -117,6 +215,8 @@ public:
 
     virtual PipelineParams getParams() const = 0;
     virtual void setParams(const PipelineParams& params) = 0;
+    // The noise estimate and DPS threshold of the last compute() (defaults before one).
+    virtual PipelineStats getLastStats() const = 0;
     virtual cv::Ptr<FrontEnd> getFrontEnd() const = 0;
     virtual void setFrontEnd(const cv::Ptr<FrontEnd>& frontEnd) = 0;
 };
@@ -234,6 +334,10 @@ struct MotionResult {
     // tentative, by id) after this frame's rois, as BearingTracker::update
     // returns them; empty when the tracker is off and for a reference frame.
     std::vector<BearingTrack> tracks;
+    // The frame's noise estimate (NaN unless noise_threshold.factor > 0) and
+    // the DPS threshold used on it (pipelineThreshold).
+    double noise = std::numeric_limits<double>::quiet_NaN();
+    double threshold = 0.0;
 };
 
 // Feeds frames through a SignaturePipeline; the first referenceFrames frames

@@ -35,6 +35,35 @@ inline void computeSignature(cv::InputArray H, cv::OutputArray signature) {
     cv::reduce(h, signature, 0, cv::REDUCE_SUM, CV_64F);
 }
 
+// A soft signature (docs/signatures.md, "Soft signatures"): of the dense
+// symmetry image S (single channel CV_8U, CV_16U or CV_32F, finite),
+// s_x = sum over rows y of max(S(y, x) - level, 0), each term rounded to
+// double once (S - level) and the column's sum exactly rounded (math.fsum,
+// detail::ExactSum), 1xW CV_64F. level finite; level 0 on S >= 0 gives the
+// column sums of S. It changes by as much as S changes (no NMS, no
+// hysteresis switching axes on and off).
+inline void symmetrySignature(cv::InputArray S, cv::OutputArray signature, double level = 0.0) {
+    const cv::Mat m = S.getMat();
+    detail::checkOneChannelImage(m, "S");
+    detail::checkFinite(level, "signature level");
+    cv::Mat f;
+    m.convertTo(f, CV_64F);  // exact for every accepted type
+    if (!cv::checkRange(f)) DPSYM_FAIL(cv::Error::StsBadArg, "S must be finite");
+    cv::Mat out(1, f.cols, CV_64F);
+    double* o = out.ptr<double>();
+    std::vector<detail::ExactSum> sums(static_cast<size_t>(f.cols));
+    for (int y = 0; y < f.rows; ++y) {
+        const double* p = f.ptr<double>(y);
+        for (int x = 0; x < f.cols; ++x) {
+            const double t = p[x] - level;
+            if (t > 0) sums[static_cast<size_t>(x)].add(t);
+        }
+    }
+    for (int x = 0; x < f.cols; ++x) o[x] = sums[static_cast<size_t>(x)].sum();
+    detail::checkNoOverflow(out, "the soft signature");
+    out.copyTo(signature);
+}
+
 // Section 5: e_x = (reference_x - signature_x)^2, 1xW CV_64F; an e_x beyond
 // the double range is an error (StsOutOfRange).
 inline void signatureError(cv::InputArray reference, cv::InputArray signature, cv::OutputArray error) {

@@ -121,7 +121,10 @@ class PreprocessParams(Params):
     median: bool
     median_ksize: int
     equalize: bool
-    def __init__(self, *, grayscale: bool = ..., extract_region: bool = ..., median: bool = ..., median_ksize: int = ..., equalize: bool = ...) -> None: ...
+    equalization: Literal['global', 'clahe']
+    clahe_clip: float
+    clahe_tiles: int
+    def __init__(self, *, grayscale: bool = ..., extract_region: bool = ..., median: bool = ..., median_ksize: int = ..., equalize: bool = ..., equalization: Literal['global', 'clahe'] = ..., clahe_clip: float = ..., clahe_tiles: int = ...) -> None: ...
 
 class OmniFrontEnd:
     def __init__(self, *args, **kwargs) -> None: ...
@@ -151,6 +154,10 @@ def row_maxima(S, radius=1, border='clip') -> Any: ...
 def hysteresis(N, low, high, border='clip', binary=False) -> Any: ...
 
 def signature(H) -> Any: ...
+
+def symmetry_signature(S, level=0.0) -> Any: ...
+
+def estimate_noise(image) -> Any: ...
 
 def signature_error(reference, signature) -> Any: ...
 
@@ -209,11 +216,23 @@ class MotionParams(Params):
     frame_rate: float
     def __init__(self, *, reference_frames: int = ..., update: Literal['fixed', 'running'] = ..., update_rate: float = ..., smoothing: int = ..., roi_width: int = ..., error: Literal['paper', 'zscore', 'signature_difference', 'symmetry_difference'] = ..., variance_floor: float = ..., peaks: int = ..., peak_separation: int = ..., tracker: bool = ..., frame_rate: float = ...) -> None: ...
 
+class SignatureParams(Params):
+    kind: Literal['axes', 'symmetry', 'symmetry_above']
+    level: float
+    def __init__(self, *, kind: Literal['axes', 'symmetry', 'symmetry_above'] = ..., level: float = ...) -> None: ...
+
+class NoiseThresholdParams(Params):
+    factor: float
+    minimum: float
+    def __init__(self, *, factor: float = ..., minimum: float = ...) -> None: ...
+
 class PipelineParams(Params):
     symmetry: SymmetryParams
     axes: AxesParams
     hysteresis: HysteresisParams
-    def __init__(self, symmetry: SymmetryParams = ..., axes: AxesParams = ..., hysteresis: HysteresisParams = ...) -> None: ...
+    signature: SignatureParams
+    noise_threshold: NoiseThresholdParams
+    def __init__(self, symmetry: SymmetryParams = ..., axes: AxesParams = ..., hysteresis: HysteresisParams = ..., signature: SignatureParams = ..., noise_threshold: NoiseThresholdParams = ...) -> None: ...
     def save(self, path, motion=..., tracker=...) -> Any: ...
 
 class PipelineResult(NamedTuple):
@@ -222,6 +241,8 @@ class PipelineResult(NamedTuple):
     axes: Any
     hysteresis: Any
     signature: Any
+    noise: Any
+    threshold: Any
 
 class SignaturePipeline:
     def __init__(self, *args, **kwargs) -> None: ...
@@ -239,6 +260,8 @@ class MotionResult(NamedTuple):
     roi: Any
     rois: Any
     tracks: Any
+    noise: Any
+    threshold: Any
 
 class MotionDetector:
     def __init__(self, *args, **kwargs) -> None: ...

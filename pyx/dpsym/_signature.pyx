@@ -24,9 +24,9 @@ from ._tracking import TrackerParams
 
 cnp.import_array()
 
-__all__ = ["row_maxima", "hysteresis", "signature", "signature_error", "smooth_error", "motion_roi",
+__all__ = ["row_maxima", "hysteresis", "signature", "symmetry_signature", "estimate_noise", "signature_error", "smooth_error", "motion_roi",
            "motion_rois", "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
-           "MotionParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
+           "MotionParams", "SignatureParams", "NoiseThresholdParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
            "MotionDetector"]
 
 cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
@@ -41,6 +41,8 @@ cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
         int referenceFrames, smoothing, roiWidth
         double updateRate
         void validate() except +raise_py_error
+    cdef cppclass CPipelineStats "dpsym::PipelineStats":
+        double noise, threshold
     cdef cppclass CPipelineParams "dpsym::PipelineParams":
         CSymmetryParams symmetry
         CAxesParams axes
@@ -68,6 +70,8 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
     void cppHysteresis "dpsym_py::hysteresis"(const View&, double, double, const string&, cbool,
                                               View&) except +raise_py_error
     void cppSignature "dpsym_py::signature"(const View&, View&) except +raise_py_error
+    void cppSymmetrySignature "dpsym_py::symmetrySignature"(const View&, double, View&) except +raise_py_error
+    double cppEstimateNoise "dpsym_py::estimateNoise"(const View&) except +raise_py_error
     void cppSignatureError "dpsym_py::signatureError"(const View&, const View&,
                                                       View&) except +raise_py_error
     void cppSmoothError "dpsym_py::smoothError"(const View&, int, View&) except +raise_py_error
@@ -85,12 +89,12 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
     CMotionDetectorParams loadDetectorParams(const string&) except +raise_py_error
 
     void pipelineCompute(const CPipelineParams&, const View&, View&, View&, View&,
-                         View&) except +raise_py_error
+                         View&, CPipelineStats&) except +raise_py_error
 
     cdef cppclass MotionHandle:
         void create(const CMotionDetectorParams&) except +raise_py_error
         void apply(const View&, View&, View&, View&, CMotionRoi&, vector[CMotionRoi]&, vector[CBearingTrack]&,
-                   cbool&) except +raise_py_error
+                   cbool&, CPipelineStats&) except +raise_py_error
         void addReference(const View&) except +raise_py_error
         void addReferenceSignature(const View&) except +raise_py_error
         void resetReference() except +raise_py_error
@@ -193,6 +197,35 @@ def signature(H):
     with nogil:
         cppSignature(src, dst)
     return out
+
+
+def symmetry_signature(S, level=0.0):
+    """A soft signature of the dense symmetry image S (2-D uint8, uint16 or
+    float32, finite): ``s[x] = sum over rows y of max(S[y, x] - level, 0)``,
+    each term rounded to float64 once and each column's sum exactly rounded
+    (``math.fsum``); float64 of length W. ``level`` finite; 0 gives the column
+    sums of S. See docs/signatures.md, "Soft signatures"."""
+    cdef View src, dst
+    arr = image_arg(S, "S", &src)
+    cdef double lv = as_float(level, "level")
+    out = new_array(src.cols, np.float64, &dst)
+    with nogil:
+        cppSymmetrySignature(src, lv, dst)
+    return out
+
+
+def estimate_noise(image):
+    """A robust estimate of the noise standard deviation of ``image`` (2-D or
+    (H, W, C); uint8, uint16 or float32; at least 2 columns): the lower median
+    ``m`` of the absolute differences of horizontal neighbours
+    ``|I[y, x+1] - I[y, x]|`` (every channel, no wrap) divided by
+    ``0.6745 * sqrt(2)``. The pipeline's ``noise_threshold`` uses it."""
+    cdef View src
+    arr = image_arg(image, "image", &src)
+    cdef double sigma
+    with nogil:
+        sigma = cppEstimateNoise(src)
+    return sigma
 
 
 def signature_error(reference, signature):
@@ -419,6 +452,30 @@ class MotionParams(Params):
     _type = "MotionParams"
 
 
+class SignatureParams(Params):
+    """Which signature the pipeline gives (node ``signature``).
+
+    ``kind``: ``"axes"`` (the default, the paper: column sums of the hysteresis
+    output H), ``"symmetry"`` (column sums of the dense symmetry image S) or
+    ``"symmetry_above"`` (column sums of ``max(S - level, 0)``); ``level``: a
+    finite number in S's units (symmetry_above only). The soft kinds change by
+    as much as S changes; see docs/signatures.md, "Soft signatures".
+    """
+    _type = "SignatureParams"
+
+
+class NoiseThresholdParams(Params):
+    """A DPS threshold relative to the frame's noise (node ``noise_threshold``).
+
+    ``factor`` k >= 0: with k > 0 every panorama is thresholded at
+    ``T = max(k * estimate_noise(panorama), minimum)`` instead of
+    ``symmetry.threshold``; 0 (the default) keeps ``symmetry.threshold``.
+    ``minimum`` > 0 (default 1). The estimate and T are reported in
+    ``PipelineResult`` and ``MotionResult`` (``noise``, ``threshold``).
+    """
+    _type = "NoiseThresholdParams"
+
+
 class PipelineParams(Params):
     """The parameters of every stage from a panorama to its signature.
 
@@ -428,6 +485,9 @@ class PipelineParams(Params):
     one copies it in; reading one gives a view (``p.symmetry.threshold = 40``
     changes ``p``). The axes and hysteresis borders default to
     ``"follow_symmetry"``. The DPS orientation must be ``"vertical"``.
+    ``signature``: a :class:`SignatureParams` (the paper's axes signature by
+    default, or a soft one); ``noise_threshold``: a
+    :class:`NoiseThresholdParams` (off by default).
 
     ``save(path, motion=None, tracker=None)`` writes one OpenCV FileStorage
     file (YAML, XML or JSON by extension) with the nodes ``symmetry``,
@@ -439,10 +499,11 @@ class PipelineParams(Params):
     """
     _type = "PipelineParams"
 
-    def __init__(self, symmetry=None, axes=None, hysteresis=None):
+    def __init__(self, symmetry=None, axes=None, hysteresis=None, signature=None, noise_threshold=None):
         # checked as a whole by validate() and by every algorithm, not here:
         # the stages may be set one after another
-        for name, value in (("symmetry", symmetry), ("axes", axes), ("hysteresis", hysteresis)):
+        for name, value in (("symmetry", symmetry), ("axes", axes), ("hysteresis", hysteresis),
+                            ("signature", signature), ("noise_threshold", noise_threshold)):
             if value is not None:
                 setattr(self, name, value)
 
@@ -477,7 +538,9 @@ class PipelineResult(NamedTuple):
     symmetry: np.ndarray    #: uint16 (H, W): the DPS symmetry image S
     axes: np.ndarray        #: uint16 (H, W): the axes image N (row maxima of S)
     hysteresis: np.ndarray  #: uint16 (H, W), or uint8 255 when binary: the thresholded axes H
-    signature: np.ndarray   #: float64 (W,): the column sums of H
+    signature: np.ndarray   #: float64 (W,): the column sums of H (or of S: ``params.signature``)
+    noise: float = float("nan")  #: the panorama's noise estimate (NaN unless ``noise_threshold.factor > 0``)
+    threshold: float = 0.0  #: the DPS threshold used on this panorama
 
     def __repr__(self):
         h, w = self.symmetry.shape
@@ -528,6 +591,7 @@ cdef class SignaturePipeline:
 
     cdef object _run(self, frame, cbool intermediates):
         cdef View src, vsig, vs, vn, vh  # vs, vn, vh: no data (not wanted) unless intermediates
+        cdef CPipelineStats st
         pano = _panorama(self._front_end, frame)
         arr = image_arg(pano, "panorama", &src)
         hw = (src.rows, src.cols)
@@ -537,8 +601,8 @@ cdef class SignaturePipeline:
             S, N = new_array(hw, np.uint16, &vs), new_array(hw, np.uint16, &vn)
             H = new_array(hw, np.uint8 if self.c.hysteresis.binary else np.uint16, &vh)
         with nogil:
-            pipelineCompute(self.c, src, vsig, vs, vn, vh)
-        return PipelineResult(pano, S, N, H, sig)
+            pipelineCompute(self.c, src, vsig, vs, vn, vh, st)
+        return PipelineResult(pano, S, N, H, sig, st.noise, st.threshold)
 
     def __repr__(self):
         return f"SignaturePipeline(params={self.params!r}, front_end={self._front_end!r})"
@@ -555,6 +619,8 @@ class MotionResult(NamedTuple):
     roi: Optional[MotionROI]         #: the motion ROI; None for a reference frame
     rois: Optional[list]             #: up to ``motion.peaks`` MotionROIs, ``rois[0] == roi``; None for a reference frame
     tracks: Optional[list] = None    #: ``motion.tracker``: the tracker's live dpsym.BearingTracks after this frame ([] when off); None for a reference frame
+    noise: float = float("nan")      #: the frame's noise estimate (NaN unless ``noise_threshold.factor > 0``)
+    threshold: float = 0.0           #: the DPS threshold used on this frame
 
 
 cdef class MotionDetector:
@@ -643,11 +709,12 @@ cdef class MotionDetector:
         cdef vector[CMotionRoi] rs
         cdef vector[CBearingTrack] ts
         cdef cbool is_ref = False
+        cdef CPipelineStats st
         with nogil:
-            self.h.apply(src, vs, ve, vc, r, rs, ts, is_ref)
+            self.h.apply(src, vs, ve, vc, r, rs, ts, is_ref, st)
         if is_ref:
-            return MotionResult(True, sig, None, None, None, None, None)
-        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), track_list(ts))
+            return MotionResult(True, sig, None, None, None, None, None, st.noise, st.threshold)
+        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), track_list(ts), st.noise, st.threshold)
 
     def add_reference(self, frame):
         """Add a frame's signature to the reference."""

@@ -1101,4 +1101,135 @@ TEST(MotionTracker, FileStorageOfTheDetector) {
   }
 }
 
+// ------------------------------------------------------------ soft signatures, noise threshold
+
+// max(S - level, 0) summed per column in double (exact for these integer and
+// half-integer terms, whatever the order).
+Vec refSoft(const Grid& S, double level) {
+  Vec s(S.empty() ? 0 : S[0].size(), 0.0);
+  for (const auto& row : S)
+    for (size_t x = 0; x < row.size(); ++x) s[x] += std::max(row[x] - level, 0.0);
+  return s;
+}
+
+TEST(SoftSignature, SymmetryKindsAreColumnSumsOfS) {
+  cv::RNG rng(51);
+  int nonzero = 0;
+  for (Border border : {Border::Clip, Border::Wrap})
+    for (int i = 0; i < 4; ++i) {
+      PipelineParams p = smallParams(border);
+      const cv::Mat pano = randomPanorama(rng, rng.uniform(2, 7), rng.uniform(8, 36), CV_8UC1, 4);
+      const RefChain ref = refPipeline(pano, p);
+      for (auto [kind, level] : {std::pair{dpsym::SignatureKind::Symmetry, 0.0},
+                                 std::pair{dpsym::SignatureKind::SymmetryAbove, 1.5},
+                                 std::pair{dpsym::SignatureKind::SymmetryAbove, -2.0}}) {
+        p.signature.kind = kind;
+        p.signature.level = level;
+        cv::Mat s, S, N, H;
+        SignaturePipeline::create(p)->compute(pano, s, S, N, H);
+        EXPECT_EQ(toVec(s), refSoft(ref.S, kind == dpsym::SignatureKind::Symmetry ? 0.0 : level));
+        EXPECT_EQ(dpsym_test::compareGrid(H, CV_16UC1, ref.H, "H"), 0);  // the intermediates when asked for
+        cv::Mat s1, s2;
+        dpsym::panoramaSignature(pano, s1, p);
+        dpsym::symmetrySignature(S, s2, kind == dpsym::SignatureKind::Symmetry ? 0.0 : level);
+        EXPECT_EQ(toVec(s1), toVec(s));
+        EXPECT_EQ(toVec(s2), toVec(s));
+        nonzero += cv::countNonZero(s) > 0;
+      }
+    }
+  EXPECT_GT(nonzero, 12);
+  cv::Mat out;
+  dpsym_test::expectCvError([&] { dpsym::symmetrySignature(cv::Mat(3, 3, CV_16UC1), out, NAN); },
+                            dpsym_test::kValueErr, {"level"}, "NaN level");
+  PipelineParams p;
+  p.signature.level = INFINITY;
+  dpsym_test::expectCvError([&] { p.validate(); }, dpsym_test::kValueErr, {"level"}, "inf level");
+}
+
+TEST(SoftSignature, MotionDetectorComparesTheSoftSignatures) {
+  cv::RNG rng(52);
+  MotionDetectorParams p;
+  p.pipeline = smallParams(Border::Wrap);
+  p.pipeline.signature.kind = dpsym::SignatureKind::SymmetryAbove;
+  p.pipeline.signature.level = 2;
+  p.motion.roiWidth = 4;
+  auto det = MotionDetector::create(p);
+  const cv::Mat a = randomPanorama(rng, 5, 24, CV_8UC1, 4), b = randomPanorama(rng, 5, 24, CV_8UC1, 4);
+  const Vec sa = refSoft(refPipeline(a, p.pipeline).S, 2), sb = refSoft(refPipeline(b, p.pipeline).S, 2);
+  EXPECT_TRUE(det->apply(a).isReference);
+  const dpsym::MotionResult r = det->apply(b);
+  EXPECT_EQ(toVec(r.signature), sb);
+  const Vec e = dpsym_test::refError(sa, sb);
+  EXPECT_EQ(toVec(r.error), e);
+  EXPECT_EQ(r.roi.center, dpsym_test::refArgmax(e));
+  EXPECT_TRUE(std::isnan(r.noise));
+  EXPECT_EQ(r.threshold, p.pipeline.symmetry.threshold);
+}
+
+// The noise estimate written out: sorted |I(y,x+1) - I(y,x)|, element (n-1)/2.
+double refNoise(const cv::Mat& img) {
+  std::vector<double> d;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x + 1 < img.cols; ++x) d.push_back(std::abs(img.at<uchar>(y, x + 1) - img.at<uchar>(y, x)));
+  std::sort(d.begin(), d.end());
+  return d[(d.size() - 1) / 2] / (0.6745 * std::sqrt(2.0));
+}
+
+TEST(NoiseThreshold, ThresholdIsFactorTimesTheEstimate) {
+  cv::RNG rng(53);
+  for (int i = 0; i < 6; ++i) {
+    PipelineParams p = smallParams(Border::Wrap);
+    const cv::Mat pano = randomPanorama(rng, 4, 30, CV_8UC1, i < 2 ? 2 : 12);
+    const double sigma = refNoise(pano);
+    p.noiseThreshold.factor = 1.5;
+    p.noiseThreshold.minimum = i == 0 ? 0.25 : 2.0;
+    const double T = std::max(1.5 * sigma, p.noiseThreshold.minimum);
+    PipelineParams fixed = p;
+    fixed.noiseThreshold.factor = 0;
+    fixed.symmetry.threshold = T;
+    auto pipe = SignaturePipeline::create(p);
+    cv::Mat s;
+    pipe->compute(pano, s);
+    EXPECT_EQ(toVec(s), refPipeline(pano, fixed).signature) << i;
+    EXPECT_EQ(pipe->getLastStats().noise, sigma);
+    EXPECT_EQ(pipe->getLastStats().threshold, T);
+    EXPECT_EQ(dpsym::pipelineThreshold(pano, p), T);
+    MotionDetectorParams mp;
+    mp.pipeline = p;
+    const dpsym::MotionResult r = MotionDetector::create(mp)->apply(pano);
+    EXPECT_EQ(r.noise, sigma);
+    EXPECT_EQ(r.threshold, T);
+  }
+  PipelineParams p;
+  p.noiseThreshold.factor = -1;
+  dpsym_test::expectCvError([&] { p.validate(); }, dpsym_test::kValueErr, {"factor"}, "factor < 0");
+  p.noiseThreshold.factor = 1;
+  p.noiseThreshold.minimum = 0;
+  dpsym_test::expectCvError([&] { p.validate(); }, dpsym_test::kValueErr, {"minimum"}, "minimum 0");
+}
+
+TEST(SoftSignature, FileNodesRoundTripAndDefaultToThePaper) {
+  PipelineParams p;
+  p.signature.kind = dpsym::SignatureKind::SymmetryAbove;
+  p.signature.level = 7.5;
+  p.noiseThreshold.factor = 3;
+  p.noiseThreshold.minimum = 4;
+  cv::FileStorage out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  p.write(out);
+  const std::string yaml = out.releaseAndGetString();
+  EXPECT_NE(yaml.find("kind: symmetry_above"), std::string::npos) << yaml;
+  cv::FileStorage in(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  PipelineParams q;
+  q.read(in.root());
+  EXPECT_EQ(q.signature.kind, dpsym::SignatureKind::SymmetryAbove);
+  EXPECT_EQ(q.signature.level, 7.5);
+  EXPECT_EQ(q.noiseThreshold.factor, 3);
+  EXPECT_EQ(q.noiseThreshold.minimum, 4);
+  cv::FileStorage old("%YAML:1.0\n---\nsymmetry: { threshold: 50 }\n", cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  PipelineParams r;
+  r.read(old.root());
+  EXPECT_EQ(r.signature.kind, dpsym::SignatureKind::Axes);
+  EXPECT_EQ(r.noiseThreshold.factor, 0);
+}
+
 }  // namespace

@@ -32,9 +32,10 @@ public:
             pano = frame.getMat();
             detail::checkImage(pano, "frame");
         }
-        panoramaSignature(pano, signature, params_, symmetry, axes, hysteresis);
+        panoramaSignature(pano, signature, params_, symmetry, axes, hysteresis, &stats_);
         if (panorama.needed()) pano.copyTo(panorama);
     }
+    PipelineStats getLastStats() const override { return stats_; }
 
     PipelineParams getParams() const override { return params_; }
     void setParams(const PipelineParams& p) override {
@@ -58,6 +59,7 @@ public:
 private:
     PipelineParams params_;
     cv::Ptr<FrontEnd> frontEnd_;
+    PipelineStats stats_;
 };
 
 }  // namespace detail
@@ -88,6 +90,8 @@ public:
         } else {
             pipeline_->compute(frame, r.signature, symmetry, axes, hysteresis, panorama);
         }
+        r.noise = pipeline_->getLastStats().noise;
+        r.threshold = pipeline_->getLastStats().threshold;
         if (reference_.count() < m.referenceFrames) {
             reference_.add(r.signature);
             remember(r.signature.clone(), S);

@@ -29,7 +29,7 @@ struct ParamsTypes {
 
 using KnownParams =
     ParamsTypes<dpsym::SymmetryParams, dpsym::AxesParams, dpsym::HysteresisParams, dpsym::MotionParams,
-                dpsym::PipelineParams, dpsym::MirrorRegion, dpsym::HyperbolicMirror, dpsym::UnifiedModel,
+                dpsym::SignatureParams, dpsym::NoiseThresholdParams, dpsym::PipelineParams, dpsym::MirrorRegion, dpsym::HyperbolicMirror, dpsym::UnifiedModel,
                 dpsym::PolarUnwrap, dpsym::PanoramaParams, dpsym::PreprocessParams, dpsym::TrackerParams>;
 
 // A new struct of the type named `type`, holding its defaults.

@@ -53,6 +53,14 @@ inline void signature(const View& src, View& out) {
     checkNotMoved(s, out, "signature");
 }
 
+inline void symmetrySignature(const View& src, double level, View& out) {
+    cv::Mat s = out.mat();
+    dpsym::symmetrySignature(src.mat(), s, level);
+    checkNotMoved(s, out, "signature");
+}
+
+inline double estimateNoise(const View& src) { return dpsym::estimateNoise(src.mat()); }
+
 inline void signatureError(const View& ref, const View& sig, View& out) {
     cv::Mat e = out.mat();
     dpsym::signatureError(ref.mat(), sig.mat(), e);
@@ -122,11 +130,12 @@ inline cv::_OutputArray outputOrNone(cv::Mat& m, const View& v) {
 // The pipeline on a panorama, outputs into preallocated numpy arrays (S, N,
 // H are Views without data when not wanted; H is uint8 when binary, else uint16).
 inline void pipelineCompute(const dpsym::PipelineParams& p, const View& src, View& sig, View& S, View& N,
-                            View& H) {
+                            View& H, dpsym::PipelineStats& stats) {
     const cv::Mat pano = src.mat();
     dpsym::detail::checkImage(pano, "panorama");
     cv::Mat s = sig.mat(), sm = S.mat(), nm = N.mat(), hm = H.mat();
-    dpsym::panoramaSignature(pano, s, p, outputOrNone(sm, S), outputOrNone(nm, N), outputOrNone(hm, H));
+    dpsym::panoramaSignature(pano, s, p, outputOrNone(sm, S), outputOrNone(nm, N), outputOrNone(hm, H),
+                             &stats);
     checkNotMoved(s, sig, "signature");
     checkNotMoved(sm, S, "symmetry");
     checkNotMoved(nm, N, "axes");
@@ -149,12 +158,15 @@ public:
     // hold the frame's width of doubles; err, score, roi, rois and tracks are
     // left untouched for a reference frame.
     void apply(const View& src, View& sig, View& err, View& score, dpsym::MotionRoi& roi,
-               std::vector<dpsym::MotionRoi>& rois, std::vector<dpsym::BearingTrack>& tracks, bool& isReference) {
+               std::vector<dpsym::MotionRoi>& rois, std::vector<dpsym::BearingTrack>& tracks, bool& isReference,
+               dpsym::PipelineStats& stats) {
         std::lock_guard<std::mutex> lock(m_);
         const cv::Mat f = frame(src);
         const dpsym::MotionResult r = detector().apply(f);
         copyRow(r.signature, sig);
         isReference = r.isReference;
+        stats.noise = r.noise;
+        stats.threshold = r.threshold;
         if (!r.isReference) {
             copyRow(r.error, err);
             copyRow(r.score, score);
