@@ -16,6 +16,7 @@
 #define DPSYM_SIGNATURE_HPP
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -46,6 +47,17 @@ inline void symmetrySignature(cv::InputArray S, cv::OutputArray signature, doubl
     const cv::Mat m = S.getMat();
     detail::checkOneChannelImage(m, "S");
     detail::checkFinite(level, "signature level");
+    if (m.depth() != CV_32F && level == std::floor(level) && std::abs(level) <= 65536 && m.rows <= (1 << 20)) {
+        // integer S and level: every term is an integer below 2^17 and every
+        // column sum below 2^37, so the plain sum is exact (the fsum's value)
+        cv::Mat f, out;
+        m.convertTo(f, CV_64F);
+        f -= level;
+        f = cv::max(f, 0.0);
+        cv::reduce(f, out, 0, cv::REDUCE_SUM, CV_64F);
+        out.copyTo(signature);
+        return;
+    }
     cv::Mat f;
     m.convertTo(f, CV_64F);  // exact for every accepted type
     if (!cv::checkRange(f)) DPSYM_FAIL(cv::Error::StsBadArg, "S must be finite");

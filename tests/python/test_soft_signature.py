@@ -42,7 +42,7 @@ def random_frame(seed, shape=(5, 24), levels=4):
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 2**31 - 1), st.sampled_from([np.uint8, np.uint16, np.float32]),
-       st.floats(-50, 300, allow_nan=False))
+       st.one_of(st.integers(-50, 300).map(float), st.floats(-50, 300, allow_nan=False)))
 def test_symmetry_signature_is_the_formula(seed, dtype, level):
     rng = np.random.default_rng(seed)
     S = (rng.uniform(0, 255, (rng.integers(1, 9), rng.integers(1, 30)))).astype(dtype)
