@@ -72,9 +72,14 @@ demo: python
 
 # The motion evaluation (dpsym evaluate): every method on every simulated
 # scenario; writes docs/EVALUATION.md and its heat map.
-.PHONY: evaluate
+.PHONY: evaluate evaluate-illumination
 evaluate: python
 	$(VENV)/bin/dpsym evaluate --output docs/EVALUATION.md --plot docs/img/evaluation.png
+
+# The illumination benchmark (issue 12): docs/ILLUMINATION.md, linked from
+# docs/EVALUATION.md; about 5 minutes on 2 cores (--quick: under one).
+evaluate-illumination: python
+	$(VENV)/bin/dpsym evaluate --illumination --video ../shared/data/bloggie-catadioptric/input.mp4 --output docs/ILLUMINATION.md
 
 # Benchmarks (bench/run.py): DPS kernels and threads, the pipeline and its
 # peers; prints the tables and writes docs/BENCHMARKS.md. The benchmark-only

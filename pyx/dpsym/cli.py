@@ -729,6 +729,10 @@ def _track_summary(name: str, res: dict, wall: float, csv_path: str, video_path:
 # ------------------------------------------------------------------ evaluate
 
 def cmd_evaluate(a) -> int:
+    if a.illumination:
+        return _evaluate_illumination(a)
+    if a.quick or a.video:
+        raise UsageError("--quick and --video go with --illumination")
     from . import evaluate, simulate
     methods = a.methods.split(",") if a.methods else list(evaluate.METHODS)
     bad = [m for m in methods if m not in evaluate.METHODS]
@@ -786,6 +790,25 @@ def cmd_evaluate(a) -> int:
             f.write(text)
     if a.plot:
         _imwrite(a.plot, evaluate.heatmaps(results))
+    if not a.quiet:
+        print(text)
+    return 0
+
+
+def _evaluate_illumination(a) -> int:
+    """dpsym evaluate --illumination: the lighting benchmark of dpsym.illumination."""
+    from . import illumination
+    if a.input or a.truth or a.methods or a.scenarios or a.plot:
+        raise UsageError("--illumination takes -o, --frames, --video and --quick only")
+    if a.output:
+        _need_folder(a.output, "-o")
+    if a.video:
+        _need_file(a.video, "--video")
+    if a.frames is not None and a.frames < 2:
+        raise UsageError(f"--frames must be at least 2, got {a.frames}")
+    Progress.started = True
+    text = illumination.main(frames=a.frames or 16, quick=a.quick, video=a.video, output=a.output,
+                             progress_factory=lambda total, desc: Progress(total, desc, a.quiet))
     if not a.quiet:
         print(text)
     return 0
@@ -891,6 +914,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
     p.add_argument("--plot", metavar="PNG", help="write scenario x method heat maps of 'ROI on person 0' and of "
                                                  "false alarms")
+    p.add_argument("--illumination", action="store_true",
+                   help="the illumination benchmark instead (docs/ILLUMINATION.md): signature correlation and ROI "
+                        "under lighting changes per cost, pre-processing and signature kind; with -o, --frames "
+                        "(per source, default 16), --video, --quick")
+    p.add_argument("--video", metavar="MP4", help="--illumination: the catadioptric video (default "
+                                                  "../shared/data/bloggie-catadioptric/input.mp4)")
+    p.add_argument("--quick", action="store_true", help="--illumination: 3 frames per source, fewer configurations")
     _front_end_options(p, default_polar=True, panorama_flag=False)
     _common(p)
     p.set_defaults(func=cmd_evaluate)

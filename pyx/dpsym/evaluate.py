@@ -478,7 +478,9 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
               "grey levels (0.15 in log units normalised); a tracker variant when it has a confirmed track. "
               "Scenarios `real_*` composite the people and lighting into the real catadioptric sample still; the "
               "others are rendered rooms (docs/simulator.md). The definitions are in `dpsym/evaluate.py`.",
-              "", markdown(results), ""]
+              "", markdown(results), "",
+              "Lighting changes frame by frame (signature correlation and ROI per matching cost, pre-processing "
+              "and signature kind): [ILLUMINATION.md](ILLUMINATION.md), `dpsym evaluate --illumination`.", ""]
     if plot:
         lines += [f"![ROI on person 0 and false alarms, scenario x method]({plot})", ""]
     return "\n".join(lines)
