@@ -16,9 +16,14 @@
 // BearingTracker (tracking.hpp; dt = 1 / frame_rate) and MotionResult::tracks
 // holds the tracks after the frame.
 //
-// Parameter file: one node per stage, "symmetry", "axes", "hysteresis" and,
-// for the motion detector, "motion" and "tracker"; the same file in C++ and
-// Python.
+// Options (docs/signatures.md, "Soft signatures and a noise-relative
+// threshold"): p.signature.kind = SignatureKind::Symmetry gives the column
+// sums of S instead of the axes signature; p.noiseThreshold.factor = k > 0
+// thresholds DPS at max(k * estimateNoise(panorama), minimum).
+//
+// Parameter file: one node per stage, "symmetry", "axes", "hysteresis",
+// "signature", "noise_threshold" and, for the motion detector, "motion" and
+// "tracker"; the same file in C++ and Python.
 #ifndef DPSYM_PIPELINE_HPP
 #define DPSYM_PIPELINE_HPP
 
