@@ -42,7 +42,7 @@ def measurements(r):
 def test_fields_and_defaults():
     m = dpsym.MotionParams()
     assert m.tracker is False and m.frame_rate == 15.0
-    assert dpsym.MotionResult._fields[-1] == "tracks"
+    assert dpsym.MotionResult._fields[6:] == ("tracks", "noise", "threshold")  # appended after tracks (issue 12)
     assert dpsym.MotionResult._fields[:6] == ("is_reference", "signature", "error", "score", "roi", "rois")
     det = dpsym.MotionDetector()
     assert det.tracker == dpsym.TrackerParams()

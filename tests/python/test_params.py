@@ -28,7 +28,7 @@ def test_every_parameter_class_is_registered():
     names = {c.__name__ for c in PARAMS_CLASSES}
     assert names == {"SymmetryParams", "AxesParams", "HysteresisParams", "MotionParams", "PipelineParams",
                      "MirrorRegion", "HyperbolicMirror", "UnifiedModel", "PolarUnwrap", "PanoramaParams",
-                     "PreprocessParams", "TrackerParams"}
+                     "PreprocessParams", "TrackerParams", "SignatureParams", "NoiseThresholdParams"}
 
 
 @pytest.mark.parametrize("cls", PARAMS_CLASSES, ids=lambda c: c.__name__)
