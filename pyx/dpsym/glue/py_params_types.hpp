@@ -30,9 +30,9 @@ struct ParamsTypes {
 
 using KnownParams =
     ParamsTypes<dpsym::SymmetryParams, dpsym::AxesParams, dpsym::HysteresisParams, dpsym::MotionParams,
-                dpsym::PipelineParams, dpsym::MirrorRegion, dpsym::HyperbolicMirror, dpsym::UnifiedModel,
-                dpsym::PolarUnwrap, dpsym::PanoramaParams, dpsym::PreprocessParams, dpsym::TrackerParams,
-                dpsym::LocalisationParams>;
+                dpsym::SignatureParams, dpsym::NoiseThresholdParams, dpsym::PipelineParams, dpsym::MirrorRegion,
+                dpsym::HyperbolicMirror, dpsym::UnifiedModel, dpsym::PolarUnwrap, dpsym::PanoramaParams,
+                dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams>;
 
 // A new struct of the type named `type`, holding its defaults.
 inline std::shared_ptr<AnyParams> makeParams(const std::string& type) { return KnownParams::make(type); }
