@@ -120,7 +120,17 @@ struct HyperbolicMirror {
     double xi() const { return 2.0 * b * c() / (b * b + c() * c()); }
     double gamma() const { return f * a * a / (b * b + c() * c()); }
 
-    void validate() const { validateFields(*this); }
+    // Also its derived unified model: a and b so large (or small) that c, xi
+    // or gamma is not a finite positive number are refused (1e200 gives NaN).
+    void validate() const {
+        validateFields(*this);
+        const double cc = c(), x = xi(), g = gamma();
+        if (!(std::isfinite(cc) && cc > 0 && std::isfinite(x) && x > 0 && std::isfinite(g) && g > 0))
+            DPSYM_FAIL(cv::Error::StsOutOfRange,
+                       "HyperbolicMirror a=%g, b=%g, f=%g has no finite unified model (c = %g, xi = %g, gamma = %g): "
+                       "a and b must be such that a^2 + b^2 and f a^2 stay within the double range",
+                       a, b, f, cc, x, g);
+    }
 
     // Image point of the world point P (mm) in the mirror's frame: origin
     // midway between the foci, Z along the mirror axis towards the mirror
@@ -353,13 +363,17 @@ struct MirrorModel {
         DPSYM_FAIL(cv::Error::StsBadArg, "a polar unwrap has no model of directions");
     }
 
+    // The node holds "type" and the chosen model's keys, nothing else.
     void read(const cv::FileNode& fn) {
         detail::readEnum(fn, "type", detail::kMirrorModelNames, type);
+        std::vector<std::string> keys;
         switch (type) {
-            case MirrorModelType::Hyperbolic: hyperbolic.read(fn); break;
-            case MirrorModelType::Unified: unified.read(fn); break;
-            default: polar.read(fn); break;
+            case MirrorModelType::Hyperbolic: readFieldValues(hyperbolic, fn), keys = tableKeys(hyperbolic); break;
+            case MirrorModelType::Unified: readFieldValues(unified, fn), keys = tableKeys(unified); break;
+            default: readFieldValues(polar, fn), keys = tableKeys(polar); break;
         }
+        keys.push_back("type");
+        checkKeys(fn, keys);
     }
     void write(cv::FileStorage& fs) const {
         fs << "type" << detail::enumName(detail::kMirrorModelNames, type);

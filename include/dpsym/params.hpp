@@ -33,7 +33,9 @@
 #ifndef DPSYM_PARAMS_HPP
 #define DPSYM_PARAMS_HPP
 
+#include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <climits>
 #include <cmath>
 #include <limits>
@@ -41,6 +43,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -152,19 +155,63 @@ struct IsOptional<std::optional<T>> : std::true_type {};
 
 // ---- reading one value (absent keys keep the member's value)
 
+// `s` for a message: printable ASCII, other bytes as \xNN (a message is
+// valid UTF-8 whatever a file or a path holds), cut after `max` characters.
+inline std::string printable(const std::string& s, size_t max = 200) {
+    std::string out;
+    for (size_t i = 0; i < s.size() && out.size() < max; ++i) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c >= 0x20 && c < 0x7f) out += static_cast<char>(c);
+        else out += cv::format("\\x%02x", c);
+    }
+    if (out.size() >= max && s.size() > max) out += "...";
+    return out;
+}
+
 // What a node holds, for the messages of the strict readers below.
 inline std::string nodeKind(const cv::FileNode& n) {
-    if (n.isString()) {
-        std::string s = static_cast<std::string>(n);
-        if (s.size() > 40) s = s.substr(0, 40) + "...";
-        for (char& c : s)  // the message stays printable whatever the file holds
-            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
-        return "the string '" + s + "'";
-    }
+    if (n.isString()) return "the string '" + printable(static_cast<std::string>(n), 40) + "'";
     if (n.isSeq()) return "a sequence";
     if (n.isMap()) return "a map";
     if (n.isNone()) return "nothing";
     return "a value of another type";
+}
+
+// An opencv-matrix node's rows x cols x channels, checked against its data
+// before anything is allocated (a 120-byte file cannot declare a 70000x70000
+// matrix): rows and cols integers >= 0, dt one element type, data exactly
+// rows * cols * channels numbers. `shape`: rows and cols it must have (-1: any).
+inline void checkMatrixNode(const cv::FileNode& n, const char* key, int wantRows = -1, int wantCols = -1) {
+    if (!n.isMap())
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a matrix (an opencv-matrix node), got %s", key,
+                   nodeKind(n).c_str());
+    const cv::FileNode rows = n["rows"], cols = n["cols"], dt = n["dt"], data = n["data"];
+    if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 0 || static_cast<int>(cols) < 0)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a matrix with integer rows and cols >= 0", key);
+    const int r = static_cast<int>(rows), c = static_cast<int>(cols);
+    if ((wantRows >= 0 && r != wantRows) || (wantCols >= 0 && c != wantCols))
+        DPSYM_FAIL(cv::Error::StsBadSize, "%s must be %dx%d, got %dx%d", key, wantRows, wantCols, r, c);
+    const std::string type = dt.isString() ? static_cast<std::string>(dt) : std::string();
+    size_t digits = 0;
+    while (digits < type.size() && std::isdigit(static_cast<unsigned char>(type[digits]))) ++digits;
+    const long long channels = digits ? std::atoll(type.substr(0, std::min<size_t>(digits, 4)).c_str()) : 1;
+    if (type.size() != digits + 1 || std::string("ucwsifdh").find(type[digits]) == std::string::npos ||
+        digits > 3 || channels < 1 || channels > CV_CN_MAX)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s has the element type dt %s: expected one of u, c, w, s, i, f, d, h "
+                   "with a channel count of 1 to %d before it (3u)", key, dt.isString() ? ("'" + printable(type, 20) + "'").c_str() : nodeKind(dt).c_str(), CV_CN_MAX);
+    const long long want = static_cast<long long>(r) * c * channels;
+    // XML gives one element as a number, not a sequence
+    const long long got = data.isSeq() ? static_cast<long long>(data.size())
+                          : (data.isInt() || data.isReal()) ? 1 : (data.empty() ? 0 : -1);
+    if (got != want)
+        DPSYM_FAIL(cv::Error::StsBadSize, "%s declares %dx%d with %lld channel(s), %lld numbers, but its data holds %s",
+                   key, r, c, channels, want, got < 0 ? nodeKind(data).c_str() : (std::to_string(got) + " numbers").c_str());
+    size_t i = 0;  // OpenCV would read a string as 0
+    if (data.isSeq())
+        for (cv::FileNodeIterator it = data.begin(); it != data.end(); ++it, ++i)
+            if (!(*it).isInt() && !(*it).isReal())
+                DPSYM_FAIL(cv::Error::StsBadArg, "%s data[%zu] must be a number, got %s", key, i,
+                           nodeKind(*it).c_str());
 }
 
 // A file's value is what it says or an error naming the key: a string, a
@@ -172,6 +219,7 @@ inline std::string nodeKind(const cv::FileNode& n) {
 // would give a default or a huge value silently).
 inline void readValue(const cv::FileNode& n, const char* key, double& v) {
     if (n.isMap()) {  // a 1x1 matrix, as cv::omnidir::calibrate writes xi
+        checkMatrixNode(n, key, 1, 1);
         cv::Mat m;
         n >> m;
         if (m.total() * m.channels() != 1) DPSYM_FAIL(cv::Error::StsBadSize, "%s must be one number", key);
@@ -211,14 +259,12 @@ inline void readValue(const cv::FileNode& n, const char* key, bool& v) {
                n.isInt() ? std::to_string(static_cast<int>(n)).c_str() : nodeKind(n).c_str());
 }
 inline void readValue(const cv::FileNode& n, const char* key, cv::Mat& v) {
-    if (!n.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a matrix (an opencv-matrix node), got %s", key,
-                               nodeKind(n).c_str());
+    checkMatrixNode(n, key);
     n >> v;
 }
 template <int R, int C>
 void readValue(const cv::FileNode& n, const char* key, cv::Matx<double, R, C>& v) {
-    if (!n.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "%s must be a matrix (an opencv-matrix node), got %s", key,
-                               nodeKind(n).c_str());
+    checkMatrixNode(n, key, C > 1 ? R : -1, C > 1 ? C : -1);
     cv::Mat m;
     n >> m;
     if (C == 1 && m.total() * m.channels() != R)  // a vector: any layout of its R elements
@@ -263,14 +309,20 @@ void checkValue(const cv::Matx<double, R, C>& v, const char* name, const Accepts
 
 // A node-valued member: a nested table, a type that reads and writes itself,
 // or an optional one of those (absent: no node).
+// `key` (the node's name) prefixes its messages: "symmetry.threshold must be ...".
 template <class T>
-void readNode(const cv::FileNode& n, T& v) {
-    if constexpr (IsOptional<T>::value) {
-        typename T::value_type x = v.value_or(typename T::value_type());
-        x.read(n);
-        v = x;
-    } else {
-        v.read(n);
+void readNode(const cv::FileNode& n, T& v, const char* key = nullptr) {
+    try {
+        if constexpr (IsOptional<T>::value) {
+            typename T::value_type x = v.value_or(typename T::value_type());
+            x.read(n);
+            v = x;
+        } else {
+            v.read(n);
+        }
+    } catch (const cv::Exception& e) {
+        if (!key) throw;
+        cv::error(e.code, std::string(key) + "." + e.err, e.func.c_str(), e.file.c_str(), e.line);
     }
 }
 template <class T>
@@ -348,8 +400,20 @@ struct ReadVisit {
         if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, cv::Mat>) {
             readValue(node, n.key(), v);
         } else {
-            readNode(node, v);
+            readNode(node, v, n.key());
         }
+    }
+};
+
+// The file keys of a table (both keys of a point or size).
+struct KeysVisit {
+    std::vector<std::string>& out;
+
+    template <class T, class N, class... Rest>
+    void operator()(const T&, const N& name, Rest&&...) const {
+        const FieldName n(name);
+        out.push_back(n.key(0));
+        if constexpr (std::is_same_v<T, cv::Point2d> || std::is_same_v<T, cv::Size>) out.push_back(n.key(1));
     }
 };
 
@@ -390,10 +454,41 @@ template <class P>
 void validateFields(const P& p) {
     P::fields(p, detail::ValidateVisit{});
 }
-// Reads the fields of `fn`; absent keys keep their values.
+// The file keys of P's table.
+template <class P>
+std::vector<std::string> tableKeys(const P& p) {
+    std::vector<std::string> keys;
+    P::fields(p, detail::KeysVisit{keys});
+    return keys;
+}
+
+// Fails on the first key of the map `fn` that is not in `known`, naming it
+// and the known ones (a misspelt key is not silently ignored).
+inline void checkKeys(const cv::FileNode& fn, const std::vector<std::string>& known) {
+    if (!fn.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "expected a map of keys, got %s", detail::nodeKind(fn).c_str());
+    for (const std::string& k : fn.keys()) {
+        if (std::find(known.begin(), known.end(), k) != known.end()) continue;
+        std::string list;
+        for (const std::string& c : known) list += (list.empty() ? "" : ", ") + c;
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s is not a known key (the keys here are %s)", detail::printable(k).c_str(),
+                   list.c_str());
+    }
+}
+
+// Reads the fields of `fn`; absent keys keep their values; unknown keys are
+// not checked (readFields does).
+template <class P>
+void readFieldValues(P& p, const cv::FileNode& fn) {
+    if (!fn.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "expected a map of keys, got %s", detail::nodeKind(fn).c_str());
+    P::fields(p, detail::ReadVisit{fn});
+}
+// Reads the fields of `fn`; absent keys keep their values; a key of no field
+// is an error, except at the root (kNodeName null: the root holds other
+// nodes too; loadParams checks it).
 template <class P>
 void readFields(P& p, const cv::FileNode& fn) {
-    P::fields(p, detail::ReadVisit{fn});
+    readFieldValues(p, fn);
+    if (P::kNodeName) checkKeys(fn, tableKeys(p));
 }
 // Writes the fields into the current node of `fs`.
 template <class P>

@@ -103,6 +103,8 @@ inline void panoramaSignature(cv::InputArray panorama, cv::OutputArray signature
 // The pipeline as a cv::Algorithm, configured once. With a front end, frames
 // are raw camera images turned into panoramas by frontEnd->apply() first;
 // without one, frames are panoramas. Not thread-safe: one object per thread.
+// Stateless between frames: each compute() takes a frame of any size and
+// type on its own (a MotionDetector, which compares frames, keeps to one).
 class SignaturePipeline : public cv::Algorithm {
 public:
     using Params = PipelineParams;
@@ -212,8 +214,15 @@ struct MotionDetectorParams {
     // Absent nodes and keys keep their values.
     void read(const cv::FileNode& root) {
         pipeline.read(root);
-        if (!root["motion"].empty()) detail::readNode(root["motion"], motion);
-        if (!root["tracker"].empty()) detail::readNode(root["tracker"], tracker);
+        if (!root["motion"].empty()) detail::readNode(root["motion"], motion, "motion");
+        if (!root["tracker"].empty()) detail::readNode(root["tracker"], tracker, "tracker");
+    }
+    // The keys of its file's root (the pipeline's nodes, motion, tracker).
+    static std::vector<std::string> rootKeys() {
+        std::vector<std::string> keys = tableKeys(PipelineParams());
+        keys.push_back("motion");
+        keys.push_back("tracker");
+        return keys;
     }
     void write(cv::FileStorage& fs) const {
         pipeline.write(fs);
@@ -255,7 +264,10 @@ public:
     // MotionParams::tracker, the rois of a compared frame then update the
     // detector's BearingTracker (measurements {bearing, error}, dt = 1 /
     // frame_rate) and tracks holds its tracks. The intermediates are the
-    // pipeline's.
+    // pipeline's. One stream: the first frame (apply or addReference) after
+    // creation, resetReference or setParams fixes the frame size and type;
+    // a frame of another size or type is an error (StsUnmatchedSizes) naming
+    // both, never a "motion" caused by the format alone.
     virtual MotionResult apply(cv::InputArray frame, cv::OutputArray symmetry = cv::noArray(),
                                cv::OutputArray axes = cv::noArray(), cv::OutputArray hysteresis = cv::noArray(),
                                cv::OutputArray panorama = cv::noArray()) = 0;

@@ -98,13 +98,13 @@ inline void symmetryDifference(cv::InputArray previous, cv::InputArray current, 
 // is exactly rounded (math.fsum), then divided by 2*radius+1: windows holding
 // the same values give the same mean, whatever their order. A window sum
 // beyond the double range is an error (StsOutOfRange).
-inline void smoothError(cv::InputArray error, cv::OutputArray smoothed, int radius) {
+// `name` names radius in messages (motionRoi's "smoothing").
+inline void smoothError(cv::InputArray error, cv::OutputArray smoothed, int radius, const char* name = "radius") {
     const cv::Mat e = error.getMat();
     detail::checkSignature(e, "error");
     if (radius < 0 || radius > (e.cols - 1) / 2)
-        DPSYM_FAIL(cv::Error::StsOutOfRange,
-                   "smoothing must be in [0, %d] (2*smoothing+1 <= the signature length %d), got %d",
-                   (e.cols - 1) / 2, e.cols, radius);
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "%s must be in [0, %d] (2*%s+1 <= the signature length %d), got %d",
+                   name, (e.cols - 1) / 2, name, e.cols, radius);
     if (radius == 0) {
         e.copyTo(smoothed);
         return;
@@ -124,10 +124,15 @@ inline void smoothError(cv::InputArray error, cv::OutputArray smoothed, int radi
 }
 
 // Section 5: the bearing in degrees of column u of a 360-degree panorama of
-// width W, theta(u) = (u + 0.5) * 360 / W - 180.
+// width W, theta(u) = (u + 0.5) * 360 / W - 180, for -0.5 <= u <= W - 0.5
+// (the outer edges of columns 0 and W-1; a column past them is an error, not
+// a bearing past 180 degrees).
 inline double columnBearing(double u, int width) {
     if (width < 1) DPSYM_FAIL(cv::Error::StsOutOfRange, "width must be >= 1, got %d", width);
     detail::checkFinite(u, "column");
+    if (!(u >= -0.5 && u <= width - 0.5))
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "column must be in [-0.5, %g] (the outer edges of columns 0 and "
+                   "width - 1), got %g", width - 0.5, u);
     return (u + 0.5) * 360.0 / width - 180.0;
 }
 
@@ -200,7 +205,7 @@ inline MotionRoi motionRoi(cv::InputArray error, int width, int smoothing = 0,
     const int W = e.cols;
     detail::checkRoiWidth(width, W);
     cv::Mat sc;
-    smoothError(e, sc, smoothing);
+    smoothError(e, sc, smoothing, "smoothing");
     const double* v = sc.ptr<double>();
     const MotionRoi roi = detail::roiAt(v, W, detail::argmaxSmallest(v, W), width);
     if (score.needed()) sc.copyTo(score);

@@ -36,7 +36,9 @@ cdef extern from "glue/py_view.hpp" namespace "dpsym_py" nogil:
 cdef inline string to_name(s, what):
     if not isinstance(s, str):
         raise TypeError(f"{what} must be a str, got {type(s).__name__}")
-    return s.encode()
+    if "\0" in s:
+        raise ValueError(f"{what} must not contain a NUL character, got {s!r}")
+    return s.encode("utf-8", "surrogatepass")  # any str reaches the C++ message, which names it
 
 
 # Fills *out from `arr`, a C-contiguous array of OpenCV depth `depth`:

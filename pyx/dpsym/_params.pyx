@@ -52,12 +52,17 @@ def _pair(value, name, convert):
 
 
 def _numbers(value, name, shape):
-    arr = np.array(value, dtype=np.float64, order="C")
+    what = "a 3x3 matrix" if shape == (3, 3) else "4 numbers"
+    if isinstance(value, (str, bytes)) or (isinstance(value, np.ndarray) and value.dtype.kind not in "iuf"):
+        raise TypeError(f"{name} must be {what}, got {value!r}")
+    try:
+        arr = np.array(value, dtype=np.float64, order="C")
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{name} must be {what}, got {value!r} ({e})") from None
     if shape == (4,):
         arr = arr.reshape(-1)
     if arr.shape != shape:
-        raise TypeError(f"{name} must be {'a 3x3 matrix' if shape == (3, 3) else '4 numbers'}, "
-                        f"got shape {np.shape(value)}")
+        raise TypeError(f"{name} must be {what}, got shape {np.shape(value)}")
     return arr
 
 

@@ -216,7 +216,7 @@ def smooth_error(error, radius):
     ``0 <= radius <= (W-1)//2``. Returns float64 of length W."""
     cdef View ve, vo
     e = _vector_arg(error, "error", &ve)
-    cdef int k = as_int(radius, "smoothing")
+    cdef int k = as_int(radius, "radius")
     out = new_array(ve.cols, np.float64, &vo)
     with nogil:
         cppSmoothError(ve, k, vo)
@@ -292,7 +292,8 @@ def motion_rois(score, width, k=1, separation=0):
 
 def column_bearing(column, width):
     """The bearing in degrees of a column of a 360-degree panorama of
-    ``width`` columns: ``(column + 0.5) * 360 / width - 180`` (spec section 5).
+    ``width`` columns: ``(column + 0.5) * 360 / width - 180`` (spec section 5),
+    for ``-0.5 <= column <= width - 0.5`` (ValueError outside).
     ``column`` is a number (returns a float) or an array (returns float64 of
     its shape)."""
     cdef int W = as_int(width, "width")
@@ -600,9 +601,9 @@ cdef class MotionDetector:
     def load(cls, path, *, front_end=None):
         """A detector with the parameters of one file (nodes symmetry, axes,
         hysteresis, motion and, when present, tracker)."""
-        params, motion = PipelineParams.load(path), MotionParams.load(path)
-        cdef CMotionDetectorParams c = loadDetectorParams(os.fsencode(path))  # an absent tracker node: the defaults
-        return cls(params, motion, params_copy(&c.tracker, "TrackerParams"), front_end=front_end)
+        cdef CMotionDetectorParams c = loadDetectorParams(os.fsencode(path))  # absent nodes: the defaults
+        return cls(params_copy(&c.pipeline, "PipelineParams"), params_copy(&c.motion, "MotionParams"),
+                   params_copy(&c.tracker, "TrackerParams"), front_end=front_end)
 
     cdef CMotionDetectorParams _params(self) except *:
         cdef CMotionDetectorParams c

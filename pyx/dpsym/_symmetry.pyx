@@ -82,6 +82,8 @@ def available_kernels():
 
 
 def _weights(value):
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise TypeError(f"weights must be three numbers (w1, w2, w3), got {value!r}")
     w = tuple(as_float(v, "weights") for v in value)
     if len(w) != 3:
         raise TypeError(f"weights must be three numbers (w1, w2, w3), got {len(w)}")

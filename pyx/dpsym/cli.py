@@ -185,7 +185,8 @@ def _pipeline_params(a) -> tuple:
     """(PipelineParams, MotionParams) from --params and the flags."""
     if a.params:
         _need_file(a.params, "--params")
-        pp, mp = _load(PipelineParams, a.params, "--params"), _load(MotionParams, a.params, "--params")
+        det = _load(MotionDetector, a.params, "--params")  # one read of the detector's nodes
+        pp, mp = det.params, det.motion
     else:
         pp, mp = PipelineParams(), MotionParams()
     s = pp.symmetry

@@ -190,7 +190,7 @@ def test_symmetry_difference_over_several_frames():
         close(r.score, ref.smooth(want, 1))
         prev = S
     # the frames keep their height; the failed frame changes nothing
-    with pytest.raises(TypeError, match="symmetry image"):
+    with pytest.raises(TypeError, match="frame is 24x7 CV_8UC1 but the detector has taken 24x6"):
         det.apply(frames(8, 1, shape=(7, 24))[0])
     f = frames(9, 1)[0]
     assert det.apply(f).error.tolist() == ref.symmetry_difference(prev, pipe.compute(f).symmetry)

@@ -305,9 +305,12 @@ def test_explicit_reference_and_running_mean():
 def test_detector_errors_and_front_end():
     det = dpsym.MotionDetector(small_params(), dpsym.MotionParams(roi_width=5))
     det.apply(random_frame(1, (5, 24)))
-    with pytest.raises(TypeError, match="length mismatch"):
+    # one stream: frames of another width or height are refused (issue 14), naming both
+    with pytest.raises(TypeError, match="frame is 25x5 CV_8UC1 but the detector has taken 24x5 CV_8UC1"):
         det.apply(random_frame(2, (5, 25)))
-    assert not det.apply(random_frame(3, (9, 24))).is_reference  # other heights are fine
+    with pytest.raises(TypeError, match="frame is 24x9"):
+        det.apply(random_frame(3, (9, 24)))
+    assert not det.apply(random_frame(3, (5, 24))).is_reference
     with pytest.raises(TypeError, match="length mismatch"):
         det.add_reference_signature(np.zeros(7))
     wide = dpsym.MotionDetector(small_params(), dpsym.MotionParams(roi_width=40))

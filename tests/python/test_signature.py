@@ -103,9 +103,9 @@ def test_smoothing_hand_checked():
     assert dpsym.smooth_error([3, 0, 0, 6, 9], 1).tolist() == [4, 1, 2, 5, 6]
     assert dpsym.smooth_error([3, 0, 0, 6, 9], 0).tolist() == [3, 0, 0, 6, 9]
     assert dpsym.smooth_error([3, 0, 0, 6, 9], 2).tolist() == [3.6] * 5
-    with pytest.raises(ValueError, match="smoothing"):
+    with pytest.raises(ValueError, match="radius"):
         dpsym.smooth_error([3, 0, 0, 6, 9], 3)
-    with pytest.raises(ValueError, match="smoothing"):
+    with pytest.raises(ValueError, match="radius"):
         dpsym.smooth_error([3, 0, 0, 6, 9], -1)
 
 

@@ -136,6 +136,31 @@ inline void checkFrameSize(const cv::Mat& frame, cv::Size built, const char* own
                    frame.rows, owner, built.width, built.height);
 }
 
+// A DPS path of step n visits at most 2n+1 cells, each costing w * T(l, r)
+// with w <= wmax and T <= channels * range: refuses weights whose costs could
+// overflow to infinity (an overflowed cell would count as unreachable, not as
+// exceeding the threshold, and change the result). Only the ratio of the
+// weights to the threshold matters, so both can be scaled down together.
+inline void checkCostBound(double wmax, double range, int channels, int n) {
+    const double bound = (2.0 * n + 1.0) * wmax * range * channels;
+    if (!(bound < DBL_MAX))
+        DPSYM_FAIL(cv::Error::StsOutOfRange,
+                   "the weights (largest %g) times pixel differences up to %g over %d channel(s) and a path of "
+                   "up to %d cells overflow the double range: scale the weights and the threshold down together "
+                   "(the result depends only on their ratio)", wmax, range, channels, 2 * n + 1);
+}
+
+// A frame of a stream whose earlier frames were `size` and `type` (`owner`:
+// "the detector"; `reset`: how to start a new stream).
+inline void checkSameStream(const cv::Mat& frame, cv::Size size, int type, const char* owner, const char* reset) {
+    if (frame.size() != size || frame.type() != type)
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes,
+                   "frame is %dx%d %s but %s has taken %dx%d %s frames since its reference began (a change of "
+                   "size or type would show as motion): %s to start a new stream",
+                   frame.cols, frame.rows, cv::typeToString(frame.type()).c_str(), owner, size.width, size.height,
+                   cv::typeToString(type).c_str(), reset);
+}
+
 // ------------------------------------------------------------------ signatures
 
 // The first column of a 1xW CV_64F row that is NaN or infinite, or -1

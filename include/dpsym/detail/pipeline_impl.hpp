@@ -82,12 +82,14 @@ public:
         const MotionParams& m = params_.motion;
         MotionResult r;
         cv::Mat S;  // kept only for symmetry_difference
+        checkStream(frame);
         if (m.error == MotionError::SymmetryDifference) {
             pipeline_->compute(frame, r.signature, S, axes, hysteresis, panorama);
             if (symmetry.needed()) S.copyTo(symmetry);
         } else {
             pipeline_->compute(frame, r.signature, symmetry, axes, hysteresis, panorama);
         }
+        noteStream(frame);
         if (reference_.count() < m.referenceFrames) {
             reference_.add(r.signature);
             remember(r.signature.clone(), S);
@@ -135,10 +137,12 @@ public:
 
     void addReference(cv::InputArray frame) override {
         cv::Mat s, S;
+        checkStream(frame);
         if (params_.motion.error == MotionError::SymmetryDifference)
             pipeline_->compute(frame, s, S);
         else
             pipeline_->compute(frame, s);
+        noteStream(frame);
         reference_.add(s);
         remember(s, S);
     }
@@ -191,12 +195,26 @@ private:
     void forget() {
         previousSignature_.release();
         previousSymmetry_.release();
+        streamType_ = -1;
+    }
+    // One stream of frames: the first frame after a reset fixes the size and
+    // type (noted once it went through), later ones must match it.
+    void checkStream(cv::InputArray frame) const {
+        if (streamType_ >= 0)
+            detail::checkSameStream(frame.getMat(), streamSize_, streamType_, "the detector",
+                                    "resetReference() (Python: reset_reference())");
+    }
+    void noteStream(cv::InputArray frame) {
+        streamSize_ = frame.size();
+        streamType_ = frame.type();
     }
 
     MotionDetectorParams params_;
     cv::Ptr<SignaturePipeline> pipeline_;
     ReferenceSignature reference_;
     cv::Mat previousSignature_, previousSymmetry_;
+    cv::Size streamSize_;
+    int streamType_ = -1;  // none yet
     cv::Ptr<BearingTracker> tracker_;  // updated under MotionParams::tracker only
 };
 

@@ -10,34 +10,262 @@
 // also serves SymmetryParams::load), refuses a tagged file that has nothing
 // of P, and reads files written before the tags (no dpsym_format) as before:
 // P's node, else the root.
+//
+// Strict files (docs/parameters.md#files): a key that no field declares is an
+// error inside every node a struct reads, and at the root of a file tagged
+// with P's own type; the root of an untagged file (older dpsym files, the
+// cv::omnidir calibration sample's output) is read as it is but must hold at
+// least one of P's keys. Before OpenCV parses anything the bytes are checked:
+// at most kMaxFileBytes, nesting at most kMaxNesting levels (OpenCV's parsers
+// recurse once per level, and 50,000 levels overflow the stack), not gzip.
 #ifndef DPSYM_DETAIL_STORAGE_HPP
 #define DPSYM_DETAIL_STORAGE_HPP
 
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "errors.hpp"
-#include "../params.hpp"  // FieldName, HasFields (its end includes this file)
+#include "../params.hpp"  // FieldName, HasFields, readFieldValues, checkKeys (its end includes this file)
 
 namespace dpsym {
 namespace detail {
 
 constexpr int kFormatVersion = 1;
+constexpr int kMaxNesting = 64;                    // levels of maps and sequences in a file
+constexpr size_t kMaxFileBytes = size_t(64) << 20;  // 64 MiB
 
-inline cv::FileStorage openStorage(const std::string& path, int mode) {
-    const bool reading = mode == cv::FileStorage::READ;
+// Paths: a NUL byte would cut the name (another file read or written), and
+// OpenCV would gunzip a .gz name, which the nesting check cannot see into.
+inline void checkStoragePath(const std::string& path) {
+    if (path.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "path is empty");
     if (path.find('\0') != std::string::npos)
-        DPSYM_FAIL(cv::Error::StsBadArg, "path must not contain a NUL byte");
+        DPSYM_FAIL(cv::Error::StsBadArg, "path must not contain a NUL byte, got '%s'", printable(path).c_str());
+    if (path.size() >= 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s: compressed (.gz) parameter files are not supported",
+                   printable(path).c_str());
+}
+
+// Whether the token at t[i] is an integer literal outside 32 bits (OpenCV's
+// parsers would wrap 4294967298 to 2): [+-] digits or 0x hex digits, ended by
+// a delimiter (else it is a real number or a string). `end` is past its digits.
+inline bool integerOverflows(const std::string& t, size_t i, size_t& end) {
+    const size_t n = t.size();
+    size_t j = i;
+    const bool negative = j < n && t[j] == '-';
+    if (j < n && (t[j] == '-' || t[j] == '+')) ++j;
+    const bool hex = j + 1 < n && t[j] == '0' && (t[j + 1] == 'x' || t[j + 1] == 'X');
+    if (hex) j += 2;
+    const size_t first = j;
+    unsigned long long v = 0;
+    bool big = false;
+    for (; j < n && (hex ? std::isxdigit(static_cast<unsigned char>(t[j])) : std::isdigit(static_cast<unsigned char>(t[j])));
+         ++j) {
+        const unsigned d = std::isdigit(static_cast<unsigned char>(t[j])) ? t[j] - '0' : (std::tolower(t[j]) - 'a' + 10);
+        v = v * (hex ? 16 : 10) + d;
+        if (v > (1ULL << 32)) big = true, v = 1ULL << 32;
+    }
+    end = j;
+    if (j == first) return false;
+    if (j < n && !std::strchr(" \t\r\n,]}#<", t[j])) return false;  // 1.5, 1e9, 12abc: not an integer
+    return big || v > (negative ? 2147483648ULL : 2147483647ULL);
+}
+
+// The deepest nesting of maps and sequences in a FileStorage text, an upper
+// bound of what OpenCV's parser will recurse through. XML (first character
+// '<'): open minus closed elements. YAML and JSON: flow brackets outside
+// strings and comments, plus, in YAML, the block levels of a line (its
+// indentation levels and its leading "- "). `badInteger`: where the first
+// integer literal outside 32 bits starts, else npos.
+inline int nestingDepth(const std::string& t, size_t& badInteger) {
+    badInteger = std::string::npos;
+    auto integerAt = [&](size_t& i) {  // t[i] starts a token: skip a number, note one too large
+        size_t end = i;
+        if (integerOverflows(t, i, end) && badInteger == std::string::npos) badInteger = i;
+        if (end > i) i = end - 1;
+    };
+    const size_t n = t.size();
+    size_t i = t.find_first_not_of(" \t\r\n");
+    if (i == std::string::npos) return 0;
+    int depth = 0, deepest = 0;
+    if (t[i] == '<') {
+        size_t text = i;  // where the text after the last tag starts
+        while ((i = t.find('<', i)) != std::string::npos) {
+            for (size_t k = text; k < i; ++k)
+                if ((k == text || std::strchr(" \t\r\n", t[k - 1])) && !std::strchr(" \t\r\n", t[k])) integerAt(k);
+            auto skipTo = [&](const char* end) {
+                const size_t e = t.find(end, i);
+                i = e == std::string::npos ? n : e + std::strlen(end);
+            };
+            if (t.compare(i, 4, "<!--") == 0) { skipTo("-->"); continue; }
+            if (t.compare(i, 9, "<![CDATA[") == 0) { skipTo("]]>"); continue; }
+            if (t.compare(i, 2, "<?") == 0) { skipTo("?>"); continue; }
+            const bool closing = t.compare(i, 2, "</") == 0, declaration = t.compare(i, 2, "<!") == 0;
+            char quote = 0, last = 0;  // the end of the tag, outside quoted attribute values
+            for (++i; i < n; ++i) {
+                const char c = t[i];
+                if (quote) {
+                    if (c == quote) quote = 0;
+                } else if (c == '"' || c == '\'') {
+                    quote = c;
+                } else if (c == '>') {
+                    break;
+                } else if (c != ' ' && c != '\t' && c != '\r' && c != '\n') {
+                    last = c;
+                }
+            }
+            text = i + 1;
+            if (closing) depth = std::max(depth - 1, 0);
+            else if (!declaration && last != '/') deepest = std::max(deepest, ++depth);
+        }
+        return deepest;
+    }
+    const bool json = t[i] == '{';
+    std::vector<size_t> indents;  // YAML block levels open at the start of the line
+    bool lineStart = true;
+    int lineDepth = 0;
+    for (i = 0; i < n; ++i) {
+        if (lineStart) {  // a YAML line outside flow brackets: its indentation levels and "- "
+            lineStart = false;
+            if (!json && depth == 0) {
+                size_t j = i;
+                while (j < n && t[j] == ' ') ++j;
+                if (j < n && t[j] != '\n' && t[j] != '\r' && t[j] != '#') {
+                    const size_t indent = j - i;
+                    while (!indents.empty() && indents.back() >= indent) indents.pop_back();
+                    indents.push_back(indent);
+                    int dashes = 0;
+                    while (j + 1 < n && t[j] == '-' && (t[j + 1] == ' ' || t[j + 1] == '\t')) {
+                        ++dashes;
+                        for (j += 2; j < n && (t[j] == ' ' || t[j] == '\t');) ++j;
+                    }
+                    lineDepth = static_cast<int>(indents.size()) + dashes;
+                    deepest = std::max(deepest, lineDepth);
+                }
+                i = j;  // blank lines keep the levels
+                if (i >= n) break;
+            }
+        }
+        const char c = t[i];
+        if (c == '\n') {
+            lineStart = true;
+        } else if ((c == '"' || c == '\'') && (i == 0 || std::strchr(" \t[{,:", t[i - 1]))) {  // a string, to its line's end at most
+            for (++i; i < n && t[i] != c && t[i] != '\n'; ++i)
+                if (c == '"' && t[i] == '\\') ++i;
+            if (i < n && t[i] == '\n') lineStart = true;
+        } else if (c == '#' && !json && (i == 0 || t[i - 1] == ' ' || t[i - 1] == '\t' || t[i - 1] == '\n')) {
+            i = t.find('\n', i);
+            if (i == std::string::npos) break;
+            lineStart = true;
+        } else if (c == '[' || c == '{') {
+            deepest = std::max(deepest, lineDepth + ++depth);
+        } else if (c == ']' || c == '}') {
+            depth = std::max(depth - 1, 0);
+        } else if ((c == '-' || c == '+' || std::isdigit(static_cast<unsigned char>(c))) &&
+                   (i == 0 || std::strchr(" \t[{,:\n", t[i - 1]))) {
+            integerAt(i);
+        }
+    }
+    return deepest;
+}
+
+// The bytes of a parameter file, or an error naming it.
+inline std::string readStorageFile(const std::string& path) {
+    checkStoragePath(path);
+    const std::string name = printable(path);
+    struct stat st{};
+    if (::stat(path.c_str(), &st) != 0)
+        DPSYM_FAIL(cv::Error::StsError, "cannot open %s for reading: %s", name.c_str(), std::strerror(errno));
+    if (S_ISDIR(st.st_mode)) DPSYM_FAIL(cv::Error::StsError, "cannot read %s: it is a directory", name.c_str());
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) DPSYM_FAIL(cv::Error::StsError, "cannot open %s for reading: %s", name.c_str(), std::strerror(errno));
+    std::string text;
+    char buf[1 << 16];
+    size_t got;
+    while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) {
+        if (text.size() + got > kMaxFileBytes) {
+            std::fclose(f);
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "cannot read %s: a parameter file is at most %zu bytes",
+                       name.c_str(), kMaxFileBytes);
+        }
+        text.append(buf, got);
+    }
+    const bool failed = std::ferror(f) != 0;
+    const int err = errno;
+    std::fclose(f);
+    if (failed) DPSYM_FAIL(cv::Error::StsError, "cannot read %s: %s", name.c_str(), std::strerror(err));
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: the file is empty", name.c_str());
+    if (text.find('\0') != std::string::npos)
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: it holds a NUL byte (not a text file)", name.c_str());
+    size_t badInteger;
+    const int depth = nestingDepth(text, badInteger);
+    if (badInteger != std::string::npos) {
+        size_t end = badInteger;
+        while (end < text.size() && !std::strchr(" \t\r\n,]}#<", text[end])) ++end;
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: line %d: the integer %s is outside the 32-bit range "
+                   "[-2147483648, 2147483647] that a parameter file holds", name.c_str(),
+                   1 + static_cast<int>(std::count(text.begin(), text.begin() + badInteger, '\n')),
+                   printable(text.substr(badInteger, std::min<size_t>(end - badInteger, 40))).c_str());
+    }
+    if (depth > kMaxNesting)
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: it nests %d levels of maps or sequences, at most %d "
+                   "are read", name.c_str(), depth, kMaxNesting);
+    return text;
+}
+
+// The message of an exception from OpenCV's parser: its parse errors carry
+// "<name>(<line>): <reason>" in the function field (the name is the text
+// itself when reading from memory), the rest their whole text.
+inline std::string openCvMessage(const cv::Exception& e) {
+    if (e.code == cv::Error::StsParseError) {
+        for (size_t at = e.func.rfind('('); at != std::string::npos; at = at ? e.func.rfind('(', at - 1) : std::string::npos) {
+            size_t j = at + 1;
+            while (j < e.func.size() && std::isdigit(static_cast<unsigned char>(e.func[j]))) ++j;
+            if (j > at + 1 && e.func.compare(j, 2, "):") == 0) {
+                std::string reason = e.func.substr(j + 2);
+                while (!reason.empty() && reason[0] == ' ') reason.erase(0, 1);
+                return "line " + e.func.substr(at + 1, j - at - 1) + ": " + reason + " (OpenCV " + e.err + ")";
+            }
+        }
+    }
+    return e.what();
+}
+
+// A parsed parameter file (read from memory: the bytes checked are the bytes parsed).
+inline cv::FileStorage openForReading(const std::string& path) {
+    const std::string text = readStorageFile(path);
     cv::FileStorage fs;
     try {
-        fs.open(path, mode);
-    } catch (const cv::Exception& e) {  // a parse error: say which file
-        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: %s", path.c_str(), e.err.c_str());
+        fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    } catch (const cv::Exception& e) {
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: %s", printable(path).c_str(),
+                   printable(openCvMessage(e)).c_str());
     }
-    if (!fs.isOpened())
-        DPSYM_FAIL(cv::Error::StsError, "cannot open %s for %s", path.c_str(), reading ? "reading" : "writing");
+    if (!fs.isOpened()) DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: not a FileStorage file",
+                                   printable(path).c_str());
     return fs;
+}
+
+// Writes `text` to `path`, reporting every failure (a full disk shows only at fflush or fclose).
+inline void writeStorageFile(const std::string& path, const std::string& text) {
+    const std::string name = printable(path);
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) DPSYM_FAIL(cv::Error::StsError, "cannot open %s for writing: %s", name.c_str(), std::strerror(errno));
+    const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+    int err = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (wrote && !closed) err = errno;
+    if (!wrote || !closed) DPSYM_FAIL(cv::Error::StsError, "cannot write %s: %s", name.c_str(), std::strerror(err));
 }
 
 // Whether a root-level struct (kNodeName null) finds any of its nodes in fn.
@@ -53,66 +281,139 @@ bool hasAnyNode(const cv::FileNode& fn) {
     }
 }
 
-// The node `p` is read from, or an error naming the file.
+// The keys P reads at the root of its own file: its table's, or P::rootKeys()
+// (a struct that reads itself), and the tags; empty: not checked.
+template <class P, class = void>
+struct HasRootKeys : std::false_type {};
 template <class P>
-cv::FileNode paramsNode(const cv::FileStorage& fs, const std::string& path) {
+struct HasRootKeys<P, std::void_t<decltype(P::rootKeys())>> : std::true_type {};
+template <class P>
+std::vector<std::string> rootKeys() {
+    std::vector<std::string> keys;
+    if constexpr (HasFields<P>::value) keys = tableKeys(P());
+    else if constexpr (HasRootKeys<P>::value) keys = P::rootKeys();
+    else return keys;
+    keys.push_back("dpsym_format");
+    keys.push_back("dpsym_params");
+    return keys;
+}
+
+// Whether an untagged root holds any of P's keys.
+template <class P>
+bool hasAnyKey(const cv::FileNode& root) {
+    const std::vector<std::string> keys = rootKeys<P>();
+    if (keys.empty()) return true;
+    for (const std::string& k : keys)
+        if (!root[k].empty()) return true;
+    return false;
+}
+
+// Reads p from the node of its file; `strict`: its keys are checked too.
+template <class P>
+void readAt(const cv::FileNode& fn, P& p, bool strict) {
+    if constexpr (HasFields<P>::value) {
+        if (!strict && P::kNodeName) {
+            readFieldValues(p, fn);
+            return;
+        }
+    }
+    p.read(fn);
+    if (strict && !P::kNodeName) {
+        const std::vector<std::string> keys = rootKeys<P>();
+        if (!keys.empty()) checkKeys(fn, keys);
+    }
+}
+
+// Reads p from its node of `fs`, or fails naming the file.
+template <class P>
+void readParams(const cv::FileStorage& fs, const std::string& path, P& p) {
+    const std::string name = printable(path);
     const cv::FileNode root = fs.root();
+    if (!root.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "%s holds no map of dpsym parameters", name.c_str());
     const cv::FileNode format = root["dpsym_format"];
-    if (format.empty()) {  // written before format tags: as it was read then
+    if (format.empty()) {  // written before format tags (or by another program): as it was read then
         const cv::FileNode node = P::kNodeName ? root[P::kNodeName] : cv::FileNode();
-        return node.empty() ? root : node;
+        if (!node.empty()) return readAt(node, p, true);
+        if (!hasAnyKey<P>(root))
+            DPSYM_FAIL(cv::Error::StsBadArg, "%s holds no dpsym %s parameters: %snone of its keys", name.c_str(),
+                       P::kTypeName, P::kNodeName ? ("no '" + std::string(P::kNodeName) + "' node and ").c_str() : "");
+        return readAt(root, p, false);
     }
     if (!format.isInt() || static_cast<int>(format) < 1 || static_cast<int>(format) > kFormatVersion)
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s has dpsym_format %s: this dpsym reads format 1 to %d", path.c_str(),
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s has dpsym_format %s: this dpsym reads format 1 to %d", name.c_str(),
                    format.isInt() ? std::to_string(static_cast<int>(format)).c_str() : "(not a number)",
                    kFormatVersion);
     const cv::FileNode saved = root["dpsym_params"];
-    const std::string what = saved.isString() ? static_cast<std::string>(saved) : std::string("(untagged)");
+    const std::string what = saved.isString() ? printable(static_cast<std::string>(saved)) : std::string("(untagged)");
     if (P::kNodeName) {
         const cv::FileNode node = root[P::kNodeName];
-        if (!node.empty()) return node;
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s holds dpsym %s parameters, not %s: it has no '%s' node", path.c_str(),
+        if (!node.empty()) return readAt(node, p, true);
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s holds dpsym %s parameters, not %s: it has no '%s' node", name.c_str(),
                    what.c_str(), P::kTypeName, P::kNodeName);
     }
     if (what != P::kTypeName && !hasAnyNode<P>(root))
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s holds dpsym %s parameters, not %s", path.c_str(), what.c_str(),
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s holds dpsym %s parameters, not %s", name.c_str(), what.c_str(),
                    P::kTypeName);
-    return root;
+    readAt(root, p, what == P::kTypeName);  // another type's file may hold more than P
 }
 
-// Writes p (its node, or its nodes at the root) and the tags.
+// Writes p (its node, or its nodes at the root) and the tags, validated
+// first; the format by the extension (.xml, .json, else YAML), as OpenCV's.
 template <class P>
 void saveParams(const std::string& path, const P& p) {
-    cv::FileStorage fs = openStorage(path, cv::FileStorage::WRITE);
+    checkStoragePath(path);
+    p.validate();
+    auto endsWith = [&](const char* s) {
+        const size_t k = std::strlen(s);
+        if (path.size() < k) return false;
+        return std::equal(path.end() - k, path.end(), s, [](char a, char b) { return std::tolower(a) == b; });
+    };
+    const int format = endsWith(".xml") ? cv::FileStorage::FORMAT_XML
+                       : endsWith(".json") ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML;
+    cv::FileStorage fs(".", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
     fs << "dpsym_format" << kFormatVersion << "dpsym_params" << P::kTypeName;
     if (P::kNodeName) fs << P::kNodeName << "{";
     p.write(fs);
     if (P::kNodeName) fs << "}";
+    writeStorageFile(path, fs.releaseAndGetString());
 }
 
 // Reads p from a file written by saveParams (or before the tags); absent keys
-// keep their values. Does not validate: the caller does, once.
+// keep their values; every error names the file. Does not validate: the caller does, once.
 template <class P>
 void loadParams(const std::string& path, P& p) {
-    cv::FileStorage fs = openStorage(path, cv::FileStorage::READ);
-    p.read(paramsNode<P>(fs, path));
+    cv::FileStorage fs = openForReading(path);
+    try {
+        readParams(fs, path, p);
+    } catch (const cv::Exception& e) {
+        const std::string name = printable(path);
+        if (e.err.compare(0, name.size(), name) == 0) throw;
+        cv::error(e.code, name + ": " + (P::kNodeName ? std::string(P::kNodeName) + "." : std::string()) + e.err,
+                  e.func.c_str(), e.file.c_str(), e.line);
+    }
 }
 
 }  // namespace detail
 
 // Writes `p` to a parameter file (YAML, XML or JSON by the extension), tagged
-// with its type and the format version.
+// with its type and the format version; validates `p` first and reports a
+// failed write (a full disk, a missing folder).
 template <class P>
 void saveParams(const std::string& path, const P& p) {
     detail::saveParams(path, p);
 }
 
 // Reads `p` from a file written by saveParams (or by dpsym before the tags)
-// and validates it; absent keys keep their values.
+// and validates it; absent keys keep their values; unknown keys, values of
+// the wrong type and parse errors are errors naming the file.
 template <class P>
 void loadParams(const std::string& path, P& p) {
     detail::loadParams(path, p);
-    p.validate();
+    try {
+        p.validate();
+    } catch (const cv::Exception& e) {
+        cv::error(e.code, detail::printable(path) + ": " + e.err, e.func.c_str(), e.file.c_str(), e.line);
+    }
 }
 
 }  // namespace dpsym

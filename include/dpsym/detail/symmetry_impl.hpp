@@ -346,6 +346,18 @@ inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const Symmetr
     const cv::Mat img = src.getMat();
     detail::checkImage(img, "src");
     params.validate();
+    {  // costs that could overflow are refused (detail::checkCostBound)
+        const int n = std::max(detail::maxEffectiveRadius(params, params.orientation == Orientation::Horizontal
+                                                                      ? img.rows : img.cols), 0);
+        const double wmax = std::max({params.w1, params.w2, params.w3});
+        double range = img.depth() == CV_8U ? 255.0 : img.depth() == CV_16U ? 65535.0 : 2.0 * FLT_MAX;
+        if (img.depth() == CV_32F && !((2.0 * n + 1.0) * wmax * range * img.channels() < DBL_MAX)) {
+            double lo, hi;  // the image's own range, only when the type's could overflow
+            cv::minMaxLoc(img.reshape(1), &lo, &hi);
+            range = hi - lo;
+        }
+        detail::checkCostBound(wmax, range, img.channels(), n);
+    }
 
     // Horizontal axes are vertical axes of the transposed image.
     const bool transposed = params.orientation == Orientation::Horizontal;

@@ -7,14 +7,31 @@
 #include <exception>
 #include <new>
 #include <stdexcept>
+#include <string>
 
 #include <opencv2/core.hpp>
 
 namespace dpsym_py {
 
+// A Python str of `msg`, whatever bytes it holds (a file's or a path's):
+// invalid UTF-8 becomes \xNN escapes, never a UnicodeDecodeError.
+inline PyObject* message(const std::string& msg) {
+    return PyUnicode_DecodeUTF8(msg.data(), static_cast<Py_ssize_t>(msg.size()), "backslashreplace");
+}
+
+inline void setError(PyObject* type, const std::string& msg) {
+    PyObject* text = message(msg.empty() ? std::string("(no message)") : msg);
+    if (!text) return;  // MemoryError already set
+    PyErr_SetObject(type, text);
+    Py_DECREF(text);
+}
+
 // Turns the C++ exception being handled into a Python one, keeping the C++
 // message: wrong type or shape -> TypeError, bad value -> ValueError, the rest
-// -> RuntimeError (MemoryError for bad_alloc). Used as Cython's `except +`
+// -> RuntimeError (MemoryError for bad_alloc). dpsym's own checks (raised in
+// a dpsym header) give their message, which names the argument; an exception
+// raised inside OpenCV gives its whole text (file, line, function: its `err`
+// alone is often only the failed expression). Used as Cython's `except +`
 // handler; Cython calls it with the GIL held.
 inline void raise_py_error() {
     try {
@@ -35,18 +52,26 @@ inline void raise_py_error() {
             case cv::Error::StsBadFlag:
                 type = PyExc_ValueError;
                 break;
+            case cv::Error::StsNoMem:
+                type = PyExc_MemoryError;
+                break;
             default:
                 break;
         }
-        PyErr_SetString(type, e.err.c_str());
-    } catch (const std::bad_alloc&) {
-        PyErr_NoMemory();
+        const bool ours = e.file.find("dpsym") != std::string::npos;
+        std::string text = ours ? e.err : std::string(e.what());
+        while (!text.empty() && text.back() == '\n') text.pop_back();
+        setError(type, text);
+    } catch (const std::bad_alloc& e) {
+        setError(PyExc_MemoryError, std::string("out of memory: a C++ allocation failed (") + e.what() + ")");
+    } catch (const std::length_error& e) {
+        setError(PyExc_MemoryError, std::string("a size too large to allocate (") + e.what() + ")");
     } catch (const std::invalid_argument& e) {
-        PyErr_SetString(PyExc_ValueError, e.what());
+        setError(PyExc_ValueError, e.what());
     } catch (const std::exception& e) {
-        PyErr_SetString(PyExc_RuntimeError, e.what());
+        setError(PyExc_RuntimeError, e.what());
     } catch (...) {
-        PyErr_SetString(PyExc_RuntimeError, "unknown C++ exception");
+        setError(PyExc_RuntimeError, "unknown C++ exception");
     }
 }
 
