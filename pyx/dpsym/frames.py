@@ -108,10 +108,11 @@ class FrameSource:
         while self._limit is None or i < self._limit:
             ok, frame = self._cap.read()
             if not ok or frame is None:
-                if self.kind == "camera":
+                if self.kind == "camera":  # a camera has no end: a failed or timed-out read is a fault
                     if i == 0:
                         raise StreamError(f"camera {self.name}: delivered no frame", 0)
-                    return  # a camera that ends after frames: the caller stopped it, or it was unplugged
+                    raise StreamError(f"camera {self.name}: stopped delivering at frame {i} (the read failed "
+                                      f"or timed out)", i)
                 if self.count is not None and i < self.count:
                     raise StreamError(f"{self.name}: stopped at frame {i} of {self.count} "
                                       f"(truncated or corrupt video)", i)
@@ -141,6 +142,8 @@ def open_frames(spec: str, *, grey: bool = False, color: Optional[bool] = True, 
         cap = cv2.VideoCapture(int(spec))
         if not cap.isOpened():
             raise InputError(f"cannot open camera {spec}")
+        if hasattr(cv2, "CAP_PROP_READ_TIMEOUT_MSEC"):  # a camera that hangs fails its read instead
+            cap.set(cv2.CAP_PROP_READ_TIMEOUT_MSEC, 10000)
         return FrameSource("camera", spec, capture=cap, fps=fps or cap.get(cv2.CAP_PROP_FPS), grey=grey, color=color,
                            limit=limit)
     if os.path.isdir(spec):
@@ -184,7 +187,8 @@ class VideoSink:
             self._writer = cv2.VideoWriter(self.path, fourcc, self.fps, (w, h), frame.ndim == 3)
             if not self._writer.isOpened():
                 self._writer = None
-                raise OSError(f"{self.path}: cannot open a video writer (use .mp4 or .avi)")
+                raise StreamError(f"{self.path}: cannot open a video writer at frame {self.frames} (use .mp4 "
+                                  f"or .avi in a writable folder)", self.frames)
         self._writer.write(np.ascontiguousarray(frame))
         self.frames += 1
 
@@ -214,16 +218,27 @@ class CsvSink:
             self._file, self._own = open(self.path, "w", newline="", encoding="utf-8"), True
         self._writer = csv.DictWriter(self._file, self.columns, extrasaction="ignore", lineterminator="\n")
         self._writer.writeheader()
-        self.rows = 0
+        self.rows, self._failed = 0, False
 
     def write(self, row: dict) -> None:
-        self._writer.writerow({k: _cell(v) for k, v in row.items()})
-        self._file.flush()
+        try:  # a full disk shows at the flush: the rows before it are in the file
+            self._writer.writerow({k: _cell(v) for k, v in row.items()})
+            self._file.flush()
+        except OSError as e:
+            self._failed = True
+            frame = row.get("frame", self.rows)
+            raise StreamError(f"{self.path}: cannot write the row of frame {frame}: "
+                              f"{e.strerror or e}", int(frame) if isinstance(frame, int) else self.rows) from None
         self.rows += 1
 
     def close(self) -> None:
         if self._own and not self._file.closed:
-            self._file.close()
+            try:
+                self._file.close()
+            except OSError as e:  # the rest of a failed row: that failure was reported
+                if not self._failed:
+                    raise StreamError(f"{self.path}: cannot finish the file after {self.rows} rows: "
+                                      f"{e.strerror or e}", self.rows) from None
 
     def __enter__(self) -> "CsvSink":
         return self
