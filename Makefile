@@ -86,5 +86,45 @@ bench: python
 	$(PY) -m pip install -q --no-deps -r bench/requirements-nodeps.txt || echo "bench: imgsym not installed; it will be skipped"
 	$(PY) bench/run.py --output docs/BENCHMARKS.md
 
+# Fuzzing (fuzz/README.md): libFuzzer harnesses built by clang with ASan and
+# UBSan, then the atheris harnesses of the Python API and the command line;
+# FUZZ_SECONDS per harness, niced; the corpora grow in build/fuzz from the
+# seeds in fuzz/corpus; a crash stops the target and is kept in build/fuzz.
+FUZZ_SECONDS ?= 60
+FUZZ_HARNESSES := symmetry stages params
+FUZZ_PY := py_api py_cli
+FUZZ_CXXFLAGS := -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+  -Iinclude -I$(BUILD)/cpp/include $(shell pkg-config --cflags opencv4 2>/dev/null)
+.PHONY: fuzz fuzz-build
+fuzz-build: bootstrap $(BUILD)/cpp/build.ninja
+	@scripts/bootstrap.sh $(VENV) --fuzz
+	mkdir -p $(BUILD)/fuzz
+	for h in $(FUZZ_HARNESSES); do \
+	  clang++ $(FUZZ_CXXFLAGS) fuzz/fuzz_$$h.cpp -o $(BUILD)/fuzz/fuzz_$$h $$(pkg-config --libs opencv4) || exit 1; \
+	done
+
+fuzz: fuzz-build python
+	for h in $(FUZZ_HARNESSES); do \
+	  mkdir -p $(BUILD)/fuzz/corpus/$$h && \
+	  UBSAN_OPTIONS=print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 nice $(BUILD)/fuzz/fuzz_$$h \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+	    -artifact_prefix=$(BUILD)/fuzz/crash-$$h- $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h || exit 1; \
+	done
+	for h in $(FUZZ_PY); do \
+	  mkdir -p $(BUILD)/fuzz/corpus/$$h && \
+	  nice $(PY) fuzz/$$h.py -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
+	    -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/crash-$$h- $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h \
+	    || exit 1; \
+	done
+
+# Soak (scripts/soak.py, docs/hardening.md): 10,000 frames through the whole
+# pipeline sequentially, by 4 threads sharing one detector and by 4 threads
+# with one each; results identical to a fresh run, memory flat; writes the
+# memory curve to docs/img/soak_memory.png. SOAK_FRAMES to change the length.
+SOAK_FRAMES ?= 10000
+.PHONY: soak
+soak: python
+	nice $(PY) scripts/soak.py --frames $(SOAK_FRAMES) --plot docs/img/soak_memory.png --json $(BUILD)/soak.json
+
 clean:
 	rm -rf $(BUILD)

@@ -2,12 +2,17 @@
 # Installs what dpsym's build, tests and demo need on a Debian 12 machine:
 # Debian packages (apt-get as root, sudo otherwise) and a Python virtual
 # environment with the build and test dependencies from PyPI.
-#   scripts/bootstrap.sh VENV_DIR
+#   scripts/bootstrap.sh VENV_DIR [--fuzz]
+# --fuzz (make fuzz) adds clang with libFuzzer and the sanitizer runtimes, and atheris.
 set -euo pipefail
 venv=${1:-.venv}
+fuzz=${2:-}
 here=$(cd "$(dirname "$0")" && pwd)
 
 packages=(g++ make pkg-config cmake libopencv-dev libopencv-contrib-dev libgtest-dev)
+if [ "$fuzz" = "--fuzz" ]; then
+    packages+=(clang libclang-rt-14-dev)
+fi
 python=${PYTHON:-python3}
 # Python headers and venv: Debian splits them off its python3.
 if ! command -v "$python" >/dev/null || ! "$python" -c 'import venv, ensurepip' 2>/dev/null; then
@@ -40,4 +45,8 @@ if ! cmp -s "$here/requirements-dev.txt" "$stamp"; then
     "$venv/bin/python" -m pip install -q --upgrade pip
     "$venv/bin/python" -m pip install -q -r "$here/requirements-dev.txt"
     cp "$here/requirements-dev.txt" "$stamp"
+fi
+if [ "$fuzz" = "--fuzz" ] && ! "$venv/bin/python" -c 'import atheris' 2>/dev/null; then
+    echo "bootstrap: installing atheris into $venv"
+    "$venv/bin/python" -m pip install -q atheris
 fi

@@ -1,0 +1,45 @@
+<?xml version="1.0"?>
+<opencv_storage>
+<dpsym_format>1</dpsym_format>
+<dpsym_params>MotionDetectorParams</dpsym_params>
+<symmetry>
+  <threshold>100.</threshold>
+  <w1>1.</w1>
+  <w2>1.</w2>
+  <w3>1.</w3>
+  <mask>band</mask>
+  <band>2</band>
+  <sector>5.0000000000000000e-01</sector>
+  <max_radius>64</max_radius>
+  <border>wrap</border>
+  <orientation>vertical</orientation></symmetry>
+<axes>
+  <radius>1</radius>
+  <border>follow_symmetry</border></axes>
+<hysteresis>
+  <low>8.</low>
+  <high>16.</high>
+  <border>follow_symmetry</border>
+  <binary>0</binary></hysteresis>
+<motion>
+  <reference_frames>1</reference_frames>
+  <update>fixed</update>
+  <update_rate>5.0000000000000003e-02</update_rate>
+  <smoothing>0</smoothing>
+  <roi_width>32</roi_width>
+  <error>paper</error>
+  <variance_floor>1.</variance_floor>
+  <peaks>1</peaks>
+  <peak_separation>0</peak_separation>
+  <tracker>0</tracker>
+  <frame_rate>15.</frame_rate></motion>
+<tracker>
+  <process_noise>60.</process_noise>
+  <measurement_noise>5.</measurement_noise>
+  <gate>3.</gate>
+  <birth_hits>3</birth_hits>
+  <birth_window>5</birth_window>
+  <max_misses>10</max_misses>
+  <initial_velocity_std>45.</initial_velocity_std>
+  <max_tracks>16</max_tracks></tracker>
+</opencv_storage>

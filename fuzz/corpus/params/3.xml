@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<opencv_storage>
+<dpsym_format>1</dpsym_format>
+<dpsym_params>OmniFrontEndParams</dpsym_params>
+<frontend>
+  <image_width>320</image_width>
+  <image_height>240</image_height>
+  <model>
+    <type>polar</type>
+    <cx>160.</cx>
+    <cy>120.</cy>
+    <inner_radius>20.</inner_radius>
+    <outer_radius>100.</outer_radius></model>
+  <preprocess>
+    <grayscale>1</grayscale>
+    <extract_region>1</extract_region>
+    <median>1</median>
+    <median_ksize>3</median_ksize>
+    <equalize>1</equalize></preprocess>
+  <panorama>
+    <width>720</width>
+    <height>120</height>
+    <min_elevation>-40.</min_elevation>
+    <max_elevation>20.</max_elevation>
+    <rows>equiangular</rows>
+    <azimuth_offset>0.</azimuth_offset>
+    <flip>1</flip>
+    <fill>0.</fill>
+    <interpolation>linear</interpolation></panorama></frontend>
+</opencv_storage>

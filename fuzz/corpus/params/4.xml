@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<opencv_storage>
+<dpsym_format>1</dpsym_format>
+<dpsym_params>UnifiedModel</dpsym_params>
+<model>
+  <camera_matrix type_id="opencv-matrix">
+    <rows>3</rows>
+    <cols>3</cols>
+    <dt>d</dt>
+    <data>
+      200. 0. 320. 0. 200. 240. 0. 0. 1.</data></camera_matrix>
+  <distortion_coefficients type_id="opencv-matrix">
+    <rows>1</rows>
+    <cols>4</cols>
+    <dt>d</dt>
+    <data>
+      0. 0. 0. 0.</data></distortion_coefficients>
+  <xi>1.</xi></model>
+</opencv_storage>
