@@ -467,7 +467,7 @@ std::vector<std::string> tableKeys(const P& p) {
 inline void checkKeys(const cv::FileNode& fn, const std::vector<std::string>& known) {
     if (!fn.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "expected a map of keys, got %s", detail::nodeKind(fn).c_str());
     for (const std::string& k : fn.keys()) {
-        if (std::find(known.begin(), known.end(), k) != known.end()) continue;
+        if (k == "format" || std::find(known.begin(), known.end(), k) != known.end()) continue;  // cv::Algorithm's tag
         std::string list;
         for (const std::string& c : known) list += (list.empty() ? "" : ", ") + c;
         DPSYM_FAIL(cv::Error::StsBadArg, "%s is not a known key (the keys here are %s)", detail::printable(k).c_str(),
@@ -482,13 +482,14 @@ void readFieldValues(P& p, const cv::FileNode& fn) {
     if (!fn.isMap()) DPSYM_FAIL(cv::Error::StsBadArg, "expected a map of keys, got %s", detail::nodeKind(fn).c_str());
     P::fields(p, detail::ReadVisit{fn});
 }
-// Reads the fields of `fn`; absent keys keep their values; a key of no field
-// is an error, except at the root (kNodeName null: the root holds other
-// nodes too; loadParams checks it).
+// Reads the fields of `fn`; absent keys keep their values; in a named node
+// a key of no field is an error. The root of a file is not checked here: it
+// may hold other nodes, or another program's keys (the cv::omnidir
+// calibration sample's); loadParams checks it where it can.
 template <class P>
 void readFields(P& p, const cv::FileNode& fn) {
     readFieldValues(p, fn);
-    if (P::kNodeName) checkKeys(fn, tableKeys(p));
+    if (fn.isNamed()) checkKeys(fn, tableKeys(p));  // (name() asserts on an unnamed node)
 }
 // Writes the fields into the current node of `fs`.
 template <class P>

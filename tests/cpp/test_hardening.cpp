@@ -173,6 +173,10 @@ TEST(StrictFiles, ParseErrorsNameTheFileAndLine) {
     expectLoadError<dpsym::SymmetryParams>("parse.json", "{\"symmetry\": {\"band\": }}", {cv::Error::StsParseError},
                                            {"parse.json", "line 1"});
     expectLoadError<dpsym::SymmetryParams>("empty.yml", "", {cv::Error::StsParseError}, {"empty.yml", "is empty"});
+    // found by fuzz_params: a key starting with ':' threw std::length_error out of OpenCV's YAML parser
+    expectLoadError<dpsym::OmniFrontEndParams>(
+        "colon.yml", "%YAML:1.0\n---\nfrontend:\n   image_width: 320\n   :image_height: 240\n",
+        {cv::Error::StsParseError}, {"colon.yml", "OpenCV's parser failed", "basic_string"});
     expectLoadError<dpsym::SymmetryParams>("nul.yml", std::string("a: 1\0", 5), {cv::Error::StsParseError},
                                            {"NUL byte"});
     dpsym::SymmetryParams p;

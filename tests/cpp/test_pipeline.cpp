@@ -537,10 +537,12 @@ TEST(MotionDetector, SizeMismatchAndRoiWidth) {
   cv::RNG rng(46);
   cv::Ptr<MotionDetector> det = MotionDetector::create(smallMotion(1));
   det->apply(randomPanorama(rng, 5, 20, CV_8UC1, 4));
+  // one stream (issue 14): another width or height is refused, naming both
   dpsym_test::expectCvError([&] { det->apply(randomPanorama(rng, 5, 21, CV_8UC1, 4)); }, {cv::Error::StsUnmatchedSizes},
-                            {"length mismatch", "20", "21"}, "other width");
-  // other heights are fine: the signature has one value per column
-  EXPECT_FALSE(det->apply(randomPanorama(rng, 7, 20, CV_8UC1, 4)).isReference);
+                            {"frame is 21x5", "20x5"}, "other width");
+  dpsym_test::expectCvError([&] { det->apply(randomPanorama(rng, 7, 20, CV_8UC1, 4)); }, {cv::Error::StsUnmatchedSizes},
+                            {"frame is 20x7", "20x5"}, "other height");
+  EXPECT_FALSE(det->apply(randomPanorama(rng, 5, 20, CV_8UC1, 4)).isReference);
   MotionDetectorParams p = smallMotion(1);
   p.motion.roiWidth = 30;
   cv::Ptr<MotionDetector> wide = MotionDetector::create(p);
@@ -788,7 +790,7 @@ TEST(MotionOptions, SymmetryDifferenceOverSeveralFrames) {
   }
   // the frames must keep their height; a failed frame leaves the detector as it was
   dpsym_test::expectCvError([&] { det->apply(randomPanorama(rng, 7, 24, CV_8UC1, 5)); }, {cv::Error::StsUnmatchedSizes},
-                            {"symmetry image", "6x24", "7x24"}, "other height");
+                            {"frame is 24x7", "24x6"}, "other height");
   const cv::Mat f = randomPanorama(rng, 6, 24, CV_8UC1, 5);
   EXPECT_EQ(toVec(det->apply(f).error), refSymmetryDifference(prev, refPipeline(f, p.pipeline).S));
   // addReference(frame) gives a previous image; a reference of signatures only does not

@@ -389,7 +389,7 @@ TEST(Smoothing, InvalidRadius) {
           cv::Mat out;
           dpsym::smoothError(toRowMat({1, 2, 3, 4, 5}), out, k);
         },
-        dpsym_test::kValueErr, {"smoothing"}, "k " + std::to_string(k));
+        dpsym_test::kValueErr, {"radius"}, "k " + std::to_string(k));
   }
 }
 

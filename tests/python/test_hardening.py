@@ -56,6 +56,20 @@ def test_deep_nesting_is_refused_by_the_cli(tmp_path):
         assert not (tmp_path / "S.png").exists()
 
 
+CPP_TOOLS = [os.environ.get("DPSYM_SYMMETRY_TOOL"), os.environ.get("DPSYM_TRACK_TOOL")]
+
+
+@pytest.mark.skipif(not all(CPP_TOOLS) and not os.environ.get("CI"),
+                    reason="set DPSYM_SYMMETRY_TOOL and DPSYM_TRACK_TOOL (make test does)")
+def test_deep_nesting_is_refused_by_the_cpp_programs(tmp_path):
+    assert all(CPP_TOOLS), "the C++ programs must be given in CI"
+    for path in deep_files(tmp_path):
+        for args in ([CPP_TOOLS[0], "--params", path, sample_path(), tmp_path / "S.png"],
+                     [CPP_TOOLS[1], sample_path(), "--params", path, "-o", tmp_path / "t.csv"]):
+            p = subprocess.run(list(map(str, args)), capture_output=True, text=True, timeout=120)
+            assert p.returncode in (1, 2) and "at most 64" in p.stderr, (args, p.returncode, p.stderr)
+
+
 @pytest.mark.parametrize("body, words", [
     ("threshold: abc", ["symmetry.threshold must be a number", "'abc'"]),
     ("threshold: [1,2]", ["symmetry.threshold must be a number", "sequence"]),
@@ -124,6 +138,15 @@ def test_parse_errors_name_the_file_and_line(tmp_path):
     (tmp_path / "empty.yml").write_text("")
     with pytest.raises(RuntimeError, match="empty.yml: the file is empty"):
         dpsym.SymmetryParams.load(tmp_path / "empty.yml")
+
+
+def test_a_key_starting_with_a_colon_is_a_parse_error(tmp_path):
+    # found by fuzz_params: std::length_error ('basic_string::_M_create') out of OpenCV's YAML parser
+    path = tmp_path / "colon.yml"
+    path.write_text("%YAML:1.0\n---\nfrontend:\n   image_width: 320\n   :image_height: 240\n")
+    for load in (dpsym.OmniFrontEnd.load, dpsym.SymmetryParams.load):
+        with pytest.raises(RuntimeError, match="colon.yml: OpenCV's parser failed"):
+            load(path)
 
 
 def test_non_utf8_bytes_never_raise_unicode_errors(tmp_path):

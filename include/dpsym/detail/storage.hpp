@@ -11,8 +11,8 @@
 // of P, and reads files written before the tags (no dpsym_format) as before:
 // P's node, else the root.
 //
-// Strict files (docs/parameters.md#files): a key that no field declares is an
-// error inside every node a struct reads, and at the root of a file tagged
+// Strict files (docs/hardening.md): a key that no field declares is an
+// error inside every named node a struct reads, and at the root of a file tagged
 // with P's own type; the root of an untagged file (older dpsym files, the
 // cv::omnidir calibration sample's output) is read as it is but must hold at
 // least one of P's keys. Before OpenCV parses anything the bytes are checked:
@@ -250,6 +250,10 @@ inline cv::FileStorage openForReading(const std::string& path) {
     } catch (const cv::Exception& e) {
         DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: %s", printable(path).c_str(),
                    printable(openCvMessage(e)).c_str());
+    } catch (const std::exception& e) {  // fuzzing: a key starting with ':' makes the YAML parser ask for
+        // a string of negative length (std::length_error 'basic_string::_M_create')
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: OpenCV's parser failed (%s): the file is not "
+                   "valid YAML, JSON or XML", printable(path).c_str(), printable(e.what()).c_str());
     }
     if (!fs.isOpened()) DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: not a FileStorage file",
                                    printable(path).c_str());
@@ -308,17 +312,13 @@ bool hasAnyKey(const cv::FileNode& root) {
     return false;
 }
 
-// Reads p from the node of its file; `strict`: its keys are checked too.
+// Reads p from the node `fn` of its file (a named node checks its own keys,
+// readFields); `checkRoot`: fn is the root of a file tagged with P's type,
+// whose keys are checked against rootKeys<P>().
 template <class P>
-void readAt(const cv::FileNode& fn, P& p, bool strict) {
-    if constexpr (HasFields<P>::value) {
-        if (!strict && P::kNodeName) {
-            readFieldValues(p, fn);
-            return;
-        }
-    }
+void readAt(const cv::FileNode& fn, P& p, bool checkRoot) {
     p.read(fn);
-    if (strict && !P::kNodeName) {
+    if (checkRoot) {
         const std::vector<std::string> keys = rootKeys<P>();
         if (!keys.empty()) checkKeys(fn, keys);
     }
@@ -333,7 +333,7 @@ void readParams(const cv::FileStorage& fs, const std::string& path, P& p) {
     const cv::FileNode format = root["dpsym_format"];
     if (format.empty()) {  // written before format tags (or by another program): as it was read then
         const cv::FileNode node = P::kNodeName ? root[P::kNodeName] : cv::FileNode();
-        if (!node.empty()) return readAt(node, p, true);
+        if (!node.empty()) return readAt(node, p, false);
         if (!hasAnyKey<P>(root))
             DPSYM_FAIL(cv::Error::StsBadArg, "%s holds no dpsym %s parameters: %snone of its keys", name.c_str(),
                        P::kTypeName, P::kNodeName ? ("no '" + std::string(P::kNodeName) + "' node and ").c_str() : "");
@@ -347,14 +347,14 @@ void readParams(const cv::FileStorage& fs, const std::string& path, P& p) {
     const std::string what = saved.isString() ? printable(static_cast<std::string>(saved)) : std::string("(untagged)");
     if (P::kNodeName) {
         const cv::FileNode node = root[P::kNodeName];
-        if (!node.empty()) return readAt(node, p, true);
+        if (!node.empty()) return readAt(node, p, false);
         DPSYM_FAIL(cv::Error::StsBadArg, "%s holds dpsym %s parameters, not %s: it has no '%s' node", name.c_str(),
                    what.c_str(), P::kTypeName, P::kNodeName);
     }
     if (what != P::kTypeName && !hasAnyNode<P>(root))
         DPSYM_FAIL(cv::Error::StsBadArg, "%s holds dpsym %s parameters, not %s", name.c_str(), what.c_str(),
                    P::kTypeName);
-    readAt(root, p, what == P::kTypeName);  // another type's file may hold more than P
+    readAt(root, p, what == P::kTypeName && !P::kNodeName);  // another type's file may hold more than P
 }
 
 // Writes p (its node, or its nodes at the root) and the tags, validated
