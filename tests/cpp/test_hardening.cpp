@@ -71,13 +71,26 @@ TEST(StrictFiles, DeepNestingIsRefusedBeforeParsing) {
 }
 
 TEST(StrictFiles, NestingDepthCountsEveryForm) {
-    using dpsym::detail::nestingDepth;
-    size_t bad;
+    size_t bad, indent;
+    const auto nestingDepth = [&](const std::string& t, size_t& b) { return dpsym::detail::nestingDepth(t, b, indent); };
     EXPECT_EQ(nestingDepth("{\"a\": [1, {\"b\": [[2]]}]}", bad), 5);
     EXPECT_EQ(nestingDepth("%YAML:1.0\n---\na:\n   b:\n      c: [1, [2]]\n", bad), 5);
     EXPECT_EQ(nestingDepth("%YAML:1.0\na: \"[[[[\" # [[[[\nb: '{{'\n", bad), 1);  // strings and comments
     EXPECT_EQ(nestingDepth("<?xml version=\"1.0\"?>\n<r><a x=\"/>\"><b/><!-- <c> --></a></r>\n", bad), 2);
     EXPECT_EQ(bad, std::string::npos);
+    EXPECT_EQ(indent, std::string::npos);
+}
+
+// Found by fuzz_params: a line left of the first key (an indented root) made
+// OpenCV's YAML parser loop forever; refused before parsing, with its line.
+TEST(StrictFiles, ALineLeftOfTheFirstKeyIsRefused) {
+    expectLoadError<dpsym::HyperbolicMirror>("dedent.yml", "%YAML:1.0\n   a: 3\n. --\n    '0.",
+                                             {cv::Error::StsParseError}, {"dedent.yml", "line 3 is indented less"});
+    TempFile f("indented.yml");  // an indented root that stays in its column still reads
+    f.write("%YAML:1.0\n---\n  symmetry:\n     threshold: 5\n");
+    dpsym::SymmetryParams p;
+    dpsym::loadParams(f.path, p);
+    EXPECT_EQ(p.threshold, 5.0);
 }
 
 // band: 4294967298 was read as 2 (OpenCV's parser wraps); every integer

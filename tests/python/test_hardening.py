@@ -149,6 +149,14 @@ def test_a_key_starting_with_a_colon_is_a_parse_error(tmp_path):
             load(path)
 
 
+def test_a_line_left_of_the_first_key_is_refused(tmp_path):
+    # found by fuzz_params: OpenCV's YAML parser looped forever on this file
+    path = tmp_path / "dedent.yml"
+    path.write_text("%YAML:1.0\n   a: 3\n. --\n    '0.")
+    with pytest.raises(RuntimeError, match="line 3 is indented less than the first key"):
+        dpsym.HyperbolicMirror.load(path)
+
+
 def test_non_utf8_bytes_never_raise_unicode_errors(tmp_path):
     name = os.fsencode(tmp_path) + b"/bad\xff.yml"
     with open(name, "wb") as f:

@@ -86,8 +86,8 @@ inline bool integerOverflows(const std::string& t, size_t i, size_t& end) {
 // strings and comments, plus, in YAML, the block levels of a line (its
 // indentation levels and its leading "- "). `badInteger`: where the first
 // integer literal outside 32 bits starts, else npos.
-inline int nestingDepth(const std::string& t, size_t& badInteger) {
-    badInteger = std::string::npos;
+inline int nestingDepth(const std::string& t, size_t& badInteger, size_t& badIndent) {
+    badInteger = badIndent = std::string::npos;
     auto integerAt = [&](size_t& i) {  // t[i] starts a token: skip a number, note one too large
         size_t end = i;
         if (integerOverflows(t, i, end) && badInteger == std::string::npos) badInteger = i;
@@ -131,6 +131,7 @@ inline int nestingDepth(const std::string& t, size_t& badInteger) {
     }
     const bool json = t[i] == '{';
     std::vector<size_t> indents;  // YAML block levels open at the start of the line
+    size_t base = std::string::npos;  // the indentation of the first key
     bool lineStart = true;
     int lineDepth = 0;
     for (i = 0; i < n; ++i) {
@@ -141,6 +142,10 @@ inline int nestingDepth(const std::string& t, size_t& badInteger) {
                 while (j < n && t[j] == ' ') ++j;
                 if (j < n && t[j] != '\n' && t[j] != '\r' && t[j] != '#') {
                     const size_t indent = j - i;
+                    const bool marker = t.compare(j, 3, "---") == 0 || t.compare(j, 3, "...") == 0 || t[j] == '%';
+                    if (!marker && base == std::string::npos) base = indent;
+                    // fuzzing: a line left of the first key sends OpenCV's YAML parser into an endless loop
+                    if (!marker && indent < base && badIndent == std::string::npos) badIndent = j;
                     while (!indents.empty() && indents.back() >= indent) indents.pop_back();
                     indents.push_back(indent);
                     int dashes = 0;
@@ -207,8 +212,12 @@ inline std::string readStorageFile(const std::string& path) {
         DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: the file is empty", name.c_str());
     if (text.find('\0') != std::string::npos)
         DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: it holds a NUL byte (not a text file)", name.c_str());
-    size_t badInteger;
-    const int depth = nestingDepth(text, badInteger);
+    size_t badInteger, badIndent;
+    const int depth = nestingDepth(text, badInteger, badIndent);
+    if (badIndent != std::string::npos)
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: line %d is indented less than the first key of the "
+                   "file (the keys of the root start in one column)", name.c_str(),
+                   1 + static_cast<int>(std::count(text.begin(), text.begin() + badIndent, '\n')));
     if (badInteger != std::string::npos) {
         size_t end = badInteger;
         while (end < text.size() && !std::strchr(" \t\r\n,]}#<", text[end])) ++end;
