@@ -86,6 +86,8 @@ TEST(StrictFiles, NestingDepthCountsEveryForm) {
 TEST(StrictFiles, ALineLeftOfTheFirstKeyIsRefused) {
     expectLoadError<dpsym::HyperbolicMirror>("dedent.yml", "%YAML:1.0\n   a: 3\n. --\n    '0.",
                                              {cv::Error::StsParseError}, {"dedent.yml", "line 3 is indented less"});
+    expectLoadError<dpsym::SymmetryParams>("marker.yml", "%YAML:1.0\n---m:0\n-x--\n2", {cv::Error::StsParseError},
+                                           {"marker.yml", "line 2", "after a '---'"});
     TempFile f("indented.yml");  // an indented root that stays in its column still reads
     f.write("%YAML:1.0\n---\n  symmetry:\n     threshold: 5\n");
     dpsym::SymmetryParams p;

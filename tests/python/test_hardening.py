@@ -155,6 +155,9 @@ def test_a_line_left_of_the_first_key_is_refused(tmp_path):
     path.write_text("%YAML:1.0\n   a: 3\n. --\n    '0.")
     with pytest.raises(RuntimeError, match="line 3 is indented less than the first key"):
         dpsym.HyperbolicMirror.load(path)
+    path.write_text("%YAML:1.0\n---m:0\n-x--\n2")  # and text after a document marker
+    with pytest.raises(RuntimeError, match="line 2 .* after a '---'"):
+        dpsym.SymmetryParams.load(path)
 
 
 def test_non_utf8_bytes_never_raise_unicode_errors(tmp_path):

@@ -142,10 +142,17 @@ inline int nestingDepth(const std::string& t, size_t& badInteger, size_t& badInd
                 while (j < n && t[j] == ' ') ++j;
                 if (j < n && t[j] != '\n' && t[j] != '\r' && t[j] != '#') {
                     const size_t indent = j - i;
-                    const bool marker = t.compare(j, 3, "---") == 0 || t.compare(j, 3, "...") == 0 || t[j] == '%';
+                    const bool document = t.compare(j, 3, "---") == 0 || t.compare(j, 3, "...") == 0;
+                    const bool marker = document || t[j] == '%';
                     if (!marker && base == std::string::npos) base = indent;
-                    // fuzzing: a line left of the first key sends OpenCV's YAML parser into an endless loop
+                    // fuzzing: a line left of the first key, or text after a document marker on its
+                    // line ("---m:0"), sends OpenCV's YAML parser into an endless loop
                     if (!marker && indent < base && badIndent == std::string::npos) badIndent = j;
+                    if (document && badIndent == std::string::npos) {
+                        size_t k = j + 3;
+                        while (k < n && (t[k] == ' ' || t[k] == '\t' || t[k] == '\r')) ++k;
+                        if (k < n && t[k] != '\n' && t[k] != '#') badIndent = j;
+                    }
                     while (!indents.empty() && indents.back() >= indent) indents.pop_back();
                     indents.push_back(indent);
                     int dashes = 0;
@@ -216,7 +223,8 @@ inline std::string readStorageFile(const std::string& path) {
     const int depth = nestingDepth(text, badInteger, badIndent);
     if (badIndent != std::string::npos)
         DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: line %d is indented less than the first key of the "
-                   "file (the keys of the root start in one column)", name.c_str(),
+                   "file, or has text after a '---' or '...' marker (the keys of the root start in one column, "
+                   "each marker alone on its line)", name.c_str(),
                    1 + static_cast<int>(std::count(text.begin(), text.begin() + badIndent, '\n')));
     if (badInteger != std::string::npos) {
         size_t end = badInteger;
