@@ -17,6 +17,7 @@ install_headers(
   'dpsym/symmetry.hpp',
   'dpsym/tracking.hpp',
   'dpsym/detail/axes_impl.hpp',
+  'dpsym/detail/costs_impl.hpp',
   'dpsym/detail/dps_kernel.hpp',
   'dpsym/detail/dps_lanes_wide.hpp',
   'dpsym/detail/dps_lockstep.hpp',

@@ -35,13 +35,25 @@ enum class Border { Clip, Wrap };
 // Horizontal: horizontal axes, patterns along columns.
 enum class Orientation { Vertical, Horizontal };
 
+// What the transition cost t(l, r) compares (docs/costs.md): the pixels
+// themselves (the paper's |L - R|), their quantised logarithm, the logarithm
+// minus its local mean, or census codes with mirrored windows.
+enum class MatchingCost { Absolute, Log, Normalized, Census };
+
 namespace detail {
 inline constexpr std::pair<MaskType, const char*> kMaskNames[] = {
     {MaskType::None, "none"}, {MaskType::Band, "band"}, {MaskType::Sector, "sector"}, {MaskType::Custom, "custom"}};
 inline constexpr std::pair<Border, const char*> kBorderNames[] = {{Border::Clip, "clip"}, {Border::Wrap, "wrap"}};
 inline constexpr std::pair<Orientation, const char*> kOrientationNames[] = {
     {Orientation::Vertical, "vertical"}, {Orientation::Horizontal, "horizontal"}};
+inline constexpr std::pair<MatchingCost, const char*> kCostNames[] = {{MatchingCost::Absolute, "absolute"},
+                                                                      {MatchingCost::Log, "log"},
+                                                                      {MatchingCost::Normalized, "normalized"},
+                                                                      {MatchingCost::Census, "census"}};
 }  // namespace detail
+
+// Largest census radius: a (2h+1)^2 - 1 bit code per channel, at most 48.
+constexpr int kMaxCensusRadius = 3;
 
 // Largest max radius: keeps S = PL + PR within 16 bits.
 constexpr int kMaxRadiusLimit = 32767;
@@ -58,6 +70,13 @@ struct SymmetryParams {
     Border border = Border::Clip;
     Orientation orientation = Orientation::Vertical;
     cv::Mat customMask;  // CV_8UC1 (maxRadius+1) x (maxRadius+1); row l, column r
+    MatchingCost cost = MatchingCost::Absolute;
+    double logEpsilon = 4.0;
+    double logScale = 32.0;
+    double normalizeSigma = 6.0;
+    int censusRadius = 1;
+    bool endAtSaturation = false;
+    double saturationLevel = 255.0;
 
     static constexpr const char* kTypeName = "SymmetryParams";
     static constexpr const char* kNodeName = "symmetry";
@@ -79,6 +98,19 @@ struct SymmetryParams {
         v(s.orientation, "orientation", detail::kOrientationNames,
           "vertical: vertical axes, patterns along rows; horizontal: along columns");
         v(s.customMask, "custom_mask", "mask 'custom': cell (l, r) is valid where custom_mask[l, r] != 0");
+        v(s.cost, "cost", detail::kCostNames,
+          "what t(l, r) compares: absolute |L - R|, log, normalized (log minus local mean), census (docs/costs.md)");
+        v(s.logEpsilon, "log_epsilon", accept::above(0), "e of log and normalized: q from log(max(I, 0) + e)");
+        v(s.logScale, "log_scale", accept::above(0),
+          "levels per natural-log unit of log and normalized (threshold T counts these levels)");
+        v(s.normalizeSigma, "normalize_sigma", accept::above(0).when(s.cost == MatchingCost::Normalized),
+          "sigma in pixels of the Gaussian local mean that normalized subtracts");
+        v(s.censusRadius, "census_radius", accept::between(1, kMaxCensusRadius),
+          "h of census: a (2h+1) x (2h+1) window, (2h+1)^2 - 1 bits per channel");
+        v(s.endAtSaturation, "end_at_saturation",
+          "a pattern stops before the first pixel with a channel >= saturation_level (and such a pixel has S = 0)");
+        v(s.saturationLevel, "saturation_level", accept::finite(),
+          "end_at_saturation: the input level (any channel, before the cost transform) that counts as clipped");
     }
 
     // Throws cv::Exception naming the first invalid field.
@@ -109,6 +141,13 @@ struct SymmetryParams {
 inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const SymmetryParams& params,
                             cv::OutputArray PL = cv::noArray(), cv::OutputArray PR = cv::noArray(),
                             cv::OutputArray cost = cv::noArray());
+
+// The image the DPS kernel compares for `params.cost` (docs/costs.md), the
+// size of `src`: absolute: a copy of src; log, normalized: CV_8U with src's
+// channels; census: CV_8U, (2h+1)^2 - 1 channels of 0/1 bits per channel of
+// src. computeSymmetry(src) equals DPS on this image with the cost's
+// transition (L1, census: L1 against the mirrored code).
+inline void computeCostImage(cv::InputArray src, cv::OutputArray dst, const SymmetryParams& params);
 
 // The DPS kernels this program can run on this CPU, narrowest first:
 // "scalar" (the reference), "simd128" (SSE2 / NEON), and on x86_64 with GCC

@@ -73,8 +73,15 @@ inline bool refCellValid(int l, int r, const dpsym::SymmetryParams& p) {
 }
 
 // DPS of pixel x of one row. row[i][c] is channel c of pixel i.
+//
+// Matching costs (docs/costs.md), optional: `sat` marks the saturated pixels
+// of the row (end_at_saturation); censusBits K > 0 says row[i] holds census
+// bits, channel c*K + k for the k-th offset (a, b) in the order b = -h..h,
+// a = -h..h without (0, 0), and T(l, r) counts the bits where census(L_l)
+// at (a, b) differs from census(R_r) at the mirrored (-a, b).
 inline RefPixel refDpsPixel(const std::vector<std::vector<double>>& row, int x,
-                            const dpsym::SymmetryParams& p) {
+                            const dpsym::SymmetryParams& p, const std::vector<char>* sat = nullptr,
+                            int censusBits = 0) {
   const double inf = std::numeric_limits<double>::infinity();
   const int W = static_cast<int>(row.size());
   if (W <= 0 || x < 0 || x >= W) throw std::invalid_argument("refDpsPixel: bad x or empty row");
@@ -88,6 +95,18 @@ inline RefPixel refDpsPixel(const std::vector<std::vector<double>>& row, int x,
     n = std::min(p.maxRadius, W / 2);
   }
   if (n < 0) n = 0;
+  // Saturation: the pixel itself clipped gives n = 0; else the patterns stop
+  // before the first i >= 1 where L_i or R_i is clipped.
+  if (sat) {
+    if ((*sat)[x]) n = 0;
+    for (int i = 1; i <= n; ++i) {
+      const int a = wrap ? refMod(x - i, W) : x - i, b = wrap ? refMod(x + i, W) : x + i;
+      if ((*sat)[a] || (*sat)[b]) {
+        n = i - 1;
+        break;
+      }
+    }
+  }
 
   // Patterns. L_i = I[x - i], R_i = I[x + i].
   auto leftPixel = [&](int i) -> const std::vector<double>& {
@@ -106,6 +125,21 @@ inline RefPixel refDpsPixel(const std::vector<std::vector<double>>& row, int x,
     const std::vector<double>& a = leftPixel(l);
     const std::vector<double>& b = rightPixel(r);
     double t = 0.0;
+    if (censusBits > 0) {
+      const int h = p.censusRadius, side = 2 * h + 1, K = censusBits;
+      auto bitIndex = [&](int da, int db) {  // position of (da, db) in the order, centre skipped
+        const int k = (db + h) * side + (da + h);
+        return k > (side * side) / 2 ? k - 1 : k;
+      };
+      for (size_t c = 0; c * K < a.size(); ++c)
+        for (int db = -h; db <= h; ++db)
+          for (int da = -h; da <= h; ++da) {
+            if (!da && !db) continue;
+            const double bl = a[c * K + bitIndex(da, db)], br = b[c * K + bitIndex(-da, db)];
+            if (bl != br) t += 1.0;
+          }
+      return t;
+    }
     for (size_t c = 0; c < a.size(); ++c) t += std::abs(a[c] - b[c]);
     return t;
   };
@@ -198,6 +232,88 @@ inline void refSymmetry(const cv::Mat& src, const dpsym::SymmetryParams& p, cv::
       for (int y = 0; y < H; ++y)
         for (int c = 0; c < ch; ++c) col[y][c] = pix(y, x, c);
       for (int y = 0; y < H; ++y) store(y, x, refDpsPixel(col, y, p));
+    }
+  }
+}
+
+// ---------------------------------------------------------------- costs
+// docs/costs.md, literally. The pattern image: the image itself (vertical),
+// its columns as rows (horizontal); "along" is the pattern direction.
+
+// q = floor(scale * (log(max(I, 0) + e) - log(e)) + 0.5), clamped to [0, 255].
+inline double refLogLevel(double I, double e, double scale) {
+  double v = std::floor(scale * (std::log(std::max(I, 0.0) + e) - std::log(e)) + 0.5);
+  if (v < 0) v = 0;
+  if (v > 255) v = 255;
+  return v;
+}
+
+// The DPS of `src` under p.cost (absolute, log, census) and
+// p.endAtSaturation. For normalized, `costImage` is the library's cost image
+// (CV_8U, src's size and channels): DPS of it with the L1 cost, saturation
+// still read from src.
+inline void refSymmetryCost(const cv::Mat& src, const dpsym::SymmetryParams& p, cv::Mat& S, cv::Mat& PL,
+                            cv::Mat& PR, cv::Mat& cost, const cv::Mat& costImage = cv::Mat()) {
+  cv::Mat d;
+  src.convertTo(d, CV_64F);
+  const int ch = d.channels();
+  const bool vertical = p.orientation == dpsym::Orientation::Vertical;
+  const int lines = vertical ? d.rows : d.cols, len = vertical ? d.cols : d.rows;
+  const bool wrap = p.border == dpsym::Border::Wrap;
+  // P(line, pos) channel c
+  auto P = [&](int line, int pos, int c) {
+    return vertical ? d.ptr<double>(line)[pos * ch + c] : d.ptr<double>(pos)[line * ch + c];
+  };
+  cv::Mat q;
+  if (p.cost == dpsym::MatchingCost::Normalized) {
+    if (costImage.empty()) throw std::invalid_argument("refSymmetryCost: normalized needs the cost image");
+    costImage.convertTo(q, CV_64F);
+  }
+  const int h = p.censusRadius;
+  const int K = p.cost == dpsym::MatchingCost::Census ? (2 * h + 1) * (2 * h + 1) - 1 : 0;
+  S.create(d.rows, d.cols, CV_32SC1);
+  PL.create(d.rows, d.cols, CV_32SC1);
+  PR.create(d.rows, d.cols, CV_32SC1);
+  cost.create(d.rows, d.cols, CV_64FC1);
+  for (int line = 0; line < lines; ++line) {
+    std::vector<std::vector<double>> row(len);
+    std::vector<char> sat(len, 0);
+    for (int pos = 0; pos < len; ++pos) {
+      for (int c = 0; c < ch; ++c)
+        if (P(line, pos, c) >= p.saturationLevel) sat[pos] = 1;
+      std::vector<double>& f = row[pos];
+      switch (p.cost) {
+        case dpsym::MatchingCost::Absolute:
+          for (int c = 0; c < ch; ++c) f.push_back(P(line, pos, c));
+          break;
+        case dpsym::MatchingCost::Log:
+          for (int c = 0; c < ch; ++c) f.push_back(refLogLevel(P(line, pos, c), p.logEpsilon, p.logScale));
+          break;
+        case dpsym::MatchingCost::Normalized:
+          for (int c = 0; c < ch; ++c)
+            f.push_back(vertical ? q.ptr<double>(line)[pos * ch + c] : q.ptr<double>(pos)[line * ch + c]);
+          break;
+        case dpsym::MatchingCost::Census:
+          for (int c = 0; c < ch; ++c)
+            for (int b = -h; b <= h; ++b)
+              for (int a = -h; a <= h; ++a) {
+                if (!a && !b) continue;
+                // across: clamped; along: modulo under wrap, else clamped
+                const int l2 = std::min(std::max(line + b, 0), lines - 1);
+                int p2 = pos + a;
+                p2 = wrap ? refMod(p2, len) : std::min(std::max(p2, 0), len - 1);
+                f.push_back(P(l2, p2, c) < P(line, pos, c) ? 1.0 : 0.0);
+              }
+          break;
+      }
+    }
+    for (int pos = 0; pos < len; ++pos) {
+      const RefPixel rp = refDpsPixel(row, pos, p, p.endAtSaturation ? &sat : nullptr, K);
+      const int y = vertical ? line : pos, x = vertical ? pos : line;
+      PL.at<int>(y, x) = rp.pl;
+      PR.at<int>(y, x) = rp.pr;
+      S.at<int>(y, x) = rp.pl + rp.pr;
+      cost.at<double>(y, x) = rp.cost;
     }
   }
 }

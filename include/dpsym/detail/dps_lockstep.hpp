@@ -149,8 +149,10 @@ struct Twice {
 template <class Lanes>
 struct LockstepRow {
     std::vector<typename Lanes::Elem> planes;
+    std::vector<int> right;  // right[c]: the plane the right pattern reads for channel c (census: mirrored)
     int W = 0, cn = 1, pad = 0, stride = 0;
     const typename Lanes::Elem* plane(int c) const { return planes.data() + static_cast<size_t>(c) * stride + pad; }
+    const typename Lanes::Elem* rightPlane(int c) const { return plane(right[static_cast<size_t>(c)]); }
 };
 
 struct LockstepParams {
@@ -216,21 +218,24 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
     const Vec* J = work.J;
     Vec* P = work.P + Dmax;  // P[d], d in [-Dmax, Dmax]; +inf at invalid cells and past the envelopes
     Vec* N = work.N + Dmax;
-    P[0] = zero;  // C(0,0) = w3 * T(0,0) = 0: both patterns start at the pixel
 
     const Vec w1 = Lanes::all(p.w1), w2 = Lanes::all(p.w2), w3 = Lanes::all(p.w3);
     const Vec T = Lanes::all(p.threshold);
     const Vec nv = Lanes::load(nLane);
-    Vec resCost = zero, resPL = zero, resPR = zero;
-    Mask active = Lanes::lt(zero, nv);  // n = 0: the result of step 0
 
-    // t(l, r) of the lanes: sum over channels of |I[x - l] - I[x + r]|
+    // t(l, r) of the lanes: sum over channels of |I_c[x - l] - I_right[c][x + r]|
+    const Elem* left0 = row.plane(0) + x0;
+    const Elem* right0 = row.rightPlane(0) + x0;
     auto transition = [&](int l, int r) {
-        Vec t = Lanes::absdiff(Lanes::load(row.plane(0) + x0 - l), Lanes::load(row.plane(0) + x0 + r));
+        Vec t = Lanes::absdiff(Lanes::load(left0 - l), Lanes::load(right0 + r));
         for (int c = 1; c < cn; ++c)
-            t = Lanes::add(t, Lanes::absdiff(Lanes::load(row.plane(c) + x0 - l), Lanes::load(row.plane(c) + x0 + r)));
+            t = Lanes::add(t, Lanes::absdiff(Lanes::load(row.plane(c) + x0 - l), Lanes::load(row.rightPlane(c) + x0 + r)));
         return t;
     };
+    // C(0,0) = w3 * t(0,0): 0 unless the right pattern reads other channels (census)
+    P[0] = Lanes::mul(w3, transition(0, 0));
+    Vec resCost = P[0], resPL = zero, resPR = zero;
+    Mask active = Lanes::lt(zero, nv) & Lanes::le(P[0], T);  // n = 0 or C(0,0) > T: the result of step 0
     auto cell = [&](const Vec& a, const Vec& b, const Vec& c, const Vec& t) {
         if constexpr (EqualWeights)
             return Lanes::add(Lanes::min(Lanes::min(a, b), c), Lanes::mul(w1, t));

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include <opencv2/core.hpp>
 
 #include "../symmetry.hpp"
+#include "costs_impl.hpp"
 #include "dps_kernel.hpp"
 #include "dps_lanes_wide.hpp"
 #include "dps_lockstep.hpp"
@@ -130,25 +132,31 @@ inline bool everyCellHasASuccessor(const cv::Mat& M, int n) {
     return true;
 }
 
-// The numeric mode for `simd` (simdLevel(): read once per call); nmax is the
-// largest effective radius of the image's pixels.
+// The numeric mode for `simd` (simdLevel(): read once per call) on the cost
+// image (depth, cn channels; docs/costs.md); nmax is the largest effective
+// radius of the image's pixels. t_max, the largest transition, is 255 cn for
+// 8-bit pixels and cn for census bits; under census t(0,0) need not be 0, so
+// a path to B_n has 2n + 1 terms instead of 2n.
 inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, Simd simd, int nmax) {
     if (simd == Simd::Scalar) return Kernel::Scalar;
-    const double wmax = std::max({p.w1, p.w2, p.w3});
+    const bool census = p.cost == MatchingCost::Census;
+    const double wmax = std::max({p.w1, p.w2, p.w3}), tmax = (census ? 1.0 : 255.0) * cn;
     const bool integral = p.w1 == std::floor(p.w1) && p.w2 == std::floor(p.w2) && p.w3 == std::floor(p.w3);
-    if (depth != CV_8U || !integral || !(p.threshold + wmax * 255.0 * cn < 65535.0)) return Kernel::LockstepDouble;
+    if (depth != CV_8U || !integral || !(p.threshold + wmax * tmax < 65535.0)) return Kernel::LockstepDouble;
     // none, band, sector: the diagonal successor is always valid (condition (a))
     if (p.mask != MaskType::Custom) return Kernel::LockstepU16;
     // custom: (b), no cell can saturate; else (a), checked on the mask
-    if (2.0 * nmax * wmax * 255.0 * cn < 65535.0 || everyCellHasASuccessor(p.customMask, nmax))
+    if ((2.0 * nmax + (census ? 1 : 0)) * wmax * tmax < 65535.0 || everyCellHasASuccessor(p.customMask, nmax))
         return Kernel::LockstepU16;
     return Kernel::LockstepDouble;
 }
 inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn, int nmax) {
     return chooseKernel(p, depth, cn, simdLevel(), nmax);
 }
+// depth and cn of the input image (the cost image's follow from them).
 inline Kernel chooseKernel(const SymmetryParams& p, int depth, int cn) {
-    return chooseKernel(p, depth, cn, p.maxRadius);
+    const int costDepth = p.cost == MatchingCost::Absolute ? depth : CV_8U;
+    return chooseKernel(p, costDepth, costChannels(p, cn), p.maxRadius);
 }
 
 // The envelopes of the lockstep kernel, k = 0..n (dps_lockstep.hpp): Dl[k]
@@ -173,7 +181,20 @@ inline void stepEnvelopes(const CellMask& m, int n, std::vector<int>& Dl, std::v
     }
 }
 
-inline void scalarRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
+// What every row of one image shares: the cost image, its right-side
+// channel permutation and, under end_at_saturation, each pixel's radius.
+struct CostRows {
+    cv::Mat image;
+    std::vector<int> right;
+    cv::Mat radius;  // CV_32SC1, or empty: effectiveRadius
+    bool identity = true;
+    int n(const SymmetryParams& p, int y, int x) const {
+        return radius.empty() ? effectiveRadius(p, x, image.cols) : radius.at<int>(y, x);
+    }
+};
+
+inline void scalarRows(const CostRows& cr, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
+    const cv::Mat& src = cr.image;
     const int W = src.cols, cn = src.channels();
     const CellMask mask = cellMask(p);
     const DpsWeights weights{p.w1, p.w2, p.w3, p.threshold};
@@ -186,14 +207,17 @@ inline void scalarRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL,
             src.row(y).convertTo(row, CV_64F);
             const double* I = row.ptr<double>();
             for (int x = 0; x < W; ++x) {
-                const int n = effectiveRadius(p, x, W);
+                const int n = cr.n(p, y, x);
                 L.resize(static_cast<size_t>(n + 1) * cn);
                 R.resize(L.size());
                 // L_i = I[x - i], R_i = I[x + i]; modulo W under wrap.
                 for (int i = 0; i <= n; ++i) {
                     const int xl = ((x - i) % W + W) % W, xr = (x + i) % W;
                     std::copy_n(I + xl * cn, cn, &L[static_cast<size_t>(i) * cn]);
-                    std::copy_n(I + xr * cn, cn, &R[static_cast<size_t>(i) * cn]);
+                    if (cr.identity) std::copy_n(I + xr * cn, cn, &R[static_cast<size_t>(i) * cn]);
+                    else  // right channel c reads channel right[c] (census: the mirrored bit)
+                        for (int c = 0; c < cn; ++c)
+                            R[static_cast<size_t>(i * cn + c)] = I[xr * cn + cr.right[static_cast<size_t>(c)]];
                 }
                 const DpsPixel px = solver.solve(L.data(), R.data(), cn, n);
                 PL.at<ushort>(y, x) = static_cast<ushort>(px.pl);
@@ -233,6 +257,7 @@ void fillLockstepRow(const cv::Mat& src, int y, bool wrap, LockstepRow<Lanes>& r
 
 // What every row of one image shares.
 struct LockstepJob {
+    const CostRows& cr;
     const cv::Mat& src;
     const SymmetryParams& p;
     LockstepParams lp;
@@ -252,6 +277,7 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
     row.pad = std::max(job.nmax, 0) + L;
     row.stride = blocks * L + 2 * row.pad;
     row.planes.resize(static_cast<size_t>(row.stride) * cn);
+    row.right = job.cr.right;
     LockstepWork<Lanes> work;
     const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
     const bool custom = !job.lp.custom.empty();
@@ -262,7 +288,7 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
         fillLockstepRow(job.src, y, job.lp.wrap, row);
         for (int b = 0; b < blocks; ++b) {
             const int x0 = b * L;
-            for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? effectiveRadius(job.p, x0 + j, W) : 0;
+            for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? job.cr.n(job.p, y, x0 + j) : 0;
             if (custom) {
                 if (equal) lockstepBlock<Lanes, true, true>(row, job.lp, n, x0, work, pl, pr, c);
                 else lockstepBlock<Lanes, false, true>(row, job.lp, n, x0, work, pl, pr, c);
@@ -309,28 +335,41 @@ inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
     return u16 ? lockstepRange<Twice<LanesU16>> : lockstepRange<Twice<LanesF64>>;
 }
 
-inline void lockstepRows(const cv::Mat& src, const SymmetryParams& p, Kernel k, Simd simd, cv::Mat& PL,
+inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, Simd simd, cv::Mat& PL,
                          cv::Mat& PR, cv::Mat& cost) {
+    const cv::Mat& src = cr.image;
     const int nmax = std::max(maxEffectiveRadius(p, src.cols), 0);
     LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap, {}, {}, {}};
     stepEnvelopes(cellMask(p), nmax, lp.Dl, lp.Dr);
     if (p.mask == MaskType::Custom) lp.custom = p.customMask;  // shared, read only
-    LockstepJob job{src, p, std::move(lp), nmax, PL, PR, cost};
+    LockstepJob job{cr, src, p, std::move(lp), nmax, PL, PR, cost};
     const LockstepRangeFn run = lockstepFunction(k, simd);
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) { run(job, rows.start, rows.end); });
 }
 #endif
 
+// The cost image of `rows` (patterns along rows) and what goes with it.
+inline CostRows costRows(const cv::Mat& rows, const SymmetryParams& p) {
+    CostRows cr;
+    cr.image = costImageOfRows(rows, p);
+    cr.right = rightChannels(p, rows.channels());
+    cr.identity = p.cost != MatchingCost::Census;
+    cr.radius = saturationRadius(rows, p, effectiveRadius);
+    return cr;
+}
+
 // DPS of every pixel of `src` (patterns along rows), rows in parallel.
 // src is validated; the outputs are allocated by the caller.
 inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
                          cv::Mat& cost) {
+    const CostRows cr = costRows(src, p);
     const Simd simd = simdLevel();
-    const Kernel k = chooseKernel(p, src.depth(), src.channels(), simd, std::max(maxEffectiveRadius(p, src.cols), 0));
+    const Kernel k = chooseKernel(p, cr.image.depth(), cr.image.channels(), simd,
+                                  std::max(maxEffectiveRadius(p, src.cols), 0));
 #if DPSYM_HAVE_LOCKSTEP
-    if (k != Kernel::Scalar) return lockstepRows(src, p, k, simd, PL, PR, cost);
+    if (k != Kernel::Scalar) return lockstepRows(cr, p, k, simd, PL, PR, cost);
 #endif
-    scalarRows(src, p, PL, PR, cost);
+    scalarRows(cr, p, PL, PR, cost);
 }
 
 }  // namespace detail
@@ -339,6 +378,34 @@ inline std::vector<std::string> availableKernels() {
     std::vector<std::string> out;
     for (detail::Simd s : detail::availableSimd()) out.push_back(detail::simdName(s));
     return out;
+}
+
+inline void computeCostImage(cv::InputArray src, cv::OutputArray dst, const SymmetryParams& params) {
+    const cv::Mat img = src.getMat();
+    detail::checkImage(img, "src");
+    params.validate();
+    // computed on the pattern image (patterns along its rows), as computeSymmetry does
+    const bool transposed = params.orientation == Orientation::Horizontal;
+    cv::Mat rows;
+    if (transposed) cv::transpose(img, rows);
+    else rows = img;
+    const cv::Mat q = detail::costImageOfRows(rows, params);
+    if (transposed) {
+        cv::Mat t;
+        if (q.channels() <= 4) {
+            cv::transpose(q, t);
+        } else {  // cv::transpose takes at most 4 channels of bytes: transpose pixels as a 2-D array of bytes
+            t.create(q.cols, q.rows, q.type());
+            const size_t px = q.elemSize();
+            for (int y = 0; y < q.rows; ++y)
+                for (int x = 0; x < q.cols; ++x) std::memcpy(t.ptr(x, y), q.ptr(y, x), px);
+        }
+        t.copyTo(dst);
+    } else if (q.data == img.data) {
+        img.copyTo(dst);
+    } else {
+        q.copyTo(dst);
+    }
 }
 
 inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const SymmetryParams& params, cv::OutputArray PL,

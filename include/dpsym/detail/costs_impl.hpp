@@ -1,0 +1,196 @@
+// The matching costs of docs/costs.md: each is a transform of the pattern
+// image (the image with patterns along its rows) into the image the DPS
+// kernel compares, plus a right-side channel permutation (census: the
+// mirrored code), plus the saturation cut of the effective radius.
+// Included by symmetry_impl.hpp.
+#ifndef DPSYM_DETAIL_COSTS_IMPL_HPP
+#define DPSYM_DETAIL_COSTS_IMPL_HPP
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../symmetry.hpp"
+
+namespace dpsym {
+namespace detail {
+
+// The census window's offsets (a along the pattern, b across), in bit order:
+// b = -h..h, then a = -h..h, without (0, 0).
+inline std::vector<cv::Point> censusOffsets(int h) {
+    std::vector<cv::Point> o;
+    for (int b = -h; b <= h; ++b)
+        for (int a = -h; a <= h; ++a)
+            if (a || b) o.emplace_back(a, b);
+    return o;
+}
+
+// Channels of the cost image for an input of `cn` channels.
+inline int costChannels(const SymmetryParams& p, int cn) {
+    if (p.cost != MatchingCost::Census) return cn;
+    const int side = 2 * p.censusRadius + 1;
+    return (side * side - 1) * cn;
+}
+
+// Right channel c reads channel perm[c]: the identity, or for census the bit
+// of the mirrored offset (-a, b) of the same input channel.
+inline std::vector<int> rightChannels(const SymmetryParams& p, int cn) {
+    std::vector<int> perm(static_cast<size_t>(costChannels(p, cn)));
+    std::iota(perm.begin(), perm.end(), 0);
+    if (p.cost != MatchingCost::Census) return perm;
+    const std::vector<cv::Point> o = censusOffsets(p.censusRadius);
+    const int K = static_cast<int>(o.size());
+    for (int k = 0; k < K; ++k) {
+        const int m = static_cast<int>(std::find(o.begin(), o.end(), cv::Point(-o[k].x, o[k].y)) - o.begin());
+        for (int c = 0; c < cn; ++c) perm[static_cast<size_t>(c * K + k)] = c * K + m;
+    }
+    return perm;
+}
+
+// q(I) = floor(scale * (log(max(I, 0) + e) - log(e)) + 0.5), clamped to [0, 255].
+inline uchar logLevel(double I, double e, double scale) {
+    const double v = std::floor(scale * (std::log(std::max(I, 0.0) + e) - std::log(e)) + 0.5);
+    return static_cast<uchar>(std::min(std::max(v, 0.0), 255.0));
+}
+
+inline cv::Mat logImage(const cv::Mat& src, const SymmetryParams& p) {
+    cv::Mat q;
+    if (src.depth() == CV_8U) {  // 256 levels: one table
+        cv::Mat lut(1, 256, CV_8U);
+        for (int i = 0; i < 256; ++i) lut.at<uchar>(i) = logLevel(i, p.logEpsilon, p.logScale);
+        cv::LUT(src, lut, q);
+        return q;
+    }
+    cv::Mat d;
+    src.convertTo(d, CV_64F);  // exact for 16U and 32F
+    q.create(src.size(), CV_MAKETYPE(CV_8U, src.channels()));
+    for (int y = 0; y < src.rows; ++y) {
+        const double* in = d.ptr<double>(y);
+        uchar* out = q.ptr<uchar>(y);
+        for (int i = 0; i < src.cols * src.channels(); ++i) out[i] = logLevel(in[i], p.logEpsilon, p.logScale);
+    }
+    return q;
+}
+
+// log(max(I, 0) + e) minus its Gaussian mean, in float32: 128 + scale * that,
+// rounded (saturate_cast) into 8 bits. Along the rows the blur wraps under
+// border wrap (the row tiled, blurred, cropped), else reflects (101);
+// across the rows it reflects (101).
+inline cv::Mat normalizedImage(const cv::Mat& src, const SymmetryParams& p) {
+    cv::Mat g;
+    src.convertTo(g, CV_32F);
+    cv::max(g, 0.0, g);
+    g += cv::Scalar::all(p.logEpsilon);
+    cv::log(g, g);
+    const int radius = static_cast<int>(std::ceil(3.0 * p.normalizeSigma));
+    const cv::Size ksize(2 * radius + 1, 2 * radius + 1);
+    cv::Mat mean;
+    if (p.border == Border::Wrap) {
+        const int W = g.cols, reps = (radius + W - 1) / W;
+        cv::Mat tiled;
+        cv::repeat(g, 1, 2 * reps + 1, tiled);
+        const cv::Rect keep(reps * W - radius, 0, W + 2 * radius, g.rows);
+        cv::Mat padded = tiled(keep).clone(), blurred;
+        cv::GaussianBlur(padded, blurred, ksize, p.normalizeSigma, p.normalizeSigma, cv::BORDER_REFLECT_101);
+        mean = blurred(cv::Rect(radius, 0, W, g.rows));
+    } else {
+        cv::GaussianBlur(g, mean, ksize, p.normalizeSigma, p.normalizeSigma, cv::BORDER_REFLECT_101);
+    }
+    cv::Mat q;
+    cv::Mat(g - mean).convertTo(q, CV_8U, p.logScale, 128.0);
+    return q;
+}
+
+// Census of each channel: bit (a, b) = P(y + b, x + a) < P(y, x), b clamped
+// to the image, a modulo W under wrap, else clamped. One 0/1 channel per bit,
+// channel c * K + k for bit k of input channel c.
+template <class T>
+cv::Mat censusImageT(const cv::Mat& src, const SymmetryParams& p) {
+    const std::vector<cv::Point> o = censusOffsets(p.censusRadius);
+    const int K = static_cast<int>(o.size()), cn = src.channels(), W = src.cols, H = src.rows;
+    const bool wrap = p.border == Border::Wrap;
+    cv::Mat out(src.size(), CV_MAKETYPE(CV_8U, K * cn));
+    for (int y = 0; y < H; ++y) {
+        uchar* dst = out.ptr<uchar>(y);
+        const T* centre = src.ptr<T>(y);
+        for (int k = 0; k < K; ++k) {
+            const T* line = src.ptr<T>(std::min(std::max(y + o[k].y, 0), H - 1));
+            for (int x = 0; x < W; ++x) {
+                int xa = x + o[k].x;
+                xa = wrap ? ((xa % W) + W) % W : std::min(std::max(xa, 0), W - 1);
+                for (int c = 0; c < cn; ++c)
+                    dst[(x * cn + c) * K + k] = line[xa * cn + c] < centre[x * cn + c] ? 1 : 0;
+            }
+        }
+    }
+    return out;
+}
+
+// The kernel's image of the pattern image `rows` (patterns along its rows).
+inline cv::Mat costImageOfRows(const cv::Mat& rows, const SymmetryParams& p) {
+    switch (p.cost) {
+        case MatchingCost::Absolute: return rows;
+        case MatchingCost::Log: return logImage(rows, p);
+        case MatchingCost::Normalized: return normalizedImage(rows, p);
+        case MatchingCost::Census:
+            switch (rows.depth()) {
+                case CV_8U: return censusImageT<uchar>(rows, p);
+                case CV_16U: return censusImageT<ushort>(rows, p);
+                default: return censusImageT<float>(rows, p);
+            }
+    }
+    return rows;
+}
+
+// Under end_at_saturation, the effective radius of every pixel of `rows`:
+// 0 where a channel is >= the level, else min(n, i - 1) for the first i >= 1
+// with L_i or R_i saturated (n the border's radius). CV_32SC1. Empty when
+// the option is off.
+inline cv::Mat saturationRadius(const cv::Mat& rows, const SymmetryParams& p,
+                                int (*radius)(const SymmetryParams&, int, int)) {
+    if (!p.endAtSaturation) return cv::Mat();
+    const int W = rows.cols, cn = rows.channels();
+    cv::Mat d, sat1;
+    rows.convertTo(d, CV_64F);  // exact
+    cv::Mat sat = d.reshape(1, rows.rows * W) >= p.saturationLevel;  // one row per pixel
+    cv::reduce(sat, sat1, 1, cv::REDUCE_MAX);
+    sat1 = sat1.reshape(1, rows.rows);
+    (void)cn;
+    const bool wrap = p.border == Border::Wrap;
+    const int far = INT_MAX / 4;  // no saturated pixel on that side
+    cv::Mat out(rows.size(), CV_32SC1);
+    std::vector<int> left(static_cast<size_t>(W)), right(static_cast<size_t>(W));
+    for (int y = 0; y < rows.rows; ++y) {
+        const uchar* s = sat1.ptr<uchar>(y);
+        // left[x]: the smallest i >= 1 with s[x - i] (modulo W under wrap)
+        int last = far;  // distance from x to the last saturated pixel before it
+        for (int pass = wrap ? 0 : 1; pass < 2; ++pass)
+            for (int x = 0; x < W; ++x) {
+                last = last >= far ? far : last + 1;
+                left[static_cast<size_t>(x)] = last;
+                if (s[x]) last = 0;
+            }
+        last = far;
+        for (int pass = wrap ? 0 : 1; pass < 2; ++pass)
+            for (int x = W - 1; x >= 0; --x) {
+                last = last >= far ? far : last + 1;
+                right[static_cast<size_t>(x)] = last;
+                if (s[x]) last = 0;
+            }
+        int* n = out.ptr<int>(y);
+        for (int x = 0; x < W; ++x)
+            n[x] = s[x] ? 0
+                        : std::min(radius(p, x, W),
+                                   std::min(left[static_cast<size_t>(x)], right[static_cast<size_t>(x)]) - 1);
+    }
+    return out;
+}
+
+}  // namespace detail
+}  // namespace dpsym
+
+#endif
