@@ -136,7 +136,8 @@ struct SymmetryParams {
 };
 
 // The symmetry image S = PL + PR of `src` (CV_8U, CV_16U or CV_32F; 1 or 3
-// channels, L1 over channels), and optionally the path ends PL, PR (CV_16UC1)
+// channels, L1 over channels; params.cost picks what is compared,
+// docs/costs.md), and optionally the path ends PL, PR (CV_16UC1)
 // and the cost of the returned cell (CV_32FC1), all the size of `src`.
 inline void computeSymmetry(cv::InputArray src, cv::OutputArray S, const SymmetryParams& params,
                             cv::OutputArray PL = cv::noArray(), cv::OutputArray PR = cv::noArray(),

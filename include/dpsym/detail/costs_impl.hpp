@@ -107,26 +107,37 @@ inline cv::Mat normalizedImage(const cv::Mat& src, const SymmetryParams& p) {
 
 // Census of each channel: bit (a, b) = P(y + b, x + a) < P(y, x), b clamped
 // to the image, a modulo W under wrap, else clamped. One 0/1 channel per bit,
-// channel c * K + k for bit k of input channel c.
-template <class T>
-cv::Mat censusImageT(const cv::Mat& src, const SymmetryParams& p) {
+// channel c * K + k for bit k of input channel c. One comparison of whole
+// planes per offset, against P padded by h (replicated; circular along the
+// rows under wrap).
+inline cv::Mat censusImage(const cv::Mat& src, const SymmetryParams& p) {
     const std::vector<cv::Point> o = censusOffsets(p.censusRadius);
-    const int K = static_cast<int>(o.size()), cn = src.channels(), W = src.cols, H = src.rows;
-    const bool wrap = p.border == Border::Wrap;
-    cv::Mat out(src.size(), CV_MAKETYPE(CV_8U, K * cn));
-    for (int y = 0; y < H; ++y) {
-        uchar* dst = out.ptr<uchar>(y);
-        const T* centre = src.ptr<T>(y);
-        for (int k = 0; k < K; ++k) {
-            const T* line = src.ptr<T>(std::min(std::max(y + o[k].y, 0), H - 1));
-            for (int x = 0; x < W; ++x) {
-                int xa = x + o[k].x;
-                xa = wrap ? ((xa % W) + W) % W : std::min(std::max(xa, 0), W - 1);
-                for (int c = 0; c < cn; ++c)
-                    dst[(x * cn + c) * K + k] = line[xa * cn + c] < centre[x * cn + c] ? 1 : 0;
+    const int h = p.censusRadius, W = src.cols, H = src.rows;
+    std::vector<cv::Mat> planes, bits;
+    cv::split(src, planes);
+    for (const cv::Mat& plane : planes) {
+        cv::Mat tall, padded;
+        cv::copyMakeBorder(plane, tall, h, h, 0, 0, cv::BORDER_REPLICATE);
+        if (p.border == Border::Wrap) {  // column j of the pad is column (j - h) mod W
+            padded.create(H + 2 * h, W + 2 * h, plane.type());
+            tall.copyTo(padded.colRange(h, h + W));
+            for (int j = 0; j < h; ++j) {
+                tall.col(((j - h) % W + W) % W).copyTo(padded.col(j));
+                tall.col((W + j) % W).copyTo(padded.col(h + W + j));
             }
+        } else {
+            cv::copyMakeBorder(tall, padded, 0, 0, h, h, cv::BORDER_REPLICATE);
+        }
+        for (const cv::Point& d : o) {
+            cv::Mat b;
+            cv::compare(padded(cv::Rect(h + d.x, h + d.y, W, H)), plane, b, cv::CMP_LT);  // 255 where less
+            cv::Mat one;
+            cv::bitwise_and(b, cv::Scalar(1), one);
+            bits.push_back(one);
         }
     }
+    cv::Mat out;
+    cv::merge(bits, out);
     return out;
 }
 
@@ -136,57 +147,77 @@ inline cv::Mat costImageOfRows(const cv::Mat& rows, const SymmetryParams& p) {
         case MatchingCost::Absolute: return rows;
         case MatchingCost::Log: return logImage(rows, p);
         case MatchingCost::Normalized: return normalizedImage(rows, p);
-        case MatchingCost::Census:
-            switch (rows.depth()) {
-                case CV_8U: return censusImageT<uchar>(rows, p);
-                case CV_16U: return censusImageT<ushort>(rows, p);
-                default: return censusImageT<float>(rows, p);
-            }
+        case MatchingCost::Census: return censusImage(rows, p);
     }
     return rows;
 }
 
+// 1 where any channel is >= level (compared as double), else 0; CV_8UC1.
+template <class T>
+void clippedPixelsT(const cv::Mat& src, double level, cv::Mat& out) {
+    const int cn = src.channels();
+    for (int y = 0; y < src.rows; ++y) {
+        const T* in = src.ptr<T>(y);
+        uchar* o = out.ptr<uchar>(y);
+        for (int x = 0; x < src.cols; ++x) {
+            uchar c = 0;
+            for (int k = 0; k < cn; ++k) c |= static_cast<double>(in[x * cn + k]) >= level;
+            o[x] = c;
+        }
+    }
+}
+inline cv::Mat clippedPixels(const cv::Mat& src, double level) {
+    cv::Mat out(src.size(), CV_8UC1);
+    switch (src.depth()) {
+        case CV_8U: clippedPixelsT<uchar>(src, level, out); break;
+        case CV_16U: clippedPixelsT<ushort>(src, level, out); break;
+        default: clippedPixelsT<float>(src, level, out); break;
+    }
+    return out;
+}
+
 // Under end_at_saturation, the effective radius of every pixel of `rows`:
 // 0 where a channel is >= the level, else min(n, i - 1) for the first i >= 1
-// with L_i or R_i saturated (n the border's radius). CV_32SC1. Empty when
+// with L_i or R_i saturated (n the border's radius, DPS.md). CV_32SC1. Empty when
 // the option is off.
-inline cv::Mat saturationRadius(const cv::Mat& rows, const SymmetryParams& p,
-                                int (*radius)(const SymmetryParams&, int, int)) {
+inline cv::Mat saturationRadius(const cv::Mat& rows, const SymmetryParams& p) {
     if (!p.endAtSaturation) return cv::Mat();
-    const int W = rows.cols, cn = rows.channels();
-    cv::Mat d, sat1;
-    rows.convertTo(d, CV_64F);  // exact
-    cv::Mat sat = d.reshape(1, rows.rows * W) >= p.saturationLevel;  // one row per pixel
-    cv::reduce(sat, sat1, 1, cv::REDUCE_MAX);
-    sat1 = sat1.reshape(1, rows.rows);
-    (void)cn;
+    const int W = rows.cols;
+    cv::Mat sat1 = clippedPixels(rows, p.saturationLevel);
     const bool wrap = p.border == Border::Wrap;
     const int far = INT_MAX / 4;  // no saturated pixel on that side
     cv::Mat out(rows.size(), CV_32SC1);
-    std::vector<int> left(static_cast<size_t>(W)), right(static_cast<size_t>(W));
-    for (int y = 0; y < rows.rows; ++y) {
-        const uchar* s = sat1.ptr<uchar>(y);
-        // left[x]: the smallest i >= 1 with s[x - i] (modulo W under wrap)
-        int last = far;  // distance from x to the last saturated pixel before it
-        for (int pass = wrap ? 0 : 1; pass < 2; ++pass)
+    cv::parallel_for_(cv::Range(0, rows.rows), [&](const cv::Range& range) {
+        std::vector<int> left(static_cast<size_t>(W)), right(static_cast<size_t>(W));
+        for (int y = range.start; y < range.end; ++y) {
+            const uchar* s = sat1.ptr<uchar>(y);
+            int* n = out.ptr<int>(y);
+            auto border = [&](int x) { return wrap ? std::min(p.maxRadius, W / 2) : std::min({p.maxRadius, x, W - 1 - x}); };
+            if (std::find(s, s + W, 1) == s + W) {  // nothing clipped: the border's radius
+                for (int x = 0; x < W; ++x) n[x] = border(x);
+                continue;
+            }
+            // left[x]: the smallest i >= 1 with s[x - i] (modulo W under wrap); far if none
+            int last = far;  // distance from x to the last clipped pixel before it
+            for (int pass = wrap ? 0 : 1; pass < 2; ++pass)
+                for (int x = 0; x < W; ++x) {
+                    last = std::min(last + 1, far);
+                    left[static_cast<size_t>(x)] = last;
+                    last = s[x] ? 0 : last;
+                }
+            last = far;
+            for (int pass = wrap ? 0 : 1; pass < 2; ++pass)
+                for (int x = W - 1; x >= 0; --x) {
+                    last = std::min(last + 1, far);
+                    right[static_cast<size_t>(x)] = last;
+                    last = s[x] ? 0 : last;
+                }
             for (int x = 0; x < W; ++x) {
-                last = last >= far ? far : last + 1;
-                left[static_cast<size_t>(x)] = last;
-                if (s[x]) last = 0;
+                const int cut = std::min(left[static_cast<size_t>(x)], right[static_cast<size_t>(x)]) - 1;
+                n[x] = s[x] ? 0 : std::min(border(x), cut);
             }
-        last = far;
-        for (int pass = wrap ? 0 : 1; pass < 2; ++pass)
-            for (int x = W - 1; x >= 0; --x) {
-                last = last >= far ? far : last + 1;
-                right[static_cast<size_t>(x)] = last;
-                if (s[x]) last = 0;
-            }
-        int* n = out.ptr<int>(y);
-        for (int x = 0; x < W; ++x)
-            n[x] = s[x] ? 0
-                        : std::min(radius(p, x, W),
-                                   std::min(left[static_cast<size_t>(x)], right[static_cast<size_t>(x)]) - 1);
-    }
+        }
+    });
     return out;
 }
 

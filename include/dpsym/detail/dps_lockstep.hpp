@@ -175,6 +175,7 @@ struct LockstepWork {
     Vec* N = nullptr;
     Vec* J = nullptr;  // J[j]: j in every lane (no broadcast inside the step loop)
     size_t size = 0;
+    std::vector<const typename Lanes::Elem*> lefts, rights;  // channel c's planes at x0 (c >= 1)
 
     void reserve(size_t n) {
         if (n <= size) return;
@@ -226,10 +227,17 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
     // t(l, r) of the lanes: sum over channels of |I_c[x - l] - I_right[c][x + r]|
     const Elem* left0 = row.plane(0) + x0;
     const Elem* right0 = row.rightPlane(0) + x0;
+    work.lefts.resize(static_cast<size_t>(cn));
+    work.rights.resize(static_cast<size_t>(cn));
+    for (int c = 1; c < cn; ++c) {
+        work.lefts[static_cast<size_t>(c)] = row.plane(c) + x0;
+        work.rights[static_cast<size_t>(c)] = row.rightPlane(c) + x0;
+    }
+    const Elem* const* lefts = work.lefts.data();
+    const Elem* const* rights = work.rights.data();
     auto transition = [&](int l, int r) {
         Vec t = Lanes::absdiff(Lanes::load(left0 - l), Lanes::load(right0 + r));
-        for (int c = 1; c < cn; ++c)
-            t = Lanes::add(t, Lanes::absdiff(Lanes::load(row.plane(c) + x0 - l), Lanes::load(row.rightPlane(c) + x0 + r)));
+        for (int c = 1; c < cn; ++c) t = Lanes::add(t, Lanes::absdiff(Lanes::load(lefts[c] - l), Lanes::load(rights[c] + r)));
         return t;
     };
     // C(0,0) = w3 * t(0,0): 0 unless the right pattern reads other channels (census)

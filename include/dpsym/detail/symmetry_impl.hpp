@@ -354,7 +354,7 @@ inline CostRows costRows(const cv::Mat& rows, const SymmetryParams& p) {
     cr.image = costImageOfRows(rows, p);
     cr.right = rightChannels(p, rows.channels());
     cr.identity = p.cost != MatchingCost::Census;
-    cr.radius = saturationRadius(rows, p, effectiveRadius);
+    cr.radius = saturationRadius(rows, p);
     return cr;
 }
 
