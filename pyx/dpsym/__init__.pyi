@@ -29,7 +29,14 @@ class SymmetryParams(Params):
     border: Literal['clip', 'wrap']
     orientation: Literal['vertical', 'horizontal']
     custom_mask: np.ndarray | None
-    def __init__(self, *, weights=..., threshold: float = ..., w1: float = ..., w2: float = ..., w3: float = ..., mask: Literal['none', 'band', 'sector', 'custom'] = ..., band: int = ..., sector: float = ..., max_radius: int = ..., border: Literal['clip', 'wrap'] = ..., orientation: Literal['vertical', 'horizontal'] = ..., custom_mask: ArrayLike | None = ...) -> None: ...
+    cost: Literal['absolute', 'log', 'normalized', 'census']
+    log_epsilon: float
+    log_scale: float
+    normalize_sigma: float
+    census_radius: int
+    end_at_saturation: bool
+    saturation_level: float
+    def __init__(self, *, weights=..., threshold: float = ..., w1: float = ..., w2: float = ..., w3: float = ..., mask: Literal['none', 'band', 'sector', 'custom'] = ..., band: int = ..., sector: float = ..., max_radius: int = ..., border: Literal['clip', 'wrap'] = ..., orientation: Literal['vertical', 'horizontal'] = ..., custom_mask: ArrayLike | None = ..., cost: Literal['absolute', 'log', 'normalized', 'census'] = ..., log_epsilon: float = ..., log_scale: float = ..., normalize_sigma: float = ..., census_radius: int = ..., end_at_saturation: bool = ..., saturation_level: float = ...) -> None: ...
     @property
     def weights(self) -> Any: ...
 
@@ -39,7 +46,9 @@ class SymmetryResult(NamedTuple):
     PR: Any
     cost: Any
 
-def symmetry(image, params=..., *, threshold=..., weights=..., mask=..., band=..., sector=..., custom_mask=..., max_radius=..., border=..., orientation=...) -> Any: ...
+def symmetry(image, params=..., *, threshold=..., weights=..., mask=..., band=..., sector=..., custom_mask=..., max_radius=..., border=..., orientation=..., cost=..., log_epsilon=..., log_scale=..., normalize_sigma=..., census_radius=..., end_at_saturation=..., saturation_level=...) -> Any: ...
+
+def cost_image(image, params=..., **fields) -> Any: ...
 
 def available_kernels() -> Any: ...
 

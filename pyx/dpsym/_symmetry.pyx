@@ -16,7 +16,7 @@ from ._convert import as_float
 
 cnp.import_array()
 
-__all__ = ["SymmetryParams", "SymmetryResult", "symmetry", "available_kernels"]
+__all__ = ["SymmetryParams", "SymmetryResult", "symmetry", "cost_image", "available_kernels"]
 
 cdef extern from "dpsym/symmetry.hpp" namespace "dpsym" nogil:
     vector[string] cppAvailableKernels "dpsym::availableKernels"() except +raise_py_error
@@ -25,6 +25,9 @@ cdef extern from "glue/py_symmetry.hpp" namespace "dpsym_py" nogil:
     void cppComputeSymmetry "dpsym_py::computeSymmetry"(
         const View& src, const CSymmetryParams& p, View& S, View& PL, View& PR,
         View& cost) except +raise_py_error
+    int cppCostChannels "dpsym_py::costChannels"(const View& src, const CSymmetryParams& p) except +raise_py_error
+    void cppCostImage "dpsym_py::costImage"(const View& src, const CSymmetryParams& p, View& dst) \
+        except +raise_py_error
 
 
 class SymmetryResult(NamedTuple):
@@ -93,22 +96,61 @@ _UNSET = object()
 
 def symmetry(image, params=None, *, threshold=_UNSET, weights=_UNSET, mask=_UNSET, band=_UNSET,
              sector=_UNSET, custom_mask=_UNSET, max_radius=_UNSET, border=_UNSET,
-             orientation=_UNSET):
+             orientation=_UNSET, cost=_UNSET, log_epsilon=_UNSET, log_scale=_UNSET,
+             normalize_sigma=_UNSET, census_radius=_UNSET, end_at_saturation=_UNSET,
+             saturation_level=_UNSET):
     """DPS symmetry image of ``image`` (uint8, uint16 or float32; (H, W) or (H, W, 3)).
 
     Parameters are a :class:`SymmetryParams` or keywords of the same names
     (not both); keywords left out take the ``SymmetryParams`` defaults:
     ``threshold=100.0, weights=(1.0, 1.0, 1.0), mask="band", band=2,
     sector=0.5, custom_mask=None, max_radius=64, border="clip",
-    orientation="vertical"``. Colour pixels are compared with the L1 distance
-    over channels. Returns a :class:`SymmetryResult` (``S``, ``PL``, ``PR``
+    orientation="vertical", cost="absolute", log_epsilon=4.0, log_scale=32.0,
+    normalize_sigma=6.0, census_radius=1, end_at_saturation=False,
+    saturation_level=255.0``. Colour pixels are compared with the L1 distance
+    over channels; ``cost`` picks what is compared (``"absolute"``, ``"log"``,
+    ``"normalized"``, ``"census"``: docs/costs.md, and :func:`cost_image`). Returns a :class:`SymmetryResult` (``S``, ``PL``, ``PR``
     uint16; ``cost`` float32). The GIL is released while C++ runs, so threads
     may call it concurrently.
     """
     kwargs = {k: v for k, v in dict(threshold=threshold, weights=weights, mask=mask, band=band,
                                     sector=sector, custom_mask=custom_mask, max_radius=max_radius,
-                                    border=border, orientation=orientation).items()
+                                    border=border, orientation=orientation, cost=cost,
+                                    log_epsilon=log_epsilon, log_scale=log_scale,
+                                    normalize_sigma=normalize_sigma, census_radius=census_radius,
+                                    end_at_saturation=end_at_saturation,
+                                    saturation_level=saturation_level).items()
               if v is not _UNSET}
+    return _compute(image, _params_of(params, kwargs))
+
+
+def cost_image(image, params=None, **fields):
+    """The image the DPS kernel compares for ``params.cost`` (docs/costs.md), the
+    size of ``image``: ``"absolute"``: a copy of the image; ``"log"`` and
+    ``"normalized"``: uint8 with the image's channels; ``"census"``: uint8,
+    ``(2h+1)**2 - 1`` channels of 0/1 bits per image channel (channel
+    ``c*K + k`` for bit k of image channel c), so (H, W, C). Parameters as for
+    :func:`symmetry` (a :class:`SymmetryParams` or its field names as keywords).
+    """
+    cdef View src, dst
+    cdef CSymmetryParams p
+    cdef int channels
+    params = _params_of(params, fields)
+    p = (<CSymmetryParams*>params_struct(params, "SymmetryParams", "params"))[0]
+    arr = image_arg(image, "image", &src)
+    with nogil:
+        channels = cppCostChannels(src, p)
+    shape = (src.rows, src.cols)
+    if channels > 1:
+        shape += (channels,)
+    dtype = arr.dtype if params.cost == "absolute" else np.uint8
+    out = new_array(shape, dtype, &dst)
+    with nogil:
+        cppCostImage(src, p, dst)
+    return out
+
+
+def _params_of(params, kwargs):
     if params is None:
         params = SymmetryParams(**kwargs)
     elif not isinstance(params, SymmetryParams):
@@ -116,7 +158,7 @@ def symmetry(image, params=None, *, threshold=_UNSET, weights=_UNSET, mask=_UNSE
     elif kwargs:
         raise TypeError("pass either params or keyword parameters, not both "
                         f"(got params and {', '.join(kwargs)})")
-    return _compute(image, params)
+    return params
 
 
 cdef object _compute(image, params):

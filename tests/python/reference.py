@@ -95,12 +95,17 @@ def border_order(k):
 # --------------------------------------------------------------------------
 
 def dps_pixel(row, x, threshold, w1, w2, w3, mask_kind="band", band=2,
-              sector=0.5, custom_mask=None, max_radius=64, border="clip"):
+              sector=0.5, custom_mask=None, max_radius=64, border="clip",
+              transition_fn=None, radius=None):
     """DPS of pixel ``x`` of ``row``.  Returns (PL, PR, cost).
 
     ``row`` is a sequence of pixels, each a scalar or a tuple of channel
-    values.  ``cost`` is a Python float (float64).
+    values.  ``cost`` is a Python float (float64).  ``transition_fn(a, b)``
+    replaces the L1 transition and ``radius`` the effective radius (matching
+    costs and the saturation cut, reference_costs.py).
     """
+    if transition_fn is None:
+        transition_fn = transition
     pixels = [_as_channels(p) for p in row]
     width = len(pixels)
     threshold = float(threshold)
@@ -125,7 +130,7 @@ def dps_pixel(row, x, threshold, w1, w2, w3, mask_kind="band", band=2,
             j = j % width
         return pixels[j]
 
-    n = effective_radius(width, x, max_radius, border)
+    n = effective_radius(width, x, max_radius, border) if radius is None else radius
 
     # C[(l, r)] for every cell computed so far; missing key = absent
     cost = {}
@@ -139,14 +144,14 @@ def dps_pixel(row, x, threshold, w1, w2, w3, mask_kind="band", band=2,
         if not cell_is_valid(l, r, mask_kind, band, sector, custom_mask):
             cost[(l, r)] = INF  # invalid: contributes +inf
             return
-        t = transition(left(l), right(r))
+        t = transition_fn(left(l), right(r))
         a = get(l - 1, r) + w1 * t
         b = get(l, r - 1) + w2 * t
         c = get(l - 1, r - 1) + w3 * t
         cost[(l, r)] = min(a, b, c)
 
     # step 0
-    cost[(0, 0)] = w3 * transition(left(0), right(0))
+    cost[(0, 0)] = w3 * transition_fn(left(0), right(0))
     result = (0, 0, cost[(0, 0)])
     if cost[(0, 0)] > threshold or n == 0:
         return result

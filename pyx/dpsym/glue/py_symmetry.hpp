@@ -25,6 +25,23 @@ inline void computeSymmetry(const View& src, const dpsym::SymmetryParams& p, Vie
     checkNotMoved(c, cost, "cost");
 }
 
+// Channels of the cost image of `src` (validates both).
+inline int costChannels(const View& src, const dpsym::SymmetryParams& p) {
+    const cv::Mat image = src.mat();
+    dpsym::detail::checkImage(image, "image");
+    p.validate();
+    return dpsym::detail::costChannels(p, image.channels());
+}
+
+// The cost image into a preallocated output of its size and type.
+inline void costImage(const View& src, const dpsym::SymmetryParams& p, View& dst) {
+    const cv::Mat image = src.mat();
+    dpsym::detail::checkImage(image, "image");
+    cv::Mat q;
+    dpsym::computeCostImage(image, q, p);
+    copyInto(q, dst, "cost image");
+}
+
 }  // namespace dpsym_py
 
 #endif
