@@ -109,8 +109,9 @@ def symmetry(image, params=None, *, threshold=_UNSET, weights=_UNSET, mask=_UNSE
     normalize_sigma=6.0, census_radius=1, end_at_saturation=False,
     saturation_level=255.0``. Colour pixels are compared with the L1 distance
     over channels; ``cost`` picks what is compared (``"absolute"``, ``"log"``,
-    ``"normalized"``, ``"census"``: docs/costs.md, and :func:`cost_image`). Returns a :class:`SymmetryResult` (``S``, ``PL``, ``PR``
-    uint16; ``cost`` float32). The GIL is released while C++ runs, so threads
+    ``"normalized"``, ``"census"``: docs/costs.md, and :func:`cost_image`).
+    Returns a :class:`SymmetryResult` (``S``, ``PL``, ``PR`` uint16; ``cost``
+    float32). The GIL is released while C++ runs, so threads
     may call it concurrently.
     """
     kwargs = {k: v for k, v in dict(threshold=threshold, weights=weights, mask=mask, band=band,

@@ -298,7 +298,8 @@ TEST(Costs, TheFastKernelAppliesToEveryCost) {
     SymmetryParams p;
     for (MatchingCost c : {MatchingCost::Log, MatchingCost::Normalized, MatchingCost::Census}) {
         p.cost = c;
-        for (int depth : {CV_8U, CV_16U, CV_32F}) EXPECT_EQ(dpsym::detail::chooseKernel(p, depth, 1), Kernel::LockstepU16);
+        for (int depth : {CV_8U, CV_16U, CV_32F})
+            EXPECT_EQ(dpsym::detail::chooseKernel(p, depth, 1), Kernel::LockstepU16);
     }
     // census: t_max is K cn, not 255 K cn
     p.cost = MatchingCost::Census;

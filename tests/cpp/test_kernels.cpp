@@ -313,7 +313,8 @@ TEST(Kernels, CustomMaskPastTheSaturationBound) {
     u16.PL.create(img.size(), CV_16UC1);
     u16.PR.create(img.size(), CV_16UC1);
     u16.cost.create(img.size(), CV_32FC1);
-    dpsym::detail::lockstepRows(dpsym::detail::costRows(img, p), p, Kernel::LockstepU16, dpsym::detail::Simd::V128, u16.PL, u16.PR, u16.cost);
+    dpsym::detail::lockstepRows(dpsym::detail::costRows(img, p), p, Kernel::LockstepU16, dpsym::detail::Simd::V128,
+                                u16.PL, u16.PR, u16.cost);
     EXPECT_EQ(u16.PL.at<ushort>(0, c), 300);
     EXPECT_GT(differences(ref, u16), 0);
 #endif

@@ -192,7 +192,9 @@ inline cv::Mat saturationRadius(const cv::Mat& rows, const SymmetryParams& p) {
         for (int y = range.start; y < range.end; ++y) {
             const uchar* s = sat1.ptr<uchar>(y);
             int* n = out.ptr<int>(y);
-            auto border = [&](int x) { return wrap ? std::min(p.maxRadius, W / 2) : std::min({p.maxRadius, x, W - 1 - x}); };
+            auto border = [&](int x) {
+                return wrap ? std::min(p.maxRadius, W / 2) : std::min({p.maxRadius, x, W - 1 - x});
+            };
             if (std::find(s, s + W, 1) == s + W) {  // nothing clipped: the border's radius
                 for (int x = 0; x < W; ++x) n[x] = border(x);
                 continue;

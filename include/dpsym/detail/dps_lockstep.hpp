@@ -237,7 +237,8 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
     const Elem* const* rights = work.rights.data();
     auto transition = [&](int l, int r) {
         Vec t = Lanes::absdiff(Lanes::load(left0 - l), Lanes::load(right0 + r));
-        for (int c = 1; c < cn; ++c) t = Lanes::add(t, Lanes::absdiff(Lanes::load(lefts[c] - l), Lanes::load(rights[c] + r)));
+        for (int c = 1; c < cn; ++c)
+            t = Lanes::add(t, Lanes::absdiff(Lanes::load(lefts[c] - l), Lanes::load(rights[c] + r)));
         return t;
     };
     // C(0,0) = w3 * t(0,0): 0 unless the right pattern reads other channels (census)
