@@ -20,6 +20,7 @@ namespace dpsym {
 namespace detail {
 
 constexpr int kPlaceMapFormat = 1;  // the layout of a map file's "places" node
+constexpr size_t kMaxPlaceMapBytes = size_t(4) << 30;  // 4 GiB: a map file is data, larger than a parameter file
 
 inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* name) {
     if (d.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a %d x W CV_64F matrix", name, bands);
@@ -238,7 +239,7 @@ public:
     LocalisationParams getParams() const override { return p_; }
 
     void save(const std::string& path) const override {
-        cv::FileStorage fs = openStorage(path, cv::FileStorage::WRITE);
+        cv::FileStorage fs = openForWriting(path);
         fs << "dpsym_format" << kFormatVersion << "dpsym_params" << "PlaceMap" << "dpsym_map_format"
            << kPlaceMapFormat;
         fs << LocalisationParams::kNodeName << "{";
@@ -258,6 +259,7 @@ public:
             }
         if (size() > 0) fs << "poses" << poses << "descriptors" << raw_;
         fs << "}";
+        writeStorageFile(path, fs.releaseAndGetString());
     }
 
 private:
@@ -386,7 +388,7 @@ inline cv::Ptr<PlaceMap> PlaceMap::create(const LocalisationParams& params) {
 }
 
 inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
-    cv::FileStorage fs = detail::openStorage(path, cv::FileStorage::READ);
+    cv::FileStorage fs = detail::openForReading(path, detail::kMaxPlaceMapBytes);
     const cv::FileNode root = fs.root();
     const cv::FileNode what = root["dpsym_params"];
     if (!what.isString() || static_cast<std::string>(what) != "PlaceMap")
@@ -399,7 +401,7 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
                    detail::kPlaceMapFormat);
     LocalisationParams p;
     try {
-        p.read(detail::paramsNode<LocalisationParams>(fs, path));
+        detail::readParams(fs, path, p);
         p.validate();
     } catch (const cv::Exception& e) {  // say which file
         DPSYM_FAIL(e.code, "%s: %s", path.c_str(), e.err.c_str());

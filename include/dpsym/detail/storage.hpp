@@ -190,8 +190,8 @@ inline int nestingDepth(const std::string& t, size_t& badInteger, size_t& badInd
     return deepest;
 }
 
-// The bytes of a parameter file, or an error naming it.
-inline std::string readStorageFile(const std::string& path) {
+// The bytes of a parameter file (of at most maxBytes), or an error naming it.
+inline std::string readStorageFile(const std::string& path, size_t maxBytes = kMaxFileBytes) {
     checkStoragePath(path);
     const std::string name = printable(path);
     struct stat st{};
@@ -204,10 +204,10 @@ inline std::string readStorageFile(const std::string& path) {
     char buf[1 << 16];
     size_t got;
     while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) {
-        if (text.size() + got > kMaxFileBytes) {
+        if (text.size() + got > maxBytes) {
             std::fclose(f);
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "cannot read %s: a parameter file is at most %zu bytes",
-                       name.c_str(), kMaxFileBytes);
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "cannot read %s: a file of this kind is at most %zu bytes",
+                       name.c_str(), maxBytes);
         }
         text.append(buf, got);
     }
@@ -259,8 +259,8 @@ inline std::string openCvMessage(const cv::Exception& e) {
 }
 
 // A parsed parameter file (read from memory: the bytes checked are the bytes parsed).
-inline cv::FileStorage openForReading(const std::string& path) {
-    const std::string text = readStorageFile(path);
+inline cv::FileStorage openForReading(const std::string& path, size_t maxBytes = kMaxFileBytes) {
+    const std::string text = readStorageFile(path, maxBytes);
     cv::FileStorage fs;
     try {
         fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
@@ -287,6 +287,21 @@ inline void writeStorageFile(const std::string& path, const std::string& text) {
     const bool closed = std::fclose(f) == 0;
     if (wrote && !closed) err = errno;
     if (!wrote || !closed) DPSYM_FAIL(cv::Error::StsError, "cannot write %s: %s", name.c_str(), std::strerror(err));
+}
+
+// A FileStorage writing to memory in the format of path's extension (.xml,
+// .json, else YAML, as OpenCV's); writeStorageFile(path, fs.releaseAndGetString())
+// puts it on disk, reporting every failure.
+inline cv::FileStorage openForWriting(const std::string& path) {
+    checkStoragePath(path);
+    auto endsWith = [&](const char* s) {
+        const size_t k = std::strlen(s);
+        if (path.size() < k) return false;
+        return std::equal(path.end() - k, path.end(), s, [](char a, char b) { return std::tolower(a) == b; });
+    };
+    const int format = endsWith(".xml") ? cv::FileStorage::FORMAT_XML
+                       : endsWith(".json") ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML;
+    return cv::FileStorage(".", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
 }
 
 // Whether a root-level struct (kNodeName null) finds any of its nodes in fn.
@@ -380,14 +395,7 @@ template <class P>
 void saveParams(const std::string& path, const P& p) {
     checkStoragePath(path);
     p.validate();
-    auto endsWith = [&](const char* s) {
-        const size_t k = std::strlen(s);
-        if (path.size() < k) return false;
-        return std::equal(path.end() - k, path.end(), s, [](char a, char b) { return std::tolower(a) == b; });
-    };
-    const int format = endsWith(".xml") ? cv::FileStorage::FORMAT_XML
-                       : endsWith(".json") ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML;
-    cv::FileStorage fs(".", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
+    cv::FileStorage fs = openForWriting(path);
     fs << "dpsym_format" << kFormatVersion << "dpsym_params" << P::kTypeName;
     if (P::kNodeName) fs << P::kNodeName << "{";
     p.write(fs);
