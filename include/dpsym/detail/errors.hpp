@@ -129,6 +129,17 @@ inline void check8UImage(const cv::Mat& m, const char* name) {
                    cv::typeToString(m.type()).c_str());
 }
 
+// An optional region mask of `src`: empty, or CV_8UC1 of src's size.
+inline void checkOptionalMask(const cv::Mat& m, const cv::Mat& src) {
+    if (m.empty()) return;
+    if (m.type() != CV_8UC1)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "mask has type %s: expected CV_8UC1",
+                   cv::typeToString(m.type()).c_str());
+    if (m.size() != src.size())
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "mask is %dx%d but src is %dx%d", m.cols, m.rows, src.cols,
+                   src.rows);
+}
+
 // A frame given to an object built for frames of `built` (`owner`: "the remapper").
 inline void checkFrameSize(const cv::Mat& frame, cv::Size built, const char* owner) {
     if (frame.size() != built)

@@ -148,14 +148,7 @@ inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::Outp
     const cv::Mat img = src.getMat();
     detail::check8UImage(img, "src");
     cv::Mat m = mask.getMat();
-    if (!m.empty()) {
-        if (m.type() != CV_8UC1)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "mask has type %s: expected CV_8UC1",
-                       cv::typeToString(m.type()).c_str());
-        if (m.size() != img.size())
-            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "mask is %dx%d but src is %dx%d", m.cols, m.rows, img.cols,
-                       img.rows);
-    }
+    detail::checkOptionalMask(m, img);
     if (img.channels() == 3) {
         cv::Mat ycc, planes[3];
         cv::cvtColor(img, ycc, cv::COLOR_BGR2YCrCb);
@@ -185,14 +178,7 @@ inline void claheMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray
     const cv::Mat img = src.getMat();
     detail::check8UImage(img, "src");
     const cv::Mat m = mask.getMat();
-    if (!m.empty()) {
-        if (m.type() != CV_8UC1)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "mask has type %s: expected CV_8UC1",
-                       cv::typeToString(m.type()).c_str());
-        if (m.size() != img.size())
-            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "mask is %dx%d but src is %dx%d", m.cols, m.rows, img.cols,
-                       img.rows);
-    }
+    detail::checkOptionalMask(m, img);
     if (!(clip > 0) || !std::isfinite(clip))
         DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_clip must be a finite number > 0, got %g", clip);
     if (tiles < 1 || tiles > 64) DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_tiles must be in [1, 64], got %d", tiles);
