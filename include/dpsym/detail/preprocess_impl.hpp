@@ -144,24 +144,31 @@ inline void extractMirrorRegion(cv::InputArray src, cv::OutputArray dst, const M
     out.copyTo(dst);
 }
 
+namespace detail {
+// A BGR image equalised through its luma: `equalise` the Y plane of YCrCb,
+// back to BGR, and only the pixels of the mask (all when empty) change.
+template <class Equalise>
+void onLuma(const cv::Mat& img, const cv::Mat& m, cv::OutputArray dst, Equalise&& equalise) {
+    cv::Mat ycc, planes[3];
+    cv::cvtColor(img, ycc, cv::COLOR_BGR2YCrCb);
+    cv::split(ycc, planes);
+    equalise(planes[0]);
+    cv::merge(planes, 3, ycc);
+    cv::Mat eq;
+    cv::cvtColor(ycc, eq, cv::COLOR_YCrCb2BGR);
+    cv::Mat out = img.clone();
+    eq.copyTo(out, m.empty() ? cv::Mat(img.size(), CV_8UC1, cv::Scalar(255)) : m);
+    out.copyTo(dst);
+}
+}  // namespace detail
+
 inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray dst) {
     const cv::Mat img = src.getMat();
     detail::check8UImage(img, "src");
     cv::Mat m = mask.getMat();
     detail::checkOptionalMask(m, img);
-    if (img.channels() == 3) {
-        cv::Mat ycc, planes[3];
-        cv::cvtColor(img, ycc, cv::COLOR_BGR2YCrCb);
-        cv::split(ycc, planes);
-        equalizeHistMasked(planes[0], m, planes[0]);
-        cv::merge(planes, 3, ycc);
-        cv::Mat eq;
-        cv::cvtColor(ycc, eq, cv::COLOR_YCrCb2BGR);
-        cv::Mat out = img.clone();
-        eq.copyTo(out, m.empty() ? cv::Mat(img.size(), CV_8UC1, cv::Scalar(255)) : m);
-        out.copyTo(dst);
-        return;
-    }
+    if (img.channels() == 3)
+        return detail::onLuma(img, m, dst, [&](cv::Mat& y) { equalizeHistMasked(y, m, y); });
     const cv::Mat lut = detail::equalizationLut(img, m);
     cv::Mat eq;
     cv::LUT(img, lut, eq);
@@ -182,19 +189,8 @@ inline void claheMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray
     if (!(clip > 0) || !std::isfinite(clip))
         DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_clip must be a finite number > 0, got %g", clip);
     if (tiles < 1 || tiles > 64) DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_tiles must be in [1, 64], got %d", tiles);
-    if (img.channels() == 3) {
-        cv::Mat ycc, planes[3];
-        cv::cvtColor(img, ycc, cv::COLOR_BGR2YCrCb);
-        cv::split(ycc, planes);
-        claheMasked(planes[0], m, planes[0], clip, tiles);
-        cv::merge(planes, 3, ycc);
-        cv::Mat eq;
-        cv::cvtColor(ycc, eq, cv::COLOR_YCrCb2BGR);
-        cv::Mat out = img.clone();
-        eq.copyTo(out, m.empty() ? cv::Mat(img.size(), CV_8UC1, cv::Scalar(255)) : m);
-        out.copyTo(dst);
-        return;
-    }
+    if (img.channels() == 3)
+        return detail::onLuma(img, m, dst, [&](cv::Mat& y) { claheMasked(y, m, y, clip, tiles); });
     const cv::Rect box = m.empty() ? cv::Rect(0, 0, img.cols, img.rows) : cv::boundingRect(m);
     if (box.empty()) {  // nothing inside: nothing to equalise
         img.copyTo(dst);
