@@ -36,7 +36,8 @@ from . import (BearingTracker, HyperbolicMirror, MotionDetector, MotionParams, M
                PanoramaParams, PipelineParams, PolarUnwrap, PreprocessParams, SignaturePipeline, TrackerParams,
                UnifiedModel, __version__, estimate_mirror_region, row_maxima)
 from . import symmetry as dps_symmetry
-from .frames import CsvSink, InputError, StreamError, VideoSink, open_frames, IMAGE_EXTENSIONS, VIDEO_EXTENSIONS
+from .frames import CsvSink, InputError, StreamError, VideoSink, close_all, open_frames, IMAGE_EXTENSIONS, \
+    VIDEO_EXTENSIONS
 
 __all__ = ["main", "Progress"]
 
@@ -396,10 +397,12 @@ def cmd_panorama(a) -> int:
                     _imwrite(os.path.join(out, f"panorama_{i:05d}.png"), pano)
                 n += 1
                 prog.update()
-    finally:
+    except BaseException as e:  # a failure of the video's own does not replace e
         prog.close()
-        if sink is not None:
-            sink.close()
+        close_all([sink], e)
+        raise
+    prog.close()
+    close_all([sink])
     if not a.quiet and fe is not None:
         print(f"panorama: {n} frame(s) of {src.name} -> {out} ({fe.panorama.width}x{fe.panorama.height}, "
               f"{fe.model!r})", file=sys.stderr)
@@ -594,12 +597,12 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                     if on_frame is not None:
                         on_frame(i, frame, pano, res, img)
                 prog.update()
-    finally:
+    except BaseException as e:  # a failure of a sink's own does not replace e
         prog.close()
-        if csv is not None:
-            csv.close()
-        if video is not None:
-            video.close()
+        close_all([csv, video], e)
+        raise
+    prog.close()
+    close_all([csv, video])
     n = max(len(rows), 1)
     out: dict[str, Any] = {"rows": rows, "front_end": fe, "frames": len(rows), "width": W,
            "ms_front_end": 1e3 * t_fe / n, "ms_dps": 1e3 * t_dps / n, "ms_mog2": 1e3 * t_mog / n if mog else None,
@@ -694,7 +697,11 @@ def cmd_track(a) -> int:
                         baseline=a.baseline, reference_clip=a.reference_clip, quiet=a.quiet, tracker=tracker,
                         dt=1.0 / mp.frame_rate)
     except StreamError as e:
-        print(f"dpsym track: {e}; the {csv_path} and video keep the frames before it", file=sys.stderr)
+        if (video_path and str(e).startswith(f"{video_path}: ")) or getattr(e, "__notes__", None):
+            kept = f"{csv_path} keeps its rows"  # the video's message, or its note, says what the video keeps
+        else:
+            kept = f"the {csv_path} and video keep the frames before it"
+        print(f"dpsym track: {_one_line(e, kept)}", file=sys.stderr)
         return 1
     wall = time.perf_counter() - t0
     text = _track_summary(a.input, res, wall, csv_path, video_path)
@@ -991,9 +998,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
 
 
-def _one_line(e: BaseException) -> str:
-    s = " ".join(str(e).split())
-    return s or type(e).__name__
+def _one_line(e: BaseException, kept: str = "") -> str:
+    """The error on one line, then ``kept``, then its notes (a sink that
+    failed too while closing)."""
+    parts = [str(e) or type(e).__name__] + ([kept] if kept else []) + [str(n) for n in getattr(e, "__notes__", ())]
+    return " ".join("; ".join(parts).split())
 
 
 if __name__ == "__main__":

@@ -10,19 +10,25 @@ written so that what was done before a failure is kept.
 Errors: :class:`InputError` for an input that cannot be opened at all (a bad
 path, an unreadable first frame: the caller's mistake), :class:`StreamError`
 for a stream that fails after it started (a truncated or corrupt video, a
-frame of another size, a camera that stops delivering), with the frame index.
+frame of another size, a camera that stops delivering, a disk that fills up
+under a video), with the frame index.
 """
 
 from __future__ import annotations
 
 import csv
 import os
-from typing import Iterator, Optional, Sequence
+from typing import Iterable, Iterator, Optional, Sequence
+
+try:
+    import resource
+except ImportError:  # not on Windows: no file size limit to check
+    resource = None  # type: ignore[assignment]
 
 import cv2
 import numpy as np
 
-__all__ = ["InputError", "StreamError", "FrameSource", "open_frames", "VideoSink", "CsvSink",
+__all__ = ["InputError", "StreamError", "FrameSource", "open_frames", "VideoSink", "CsvSink", "close_all",
            "IMAGE_EXTENSIONS", "VIDEO_EXTENSIONS"]
 
 IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp")
@@ -121,6 +127,10 @@ class FrameSource:
             i += 1
 
 
+def _mb(n: int) -> str:
+    return f"{n / 1e6:.2f} MB"
+
+
 def _size(shape) -> str:
     return f"{shape[1]}x{shape[0]}" + (f"x{shape[2]}" if len(shape) > 2 else "")
 
@@ -168,18 +178,79 @@ def open_frames(spec: str, *, grey: bool = False, color: Optional[bool] = True, 
                        grey=grey, color=color, limit=limit)
 
 
+# The room a video needs to take one more frame and still be finalised (its
+# index is written at release): the bytes FFmpeg's muxer holds before writing
+# them (it writes in 256 KiB blocks: up to 260 KB were pending at release in
+# every case measured), the frame itself and one more in the encoder (each at
+# most its raw size; compressed they took 1-25 % of it), the index (16-20
+# bytes a frame in .mp4 and .avi; 64 counted), and a reserve for the CSV
+# written beside it and the file system's own blocks.
+VIDEO_BUFFER_BYTES = 256 << 10
+VIDEO_RESERVE_BYTES = 256 << 10
+VIDEO_INDEX_BYTES = 64
+
+
 class VideoSink:
     """A video written frame by frame; opened at the first frame (its size),
     finalised by ``close()`` (also on errors, through ``with``): a run that
-    fails half-way leaves a playable video of the frames before."""
+    fails half-way leaves a playable video of the frames before.
 
-    def __init__(self, path: str, fps: Optional[float] = None):
+    OpenCV's writer reports no write error, so the sink checks for itself.
+    Before each frame, the free space of the folder's file system
+    (``os.statvfs``, the space an unprivileged user may take) and the room
+    left under the process's file size limit (``RLIMIT_FSIZE``): when either
+    is below :meth:`margin`, the frame is not written, the video is finalised
+    with the frames before it and :class:`StreamError` names the frame.
+    ``close()`` then reads the file back (its frame count, and the last frame
+    decoded) and raises :class:`StreamError` when it does not hold every
+    frame written: a quota, a network file system or another writer that
+    took the space can still cut it short. ``reserve`` is the bytes kept free
+    beyond what the video itself needs."""
+
+    def __init__(self, path: str, fps: Optional[float] = None, *, reserve: int = VIDEO_RESERVE_BYTES):
         self.path, self.fps = os.fspath(path), fps or 15.0
+        self.reserve = int(reserve)
         self._writer: Optional[cv2.VideoWriter] = None
+        self._stopped = False
         self.frames = 0
         _check_writable(self.path)
+        self.folder = os.path.dirname(os.path.realpath(self.path))  # the file system it lands on
+
+    def margin(self, frame: np.ndarray) -> int:
+        """Bytes that must be free before ``frame`` is written."""
+        return VIDEO_BUFFER_BYTES + 2 * frame.nbytes + VIDEO_INDEX_BYTES * (self.frames + 1) + self.reserve
+
+    def room(self) -> tuple:
+        """(bytes, limit): the room of the tighter of the free space of the
+        folder's file system (limit None) and what is left under the
+        process's file size limit (limit: RLIMIT_FSIZE); (None, None) when
+        neither is known."""
+        best: tuple = (None, None)
+        if hasattr(os, "statvfs"):
+            try:
+                st = os.statvfs(self.folder)
+                best = (st.f_bavail * st.f_frsize, None)
+            except OSError:
+                pass
+        if resource is not None:
+            soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+            if soft != resource.RLIM_INFINITY:
+                try:
+                    size = os.stat(self.path).st_size if self._writer is not None else 0
+                except OSError:
+                    size = 0
+                left = max(soft - size, 0)
+                if best[0] is None or left < best[0]:
+                    best = (left, soft)
+        return best
 
     def write(self, frame: np.ndarray) -> None:
+        if self._stopped:
+            raise StreamError(f"{self.path}: the video was closed at frame {self.frames}", self.frames)
+        room, limit = self.room()
+        need = self.margin(frame)
+        if room is not None and room < need:
+            self._stop(room, limit, need)
         if self._writer is None:
             ext = os.path.splitext(self.path)[1].lower()
             fourcc = cv2.VideoWriter.fourcc(*("MJPG" if ext == ".avi" else "mp4v"))
@@ -192,16 +263,65 @@ class VideoSink:
         self._writer.write(np.ascontiguousarray(frame))
         self.frames += 1
 
+    def _stop(self, room: int, limit: Optional[int], need: int) -> None:
+        n = self.frames
+        if limit is None:
+            why = f"disk nearly full at frame {n}: {_mb(room)} free on {self.folder}"
+        else:
+            why = (f"file size limit nearly reached at frame {n}: {_mb(room)} left under the limit of "
+                   f"{_mb(limit)} (RLIMIT_FSIZE, ulimit -f)")
+        why += f", {_mb(need)} needed to write it and finalise the video"
+        self._stopped = True
+        problem = self._finish()
+        if problem is not None:
+            raise StreamError(f"{self.path}: {why}; {problem[0]}", n)
+        kept = f"the video keeps frames 0..{n - 1}" if n else "no video was written"
+        raise StreamError(f"{self.path}: {why}; {kept}", n)
+
+    def _finish(self) -> Optional[tuple]:
+        """Release the writer and read the file back: None when it holds
+        every frame written, else (what went wrong, frames readable)."""
+        if self._writer is None:
+            return None
+        self._writer.release()
+        self._writer = None
+        n = self.frames
+        cap = cv2.VideoCapture(self.path)
+        try:  # the fast check: the container's count, then the last frame decoded
+            if cap.isOpened() and int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == n \
+                    and (n == 1 or cap.set(cv2.CAP_PROP_POS_FRAMES, n - 1)):
+                ok, last = cap.read()
+                if ok and last is not None:
+                    return None
+            cap.release()  # a fault (or a seek OpenCV got wrong): count what decodes from the start
+            cap = cv2.VideoCapture(self.path)
+            readable = 0
+            while cap.isOpened() and readable < n:
+                ok, f = cap.read()
+                if not ok or f is None:
+                    break
+                readable += 1
+        finally:
+            cap.release()
+        if readable == n:
+            return None
+        got = f"only frames 0..{readable - 1}" if readable else "no frame"
+        return (f"{got} of the {n} written can be read back (the disk may be full, or a file size limit or "
+                f"quota was hit)", readable)
+
     def close(self) -> None:
-        if self._writer is not None:
-            self._writer.release()
-            self._writer = None
+        """Finalise the video; :class:`StreamError` when the file does not
+        hold every frame written (``frame``: the first one missing)."""
+        self._stopped = True
+        problem = self._finish()
+        if problem is not None:
+            raise StreamError(f"{self.path}: {problem[0]}", problem[1])
 
     def __enter__(self) -> "VideoSink":
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, exc, tb) -> None:
+        _close_during(self, exc)
 
 
 class CsvSink:
@@ -243,8 +363,39 @@ class CsvSink:
     def __enter__(self) -> "CsvSink":
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, exc, tb) -> None:
+        _close_during(self, exc)
+
+
+def close_all(sinks: Iterable, error: Optional[BaseException] = None) -> None:
+    """Close every sink (None is skipped), each even when one before it
+    fails. With ``error``, the exception that ended the run, a sink's own
+    failure does not replace it: it is added to it as a note
+    (``__notes__``); without, the first failure is raised once all are
+    closed."""
+    first: Optional[BaseException] = None
+    for sink in sinks:
+        if sink is None:
+            continue
+        try:
+            _close_during(sink, error)
+        except Exception as e:
+            first = first or e
+    if first is not None:
+        raise first
+
+
+def _close_during(sink, error: Optional[BaseException]) -> None:
+    if error is None:
+        sink.close()
+        return
+    try:
+        sink.close()
+    except Exception as e:  # the first error stays the one raised, with this one as a note
+        if hasattr(error, "add_note"):
+            error.add_note(str(e))
+        else:  # Python < 3.11: what add_note does
+            error.__notes__ = getattr(error, "__notes__", []) + [str(e)]
 
 
 def _cell(v) -> str:
