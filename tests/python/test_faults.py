@@ -184,11 +184,11 @@ def frames_in(video):
     return count, n
 
 
-def stopped_at(stderr, video):
+def stopped_at(stderr, video, command="track"):
     """The frame the one line of stderr names for the video: it keeps frames 0..N-1."""
     lines = stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in stderr, stderr
-    assert lines[0].startswith(f"dpsym track: {video}: "), stderr
+    assert lines[0].startswith(f"dpsym {command}: {video}: "), stderr
     import re
     m = re.search(r"at frame (\d+):.*; the video keeps frames 0\.\.(\d+);", lines[0])
     assert m and int(m.group(2)) == int(m.group(1)) - 1, stderr
@@ -214,6 +214,22 @@ def test_a_file_size_limit_mid_video_exits_1_keeping_a_playable_video(tmp_path):
     assert 0 < n < 60 and "file size limit nearly reached" in p.stderr, p.stderr
     assert frames_in(out / "track.mp4") == (n, n)
     assert len(rows(out / "track.csv")) == n + 1  # the CSV row of frame n came before its video frame
+
+
+def test_panorama_to_a_video_under_a_file_size_limit_exits_1_keeping_a_playable_video(tmp_path):
+    from dpsym.demo import sample_path
+    img = cv2.imread(sample_path(), cv2.IMREAD_COLOR)
+    rng = np.random.default_rng(3)
+    (tmp_path / "raw").mkdir()
+    for i in range(40):  # noise, so that the frames do not compress to nothing
+        assert cv2.imwrite(str(tmp_path / "raw" / f"r{i:03d}.png"), cv2.add(img, rng.integers(0, 40, img.shape,
+                                                                                               dtype=np.uint8)))
+    out = tmp_path / "pano.mp4"
+    p = run("panorama", tmp_path / "raw", "-o", out, "--width", 360, "-q", preexec_fn=file_size_limit(1_000_000))
+    assert p.returncode == 1, p.stderr
+    n = stopped_at(p.stderr, out, "panorama")
+    assert 0 < n < 40 and "file size limit nearly reached" in p.stderr, p.stderr
+    assert frames_in(out) == (n, n)
 
 
 def test_a_fault_the_check_cannot_see_is_found_when_the_video_is_read_back(tmp_path):
