@@ -15,6 +15,7 @@ install_headers(
   'dpsym/pipeline.hpp',
   'dpsym/preprocess.hpp',
   'dpsym/signature.hpp',
+  'dpsym/stop.hpp',
   'dpsym/symmetry.hpp',
   'dpsym/tracking.hpp',
   'dpsym/detail/axes_impl.hpp',

@@ -7,6 +7,8 @@
 // writes it to OUTPUT: a 16-bit PNG/TIFF keeps the raw values, any other
 // format gets S scaled to 0..255. --write-params writes the parameters in
 // effect, so a parameter file can be checked or normalised without an image.
+// Ctrl-C (or SIGTERM) stops the computation within milliseconds: exit 130.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -17,6 +19,9 @@
 #include <dpsym/dpsym.hpp>
 
 namespace {
+
+const dpsym::StopToken gStop;  // requestStop() is a lock-free store: safe in a signal handler
+extern "C" void onSignal(int) { gStop.requestStop(); }
 
 int usage(const char* argv0) {
     std::fprintf(stderr, "usage: %s [--params FILE.yml] [--write-params FILE.yml] [INPUT OUTPUT]\n", argv0);
@@ -55,7 +60,12 @@ int main(int argc, char** argv) {
             return 1;
         }
         cv::Mat S;
-        dpsym::computeSymmetry(img, S, params);
+        std::signal(SIGINT, onSignal);
+        std::signal(SIGTERM, onSignal);
+        {
+            const dpsym::StopScope scope(gStop);
+            dpsym::computeSymmetry(img, S, params);
+        }
         if (!isSixteenBitFormat(output)) cv::normalize(S, S, 0, 255, cv::NORM_MINMAX, CV_8U);
         if (!cv::imwrite(output, S)) {
             std::fprintf(stderr, "cannot write %s\n", output.c_str());
@@ -63,6 +73,9 @@ int main(int argc, char** argv) {
         }
         std::printf("%s: %dx%d, S in [0, %d] -> %s\n", input.c_str(), img.cols, img.rows,
                     static_cast<int>(cv::norm(S, cv::NORM_INF)), output.c_str());
+    } catch (const dpsym::Stopped&) {
+        std::fprintf(stderr, "dpsym-symmetry: interrupted, nothing written\n");
+        return 130;
     } catch (const cv::Exception& e) {
         std::fprintf(stderr, "error: %s\n", e.err.c_str());
         return 1;

@@ -16,6 +16,7 @@
 #include "pipeline.hpp"
 #include "preprocess.hpp"
 #include "signature.hpp"
+#include "stop.hpp"
 #include "symmetry.hpp"
 #include "tracking.hpp"
 

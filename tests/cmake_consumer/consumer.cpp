@@ -1,5 +1,6 @@
 // Runs the worked example of spec/DPS.md section 1 through the installed
-// headers and checks it against the values printed in the spec.
+// headers and checks it against the values printed in the spec; and that a
+// requested stop (dpsym/stop.hpp) ends a computation with dpsym::Stopped.
 #include <cstdio>
 
 #include <dpsym/dpsym.hpp>
@@ -33,5 +34,17 @@ int main() {
         }
     }
     std::printf("dpsym %s: worked example %s\n", DPSYM_VERSION_STRING, failures ? "FAILED" : "ok");
+
+    const dpsym::StopToken stop;
+    stop.requestStop();
+    bool stopped = false;
+    try {
+        const dpsym::StopScope scope(stop);
+        dpsym::computeSymmetry(cv::Mat(1, 13, CV_8U, row), S, p);
+    } catch (const dpsym::Stopped&) {
+        stopped = true;
+    }
+    std::printf("requested stop: %s\n", stopped ? "ok, dpsym::Stopped" : "FAILED, the call ran");
+    failures += stopped ? 0 : 1;
     return failures ? 1 : 0;
 }

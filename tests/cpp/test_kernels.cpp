@@ -317,7 +317,7 @@ TEST(Kernels, CustomMaskPastTheSaturationBound) {
     i16.PR.create(img.size(), CV_16UC1);
     i16.cost.create(img.size(), CV_32FC1);
     dpsym::detail::lockstepRows(dpsym::detail::costRows(img, p), p, Kernel::Lockstep16, dpsym::detail::Simd::V128,
-                                i16.PL, i16.PR, i16.cost);
+                                nullptr, i16.PL, i16.PR, i16.cost);
     EXPECT_EQ(i16.PL.at<ushort>(0, c), E);
     EXPECT_GT(differences(ref, i16), 0);
 #endif

@@ -18,6 +18,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "../stop.hpp"
 #include "fp.hpp"
 
 namespace dpsym {
@@ -60,7 +61,10 @@ struct CellMask {
 // 2 (2k+1) doubles for the step a path reaches, never (R+1)^2.
 class DpsSolver {
 public:
-    DpsSolver(const DpsWeights& w, const CellMask& mask) : w_(w), mask_(mask) {}
+    // `stop` (stop.hpp, may be null): not part of the spec; once requested,
+    // solve() returns early with an unspecified result and the caller throws.
+    DpsSolver(const DpsWeights& w, const CellMask& mask, const std::atomic<bool>* stop = nullptr)
+        : w_(w), mask_(mask), stop_(stop) {}
 
     // L and R hold the patterns L_0..L_n and R_0..R_n, `cn` doubles per pixel
     // (L_0 == R_0 is the pixel itself); n is the effective radius.
@@ -75,6 +79,7 @@ public:
         if (result.cost > w_.threshold || n == 0) return result;
 
         for (int k = 1; k <= n; ++k) {
+            if ((k & 63) == 0 && stopRequested(stop_)) return result;
             std::vector<double>& border = B_[k & 1];
             if (border.size() < static_cast<size_t>(2 * k + 1)) border.resize(static_cast<size_t>(2 * k + 1));
             // Border B_k in dependency order: (k, r) and (r, k) for r < k,
@@ -126,6 +131,7 @@ private:
 
     DpsWeights w_;
     const CellMask& mask_;
+    const std::atomic<bool>* stop_;
     std::vector<double> B_[2] = {std::vector<double>(1), {}};
     const double* L_ = nullptr;
     const double* R_ = nullptr;

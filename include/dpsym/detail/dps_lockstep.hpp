@@ -50,6 +50,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/hal/intrin.hpp>
 
+#include "../stop.hpp"
 #include "fp.hpp"
 
 #if CV_SIMD128 && CV_SIMD128_64F
@@ -170,6 +171,7 @@ struct LockstepParams {
     // (k-j, k), j <= Dr[k]; under none, band and sector all of them are valid
     std::vector<int> Dl, Dr;
     cv::Mat custom;  // a custom mask: which of those cells are valid (custom(l, r) != 0); else empty
+    const std::atomic<bool>* stop = nullptr;  // stop.hpp: once requested, blocks end early (results unspecified)
 };
 
 // The per-thread state: the two borders, one Vec per d in [-D-1, D+1].
@@ -270,6 +272,7 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
     auto validR = [&](int l) { return !Custom || mcol[l * mstep] != 0; };  // (l, k)
 
     for (int k = 1; k <= kmax && Lanes::any(active); ++k) {
+        if ((k & 63) == 0 && stopRequested(p.stop)) break;
         kv = Lanes::add(kv, one);
         if constexpr (Custom) {
             mrow = p.custom.ptr<uchar>(k);

@@ -20,6 +20,7 @@
 #include "dps_lanes_wide.hpp"
 #include "dps_lockstep.hpp"
 #include "errors.hpp"
+#include "../stop.hpp"
 
 namespace dpsym {
 
@@ -193,20 +194,21 @@ struct CostRows {
     }
 };
 
-inline void scalarRows(const CostRows& cr, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
+inline void scalarRows(const CostRows& cr, const SymmetryParams& p, const std::atomic<bool>* stop, cv::Mat& PL,
+                       cv::Mat& PR, cv::Mat& cost) {
     const cv::Mat& src = cr.image;
     const int W = src.cols, cn = src.channels();
     const CellMask mask = cellMask(p);
     const DpsWeights weights{p.w1, p.w2, p.w3, p.threshold};
 
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) {
-        DpsSolver solver(weights, mask);
+        DpsSolver solver(weights, mask, stop);
         cv::Mat row;  // the current row as doubles
         std::vector<double> L, R;
         for (int y = rows.start; y < rows.end; ++y) {
             src.row(y).convertTo(row, CV_64F);
             const double* I = row.ptr<double>();
-            for (int x = 0; x < W; ++x) {
+            for (int x = 0; x < W && !stopRequested(stop); ++x) {
                 const int n = cr.n(p, y, x);
                 L.resize(static_cast<size_t>(n + 1) * cn);
                 R.resize(L.size());
@@ -288,7 +290,7 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
     int n[L];
     for (int y = y0; y < y1; ++y) {
         fillLockstepRow(job.src, y, job.lp.wrap, row);
-        for (int b = 0; b < blocks; ++b) {
+        for (int b = 0; b < blocks && !stopRequested(job.lp.stop); ++b) {
             const int x0 = b * L;
             for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? (perRow ? job.cr.n(job.p, y, x0 + j) : job.n[x0 + j]) : 0;
             if (custom) {
@@ -337,11 +339,11 @@ inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
     return i16 ? lockstepRange<Twice<LanesI16>> : lockstepRange<Twice<LanesF64>>;
 }
 
-inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, Simd simd, cv::Mat& PL,
-                         cv::Mat& PR, cv::Mat& cost) {
+inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, Simd simd,
+                         const std::atomic<bool>* stop, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
     const cv::Mat& src = cr.image;
     const int nmax = std::max(maxEffectiveRadius(p, src.cols), 0);
-    LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap, {}, {}, {}};
+    LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap, {}, {}, {}, stop};
     stepEnvelopes(cellMask(p), nmax, lp.Dl, lp.Dr);
     if (p.mask == MaskType::Custom) lp.custom = p.customMask;  // shared, read only
     std::vector<int> n(static_cast<size_t>(src.cols));  // the radii of a row, unless saturation cuts them per pixel
@@ -363,17 +365,25 @@ inline CostRows costRows(const cv::Mat& rows, const SymmetryParams& p) {
 }
 
 // DPS of every pixel of `src` (patterns along rows), rows in parallel.
-// src is validated; the outputs are allocated by the caller.
+// src is validated; the outputs are allocated by the caller. Throws Stopped
+// when this thread's StopScope (stop.hpp) is asked to stop, before or during.
 inline void symmetryRows(const cv::Mat& src, const SymmetryParams& p, cv::Mat& PL, cv::Mat& PR,
                          cv::Mat& cost) {
+    const std::atomic<bool>* stop = currentStop();  // the worker threads get it from here
+    throwIfStopped(stop, "dpsym::computeSymmetry");
     const CostRows cr = costRows(src, p);
     const Simd simd = simdLevel();
     const Kernel k = chooseKernel(p, cr.image.depth(), cr.image.channels(), simd,
                                   std::max(maxEffectiveRadius(p, src.cols), 0));
+    bool done = false;
 #if DPSYM_HAVE_LOCKSTEP
-    if (k != Kernel::Scalar) return lockstepRows(cr, p, k, simd, PL, PR, cost);
+    if (k != Kernel::Scalar) {
+        lockstepRows(cr, p, k, simd, stop, PL, PR, cost);
+        done = true;
+    }
 #endif
-    scalarRows(cr, p, PL, PR, cost);
+    if (!done) scalarRows(cr, p, stop, PL, PR, cost);
+    throwIfStopped(stop, "dpsym::computeSymmetry");
 }
 
 }  // namespace detail
