@@ -26,6 +26,10 @@ inline void setError(PyObject* type, const std::string& msg) {
     Py_DECREF(text);
 }
 
+// Thrown by the glue when a Python exception is already set (a signal
+// handler raised during an interruptible call): raise_py_error keeps it.
+struct PythonErrorSet {};
+
 // Turns the C++ exception being handled into a Python one, keeping the C++
 // message: wrong type or shape -> TypeError, bad value -> ValueError, the rest
 // -> RuntimeError (MemoryError for bad_alloc). dpsym's own checks (raised in
@@ -36,6 +40,8 @@ inline void setError(PyObject* type, const std::string& msg) {
 inline void raise_py_error() {
     try {
         throw;
+    } catch (const PythonErrorSet&) {
+        if (!PyErr_Occurred()) setError(PyExc_SystemError, "a Python error was reported but none is set");
     } catch (const cv::Exception& e) {
         PyObject* type = PyExc_RuntimeError;
         switch (e.code) {

@@ -16,6 +16,7 @@
 #include <dpsym/tracking.hpp>
 
 #include "py_errors.hpp"
+#include "py_interrupt.hpp"
 #include "py_view.hpp"
 
 namespace dpsym_py {
@@ -129,13 +130,16 @@ inline cv::_OutputArray outputOrNone(cv::Mat& m, const View& v) {
 
 // The pipeline on a panorama, outputs into preallocated numpy arrays (S, N,
 // H are Views without data when not wanted; H is uint8 when binary, else uint16).
+// Ctrl-C stops it, as it stops every call below that runs DPS (py_interrupt.hpp).
 inline void pipelineCompute(const dpsym::PipelineParams& p, const View& src, View& sig, View& S, View& N,
                             View& H, dpsym::PipelineStats& stats) {
     const cv::Mat pano = src.mat();
     dpsym::detail::checkImage(pano, "panorama");
     cv::Mat s = sig.mat(), sm = S.mat(), nm = N.mat(), hm = H.mat();
-    dpsym::panoramaSignature(pano, s, p, outputOrNone(sm, S), outputOrNone(nm, N), outputOrNone(hm, H),
-                             &stats);
+    interruptible(dpsCellBound(p.symmetry, pano.rows, pano.cols), [&] {
+        dpsym::panoramaSignature(pano, s, p, outputOrNone(sm, S), outputOrNone(nm, N), outputOrNone(hm, H),
+                                 &stats);
+    });
     checkNotMoved(s, sig, "signature");
     checkNotMoved(sm, S, "symmetry");
     checkNotMoved(nm, N, "axes");
@@ -162,7 +166,8 @@ public:
                dpsym::PipelineStats& stats) {
         std::lock_guard<std::mutex> lock(m_);
         const cv::Mat f = frame(src);
-        const dpsym::MotionResult r = detector().apply(f);
+        dpsym::MotionResult r;
+        interruptible(cells(f), [&] { r = detector().apply(f); });
         copyRow(r.signature, sig);
         isReference = r.isReference;
         stats.noise = r.noise;
@@ -179,7 +184,7 @@ public:
     void addReference(const View& src) {
         std::lock_guard<std::mutex> lock(m_);
         const cv::Mat f = frame(src);
-        detector().addReference(f);
+        interruptible(cells(f), [&] { detector().addReference(f); });
     }
     void addReferenceSignature(const View& s) {
         std::lock_guard<std::mutex> lock(m_);
@@ -211,6 +216,11 @@ private:
         const cv::Mat f = src.mat();
         dpsym::detail::checkImage(f, "frame");
         return f;
+    }
+    // dpsCellBound of DPS on frame f
+    double cells(const cv::Mat& f) const {
+        const dpsym::MotionDetectorParams p = detector().getParams();
+        return dpsCellBound(p.pipeline.symmetry, f.rows, f.cols);
     }
     static void copyRow(const cv::Mat& m, View& out) {
         if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)

@@ -7,18 +7,19 @@
 
 #include <dpsym/symmetry.hpp>
 
+#include "py_interrupt.hpp"
 #include "py_view.hpp"
 
 namespace dpsym_py {
 
 // DPS into preallocated numpy outputs (S, PL, PR uint16, cost float32; the
-// image's rows x cols).
+// image's rows x cols); Ctrl-C stops it (py_interrupt.hpp).
 inline void computeSymmetry(const View& src, const dpsym::SymmetryParams& p, View& S, View& PL, View& PR,
                             View& cost) {
     cv::Mat s = S.mat(), pl = PL.mat(), pr = PR.mat(), c = cost.mat();
     const cv::Mat image = src.mat();
     dpsym::detail::checkImage(image, "image");  // the Python argument's name in messages
-    dpsym::computeSymmetry(image, s, p, pl, pr, c);
+    interruptible(dpsCellBound(p, image.rows, image.cols), [&] { dpsym::computeSymmetry(image, s, p, pl, pr, c); });
     checkNotMoved(s, S, "S");
     checkNotMoved(pl, PL, "PL");
     checkNotMoved(pr, PR, "PR");

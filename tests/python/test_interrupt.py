@@ -1,0 +1,125 @@
+"""Ctrl-C during a long C++ call (issue 14): ``symmetry``, the motion detector
+and the ``dpsym symmetry`` command stop within a fraction of a second of
+SIGINT with the exception Python's handler raises, the module works after,
+and a handler that does not raise leaves the result untouched. Each case
+runs in a subprocess so that a late signal cannot reach pytest itself."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+
+import dpsym
+
+# A blank panorama row with mask none and the largest radius: every pixel
+# grows to R = 32767, about 1e14 cells (hours); a stop can only come from SIGINT.
+ENDLESS = "dict(mask='none', max_radius=32767, border='wrap')"
+
+
+def python(code, timeout=120):
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_ctrl_c_stops_symmetry_within_a_second_and_the_module_works_after():
+    p = python(f"""
+        import os, signal, threading, time
+        import numpy as np
+        import dpsym
+        row = np.zeros((1, 65535), np.uint8)
+        sent = []
+        def ctrl_c():
+            sent.append(time.perf_counter())
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Timer(0.3, ctrl_c).start()
+        try:
+            dpsym.symmetry(row, **{ENDLESS})
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted %.3f" % (time.perf_counter() - sent[0]))
+        img = np.arange(7 * 40, dtype=np.uint8).reshape(7, 40) * 3
+        print("after", int(dpsym.symmetry(img, threshold=90).S.sum()))
+        """)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.split()
+    assert lines[0] == "interrupted", p.stdout
+    assert float(lines[1]) < 1.0, f"{lines[1]} s from SIGINT to KeyboardInterrupt"
+    img = np.arange(7 * 40, dtype=np.uint8).reshape(7, 40) * 3
+    assert lines[2:] == ["after", str(int(dpsym.symmetry(img, threshold=90).S.sum()))]
+
+
+def test_ctrl_c_stops_the_motion_detector_and_the_refused_frame_changes_nothing():
+    p = python(f"""
+        import os, signal, threading
+        import numpy as np
+        import dpsym
+        det = dpsym.MotionDetector(dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(**{ENDLESS})),
+                                   motion=dpsym.MotionParams(reference_frames=1))
+        threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        try:
+            det.apply(np.zeros((1, 65535), np.uint8))  # the first frame: the reference
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted", det.reference_count)
+        """)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["interrupted", "0"], p.stdout + p.stderr
+
+
+def test_a_handler_that_does_not_raise_leaves_the_call_running_to_the_same_result():
+    p = python("""
+        import os, signal, threading
+        import numpy as np
+        import dpsym
+        hits = []
+        signal.signal(signal.SIGINT, lambda *a: hits.append(1))
+        rng = np.random.default_rng(9)
+        img = np.repeat(rng.integers(0, 4, (1, 3001), dtype=np.uint8), 2, axis=0)
+        args = dict(mask="none", max_radius=1500, border="wrap", threshold=400)
+        threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        r = dpsym.symmetry(img, **args)
+        threading.Event().wait(0.1)
+        again = dpsym.symmetry(img, **args)
+        print(len(hits), all(np.array_equal(a, b) for a, b in zip(r, again)), int(r.S.max()))
+        """)
+    assert p.returncode == 0, p.stderr
+    hits, same, smax = p.stdout.split()
+    assert hits == "1" and same == "True", p.stdout
+    assert int(smax) > 128  # paths long enough to pass the kernels' polls
+
+
+def _cpu_seconds(pid):
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_ctrl_c_stops_the_symmetry_command_with_exit_130_and_writes_nothing(tmp_path):
+    import cv2
+    image, params, out = tmp_path / "row.png", tmp_path / "endless.yml", tmp_path / "S.png"
+    assert cv2.imwrite(str(image), np.zeros((1, 65535), np.uint8))
+    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
+    # start-up (imports) costs well under a second of CPU; past 2 s the
+    # command is computing: SIGINT then lands in DPS, not in an import
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-m", "dpsym", "symmetry", str(image), "-o", str(out),
+                             "--params", str(params)], stderr=subprocess.PIPE, text=True)
+    try:
+        while _cpu_seconds(proc.pid) < 2.0:
+            assert proc.poll() is None, proc.stderr.read()
+            assert time.perf_counter() - t0 < 120
+            time.sleep(0.05)
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=60)[1]
+        late = time.perf_counter() - sent
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err, err
+    assert late < 5.0, f"{late:.2f} s from SIGINT to the end of the command"
+    assert not out.exists()
