@@ -122,10 +122,27 @@ fuzz: fuzz-build python
 	    -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
 	    -artifact_prefix=$(BUILD)/fuzz/crash-$$h- $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h || exit 1; \
 	done
+	$(MAKE) fuzz-replay
 	for h in $(FUZZ_PY); do \
 	  mkdir -p $(BUILD)/fuzz/corpus/$$h && \
 	  nice $(PY) fuzz/$$h.py -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
 	    -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/crash-$$h- $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h \
+	    || exit 1; \
+	done
+
+# The grown corpora replayed through GCC builds of the harnesses (ASan +
+# UBSan) on every DPS kernel of this CPU: the AVX2 / AVX-512 kernels, which
+# clang's builds lack (fuzz/replay.cpp).
+FUZZ_REPLAY_CXXFLAGS := -std=c++17 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
+  -DDPSYM_WIDE_KERNELS -Wno-psabi -Iinclude -I$(BUILD)/cpp/include $(shell pkg-config --cflags opencv4 2>/dev/null)
+.PHONY: fuzz-replay
+fuzz-replay: $(BUILD)/cpp/build.ninja
+	mkdir -p $(BUILD)/fuzz
+	for h in $(FUZZ_HARNESSES); do \
+	  g++ $(FUZZ_REPLAY_CXXFLAGS) fuzz/fuzz_$$h.cpp fuzz/replay.cpp -o $(BUILD)/fuzz/replay_$$h \
+	    $$(pkg-config --libs opencv4) || exit 1; \
+	  mkdir -p $(BUILD)/fuzz/corpus/$$h && \
+	  UBSAN_OPTIONS=print_stacktrace=1 nice $(BUILD)/fuzz/replay_$$h $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h \
 	    || exit 1; \
 	done
 

@@ -50,3 +50,14 @@ if fused_args.length() > 0
 else
   message('test fp_contract not built: no fused multiply-add on this machine')
 endif
+
+# The fuzzing seed corpora (fuzz/corpus: every crash found is kept there)
+# replayed through the harnesses under every DPS kernel of this CPU, GCC's
+# AVX2 / AVX-512 ones included, which the clang builds of `make fuzz` lack;
+# in the sanitizer build too. fuzz_symmetry also checks each kernel against
+# the scalar reference, bit for bit.
+foreach h : ['symmetry', 'stages', 'params']
+  test('fuzz_corpus_' + h,
+       executable('replay_' + h, '../fuzz/fuzz_' + h + '.cpp', '../fuzz/replay.cpp', dependencies: [dpsym_dep]),
+       args: [meson.project_source_root() / 'fuzz' / 'corpus' / h], timeout: 300)
+endforeach
