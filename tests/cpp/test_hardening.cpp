@@ -14,6 +14,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <fstream>
 #include <string>
@@ -289,6 +291,39 @@ TEST(Hardening, CostsThatWouldOverflowAreRefused) {
     cv::Mat f;
     img.convertTo(f, CV_32F);
     EXPECT_NO_THROW(dpsym::computeSymmetry(f, S1, p));
+}
+
+// Found by fuzz_symmetry's comparison with the scalar kernel: a weight of -0
+// (valid, >= 0) gave costs of -0 on some kernels and +0 on others. Every
+// kernel now counts it as +0: the same bits as the weight +0, on every kernel.
+TEST(Hardening, ANegativeZeroWeightIsZeroOnEveryKernel) {
+    cv::RNG rng(77);
+    cv::Mat img(2, 64, CV_32FC3);
+    rng.fill(img, cv::RNG::UNIFORM, 0.0, 1.0);
+    img.colRange(8, 64).setTo(cv::Scalar::all(0));
+    dpsym::SymmetryParams plus, minus;
+    plus.mask = minus.mask = dpsym::MaskType::None;
+    plus.maxRadius = minus.maxRadius = 3;
+    plus.border = minus.border = dpsym::Border::Wrap;
+    plus.threshold = minus.threshold = 47;
+    plus.w1 = minus.w1 = 2.5;
+    plus.w3 = 0.0;
+    minus.w3 = -0.0;
+    for (const std::string& k : dpsym::availableKernels()) {
+        SCOPED_TRACE("kernel " + k);
+        setenv("DPSYM_KERNEL", k.c_str(), 1);
+        cv::Mat S0, PL0, PR0, C0, S1, PL1, PR1, C1;
+        dpsym::computeSymmetry(img, S0, plus, PL0, PR0, C0);
+        dpsym::computeSymmetry(img, S1, minus, PL1, PR1, C1);
+        unsetenv("DPSYM_KERNEL");
+        EXPECT_EQ(cv::countNonZero(PL0 != PL1) + cv::countNonZero(PR0 != PR1), 0);
+        ASSERT_TRUE(C0.isContinuous() && C1.isContinuous());
+        EXPECT_EQ(std::memcmp(C0.data, C1.data, C0.total() * C0.elemSize()), 0) << "costs differ in their bits";
+        int negativeZeros = 0;
+        for (int i = 0; i < static_cast<int>(C1.total()); ++i)
+            negativeZeros += std::signbit(C1.ptr<float>()[i]) ? 1 : 0;
+        EXPECT_EQ(negativeZeros, 0);
+    }
 }
 
 // A detector whose reference was 8 rows high accepted 16-row frames (and

@@ -39,6 +39,10 @@ inline CellMask cellMask(const SymmetryParams& p) {
     return m;
 }
 
+// w + 0.0: a weight of -0 (valid: >= 0) is +0 in every kernel, else costs of
+// -0 on one kernel and +0 on another (found by fuzz_symmetry).
+inline double weight(double w) { return w + 0.0; }
+
 // The largest effective radius any pixel of a row of width W can have.
 inline int maxEffectiveRadius(const SymmetryParams& p, int W) {
     return p.border == Border::Wrap ? std::min(p.maxRadius, W / 2)
@@ -199,7 +203,7 @@ inline void scalarRows(const CostRows& cr, const SymmetryParams& p, const std::a
     const cv::Mat& src = cr.image;
     const int W = src.cols, cn = src.channels();
     const CellMask mask = cellMask(p);
-    const DpsWeights weights{p.w1, p.w2, p.w3, p.threshold};
+    const DpsWeights weights{weight(p.w1), weight(p.w2), weight(p.w3), p.threshold};
 
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) {
         DpsSolver solver(weights, mask, stop);
@@ -343,7 +347,8 @@ inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, 
                          const std::atomic<bool>* stop, cv::Mat& PL, cv::Mat& PR, cv::Mat& cost) {
     const cv::Mat& src = cr.image;
     const int nmax = std::max(maxEffectiveRadius(p, src.cols), 0);
-    LockstepParams lp{p.w1, p.w2, p.w3, p.threshold, p.maxRadius, p.border == Border::Wrap, {}, {}, {}, stop};
+    LockstepParams lp{weight(p.w1), weight(p.w2), weight(p.w3), p.threshold, p.maxRadius, p.border == Border::Wrap,
+                      {}, {}, {}, stop};
     stepEnvelopes(cellMask(p), nmax, lp.Dl, lp.Dr);
     if (p.mask == MaskType::Custom) lp.custom = p.customMask;  // shared, read only
     std::vector<int> n(static_cast<size_t>(src.cols));  // the radii of a row, unless saturation cuts them per pixel
