@@ -51,8 +51,14 @@ int usage(const std::string& why) {
     return 2;
 }
 
-volatile std::sig_atomic_t gStop = 0;  // SIGINT / SIGTERM: finish the frame, then the summary
-extern "C" void onSignal(int) { gStop = 1; }
+// SIGINT / SIGTERM: stop the frame's DPS (dpsym/stop.hpp: within
+// milliseconds, the frame is dropped), then the summary
+volatile std::sig_atomic_t gStop = 0;
+const dpsym::StopToken gStopDps;  // requestStop() is a lock-free store: safe in a signal handler
+extern "C" void onSignal(int) {
+    gStop = 1;
+    gStopDps.requestStop();
+}
 
 bool allDigits(const std::string& s) {
     return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
@@ -298,7 +304,13 @@ int main(int argc, char** argv) {
                     }
                     detector = dpsym::MotionDetector::create(params, frontEnd);
                 }
-                const dpsym::MotionResult r = detector->apply(frame);
+                dpsym::MotionResult r;
+                try {
+                    const dpsym::StopScope scope(gStopDps);
+                    r = detector->apply(frame);
+                } catch (const dpsym::Stopped&) {
+                    break;  // interrupted in this frame: it has no row
+                }
                 dpsymSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
 
                 std::string row = std::to_string(k) + "," + (fps > 0 ? number(k / fps, "%.6f") : "") + ",";

@@ -1,5 +1,5 @@
-"""Ctrl-C during a long C++ call (issue 14): ``symmetry``, the motion detector
-and the ``dpsym symmetry`` command stop within a fraction of a second of
+"""Ctrl-C during a long C++ call (issue 14): ``symmetry``, the motion detector,
+the ``dpsym symmetry`` command and the C++ programs stop within a fraction of a second of
 SIGINT with the exception Python's handler raises, the module works after,
 and a handler that does not raise leaves the result untouched. Each case
 runs in a subprocess so that a late signal cannot reach pytest itself."""
@@ -12,6 +12,7 @@ import textwrap
 import time
 
 import numpy as np
+import pytest
 
 import dpsym
 
@@ -123,3 +124,47 @@ def test_ctrl_c_stops_the_symmetry_command_with_exit_130_and_writes_nothing(tmp_
     assert "interrupted" in err and "Traceback" not in err, err
     assert late < 5.0, f"{late:.2f} s from SIGINT to the end of the command"
     assert not out.exists()
+
+
+CPP_TOOLS = [os.environ.get("DPSYM_SYMMETRY_TOOL"), os.environ.get("DPSYM_TRACK_TOOL")]
+
+
+def _interrupt(args, after=0.5):
+    """Runs a C++ program, sends SIGINT once it has computed for `after` s of
+    CPU time; (returncode, stderr, seconds from SIGINT to exit)."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(list(map(str, args)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        while _cpu_seconds(proc.pid) < after:
+            assert proc.poll() is None, proc.communicate()
+            assert time.perf_counter() - t0 < 120
+            time.sleep(0.02)
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=60)[1]
+        return proc.returncode, err, time.perf_counter() - sent
+    finally:
+        proc.kill()
+
+
+
+@pytest.mark.skipif(not all(CPP_TOOLS) and not os.environ.get("CI"),
+                    reason="set DPSYM_SYMMETRY_TOOL and DPSYM_TRACK_TOOL (make test does)")
+def test_ctrl_c_stops_the_cpp_programs_mid_frame_with_exit_130(tmp_path):
+    import cv2
+    assert all(CPP_TOOLS), "the C++ programs must be given in CI"
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for k in range(2):
+        assert cv2.imwrite(str(folder / f"{k}.png"), np.zeros((1, 65535), np.uint8))
+    params = tmp_path / "endless.yml"
+    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
+    out = tmp_path / "S.png"
+    code, err, late = _interrupt([CPP_TOOLS[0], "--params", params, folder / "0.png", out])
+    assert code == 130 and "interrupted" in err, err
+    assert late < 5.0 and not out.exists()
+    csv_path = tmp_path / "t.csv"
+    code, err, late = _interrupt([CPP_TOOLS[1], folder, "--panorama", "--params", params, "-o", csv_path, "--quiet"])
+    assert code == 130, err
+    assert late < 5.0, f"{late:.2f} s from SIGINT to the end"
+    assert csv_path.read_text().splitlines()[1:] == []  # the interrupted frame 0 has no row
