@@ -58,6 +58,11 @@ constexpr int kMaxCensusRadius = 3;
 // Largest max radius: keeps S = PL + PR within 16 bits.
 constexpr int kMaxRadiusLimit = 32767;
 
+// Largest normalize_sigma (pixels): a Gaussian of 6 sigma + 1 = 6001 taps is a
+// global mean on any panorama; larger ones only cost time (and 3 sigma must
+// stay an int: fuzz_symmetry found 1e247).
+constexpr double kMaxNormalizeSigma = 1000.0;
+
 struct SymmetryParams {
     double threshold = 100.0;
     double w1 = 1.0;
@@ -103,7 +108,8 @@ struct SymmetryParams {
         v(s.logEpsilon, "log_epsilon", accept::above(0), "e of log and normalized: q from log(max(I, 0) + e)");
         v(s.logScale, "log_scale", accept::above(0),
           "levels per natural-log unit of log and normalized (threshold T counts these levels)");
-        v(s.normalizeSigma, "normalize_sigma", accept::above(0).when(s.cost == MatchingCost::Normalized),
+        v(s.normalizeSigma, "normalize_sigma",
+          accept::aboveUpTo(0, kMaxNormalizeSigma).when(s.cost == MatchingCost::Normalized),
           "sigma in pixels of the Gaussian local mean that normalized subtracts");
         v(s.censusRadius, "census_radius", accept::between(1, kMaxCensusRadius),
           "h of census: a (2h+1) x (2h+1) window, (2h+1)^2 - 1 bits per channel");

@@ -6,6 +6,8 @@
 // intensities; the kernel choice; parameters (errors, files).
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <opencv2/core.hpp>
 
 #include <dpsym/symmetry.hpp>
@@ -324,7 +326,15 @@ TEST(Costs, BadParametersAreErrors) {
     p.normalizeSigma = 0;
     p.validate();  // only checked where it matters
     p.cost = MatchingCost::Normalized;
-    dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsBadArg, "normalize_sigma");
+    dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange, "normalize_sigma");
+    // at most kMaxNormalizeSigma: fuzz_symmetry found 1e247, whose 3 sigma overflowed an int
+    p.normalizeSigma = dpsym::kMaxNormalizeSigma;
+    p.validate();
+    for (double s : {1000.5, 1e247, std::numeric_limits<double>::infinity()}) {
+        p.normalizeSigma = s;
+        dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange,
+                                  "normalize_sigma must be in (0, 1000]");
+    }
     p = SymmetryParams();
     p.censusRadius = 0;
     dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange, "census_radius");
