@@ -168,3 +168,34 @@ def test_ctrl_c_stops_the_cpp_programs_mid_frame_with_exit_130(tmp_path):
     assert code == 130, err
     assert late < 5.0, f"{late:.2f} s from SIGINT to the end"
     assert csv_path.read_text().splitlines()[1:] == []  # the interrupted frame 0 has no row
+
+
+def test_the_helper_thread_is_kept_memory_stays_flat_and_a_forked_child_gets_its_own():
+    # a new thread per call kept about 1 KB each in OpenCV (2.8 MB over 3000
+    # calls); one helper per calling thread stays flat. After fork() the
+    # helper's thread is gone: the child must make its own, not wait forever.
+    p = python("""
+        import os
+        import numpy as np
+        import dpsym
+        def rss():
+            with open("/proc/self/statm") as f:
+                return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        img = np.random.default_rng(1).integers(0, 256, (64, 1024), dtype=np.uint8)
+        args = dict(threshold=60, border="wrap", max_radius=48)  # 1.6e7 cells: on the helper
+        first = dpsym.symmetry(img, **args).S
+        for i in range(3000):
+            if i == 300:
+                before = rss()
+            dpsym.symmetry(img, **args)
+        grown = rss() - before
+        pid = os.fork()
+        if pid == 0:
+            os._exit(0 if np.array_equal(dpsym.symmetry(img, **args).S, first) else 3)
+        _, status = os.waitpid(pid, 0)
+        print(grown, os.waitstatus_to_exitcode(status))
+        """, timeout=300)
+    assert p.returncode == 0, p.stderr
+    grown, child = map(int, p.stdout.split())
+    assert grown < 1_000_000, f"resident memory grew by {grown} bytes over 2700 calls"
+    assert child == 0

@@ -4,17 +4,26 @@
 // helper thread instead, while the calling thread waits with the GIL
 // released and, every 50 ms, runs the pending signal handlers; one that
 // raises (SIGINT: KeyboardInterrupt) stops the work through a StopToken
-// (dpsym/stop.hpp) and its exception is what the caller gets. Small work
-// stays on the calling thread: a helper thread costs about 50 us a call.
+// (dpsym/stop.hpp) and its exception is what the caller gets.
+//
+// Each calling thread keeps one helper thread for its lifetime: a new thread
+// per call cost about 50 us, and OpenCV keeps about 1 KB for every thread
+// that ever ran its parallel code (x86_64: +2.8 MB over 3000 calls, where
+// one helper stays flat). Small work stays on the calling thread anyway.
 #ifndef DPSYM_PY_INTERRUPT_HPP
 #define DPSYM_PY_INTERRUPT_HPP
 
 #include <Python.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <exception>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -49,41 +58,97 @@ inline double dpsCellBound(const dpsym::SymmetryParams& p, int rows, int cols) {
 // most about 2 ms on the AVX2 kernel and 150 ms on the scalar one (x86_64).
 constexpr double kInterruptibleCells = 1e7;
 
-// f() on a helper thread that watches a StopToken, called without the GIL,
-// when `cells` (dpsCellBound) reaches kInterruptibleCells; else f() here.
-// Rethrows what f throws; after a signal handler raised, throws
+// A thread that runs one job at a time for its owner thread.
+class HelperThread {
+public:
+    HelperThread() : thread_([this] { serve(); }) {}
+    ~HelperThread() {
+        {
+            const std::lock_guard<std::mutex> lock(m_);
+            quit_ = true;
+        }
+        cv_.notify_all();
+        thread_.join();
+    }
+    HelperThread(const HelperThread&) = delete;
+    HelperThread& operator=(const HelperThread&) = delete;
+
+    // Runs job() there (it must not throw); while waiting, wait() every 50 ms.
+    template <class Wait>
+    void run(const std::function<void()>& job, Wait&& wait) {
+        std::unique_lock<std::mutex> lock(m_);
+        job_ = &job;
+        const std::uint64_t mine = ++submitted_;
+        cv_.notify_all();
+        while (!cv_.wait_for(lock, std::chrono::milliseconds(50), [&] { return finished_ == mine; })) {
+            lock.unlock();  // the signal handlers may run for a while
+            wait();
+            lock.lock();
+        }
+        job_ = nullptr;
+    }
+
+private:
+    void serve() {
+        std::unique_lock<std::mutex> lock(m_);
+        for (;;) {
+            cv_.wait(lock, [&] { return quit_ || finished_ != submitted_; });
+            if (quit_) return;
+            const std::function<void()>* job = job_;
+            lock.unlock();
+            (*job)();
+            lock.lock();
+            finished_ = submitted_;
+            cv_.notify_all();
+        }
+    }
+
+    std::mutex m_;
+    std::condition_variable cv_;
+    const std::function<void()>* job_ = nullptr;
+    std::uint64_t submitted_ = 0, finished_ = 0;
+    bool quit_ = false;
+    std::thread thread_;  // last: starts once the state above exists
+};
+
+// This thread's helper, made on first use and joined when this thread ends.
+// In a child forked from this process the helper's thread does not exist:
+// that object is abandoned (never joined) and a new one made.
+inline HelperThread& helperThread() {
+    thread_local std::unique_ptr<HelperThread> helper;
+    thread_local pid_t owner = 0;
+    if (helper && owner != getpid()) (void)helper.release();
+    if (!helper) {
+        helper = std::make_unique<HelperThread>();
+        owner = getpid();
+    }
+    return *helper;
+}
+
+// f() on this thread's helper thread, watching a StopToken, when `cells`
+// (dpsCellBound) reaches kInterruptibleCells; else f() here. Called without
+// the GIL. Rethrows what f throws; after a signal handler raised, throws
 // PythonErrorSet (its exception stands) once f has stopped.
 template <class F>
 void interruptible(double cells, F&& f) {
     if (cells < kInterruptibleCells) return f();
     const dpsym::StopToken stop;
     std::exception_ptr error;
-    std::mutex m;
-    std::condition_variable cv;
-    bool done = false;
-    std::thread worker([&] {
+    const std::function<void()> job = [&] {
         try {
             const dpsym::StopScope scope(stop);
             f();
         } catch (...) {
             error = std::current_exception();
         }
-        const std::lock_guard<std::mutex> lock(m);
-        done = true;
-        cv.notify_one();
-    });
+    };
     bool interrupted = false;
-    {
-        std::unique_lock<std::mutex> lock(m);
-        while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
-            if (interrupted) continue;
-            lock.unlock();  // the handler may run for a while
-            interrupted = signalHandlerRaised();
-            if (interrupted) stop.requestStop();
-            lock.lock();
+    helperThread().run(job, [&] {
+        if (!interrupted && signalHandlerRaised()) {
+            interrupted = true;
+            stop.requestStop();
         }
-    }
-    worker.join();
+    });
     if (interrupted) throw PythonErrorSet();
     if (error) std::rethrow_exception(error);
 }
