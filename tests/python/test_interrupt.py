@@ -126,6 +126,33 @@ def test_ctrl_c_stops_the_symmetry_command_with_exit_130_and_writes_nothing(tmp_
     assert not out.exists()
 
 
+def test_ctrl_c_stops_the_track_command_mid_frame_keeping_its_outputs(tmp_path):
+    import cv2
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for k in range(3):
+        assert cv2.imwrite(str(folder / f"{k}.png"), np.zeros((1, 65535), np.uint8))
+    params = tmp_path / "endless.yml"
+    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-m", "dpsym", "track", str(folder), "--panorama", "--params",
+                             str(params), "-o", str(tmp_path / "out"), "--no-video", "-q"],
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        while _cpu_seconds(proc.pid) < 2.0:
+            assert proc.poll() is None, proc.stderr.read()
+            assert time.perf_counter() - t0 < 120
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=60)[1]
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, err
+    # the CSV was started and is kept: its header, no row for the interrupted frame 0
+    assert (tmp_path / "out" / "track.csv").read_text().splitlines()[0].startswith("frame,")
+    assert len((tmp_path / "out" / "track.csv").read_text().splitlines()) == 1
+
+
 CPP_TOOLS = [os.environ.get("DPSYM_SYMMETRY_TOOL"), os.environ.get("DPSYM_TRACK_TOOL")]
 
 
