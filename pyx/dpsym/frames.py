@@ -205,10 +205,13 @@ class VideoSink:
     decoded) and raises :class:`StreamError` when it does not hold every
     frame written: a quota, a network file system or another writer that
     took the space can still cut it short. ``reserve`` is the bytes kept free
-    beyond what the video itself needs."""
+    beyond what the video itself needs; ``fourcc`` the codec (default
+    'MJPG' for ``.avi``, else 'mp4v')."""
 
-    def __init__(self, path: str, fps: Optional[float] = None, *, reserve: int = VIDEO_RESERVE_BYTES):
+    def __init__(self, path: str, fps: Optional[float] = None, *, reserve: int = VIDEO_RESERVE_BYTES,
+                 fourcc: Optional[str] = None):
         self.path, self.fps = os.fspath(path), fps or 15.0
+        self.fourcc = fourcc  # None: 'MJPG' for .avi, else 'mp4v'
         self.reserve = int(reserve)
         self._writer: Optional[cv2.VideoWriter] = None
         self._stopped = False
@@ -253,7 +256,7 @@ class VideoSink:
             self._stop(room, limit, need)
         if self._writer is None:
             ext = os.path.splitext(self.path)[1].lower()
-            fourcc = cv2.VideoWriter.fourcc(*("MJPG" if ext == ".avi" else "mp4v"))
+            fourcc = cv2.VideoWriter.fourcc(*(self.fourcc or ("MJPG" if ext == ".avi" else "mp4v")))
             h, w = frame.shape[:2]
             self._writer = cv2.VideoWriter(self.path, fourcc, self.fps, (w, h), frame.ndim == 3)
             if not self._writer.isOpened():

@@ -1677,7 +1677,11 @@ class Simulation:
     def write_video(self, path: str | os.PathLike, progress: bool = True, fourcc: str | None = None) -> Path:
         """Writes the frames as a video (``.mp4``: 'mp4v', ``.avi``: 'MJPG',
         or ``fourcc``) and the ground truth beside it (same name, ``.csv``);
-        returns the video's path. OSError when the writer cannot be opened."""
+        returns the video's path. OSError when the folder is missing;
+        :class:`dpsym.frames.StreamError` when the writer cannot be opened or
+        the disk fills up (the video is finalised with the frames before:
+        :class:`dpsym.frames.VideoSink`)."""
+        from .frames import InputError, VideoSink
         from tqdm import tqdm  # type: ignore[import-untyped]
         path = Path(path)
         suffix = path.suffix.lower()
@@ -1690,15 +1694,13 @@ class Simulation:
                 raise ValueError(f"video path must end in .mp4 or .avi (or give fourcc), got {str(path)!r}")
         if len(fourcc) != 4:
             raise ValueError(f"fourcc must be 4 characters, got {fourcc!r}")
-        w, h = self.camera.image_size
-        writer = cv2.VideoWriter(str(path), cv2.VideoWriter.fourcc(*fourcc), self.fps, (w, h))
-        if not writer.isOpened():
-            raise OSError(f"cannot open a video writer for {str(path)!r} (fourcc {fourcc!r})")
         try:
+            sink = VideoSink(str(path), self.fps, fourcc=fourcc)
+        except InputError as e:
+            raise OSError(str(e)) from None
+        with sink:
             for frame in tqdm(self, total=len(self), disable=not progress, desc=path.name, unit="frame"):
-                writer.write(frame.image)
-        finally:
-            writer.release()
+                sink.write(frame.image)
         self.write_truth(path.with_suffix(".csv"))
         return path
 

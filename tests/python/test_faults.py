@@ -362,3 +362,23 @@ def test_track_keeps_the_first_error_when_the_video_fails_too(tmp_path, monkeypa
     assert "track.mp4: no frame of the 5 written can be read back" in err, err
     assert "and video keep" not in err, err
     assert len(rows(tmp_path / "out" / "track.csv")) == 5
+
+
+def test_the_simulator_writing_a_video_under_a_file_size_limit_stops_keeping_a_playable_video(tmp_path):
+    # Simulation.write_video goes through VideoSink: the same check (it used cv2.VideoWriter alone)
+    out = tmp_path / "walk.avi"
+    p = subprocess.run([sys.executable, "-c", f"""
+import sys
+from dpsym import simulate
+from dpsym.frames import StreamError
+try:
+    simulate.scenario("walk", seed=0, frames=80).write_video({str(out)!r}, progress=False)
+except StreamError as e:
+    print(e.frame, e)
+    sys.exit(1)
+"""], capture_output=True, text=True, timeout=300, preexec_fn=file_size_limit(4_000_000))
+    assert p.returncode == 1, p.stdout + p.stderr
+    n = int(p.stdout.split()[0])
+    assert 0 < n < 80 and "file size limit nearly reached" in p.stdout, p.stdout
+    assert f"the video keeps frames 0..{n - 1}" in p.stdout, p.stdout
+    assert frames_in(out) == (n, n)
