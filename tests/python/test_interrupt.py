@@ -99,66 +99,11 @@ def _cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def test_ctrl_c_stops_the_symmetry_command_with_exit_130_and_writes_nothing(tmp_path):
-    import cv2
-    image, params, out = tmp_path / "row.png", tmp_path / "endless.yml", tmp_path / "S.png"
-    assert cv2.imwrite(str(image), np.zeros((1, 65535), np.uint8))
-    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
-    # start-up (imports) costs well under a second of CPU; past 2 s the
-    # command is computing: SIGINT then lands in DPS, not in an import
-    t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "dpsym", "symmetry", str(image), "-o", str(out),
-                             "--params", str(params)], stderr=subprocess.PIPE, text=True)
-    try:
-        while _cpu_seconds(proc.pid) < 2.0:
-            assert proc.poll() is None, proc.stderr.read()
-            assert time.perf_counter() - t0 < 120
-            time.sleep(0.05)
-        sent = time.perf_counter()
-        proc.send_signal(signal.SIGINT)
-        err = proc.communicate(timeout=60)[1]
-        late = time.perf_counter() - sent
-    finally:
-        proc.kill()
-    assert proc.returncode == 130, err
-    assert "interrupted" in err and "Traceback" not in err, err
-    assert late < 5.0, f"{late:.2f} s from SIGINT to the end of the command"
-    assert not out.exists()
-
-
-def test_ctrl_c_stops_the_track_command_mid_frame_keeping_its_outputs(tmp_path):
-    import cv2
-    folder = tmp_path / "frames"
-    folder.mkdir()
-    for k in range(3):
-        assert cv2.imwrite(str(folder / f"{k}.png"), np.zeros((1, 65535), np.uint8))
-    params = tmp_path / "endless.yml"
-    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
-    t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "dpsym", "track", str(folder), "--panorama", "--params",
-                             str(params), "-o", str(tmp_path / "out"), "--no-video", "-q"],
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        while _cpu_seconds(proc.pid) < 2.0:
-            assert proc.poll() is None, proc.stderr.read()
-            assert time.perf_counter() - t0 < 120
-            time.sleep(0.05)
-        proc.send_signal(signal.SIGINT)
-        err = proc.communicate(timeout=60)[1]
-    finally:
-        proc.kill()
-    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, err
-    # the CSV was started and is kept: its header, no row for the interrupted frame 0
-    assert (tmp_path / "out" / "track.csv").read_text().splitlines()[0].startswith("frame,")
-    assert len((tmp_path / "out" / "track.csv").read_text().splitlines()) == 1
-
-
-CPP_TOOLS = [os.environ.get("DPSYM_SYMMETRY_TOOL"), os.environ.get("DPSYM_TRACK_TOOL")]
-
-
-def _interrupt(args, after=0.5):
-    """Runs a C++ program, sends SIGINT once it has computed for `after` s of
-    CPU time; (returncode, stderr, seconds from SIGINT to exit)."""
+def _interrupt(args, after):
+    """Runs a program, sends SIGINT once it has used `after` s of CPU time;
+    (returncode, stderr, seconds from SIGINT to its exit). Start-up (Python's
+    imports) costs well under a second of CPU, so past 2 s a Python command
+    is computing and SIGINT lands in DPS, not in an import."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(list(map(str, args)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -174,24 +119,55 @@ def _interrupt(args, after=0.5):
         proc.kill()
 
 
+def endless_inputs(tmp_path, frames):
+    """A folder of `frames` blank 1x65535 panoramas and a parameter file
+    (mask none, the largest radius) on which DPS takes hours."""
+    import cv2
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for k in range(frames):
+        assert cv2.imwrite(str(folder / f"{k}.png"), np.zeros((1, 65535), np.uint8))
+    params = tmp_path / "endless.yml"
+    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
+    return folder, params
+
+
+def test_ctrl_c_stops_the_symmetry_command_with_exit_130_and_writes_nothing(tmp_path):
+    folder, params = endless_inputs(tmp_path, 1)
+    out = tmp_path / "S.png"
+    code, err, late = _interrupt([sys.executable, "-m", "dpsym", "symmetry", folder / "0.png", "-o", out,
+                                  "--params", params], after=2.0)
+    assert code == 130, err
+    assert "interrupted" in err and "Traceback" not in err, err
+    assert late < 5.0, f"{late:.2f} s from SIGINT to the end of the command"
+    assert not out.exists()
+
+
+def test_ctrl_c_stops_the_track_command_mid_frame_keeping_its_outputs(tmp_path):
+    folder, params = endless_inputs(tmp_path, 3)
+    code, err, _ = _interrupt([sys.executable, "-m", "dpsym", "track", folder, "--panorama", "--params", params,
+                               "-o", tmp_path / "out", "--no-video", "-q"], after=2.0)
+    assert code == 130 and "interrupted" in err and "Traceback" not in err, err
+    # the CSV was started and is kept: its header, no row for the interrupted frame 0
+    lines = (tmp_path / "out" / "track.csv").read_text().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("frame,"), lines
+
+
+CPP_TOOLS = [os.environ.get("DPSYM_SYMMETRY_TOOL"), os.environ.get("DPSYM_TRACK_TOOL")]
+
 
 @pytest.mark.skipif(not all(CPP_TOOLS) and not os.environ.get("CI"),
                     reason="set DPSYM_SYMMETRY_TOOL and DPSYM_TRACK_TOOL (make test does)")
 def test_ctrl_c_stops_the_cpp_programs_mid_frame_with_exit_130(tmp_path):
-    import cv2
     assert all(CPP_TOOLS), "the C++ programs must be given in CI"
-    folder = tmp_path / "frames"
-    folder.mkdir()
-    for k in range(2):
-        assert cv2.imwrite(str(folder / f"{k}.png"), np.zeros((1, 65535), np.uint8))
-    params = tmp_path / "endless.yml"
-    dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(mask="none", max_radius=32767, border="wrap")).save(params)
+    folder, params = endless_inputs(tmp_path, 2)
     out = tmp_path / "S.png"
-    code, err, late = _interrupt([CPP_TOOLS[0], "--params", params, folder / "0.png", out])
+    code, err, late = _interrupt([CPP_TOOLS[0], "--params", params, folder / "0.png", out], after=0.5)
     assert code == 130 and "interrupted" in err, err
     assert late < 5.0 and not out.exists()
     csv_path = tmp_path / "t.csv"
-    code, err, late = _interrupt([CPP_TOOLS[1], folder, "--panorama", "--params", params, "-o", csv_path, "--quiet"])
+    code, err, late = _interrupt([CPP_TOOLS[1], folder, "--panorama", "--params", params, "-o", csv_path,
+                                  "--quiet"], after=0.5)
     assert code == 130, err
     assert late < 5.0, f"{late:.2f} s from SIGINT to the end"
     assert csv_path.read_text().splitlines()[1:] == []  # the interrupted frame 0 has no row
