@@ -8,7 +8,7 @@
 //
 // Each calling thread keeps one helper thread for its lifetime: a new thread
 // per call cost about 50 us, and OpenCV keeps about 1 KB for every thread
-// that ever ran its parallel code (x86_64: +2.8 MB over 3000 calls, where
+// that ever ran its parallel code (x86_64: +2.3-2.6 MB over 3000 calls, where
 // one helper stays flat). Small work stays on the calling thread anyway.
 #ifndef DPSYM_PY_INTERRUPT_HPP
 #define DPSYM_PY_INTERRUPT_HPP
