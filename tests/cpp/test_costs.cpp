@@ -29,10 +29,7 @@ using dpsym::Orientation;
 using dpsym::SymmetryParams;
 using dpsym::detail::Kernel;
 
-struct KernelEnv {
-    explicit KernelEnv(const std::string& value) { setenv("DPSYM_KERNEL", value.c_str(), 1); }
-    ~KernelEnv() { unsetenv("DPSYM_KERNEL"); }
-};
+using dpsym_test::KernelEnv;
 
 struct Result {
     cv::Mat S, PL, PR, cost;

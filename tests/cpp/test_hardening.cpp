@@ -311,11 +311,12 @@ TEST(Hardening, ANegativeZeroWeightIsZeroOnEveryKernel) {
     minus.w3 = -0.0;
     for (const std::string& k : dpsym::availableKernels()) {
         SCOPED_TRACE("kernel " + k);
-        setenv("DPSYM_KERNEL", k.c_str(), 1);
         cv::Mat S0, PL0, PR0, C0, S1, PL1, PR1, C1;
-        dpsym::computeSymmetry(img, S0, plus, PL0, PR0, C0);
-        dpsym::computeSymmetry(img, S1, minus, PL1, PR1, C1);
-        unsetenv("DPSYM_KERNEL");
+        {
+            const dpsym_test::KernelEnv env(k);
+            dpsym::computeSymmetry(img, S0, plus, PL0, PR0, C0);
+            dpsym::computeSymmetry(img, S1, minus, PL1, PR1, C1);
+        }
         EXPECT_EQ(cv::countNonZero(PL0 != PL1) + cv::countNonZero(PR0 != PR1), 0);
         ASSERT_TRUE(C0.isContinuous() && C1.isContinuous());
         EXPECT_EQ(std::memcmp(C0.data, C1.data, C0.total() * C0.elemSize()), 0) << "costs differ in their bits";

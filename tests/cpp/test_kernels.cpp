@@ -30,14 +30,7 @@ using dpsym::Orientation;
 using dpsym::SymmetryParams;
 using dpsym::detail::Kernel;
 
-// Sets DPSYM_KERNEL for one scope.
-struct KernelEnv {
-    explicit KernelEnv(const char* value) {
-        if (value) setenv("DPSYM_KERNEL", value, 1);
-        else unsetenv("DPSYM_KERNEL");
-    }
-    ~KernelEnv() { unsetenv("DPSYM_KERNEL"); }
-};
+using dpsym_test::KernelEnv;
 
 struct Result {
     cv::Mat S, PL, PR, cost;

@@ -21,10 +21,7 @@ using dpsym::MaskType;
 using dpsym::SymmetryParams;
 using Clock = std::chrono::steady_clock;
 
-struct KernelEnv {
-    explicit KernelEnv(const std::string& k) { setenv("DPSYM_KERNEL", k.c_str(), 1); }
-    ~KernelEnv() { unsetenv("DPSYM_KERNEL"); }
-};
+using dpsym_test::KernelEnv;
 
 // A blank panorama row with mask none: every pixel grows to the full radius
 // R, O(W R^2) cells (1x4001, R 2000: seconds on the AVX2 kernel on x86_64,

@@ -5,10 +5,23 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdlib>
 #include <initializer_list>
 #include <string>
 
 namespace dpsym_test {
+
+// DPSYM_KERNEL set (null: unset) for one scope, the DPS kernel the calls in it run.
+struct KernelEnv {
+    explicit KernelEnv(const char* value) {
+        if (value) setenv("DPSYM_KERNEL", value, 1);
+        else unsetenv("DPSYM_KERNEL");
+    }
+    explicit KernelEnv(const std::string& value) : KernelEnv(value.c_str()) {}
+    ~KernelEnv() { unsetenv("DPSYM_KERNEL"); }
+    KernelEnv(const KernelEnv&) = delete;
+    KernelEnv& operator=(const KernelEnv&) = delete;
+};
 
 // Expects f() to throw a cv::Exception whose code is one of `codes` and whose
 // message contains every one of `words` (or, with anyWord, at least one: for

@@ -156,6 +156,7 @@ public:
     void create(const dpsym::MotionDetectorParams& p) {
         std::lock_guard<std::mutex> lock(m_);
         det_ = dpsym::MotionDetector::create(p);
+        symmetry_ = p.pipeline.symmetry;  // for dpsCellBound, without copying every parameter each frame
     }
 
     // The frame is a panorama (any front end ran in Python). sig, err, score
@@ -217,11 +218,8 @@ private:
         dpsym::detail::checkImage(f, "frame");
         return f;
     }
-    // dpsCellBound of DPS on frame f
-    double cells(const cv::Mat& f) const {
-        const dpsym::MotionDetectorParams p = detector().getParams();
-        return dpsCellBound(p.pipeline.symmetry, f.rows, f.cols);
-    }
+    // dpsCellBound of DPS on frame f (the detector's parameters are fixed at create())
+    double cells(const cv::Mat& f) const { return dpsCellBound(symmetry_, f.rows, f.cols); }
     static void copyRow(const cv::Mat& m, View& out) {
         if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)
             CV_Error_(cv::Error::StsInternal,
@@ -231,6 +229,7 @@ private:
 
     std::mutex m_;
     cv::Ptr<dpsym::MotionDetector> det_;
+    dpsym::SymmetryParams symmetry_;
 };
 
 }  // namespace dpsym_py
