@@ -1,7 +1,7 @@
 # The Python package `dpsym`: pure-Python modules plus one Cython extension
 # per stage, built as C++ against the same headers as C++ users get.
 py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '_convert.py', '_stub.py', 'demo.py', 'omni_demo.py',
-                   '__main__.py', 'cli.py', 'figures.py', 'evaluate.py', 'frames.py', 'simulate.py', 'track.py',
+                   '__main__.py', 'cli.py', 'angles.py', 'data.py', 'truth.py', 'figures.py', 'evaluate.py', 'frames.py', 'simulate.py', 'track.py',
                    'illumination.py', 'localise.py', 'routes.py',
                    subdir: 'dpsym')
 install_data('data/catadioptric_sample.jpg', 'data/NOTICE',
