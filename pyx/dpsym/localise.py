@@ -250,7 +250,7 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
     """The route experiment: a map of ``places`` places, every revisit
     condition located against it with every descriptor of
     :data:`EVAL_DESCRIPTORS`. Returns the metrics per condition and descriptor."""
-    from .routes import CONDITIONS, Route
+    from .simulate.routes import CONDITIONS, Route
     conds = list(conditions) if conditions is not None else list(CONDITIONS)
     route = Route.generate(places=places, seed=seed)
     runs = [("map", 0)] + [(c, seed + 1 + k) for k, c in enumerate(conds)]
@@ -589,7 +589,7 @@ def cmd_map_evaluate(a) -> int:
     import platform
     import sys
     from .cli import Progress, UsageError, _need_folder
-    from .routes import CONDITIONS
+    from .simulate.routes import CONDITIONS
     conds = a.conditions.split(",") if a.conditions else None
     bad = [c for c in (conds or []) if c not in CONDITIONS]
     if bad:

@@ -1,4 +1,4 @@
-"""`dpsym map build / locate` on a small simulated route (dpsym.routes):
+"""`dpsym map build / locate` on a small simulated route (dpsym.simulate.routes):
 the map's places against descriptors computed here from the frames (numpy
 column sums of H), the locate CSV against the map and the truth, local worker
 processes and a Dask LocalCluster giving the same map as one process, exit
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import dpsym
-from dpsym import routes
+from dpsym.simulate import routes
 
 
 def run(*args):

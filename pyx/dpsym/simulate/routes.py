@@ -1,4 +1,4 @@
-"""Simulated routes for localisation: ``dpsym.routes``.
+"""Simulated routes for localisation: ``dpsym.simulate.routes``.
 
 A robot drives a route through a row of rooms and corridors (each a
 :class:`dpsym.simulate.Room` with its own furniture seed) and stops at
@@ -18,7 +18,7 @@ appears at bearing b - h in the panorama (the convention of
 
 Example::
 
-    from dpsym import routes
+    from dpsym.simulate import routes
     r = routes.Route.generate(places=24, seed=1)
     fe = r.front_end()
     for visit, frame in r.run("dimmed", seed=5):
@@ -34,7 +34,6 @@ of its heading (about 0.15 s).
 from __future__ import annotations
 
 import csv
-import math
 import os
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -43,8 +42,13 @@ from typing import Iterator, Sequence
 import cv2
 import numpy as np
 
-from . import OmniFrontEnd
-from .simulate import Camera, Dimming, Drift, ExposureJump, Lamp, Patch, Person, Room, Simulation
+from .. import OmniFrontEnd
+from ..angles import angle_difference
+from .camera import Camera
+from .lighting import Dimming, Drift, ExposureJump, Lamp, Patch
+from .people import Person
+from .room import Room
+from .simulation import Simulation
 
 __all__ = ["CONDITIONS", "Place", "Visit", "Route", "POSE_COLUMNS"]
 
@@ -120,10 +124,6 @@ def _lighting(condition: str, rng) -> tuple[list, list]:
 def _noise_frame(condition: str, seed: int) -> int:
     """The frame of a visit's simulation a run renders: its own sensor noise."""
     return 0 if condition == "map" else 1 + (list(CONDITIONS).index(condition) * 7 + int(seed)) % (_FRAMES - 1)
-
-
-def _wrap(h: float) -> float:
-    return (h + 180.0) % 360.0 - 180.0
 
 
 class Route:
@@ -240,4 +240,4 @@ class Route:
 
 def heading_error(estimate: float, truth: float) -> float:
     """|estimate - truth| in degrees on the circle, in [0, 180]."""
-    return abs(_wrap(float(estimate) - float(truth)))
+    return angle_difference(estimate, truth)

@@ -1,0 +1,424 @@
+"""The rooms of the simulator: ``dpsym.simulate.room``.
+
+:class:`Room` is a rectangular room around the camera; :func:`_build_room`
+furnishes it from the seed (walls with doors, windows, shelves, cabinets,
+desks, sofas, pictures and whiteboards drawn on metric canvases; a floor and
+a ceiling) and renders it once as the equirectangular environment map
+(:mod:`dpsym.simulate.maps`), kept in a small cache (:func:`_room_env`).
+``_noise`` and ``_colour`` are the texture helpers the people use too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..angles import wrap_degrees
+from .maps import E_MAX, ENV_H, ENV_W, RES, SPRITE_RES
+
+
+# ----------------------------------------------------------------------------- textures
+
+def _noise(rng, shape, sigma, amp=1.0):
+    """Blurred Gaussian noise of standard deviation ~amp (float32)."""
+    n = rng.standard_normal(shape).astype(np.float32)
+    if sigma > 0:
+        n = cv2.GaussianBlur(n, (0, 0), sigma)
+        s = float(n.std()) or 1.0
+        n *= 1.0 / s
+    return n * amp
+
+
+def _colour(rng, base, spread=20.0):
+    return np.clip(np.asarray(base, np.float32) + rng.normal(0, spread, 3), 5, 250).astype(np.float32)
+
+
+class _Canvas:
+    """A metric canvas (1 cm per pixel, BGR float32): x to the right, z up,
+    z = 0 at the bottom row."""
+
+    def __init__(self, width_m: float, height_m: float, colour, rng):
+        self.h = int(math.ceil(height_m / SPRITE_RES))
+        self.w = int(math.ceil(width_m / SPRITE_RES))
+        self.img = np.empty((self.h, self.w, 3), np.float32)
+        self.img[:] = colour
+        self.rng = rng
+
+    def _box(self, x0, z0, x1, z1):
+        c0 = int(round(x0 / SPRITE_RES)); c1 = int(round(x1 / SPRITE_RES))
+        r0 = int(round(self.h - z1 / SPRITE_RES)); r1 = int(round(self.h - z0 / SPRITE_RES))
+        return max(r0, 0), min(r1, self.h), max(c0, 0), min(c1, self.w)
+
+    def rect(self, x0, z0, x1, z1, colour, grain=0.0, grain_sigma=(1.0, 1.0)):
+        r0, r1, c0, c1 = self._box(x0, z0, x1, z1)
+        if r1 <= r0 or c1 <= c0:
+            return
+        col = np.asarray(colour, np.float32)
+        if grain > 0:
+            n = self.rng.standard_normal((r1 - r0, c1 - c0)).astype(np.float32)
+            n = cv2.GaussianBlur(n, (0, 0), sigmaX=grain_sigma[0], sigmaY=grain_sigma[1])
+            n *= grain / (float(n.std()) or 1.0)
+            self.img[r0:r1, c0:c1] = col * (1.0 + n[..., None])
+        else:
+            self.img[r0:r1, c0:c1] = col
+
+    def circle(self, x, z, r, colour):
+        cv2.circle(self.img, (int(round(x / SPRITE_RES)), int(round(self.h - z / SPRITE_RES))),
+                   max(1, int(round(r / SPRITE_RES))), tuple(float(c) for c in colour), -1, cv2.LINE_AA)
+
+    def frame(self, x0, z0, x1, z1, t, colour):
+        self.rect(x0, z0, x1, z0 + t, colour)
+        self.rect(x0, z1 - t, x1, z1, colour)
+        self.rect(x0, z0, x0 + t, z1, colour)
+        self.rect(x1 - t, z0, x1, z1, colour)
+
+
+# Wall items: each draws itself at position x (left edge) on a wall canvas.
+
+def _door(c, x, rng, wall):
+    w, h = 0.9, 2.05
+    wood = rng.random() < 0.5
+    leaf = _colour(rng, (60, 100, 150) if wood else (215, 215, 210), 15)
+    trim = _colour(rng, (230, 230, 228), 5)
+    c.rect(x - 0.07, 0, x + w + 0.07, h + 0.07, trim)
+    c.rect(x, 0, x + w, h, leaf, grain=0.06 if wood else 0.02, grain_sigma=(0.6, 12.0))
+    shade = leaf * 0.82
+    for (z0, z1) in ((0.2, 0.95), (1.1, 1.9)):
+        c.frame(x + 0.12, z0, x + w - 0.12, z1, 0.025, shade)
+    knob_x = x + (w - 0.09 if rng.random() < 0.5 else 0.09)
+    c.circle(knob_x, 1.0, 0.03, (60, 140, 170))
+    c.rect(knob_x - 0.012, 1.04, knob_x + 0.012, 1.12, (60, 120, 150))
+    sx = x + w + 0.22 if knob_x > x + w / 2 else x - 0.30
+    c.rect(sx, 1.0, sx + 0.08, 1.1, (235, 235, 235))        # light switch
+    return w
+
+
+def _window(c, x, rng, wall):
+    w = float(rng.uniform(1.0, 1.8)); sill = float(rng.uniform(0.85, 0.95)); h = float(rng.uniform(1.2, 1.45))
+    frame = _colour(rng, (238, 238, 236), 4)
+    # curtains, left and right
+    cur = _colour(rng, rng.choice([(70, 90, 160), (140, 120, 80), (90, 140, 100), (180, 180, 190)]), 15)
+    cw = float(rng.uniform(0.25, 0.4))
+    for cx0 in (x - cw - 0.05, x + w + 0.05):
+        c.rect(cx0, sill - 0.15, cx0 + cw, sill + h + 0.2, cur, grain=0.15, grain_sigma=(2.5, 40.0))
+    c.rect(x, sill, x + w, sill + h, frame)
+    panes = 2 if w < 1.4 else 3
+    pw = (w - 0.05 * (panes + 1)) / panes
+    for k in range(panes):
+        px0 = x + 0.05 + k * (pw + 0.05)
+        r0, r1, c0, c1 = c._box(px0, sill + 0.05, px0 + pw, sill + h - 0.05)
+        if r1 <= r0 or c1 <= c0:
+            continue
+        rows = np.linspace(0.0, 1.0, r1 - r0, dtype=np.float32)[:, None, None]
+        sky = np.array([250, 235, 215], np.float32) * (1 - rows) + np.array([235, 230, 220], np.float32) * rows
+        out = np.broadcast_to(sky, (r1 - r0, c1 - c0, 3)).copy()
+        trees = _noise(rng, (r1 - r0, c1 - c0), 6.0)
+        mask = (trees + 2.2 * rows[..., 0] - 1.3) > 0
+        out[mask] = np.array([60, 120, 80], np.float32) * (1 + 0.15 * trees[mask, None])
+        c.img[r0:r1, c0:c1] = out
+        c.rect(px0 + pw / 2 - 0.012, sill + 0.05, px0 + pw / 2 + 0.012, sill + h - 0.05, frame)   # muntin
+    c.rect(x - 0.06, sill - 0.05, x + w + 0.06, sill, frame * 0.95)        # sill
+    if rng.random() < 0.7:                                                  # radiator
+        rw = min(w, 1.0); rx = x + (w - rw) / 2
+        c.rect(rx, 0.15, rx + rw, 0.65, (225, 225, 225))
+        for k in range(int(rw / 0.06)):
+            fx = rx + 0.02 + k * 0.06
+            c.rect(fx, 0.18, fx + 0.015, 0.62, (190, 190, 190))
+    return w
+
+
+def _shelf(c, x, rng, wall):
+    w = float(rng.uniform(0.8, 1.2)); h = float(rng.uniform(1.8, 2.1))
+    wood = _colour(rng, (50, 90, 130), 20)
+    c.rect(x, 0, x + w, h, wood * 0.55)
+    t = 0.025
+    n = int(rng.integers(4, 7))
+    step = (h - 0.1) / n
+    for k in range(n):
+        z0 = 0.08 + k * step
+        bx = x + t
+        while bx < x + w - t - 0.02:
+            bw = float(rng.uniform(0.018, 0.055))
+            if rng.random() < 0.08:
+                bx += float(rng.uniform(0.05, 0.15))
+                continue
+            bh = float(rng.uniform(0.55, 0.9)) * (step - t)
+            col = rng.uniform(30, 220, 3)
+            c.rect(bx, z0 + t, min(bx + bw, x + w - t), z0 + t + bh, col, grain=0.05)
+            bx += bw + 0.003
+        c.rect(x, z0, x + w, z0 + t, wood, grain=0.08, grain_sigma=(8.0, 0.5))
+    c.rect(x, 0, x + t, h, wood, grain=0.08, grain_sigma=(0.5, 8.0))
+    c.rect(x + w - t, 0, x + w, h, wood, grain=0.08, grain_sigma=(0.5, 8.0))
+    c.rect(x, h - t, x + w, h, wood)
+    return w
+
+
+def _cabinet(c, x, rng, wall):
+    w = float(rng.uniform(0.8, 1.3)); h = float(rng.uniform(0.8, 0.95))
+    body = _colour(rng, rng.choice([(200, 200, 198), (60, 100, 140), (110, 110, 115)]), 12)
+    c.rect(x, 0.05, x + w, h, body, grain=0.03)
+    c.rect(x - 0.02, h, x + w + 0.02, h + 0.03, body * 0.8)
+    c.rect(x + 0.02, 0, x + w - 0.02, 0.05, body * 0.4)
+    c.rect(x + w / 2 - 0.004, 0.08, x + w / 2 + 0.004, h - 0.03, body * 0.6)
+    for hx in (x + w / 2 - 0.06, x + w / 2 + 0.045):
+        c.rect(hx, h - 0.3, hx + 0.015, h - 0.12, (40, 40, 40))
+    if rng.random() < 0.5:                                                  # a television
+        tw = min(w - 0.1, float(rng.uniform(0.7, 1.0)))
+        tx = x + (w - tw) / 2
+        c.rect(tx + tw / 2 - 0.1, h + 0.03, tx + tw / 2 + 0.1, h + 0.07, (30, 30, 30))
+        c.rect(tx, h + 0.07, tx + tw, h + 0.07 + 0.56 * tw, (25, 25, 28))
+        c.rect(tx + 0.015, h + 0.085, tx + tw - 0.015, h + 0.055 + 0.56 * tw, (45, 40, 38), grain=0.1)
+    elif rng.random() < 0.6:                                                # a plant
+        pot = _colour(rng, (60, 80, 160), 15)
+        px = x + float(rng.uniform(0.2, w - 0.2))
+        c.rect(px - 0.1, h + 0.03, px + 0.1, h + 0.25, pot)
+        for _ in range(25):
+            c.circle(px + float(rng.normal(0, 0.1)), h + 0.35 + float(rng.normal(0, 0.12)),
+                     float(rng.uniform(0.03, 0.07)), _colour(rng, (50, 130, 60), 20))
+    return w
+
+
+def _desk(c, x, rng, wall):
+    w = float(rng.uniform(1.2, 1.6))
+    top = _colour(rng, (120, 150, 170), 20)
+    c.rect(x, 0.72, x + w, 0.76, top, grain=0.05, grain_sigma=(10.0, 0.5))
+    for lx in (x + 0.03, x + w - 0.07):
+        c.rect(lx, 0, lx + 0.04, 0.72, top * 0.6)
+    mw = float(rng.uniform(0.45, 0.6)); mx = x + w / 2 - mw / 2 + float(rng.uniform(-0.15, 0.15))
+    c.rect(mx + mw / 2 - 0.03, 0.76, mx + mw / 2 + 0.03, 0.88, (30, 30, 30))
+    c.rect(mx, 0.88, mx + mw, 0.88 + 0.6 * mw, (20, 20, 22))
+    c.rect(mx + 0.012, 0.892, mx + mw - 0.012, 0.868 + 0.6 * mw, (110, 90, 70), grain=0.2, grain_sigma=(3, 3))
+    chx = x + w / 2 + float(rng.uniform(-0.3, 0.3))
+    seat = _colour(rng, (40, 40, 45), 10)
+    c.rect(chx - 0.22, 0.42, chx + 0.22, 0.48, seat)
+    c.rect(chx - 0.2, 0.48, chx + 0.2, 1.0, seat * 1.2, grain=0.05)
+    c.rect(chx - 0.02, 0.1, chx + 0.02, 0.42, (60, 60, 60))
+    c.rect(chx - 0.25, 0.05, chx + 0.25, 0.09, (60, 60, 60))
+    return w
+
+
+def _sofa(c, x, rng, wall):
+    w = float(rng.uniform(1.8, 2.3))
+    cloth = _colour(rng, rng.choice([(80, 70, 60), (120, 60, 50), (60, 90, 60), (150, 150, 155)]), 15)
+    c.rect(x, 0.1, x + w, 0.85, cloth * 0.85, grain=0.06)
+    c.rect(x, 0.1, x + 0.18, 0.62, cloth * 0.75, grain=0.06)
+    c.rect(x + w - 0.18, 0.1, x + w, 0.62, cloth * 0.75, grain=0.06)
+    n = 2 if w < 2.0 else 3
+    cw = (w - 0.36) / n
+    for k in range(n):
+        c.rect(x + 0.18 + k * cw + 0.01, 0.42, x + 0.18 + (k + 1) * cw - 0.01, 0.52, cloth, grain=0.05)
+    for lx in (x + 0.05, x + w - 0.09):
+        c.rect(lx, 0, lx + 0.04, 0.1, (30, 30, 30))
+    return w
+
+
+def _picture(c, x, rng, wall):
+    w = float(rng.uniform(0.4, 0.9)); h = w * float(rng.uniform(0.6, 1.3)); z0 = float(rng.uniform(1.25, 1.6))
+    c.rect(x, z0, x + w, z0 + h, _colour(rng, (40, 50, 60), 20))
+    r0, r1, c0, c1 = c._box(x + 0.03, z0 + 0.03, x + w - 0.03, z0 + h - 0.03)
+    if r1 > r0 and c1 > c0:
+        art = np.stack([_noise(rng, (r1 - r0, c1 - c0), float(rng.uniform(2, 12))) for _ in range(3)], -1)
+        c.img[r0:r1, c0:c1] = np.clip(rng.uniform(60, 190, 3) + 45 * art, 0, 255)
+    return w
+
+
+def _whiteboard(c, x, rng, wall):
+    w = float(rng.uniform(1.2, 1.8))
+    c.rect(x, 0.9, x + w, 2.0, (200, 200, 200))
+    c.rect(x + 0.02, 0.92, x + w - 0.02, 1.98, (240, 242, 242))
+    for _ in range(int(rng.integers(4, 10))):
+        sx = x + float(rng.uniform(0.1, w - 0.5)); sz = float(rng.uniform(1.1, 1.9))
+        c.rect(sx, sz, sx + float(rng.uniform(0.1, 0.4)), sz + 0.015, rng.choice([(160, 60, 40), (40, 40, 170), (40, 40, 40)]))
+    c.rect(x, 0.88, x + w, 0.9, (150, 150, 150))
+    return w
+
+
+_ITEMS = {"door": _door, "window": _window, "shelf": _shelf, "cabinet": _cabinet, "desk": _desk,
+          "sofa": _sofa, "picture": _picture, "whiteboard": _whiteboard}
+_ITEM_P = {"shelf": 3, "cabinet": 3, "desk": 2, "sofa": 1.5, "picture": 2.5, "whiteboard": 1, "window": 2, "door": 0.7}
+
+
+@dataclass
+class Room:
+    """A rectangular room around the camera: ``depth`` (along bearing 0) and
+    ``width`` (along bearing 90) in metres, the camera at ``offset`` (x, y)
+    from the room's centre, ``ceiling`` height. ``Room.generate(seed)`` picks
+    them; the furniture is generated from the simulation's seed."""
+
+    depth: float = 9.0
+    width: float = 8.0
+    offset: tuple[float, float] = (0.0, 0.0)
+    ceiling: float = 2.7
+
+    @classmethod
+    def generate(cls, seed: int = 0) -> "Room":
+        rng = np.random.default_rng([seed, 10])
+        return cls(depth=float(rng.uniform(8.0, 10.0)), width=float(rng.uniform(7.0, 9.0)),
+                   offset=(float(rng.uniform(-0.4, 0.4)), float(rng.uniform(-0.4, 0.4))),
+                   ceiling=float(rng.uniform(2.6, 2.9)))
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_back, x_front, y_left, y_right) relative to the camera (x_back, y_left < 0)."""
+        ox, oy = self.offset
+        return (-self.depth / 2 - ox, self.depth / 2 - ox, -self.width / 2 - oy, self.width / 2 - oy)
+
+    def wall_distance(self, bearing) -> np.ndarray:
+        """Horizontal distance from the camera to the wall along ``bearing`` (degrees)."""
+        xb, xf, yl, yr = self.bounds()
+        b = np.radians(np.asarray(bearing, np.float64))
+        cb, sb = np.cos(b), np.sin(b)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tx = np.where(cb > 1e-12, xf / cb, np.where(cb < -1e-12, xb / cb, np.inf))
+            ty = np.where(sb > 1e-12, yr / sb, np.where(sb < -1e-12, yl / sb, np.inf))
+        return np.minimum(tx, ty)
+
+
+def _build_room(room: Room, cam_height: float, rng) -> tuple[np.ndarray, list[dict]]:
+    """The room's environment map (float32 ENV_H x ENV_W x 3) and its item list."""
+    xb, xf, yl, yr = room.bounds()
+    Wy, Wx = yr - yl, xf - xb
+    lengths = [Wy, Wx, Wy, Wx]                 # front, right, back, left (clockwise from above)
+    Hc = room.ceiling
+    paint = _colour(rng, rng.choice([(200, 205, 210), (180, 200, 215), (205, 200, 185), (190, 205, 195)]), 8)
+    walls, items = [], []
+    door_wall = int(rng.integers(4)); window_wall = (door_wall + int(rng.integers(1, 4))) % 4
+    kinds = list(_ITEM_P); weights = np.array([_ITEM_P[k] for k in kinds], float); weights /= weights.sum()
+    for k, L in enumerate(lengths):
+        c = _Canvas(L, Hc, paint * float(rng.uniform(0.88, 1.04)), rng)
+        c.img *= 1.0 + 0.03 * _noise(rng, (c.h, c.w), 25.0)[..., None] + 0.015 * _noise(rng, (c.h, c.w), 1.0)[..., None]
+        x = float(rng.uniform(0.3, 0.9))
+        forced = ["door"] if k == door_wall else []
+        if k == window_wall:
+            forced.append("window")
+        while x < L - 0.5:
+            kind = forced.pop(0) if forced else str(rng.choice(kinds, p=weights))
+            fn = _ITEMS[kind]
+            seed_item = int(rng.integers(1 << 62))
+            probe = _Canvas(3.0, Hc, paint, np.random.default_rng(0))    # measure the width first
+            w = fn(probe, 0.5, np.random.default_rng(seed_item), k)
+            if x + w + 0.45 > L:
+                if kind in ("door", "window") and w < L - 0.9:
+                    x = max(0.45, L - 0.45 - w)
+                else:
+                    break
+            fn(c, x, np.random.default_rng(seed_item), k)
+            items.append({"kind": kind, "wall": k, "s": x, "width": w})
+            x += w + float(rng.uniform(0.25, 1.2))
+        c.rect(0, 0, L, 0.08, paint * 0.7)                          # skirting board
+        c.rect(0, Hc - 0.04, L, Hc, paint * 1.05)                   # cornice
+        for _ in range(int(rng.integers(0, 3))):                    # sockets
+            sx = float(rng.uniform(0.2, L - 0.2))
+            c.rect(sx, 0.28, sx + 0.08, 0.36, (238, 238, 238))
+        c.img[:, :2] *= 0.75                                         # the corner
+        walls.append(c.img)
+    strip = np.concatenate(walls, axis=1)
+    strip = np.asarray(cv2.GaussianBlur(strip, (0, 0), 0.6), np.float32)
+    starts = np.cumsum([0.0] + lengths[:-1])
+
+    # floor and ceiling canvases over the room's rectangle (column = y - yl, row = xf - x)
+    fw, fh = int(math.ceil(Wy / SPRITE_RES)), int(math.ceil(Wx / SPRITE_RES))
+    wood = rng.random() < 0.6
+    if wood:
+        plank = _colour(rng, (70, 110, 150), 15)
+        floor = np.empty((fh, fw, 3), np.float32); floor[:] = plank
+        pw = int(round(0.15 / SPRITE_RES))
+        var = 1.0 + 0.08 * rng.standard_normal(fw // pw + 1).astype(np.float32)
+        floor *= np.repeat(var, pw)[:fw][None, :, None]
+        floor *= 1.0 + 0.06 * _noise(rng, (fh, fw), 0.0)[..., None]
+        floor = np.asarray(cv2.GaussianBlur(floor, (0, 0), sigmaX=0.5, sigmaY=6.0), np.float32)
+        floor[:, ::pw] *= 0.75
+    else:
+        tile = _colour(rng, (150, 150, 150), 25)
+        floor = np.empty((fh, fw, 3), np.float32); floor[:] = tile
+        floor *= 1.0 + 0.05 * _noise(rng, (fh, fw), 2.0)[..., None]
+        tp = int(round(0.4 / SPRITE_RES))
+        floor[:, ::tp] *= 0.55; floor[::tp, :] *= 0.55
+    if rng.random() < 0.6:                                           # a rug with a symmetric border
+        rw, rh = int(rng.integers(150, 250)), int(rng.integers(100, 200))
+        r0, c0 = int(rng.integers(0, max(1, fh - rh))), int(rng.integers(0, max(1, fw - rw)))
+        rc = _colour(rng, (60, 60, 140), 30)
+        floor[r0:r0 + rh, c0:c0 + rw] = rc
+        floor[r0 + 10:r0 + rh - 10, c0 + 10:c0 + rw - 10] = rc * 1.5
+        floor[r0 + 20:r0 + rh - 20, c0 + 20:c0 + rw - 20] = rc
+    floor = np.clip(floor, 0, 255)
+    ceil = np.empty_like(floor); ceil[:] = 232.0
+    ceil *= 1.0 + 0.02 * _noise(rng, (fh, fw), 15.0)[..., None]
+    for _ in range(int(rng.integers(2, 5))):                         # light panels
+        pr, pc = int(rng.integers(0, max(1, fh - 60))), int(rng.integers(0, max(1, fw - 120)))
+        ceil[pr:pr + 60, pc:pc + 120] = 200.0
+        ceil[pr + 4:pr + 56, pc + 4:pc + 116] = 250.0
+
+    # per pixel of the map: which surface, where on it
+    bcol = (np.arange(ENV_W) + 0.5) * RES - 180.0
+    erow = E_MAX - (np.arange(ENV_H) + 0.5) * RES
+    B, E = np.meshgrid(np.radians(bcol), np.radians(erow))
+    cb, sb = np.cos(B), np.sin(B)
+    D = room.wall_distance(np.degrees(B))
+    Z = cam_height + D * np.tan(E)
+    px, py = D * cb, D * sb
+    # wall coordinate s (clockwise from above)
+    s = np.where(np.isclose(px, xf), (py - yl),
+        np.where(np.isclose(py, yr), starts[1] + (xf - px),
+        np.where(np.isclose(px, xb), starts[2] + (yr - py), starts[3] + (px - xb))))
+    wx = (s / SPRITE_RES - 0.5).astype(np.float32)
+    wy = ((Hc - Z) / SPRITE_RES - 0.5).astype(np.float32)
+    env = cv2.remap(strip, wx, wy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tE = np.tan(E)
+        Df = np.where(tE < 0, cam_height / -tE, np.inf)
+        Dc = np.where(tE > 0, (Hc - cam_height) / tE, np.inf)
+    fx, fy = Df * cb, Df * sb
+    fmx = np.nan_to_num((fy - yl) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
+    fmy = np.nan_to_num((xf - fx) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
+    f_img = cv2.remap(floor, fmx, fmy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    cx_, cy_ = Dc * cb, Dc * sb
+    cmx = np.nan_to_num((cy_ - yl) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
+    cmy = np.nan_to_num((xf - cx_) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
+    c_img = cv2.remap(ceil, cmx, cmy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    env = np.where((Z < 0)[..., None], f_img, env)
+    env = np.where((Z > Hc)[..., None], c_img, env)
+    # soft shading: darker low on the walls and towards the far corners
+    env *= (0.92 + 0.08 * np.clip((Z / Hc), 0, 1))[..., None].astype(np.float32)
+    # the robot's top plate below about -50 degrees
+    robot = E < math.radians(-50.0)
+    plate = np.float32(70.0) * (1.0 + 0.05 * _noise(rng, env.shape[:2], 3.0))
+    env = np.where(robot[..., None], plate[..., None] * np.array([1.0, 1.0, 1.05], np.float32), env)
+    bolt = (np.abs(((np.degrees(B) + 180) % 45) - 22.5) < 0.6) & (np.abs(np.degrees(E) + 56) < 0.8)
+    env[bolt] = 170.0
+    for it in items:                                                 # item bearings, for reference
+        s_mid = it["s"] + it["width"] / 2
+        k = it["wall"]
+        u = s_mid
+        if k == 0:
+            p = (xf, yl + u)
+        elif k == 1:
+            p = (xf - (u), yr)
+        elif k == 2:
+            p = (xb, yr - u)
+        else:
+            p = (xb + u, yl)
+        it["bearing"] = float(wrap_degrees(math.degrees(math.atan2(p[1], p[0]))))
+        it["distance"] = float(math.hypot(*p))
+        it["s"] += starts[k]
+    return np.clip(env, 0, 255).astype(np.float32), items
+
+
+# ----------------------------------------------------------------------------- the cache
+
+_ROOMS: dict = {}
+
+
+def _room_env(room: Room, cam_height: float, seed: int):
+    """(environment map, a copy of the item list) of the room built from ``seed`` (a few are kept; the map is read-only)."""
+    key = (room.depth, room.width, tuple(room.offset), room.ceiling, cam_height, seed)
+    r = _ROOMS.get(key)
+    if r is None:
+        if len(_ROOMS) > 8:
+            _ROOMS.clear()
+        env, items = _build_room(room, cam_height, np.random.default_rng([seed, 0]))
+        env.setflags(write=False)
+        r = _ROOMS[key] = (env, items)
+    return r[0], [dict(it) for it in r[1]]
