@@ -124,7 +124,7 @@ def test_cli_evaluate_heldout_seed_reports_the_other_renderings(tmp_path):
 
 def test_cli_evaluate_on_a_users_sequence(tmp_path):
     sim = dpsym.simulate.scenario("walk", frames=10)
-    sim.write_frames(tmp_path / "seq", progress=False)
+    sim.write_frames(tmp_path / "seq")
     sim.camera.front_end().save(str(tmp_path / "fe.yml"))
     p = subprocess.run([sys.executable, "-m", "dpsym", "evaluate", str(tmp_path / "seq"), "--truth",
                         str(tmp_path / "seq" / "truth.csv"), "--front-end", str(tmp_path / "fe.yml"),

@@ -372,7 +372,7 @@ import sys
 from dpsym import simulate
 from dpsym.frames import StreamError
 try:
-    simulate.scenario("walk", seed=0, frames=80).write_video({str(out)!r}, progress=False)
+    simulate.scenario("walk", seed=0, frames=80).write_video({str(out)!r})
 except StreamError as e:
     print(e.frame, e)
     sys.exit(1)

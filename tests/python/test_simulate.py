@@ -356,7 +356,9 @@ def test_truth_csv_round_trip(tmp_path):
 def test_write_video_and_frames(tmp_path):
     sim = simulate.scenario("walk", seed=0, frames=5)
     for name in ("clip.avi", "clip.mp4"):
-        path = sim.write_video(tmp_path / name, progress=False)
+        calls: list = []
+        path = sim.write_video(tmp_path / name, progress=lambda done, total: calls.append((done, total)))
+        assert calls == [(k, 5) for k in range(1, 6)]                 # after every frame
         cap = cv2.VideoCapture(str(path))
         n = 0
         while True:
@@ -368,15 +370,27 @@ def test_write_video_and_frames(tmp_path):
         cap.release()
         assert n == 5, name
         assert len(simulate.read_truth(path.with_suffix(".csv"))) == 5
-    folder = sim.write_frames(tmp_path / "frames", progress=False)
+    calls = []
+    folder = sim.write_frames(tmp_path / "frames", progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(k, 5) for k in range(1, 6)]
     files = sorted(p.name for p in folder.iterdir())
     assert files == [f"frame_{i:05d}.png" for i in range(5)] + ["truth.csv"]
     img = cv2.imread(str(folder / "frame_00003.png"))
     assert img.tobytes() == sim.render(3).image.tobytes()          # lossless
     with pytest.raises(ValueError):
-        sim.write_video(tmp_path / "clip.gif", progress=False)
+        sim.write_video(tmp_path / "clip.gif")
     with pytest.raises(OSError):
-        sim.write_video(tmp_path / "missing" / "clip.avi", progress=False)
+        sim.write_video(tmp_path / "missing" / "clip.avi")
+
+
+def test_write_progress_is_a_callback_or_none(tmp_path, capsys):
+    sim = simulate.scenario("walk", seed=0, frames=2)
+    for progress in (None, False, True):            # bools: the former tqdm switch, no output either way
+        sim.write_frames(tmp_path / f"f{progress}", progress=progress)
+    sim.write_video(tmp_path / "clip.avi", progress=True)
+    assert capsys.readouterr() == ("", "")         # the library prints nothing
+    with pytest.raises(TypeError, match="progress"):
+        sim.write_frames(tmp_path / "bad", progress=1)
 
 
 # ----------------------------------------------------------------------------- a real still as the background

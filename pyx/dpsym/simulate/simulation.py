@@ -14,7 +14,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Optional, Sequence
 
 import cv2
 import numpy as np
@@ -27,6 +27,19 @@ from .lighting import Lighting, _LightModel
 from .maps import ENV_H, ENV_W, PAD, _pad
 from .people import N_PHASES, STRIDE, Person, Prop, _composite, _person_sprites, _prop_sprite
 from .room import Room, _noise, _room_env
+
+
+def _progress(progress: Callable[[int, int], None] | bool | None) -> Optional[Callable[[int, int], None]]:
+    """The callback of a ``progress`` argument: a callable ``progress(done,
+    total)`` (ints: frames written so far, frames of the run), called after
+    every frame; None for no reports. A bool, the switch of a tqdm bar these
+    methods once drew, is taken as None: the library prints nothing (a
+    command line passes its own bar's update)."""
+    if progress is None or isinstance(progress, bool):
+        return None
+    if not callable(progress):
+        raise TypeError(f"progress must be a callable progress(done, total) or None, got {type(progress).__name__}")
+    return progress
 
 
 @dataclass
@@ -335,14 +348,16 @@ class Simulation:
         with this simulation's columns); returns its path."""
         return write_truth(path, self.truth_rows(), self._columns())
 
-    def write_video(self, path: str | os.PathLike, progress: bool = True, fourcc: str | None = None) -> Path:
+    def write_video(self, path: str | os.PathLike, progress: Callable[[int, int], None] | bool | None = None,
+                    fourcc: str | None = None) -> Path:
         """Writes the frames as a video (``.mp4``: 'mp4v', ``.avi``: 'MJPG',
         or ``fourcc``) and the ground truth beside it (same name, ``.csv``);
-        returns the video's path. OSError when the folder is missing;
-        :class:`dpsym.frames.StreamError` when the writer cannot be opened or
-        the disk fills up (the video is finalised with the frames before:
-        :class:`dpsym.frames.VideoSink`)."""
-        from tqdm import tqdm  # type: ignore[import-untyped]
+        returns the video's path. ``progress(done, total)`` is called after
+        every frame written (see :func:`_progress`). OSError when the folder
+        is missing; :class:`dpsym.frames.StreamError` when the writer cannot
+        be opened or the disk fills up (the video is finalised with the
+        frames before: :class:`dpsym.frames.VideoSink`)."""
+        report = _progress(progress)
         path = Path(path)
         suffix = path.suffix.lower()
         if fourcc is None:
@@ -359,20 +374,26 @@ class Simulation:
         except InputError as e:
             raise OSError(str(e)) from None
         with sink:
-            for frame in tqdm(self, total=len(self), disable=not progress, desc=path.name, unit="frame"):
+            for frame in self:
                 sink.write(frame.image)
+                if report is not None:
+                    report(frame.index + 1, self.frames)
         self.write_truth(path.with_suffix(".csv"))
         return path
 
-    def write_frames(self, folder: str | os.PathLike, progress: bool = True) -> Path:
-        """Writes frame_00000.png ... and truth.csv into ``folder`` (created); returns it."""
-        from tqdm import tqdm  # type: ignore[import-untyped]
+    def write_frames(self, folder: str | os.PathLike, progress: Callable[[int, int], None] | bool | None = None) -> Path:
+        """Writes frame_00000.png ... and truth.csv into ``folder`` (created);
+        returns it. ``progress(done, total)`` is called after every frame
+        written (see :func:`_progress`)."""
+        report = _progress(progress)
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        for frame in tqdm(self, total=len(self), disable=not progress, desc=str(folder), unit="frame"):
+        for frame in self:
             p = folder / f"frame_{frame.index:05d}.png"
             if not cv2.imwrite(str(p), frame.image, [cv2.IMWRITE_PNG_COMPRESSION, 1]):
                 raise OSError(f"cannot write {str(p)!r}")
+            if report is not None:
+                report(frame.index + 1, self.frames)
         self.write_truth(folder / "truth.csv")
         return folder
 
