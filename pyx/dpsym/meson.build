@@ -1,9 +1,18 @@
 # The Python package `dpsym`: pure-Python modules plus one Cython extension
 # per stage, built as C++ against the same headers as C++ users get.
-py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '_convert.py', '_stub.py', 'demo.py', 'omni_demo.py',
-                   '__main__.py', 'cli.py', 'angles.py', 'data.py', 'truth.py', 'figures.py', 'evaluate.py', 'frames.py', 'simulate.py', 'track.py',
-                   'illumination.py', 'localise.py', 'routes.py',
+# L0 (bindings: the extensions below, _convert, _stub) and L1 (the library) at the top;
+# the simulation, evaluation and command-line layers as subpackages (docs/architecture.md).
+py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '__main__.py', '_convert.py', '_stub.py',
+                   'angles.py', 'data.py', 'truth.py', 'frames.py', 'figures.py', 'frontend.py', 'intensity.py',
+                   'track.py', 'localisation.py', 'simulate.py', 'routes.py',
                    subdir: 'dpsym')
+py.install_sources('evaluate/__init__.py', 'evaluate/motion.py', 'evaluate/illumination.py',
+                   'evaluate/localisation.py', 'evaluate/demo.py',
+                   subdir: 'dpsym/evaluate')
+py.install_sources('cli/__init__.py', 'cli/errors.py', 'cli/progress.py', 'cli/options.py', 'cli/panorama.py',
+                   'cli/symmetry.py', 'cli/signature.py', 'cli/track.py', 'cli/evaluate.py', 'cli/demo.py',
+                   'cli/map.py', 'cli/omni_demo.py',
+                   subdir: 'dpsym/cli')
 install_data('data/catadioptric_sample.jpg', 'data/NOTICE',
              install_dir: py.get_install_dir() / 'dpsym' / 'data', install_tag: 'python-runtime')
 py.install_sources(configure_file(output: '_version.py',

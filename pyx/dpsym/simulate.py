@@ -354,7 +354,7 @@ class StillCamera(Camera):
         """The packaged real still (``dpsym.demo.sample_path()``: OpenCV's
         ccalib sample, 640x480, a camera looking into a mirror, no
         calibration); keywords as for the class."""
-        from .demo import sample_path
+        from .data import sample_path
         img = _SAMPLE.get("image")
         if img is None:
             img = _SAMPLE["image"] = _load_still(sample_path())
@@ -1726,7 +1726,7 @@ def read_truth(path: str | os.PathLike) -> list[dict]:
     ``people`` int, the other numbers float, empty cells None, ``events``
     text (split it on ';'); equal to :meth:`Simulation.truth_rows`. The
     parser (with its checks) is the one ``dpsym track --truth`` uses."""
-    from .track import read_truth as parse
+    from .truth import read_truth as parse
     return parse(os.fspath(path))
 
 

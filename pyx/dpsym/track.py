@@ -1,75 +1,62 @@
-"""The track job: frames -> panoramas -> symmetry signatures -> motion ROI,
-one CSV row per frame, scored against a ground truth when there is one; and
-the peer a user would try first, OpenCV's MOG2 background subtractor, on the
-same panoramas.
+"""The track job: frames -> panoramas -> motion detector -> one CSV row per
+frame (the ROI bearing), scored against a ground truth when there is one,
+with the annotated video of the paper's Fig. 10; and the peer a user would
+try first, OpenCV's MOG2 background subtractor, on the same panoramas.
 
-    from dpsym import MotionDetector, track
-    det = MotionDetector(motion=dpsym.MotionParams(reference_frames=3))
-    for pano in panoramas:
-        row = track.row(i, t, det.apply(pano))
+    import dpsym
+    from dpsym import track
+    from dpsym.frames import open_frames
+    from dpsym.frontend import FrontEndSpec
+    det = dpsym.MotionDetector(motion=dpsym.MotionParams(reference_frames=3))
+    res = track.run_track(open_frames("raw.mp4"), det, FrontEndSpec(polar=True).build,
+                          csv_path="track.csv", video_path="track.mp4")
+    res["rows"][5]["bearing"]            # degrees, -180..180
+
+:func:`run_track` reads a frame source (:mod:`dpsym.frames`), builds the
+front end at the first frame (``build_front_end(frame)``, None for
+panoramas), and hands every panorama to the detector: a
+:class:`dpsym.MotionDetector` (wrapped in :class:`SymmetryDetector`) or any
+object with ``motion`` (a :class:`dpsym.MotionParams`), ``label``,
+``own_tracker``, ``add_reference(pano)`` and ``apply(frame, pano) ->``
+:class:`dpsym.MotionResult` (:class:`dpsym.intensity.IntensityDetector`).
+Rows go to the CSV as they are made and frames to the video, both flushed or
+finalised when a frame fails (the error is raised, the outputs keep the
+frames before it). ``progress(n)`` is called with 0 once the outputs are
+open, then with 1 after every frame. It returns the rows, the front end, the
+timings and, with a truth, the per-method :class:`Summary`.
 
 The CSV columns (``COLUMNS``) are those of the C++ program ``dpsym-track``:
 frame (0-based), time (s, empty when unknown), reference (1: the frame went
 into the reference), roi_column, roi_start, roi_width, bearing (degrees,
--180..180), error (the ROI's score). With a truth (``TRUTH_COLUMNS``):
-people (how many are visible), truth_bearing / truth_width (person 0, the
-annotated one), hit (the ROI overlaps person 0), hit_any (it overlaps
-someone), bearing_error (degrees from the ROI centre to person 0).
+-180..180), error (the ROI's score). With a truth (``TRUTH_COLUMNS``, the
+rows of :func:`dpsym.truth.read_truth`): people (how many are visible),
+truth_bearing / truth_width (person 0, the annotated one), hit (the ROI
+overlaps person 0), hit_any (it overlaps someone), bearing_error (degrees
+from the ROI centre to person 0). With a tracker, ``TRACK_COLUMNS``; with
+the MOG2 baseline, mog2_column and mog2_bearing (and its hits).
 """
 
 from __future__ import annotations
 
-import csv
 import math
-from typing import Iterable, Optional, Sequence
+import os
+import time
+from typing import Any, Callable, Iterable, Optional, Sequence
 
 import cv2
 import numpy as np
 
-from . import column_bearing, motion_roi
+from . import figures
+from . import BearingTracker, MotionDetector, OmniFrontEnd, column_bearing, motion_roi
+from .frames import CsvSink, StreamError, VideoSink, close_all, open_frames
+from .angles import angle_difference
 
-__all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "read_truth", "row", "best_track", "track_columns",
-           "truth_columns_at", "visible_people", "truth_columns", "roi_overlaps", "Mog2Columns", "Summary",
-           "summarise"]
+__all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "row", "best_track", "track_columns",
+           "truth_columns_at", "visible_people", "truth_columns", "roi_overlaps", "bearing_overlaps", "Mog2Columns",
+           "Summary", "summarise", "SymmetryDetector", "run_track", "summary_text", "SYMMETRY_LABEL"]
 
 COLUMNS = ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing", "error"]
 TRUTH_COLUMNS = ["people", "truth_bearing", "truth_width", "hit", "hit_any", "bearing_error"]
-
-
-def read_truth(path: str) -> list:
-    """A ground-truth CSV (the format :mod:`dpsym.simulate` writes: one row per
-    frame, ``frame`` 0, 1, 2, ... and ``person<k>_bearing`` /
-    ``person<k>_width`` in degrees, empty where that person is not visible) as
-    one dict per frame: numbers as float, empty cells as None, ``frame`` and
-    ``people`` int, ``events`` text."""
-    with open(path, newline="", encoding="utf-8") as f:
-        reader = csv.DictReader(f)
-        cols = reader.fieldnames or []
-        if "frame" not in cols:
-            raise ValueError(f"a truth CSV needs a frame column (got {', '.join(cols) or 'none'})")
-        for c in cols:  # a person's columns come in pairs (a scene without people has none)
-            if c.endswith("_bearing") and c.replace("_bearing", "_width") not in cols:
-                raise ValueError(f"a truth CSV with {c} needs {c.replace('_bearing', '_width')}")
-        rows: list = []
-        for line, r in enumerate(reader, start=2):
-            out: dict = {}
-            for k, v in r.items():
-                if k == "events" or k is None:
-                    out["events"] = v or ""
-                    continue
-                v = (v or "").strip()
-                try:
-                    out[k] = None if v == "" else float(v)
-                except ValueError:
-                    raise ValueError(f"line {line}, column {k}: {v!r} is not a number") from None
-            if out["frame"] is None or out["frame"] != len(rows):
-                raise ValueError(f"line {line}: frame {r['frame']!r}, expected {len(rows)} (one row per frame, "
-                                 f"in order)")
-            for k in ("frame", "people"):
-                if out.get(k) is not None:
-                    out[k] = int(out[k])
-            rows.append(out)
-    return rows
 
 
 def row(index: int, time: Optional[float], result) -> dict:
@@ -82,18 +69,19 @@ def row(index: int, time: Optional[float], result) -> dict:
     return r
 
 
-def _wrap(deg: float) -> float:
-    """An angle difference in [-180, 180)."""
-    return (deg + 180.0) % 360.0 - 180.0
-
-
 def roi_overlaps(roi_start: int, roi_width: int, W: int, bearing: float, width: float) -> bool:
     """Whether the ROI's columns [start, start + width) (circular, W columns
     over 360 degrees) overlap a person's angular extent bearing +- width / 2:
     the ROI rectangle of the paper's Fig. 10 touches the person."""
     deg = 360.0 / W
     roi_mid = column_bearing(roi_start, W) - deg / 2 + roi_width * deg / 2  # the interval's middle
-    return abs(_wrap(roi_mid - bearing)) <= roi_width * deg / 2 + width / 2
+    return angle_difference(roi_mid, bearing) <= roi_width * deg / 2 + width / 2
+
+
+def bearing_overlaps(bearing: float, roi_width: int, W: int, b: float, w: float) -> bool:
+    """Whether an ROI of ``roi_width`` columns (of W over 360 degrees) centred
+    at ``bearing`` overlaps a person's extent ``b`` +- ``w`` / 2 (degrees)."""
+    return angle_difference(bearing, b) <= roi_width * 180.0 / W + w / 2
 
 
 TRACK_COLUMNS = ["tracks", "track_id", "track_bearing", "track_velocity", "track_std"]
@@ -126,15 +114,10 @@ def truth_columns_at(bearing: Optional[float], roi_width: int, truth: dict, W: i
         if p0 is not None:
             out["hit"] = False
         return out
-    deg = 360.0 / W
-
-    def on(b, w):
-        return abs(_wrap(bearing - b)) <= roi_width * deg / 2 + w / 2
-
-    out["hit_any"] = any(on(b, w) for _, b, w in people) if people else None
+    out["hit_any"] = any(bearing_overlaps(bearing, roi_width, W, b, w) for _, b, w in people) if people else None
     if p0 is not None:
-        out["hit"] = on(p0[1], p0[2])
-        out["bearing_error"] = abs(_wrap(bearing - p0[1]))
+        out["hit"] = bearing_overlaps(bearing, roi_width, W, p0[1], p0[2])
+        out["bearing_error"] = angle_difference(bearing, p0[1])
     return out
 
 
@@ -152,7 +135,7 @@ def visible_people(truth: dict) -> list:
 
 def truth_columns(r: dict, truth: dict, W: int) -> dict:
     """The truth columns of row ``r`` from one truth row (as
-    :func:`dpsym.simulate.read_truth` gives: person<k>_bearing, person<k>_width,
+    :func:`dpsym.truth.read_truth` gives: person<k>_bearing, person<k>_width,
     None when that person is not visible)."""
     people = visible_people(truth)
     out: dict = {"people": len(people)}
@@ -164,7 +147,7 @@ def truth_columns(r: dict, truth: dict, W: int) -> dict:
         out["hit_any"] = any(hits) if people else None
         if p0 is not None:
             out["hit"] = roi_overlaps(r["roi_start"], r["roi_width"], W, p0[1], p0[2])
-            out["bearing_error"] = abs(_wrap(r["bearing"] - p0[1]))
+            out["bearing_error"] = angle_difference(r["bearing"], p0[1])
     return out
 
 
@@ -238,3 +221,177 @@ def _quantile(sorted_values: Sequence[float], q: float) -> Optional[float]:
     lo = math.floor(pos)
     hi = min(lo + 1, len(sorted_values) - 1)
     return sorted_values[lo] + (sorted_values[hi] - sorted_values[lo]) * (pos - lo)
+
+
+# ------------------------------------------------------------------ the job
+
+SYMMETRY_LABEL = "dpsym symmetry signatures (the paper's ROI)"
+
+
+class SymmetryDetector:
+    """A :class:`dpsym.MotionDetector` behind the detector calls of
+    :func:`run_track` (its own tracker when ``motion.tracker``)."""
+
+    label = SYMMETRY_LABEL
+    own_tracker = True
+
+    def __init__(self, detector: MotionDetector):
+        self.detector = detector
+        self.motion = detector.motion
+
+    def add_reference(self, pano: np.ndarray) -> None:
+        self.detector.add_reference(pano)
+
+    def apply(self, frame: np.ndarray, pano: np.ndarray):
+        return self.detector.apply(pano)
+
+
+def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Optional[OmniFrontEnd]], *,
+              csv_path: Optional[str] = None, video_path: Optional[str] = None, truth: Optional[list] = None,
+              baseline: bool = False, reference_clip: Optional[str] = None,
+              progress: Optional[Callable[[int], None]] = None, on_frame: Optional[Callable] = None,
+              mog_training: Sequence = (), tracker: Optional[BearingTracker] = None,
+              dt: float = 1.0 / 15) -> dict:
+    """The track job over a frame source (see the module's contract)."""
+    if isinstance(detector, MotionDetector):
+        detector = SymmetryDetector(detector)
+    motion = detector.motion
+    rows: list = []
+    mog_rows: list = []
+    trk_rows: list = []
+    fe = None
+    columns = list(COLUMNS) + (list(TRUTH_COLUMNS) if truth is not None else [])
+    if baseline:
+        columns += ["mog2_column", "mog2_bearing"] + (["mog2_hit", "mog2_hit_any"] if truth is not None else [])
+    if tracker is not None:
+        columns += TRACK_COLUMNS + (["track_hit", "track_hit_any"] if truth is not None else [])
+    mog = Mog2Columns(motion.roi_width, motion.smoothing) if baseline else None
+    if mog is not None:
+        for pano in mog_training:
+            mog.learn(pano)
+    csv = CsvSink(csv_path, columns) if csv_path else None
+    try:
+        video = VideoSink(video_path, src.fps) if video_path else None
+    except BaseException as e:
+        close_all([csv], e)
+        raise
+    t_dps = t_fe = t_mog = t_trk = 0.0
+    W = None
+    try:
+        if progress is not None:
+            progress(0)
+        if reference_clip is not None:
+            with open_frames(reference_clip, grey=src.grey, color=src.color) as ref:
+                for _, _, frame in ref:
+                    if fe is None:
+                        fe = build_front_end(frame)
+                    pano = fe(frame) if fe is not None else frame
+                    detector.add_reference(pano)
+                    if mog is not None:
+                        mog.learn(pano)
+        with src:
+            for i, t, frame in src:
+                if fe is None:
+                    fe = build_front_end(frame)  # None: the frames are panoramas
+                t0 = time.perf_counter()
+                pano = fe(frame) if fe is not None else frame
+                t1 = time.perf_counter()
+                res = detector.apply(frame, pano)
+                t2 = time.perf_counter()
+                t_fe += t1 - t0
+                t_dps += t2 - t1
+                W = pano.shape[1]
+                r = row(i, t, res)
+                gt = truth[i] if truth is not None and i < len(truth) else None
+                if truth is not None:
+                    if gt is None:
+                        raise StreamError(f"the truth file has no row for frame {i}", i)
+                    r.update(truth_columns(r, gt, W))
+                tracks: list = []
+                if tracker is not None and not res.is_reference:
+                    t3 = time.perf_counter()
+                    if detector.own_tracker:  # the MotionDetector's own (motion.tracker)
+                        tracks = list(res.tracks)
+                    else:
+                        tracks = tracker.update([(float(x.bearing), float(x.error)) for x in res.rois], dt)
+                    t_trk += time.perf_counter() - t3
+                    r.update(track_columns(tracks))
+                    if gt is not None:
+                        best = best_track(tracks)
+                        m = truth_columns_at(best.bearing if best else None, motion.roi_width, gt, W)
+                        r.update(track_hit=m.get("hit"), track_hit_any=m.get("hit_any"))
+                        trk_rows.append(m)
+                mroi = None
+                if mog is not None:
+                    t3 = time.perf_counter()
+                    if res.is_reference:
+                        mog.learn(pano)
+                    else:
+                        mroi, _ = mog.apply(pano)
+                        r.update(mog2_column=int(mroi.center), mog2_bearing=float(mroi.bearing))
+                        if gt is not None:
+                            m = truth_columns({"roi_start": mroi.start, "roi_width": mroi.width,
+                                               "bearing": mroi.bearing, "reference": False}, gt, W)
+                            r.update(mog2_hit=m.get("hit"), mog2_hit_any=m.get("hit_any"))
+                            mog_rows.append({"hit": m.get("hit"), "hit_any": m.get("hit_any"),
+                                             "bearing_error": m.get("bearing_error")})
+                    t_mog += time.perf_counter() - t3
+                rows.append(r)
+                if csv is not None:
+                    csv.write(r)
+                if video is not None or on_frame is not None:
+                    people = [(b, w) for _, b, w in visible_people(gt)] if gt is not None else []
+                    label = f"frame {i}" + (f"  t={t:.2f} s" if t is not None else "") + \
+                        ("  reference" if res.is_reference else "")
+                    other = [(mroi, (0, 140, 255), "MOG2")] if mroi is not None else []
+                    img = figures.fig10_frame(pano, res.error, res.roi, label=label, truth=people, other=other,
+                                              tracks=[(x.id, x.bearing, x.confirmed) for x in tracks])
+                    if video is not None:
+                        video.write(img)
+                    if on_frame is not None:
+                        on_frame(i, frame, pano, res, img)
+                if progress is not None:
+                    progress(1)
+    except BaseException as e:  # a failure of a sink's own does not replace e
+        close_all([csv, video], e)
+        raise
+    close_all([csv, video])
+    n = max(len(rows), 1)
+    out: dict[str, Any] = {"rows": rows, "front_end": fe, "frames": len(rows), "width": W,
+                           "ms_front_end": 1e3 * t_fe / n, "ms_dps": 1e3 * t_dps / n,
+                           "ms_mog2": 1e3 * t_mog / n if mog else None,
+                           "ms_tracker": 1e3 * t_trk / n if tracker is not None else None}
+    if truth is not None:
+        label = detector.label
+        out["summaries"] = [Summary(label, rows, out["ms_front_end"] + out["ms_dps"])]
+        if tracker is not None:
+            out["summaries"].append(Summary(f"{label} + bearing tracker (best confirmed track)", trk_rows,
+                                            out["ms_front_end"] + out["ms_dps"] + out["ms_tracker"]))
+        if mog is not None:
+            out["summaries"].append(Summary("OpenCV MOG2 foreground column sums", mog_rows,
+                                            out["ms_front_end"] + out["ms_mog2"]))
+    return out
+
+
+def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: Optional[str]) -> str:
+    """The Markdown summary of a :func:`run_track` result (``summary.md``)."""
+    rows = res["rows"]
+    compared = [r for r in rows if not r["reference"]]
+    lines = [f"# dpsym track {os.path.basename(name)}", "",
+             f"- frames: {res['frames']} ({res['frames'] - len(compared)} reference, {len(compared)} compared)",
+             f"- time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
+             f"{res['ms_dps']:.2f} ms" + (f", MOG2 {res['ms_mog2']:.2f} ms" if res.get("ms_mog2") else "")
+             + f" (wall {wall:.1f} s with reading and writing)"]
+    if compared:
+        b = np.array([r["bearing"] for r in compared])
+        hist, edges = np.histogram(b, bins=12, range=(-180, 180))
+        k = int(np.argmax(hist))
+        lines.append(f"- ROI bearings: median {np.median(b):+.1f} deg; most often in [{edges[k]:+.0f}, "
+                     f"{edges[k + 1]:+.0f}) deg ({hist[k]} of {len(b)} frames)")
+    lines.append(f"- CSV: {os.path.abspath(csv_path)}")
+    if video_path:
+        lines.append(f"- annotated video: {os.path.abspath(video_path)}")
+    if res.get("summaries"):
+        lines += ["", "Against the ground truth (a hit: the ROI's columns overlap the person's angular extent):", "",
+                  summarise(res["summaries"])]
+    return "\n".join(lines)

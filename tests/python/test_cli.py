@@ -15,8 +15,8 @@ import pytest
 
 import dpsym
 import dpsym.simulate
-from dpsym.cli import polar_front_end
-from dpsym.demo import sample_path
+from dpsym.frontend import polar_front_end
+from dpsym.data import sample_path
 
 from synthetic_scene import render
 

@@ -138,7 +138,7 @@ def test_cli_evaluate_on_a_users_sequence(tmp_path):
 
 
 def test_the_firing_threshold_is_calibrated_on_the_reference_frames():
-    from dpsym.evaluate import FIRE_FACTOR, _Symmetry
+    from dpsym.evaluate.motion import FIRE_FACTOR, _Symmetry
     s = [np.array([1.0, 2.0, 3.0, 4.0, 5.0]), np.array([1.0, 5.0, 3.0, 4.0, 5.0]),
          np.array([2.0, 5.0, 3.0, 4.0, 4.0])]
     d = _Symmetry(5, 3, error="signature_difference", roi_width=1)

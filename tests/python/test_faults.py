@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import dpsym.cli
+import dpsym.cli.track
 import dpsym.frames
 from dpsym.frames import CsvSink, FrameSource, StreamError, VideoSink
 
@@ -69,7 +70,7 @@ def test_a_camera_that_stops_delivering_is_a_stream_error():
 
 def test_track_on_a_camera_that_stops_exits_1_keeping_the_rows(tmp_path, monkeypatch, capsys):
     frames = [cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) for f in panoramas(5)]
-    monkeypatch.setattr(dpsym.cli, "open_frames",
+    monkeypatch.setattr(dpsym.cli.track, "open_frames",
                         lambda spec, **kw: FrameSource("camera", spec, capture=StoppingCamera(frames), **kw))
     rc = dpsym.cli.main(["track", "0", "--panorama", "-o", str(tmp_path / "out"), "--reference", "1", "-q"])
     err = capsys.readouterr().err
@@ -217,7 +218,7 @@ def test_a_file_size_limit_mid_video_exits_1_keeping_a_playable_video(tmp_path):
 
 
 def test_panorama_to_a_video_under_a_file_size_limit_exits_1_keeping_a_playable_video(tmp_path):
-    from dpsym.demo import sample_path
+    from dpsym.data import sample_path
     img = cv2.imread(sample_path(), cv2.IMREAD_COLOR)
     rng = np.random.default_rng(3)
     (tmp_path / "raw").mkdir()
@@ -348,7 +349,7 @@ def test_close_reads_the_video_back_and_never_masks_the_first_error(tmp_path, mo
 def test_track_keeps_the_first_error_when_the_video_fails_too(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(VideoSink, "room", lambda self: (None, None))
     frames = [cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) for f in panoramas(5)]
-    monkeypatch.setattr(dpsym.cli, "open_frames",
+    monkeypatch.setattr(dpsym.cli.track, "open_frames",
                         lambda spec, **kw: FrameSource("camera", spec, capture=StoppingCamera(frames), **kw))
     soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
     resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, hard))  # the CSV fits, the video does not

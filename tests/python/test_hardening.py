@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import dpsym
-from dpsym.demo import sample_path
+from dpsym.data import sample_path
 
 import reference as ref
 import reference_signature as refsig

@@ -1,4 +1,4 @@
-"""The illumination benchmark's machinery (dpsym.illumination) on tiny inputs:
+"""The illumination benchmark's machinery (dpsym.evaluate.illumination) on tiny inputs:
 the lighting changes against their definitions, the correlation against
 numpy, the peer, the run's bookkeeping and the table writer. No accuracy is
 asserted (the numbers are the benchmark's, docs/ILLUMINATION.md)."""
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import dpsym
-from dpsym import illumination as il
+from dpsym.evaluate import illumination as il
 
 
 def frame(seed=0, shape=(12, 40)):

@@ -191,7 +191,7 @@ def test_no_dask_is_a_usage_error(route_dir, tmp_path, monkeypatch):
 # --------------------------------------------------------------- evaluation
 
 def test_evaluation_report_on_a_tiny_route():
-    from dpsym import localise
+    from dpsym.evaluate import localisation as localise
     res = localise.evaluate(places=3, seed=5, conditions=["dimmed"], jobs=1)
     names = [n for n, _ in localise.EVAL_DESCRIPTORS]
     for n in names:

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dpsym
-from dpsym.demo import sample_path
+from dpsym.data import sample_path
 
 
 def ref_equalize(img, mask=None):

@@ -396,8 +396,8 @@ def polar(still_cam):
 
 
 def test_still_camera_is_the_polar_front_end(still_cam):
-    from dpsym.cli import polar_front_end
-    from dpsym.demo import sample_path
+    from dpsym.frontend import polar_front_end
+    from dpsym.data import sample_path
     img = cv2.imread(sample_path(), cv2.IMREAD_COLOR)
     assert still_cam.background.tobytes() == img.tobytes() and still_cam.image_size == (640, 480)
     fe, ref = still_cam.front_end(), polar_front_end(img)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import dpsym
-from dpsym.omni_demo import polar_front_end
+from dpsym.frontend import polar_front_end
 
 TOOL = os.environ.get("DPSYM_TRACK_TOOL")
 pytestmark = pytest.mark.skipif(not TOOL and not os.environ.get("CI"),
@@ -138,7 +138,7 @@ def test_polar_front_end_on_raw_frames_matches_python(tool, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stderr == "" and r.stdout == ""
     frames = read_back(folder, cv2.IMREAD_COLOR)
-    _, fe = polar_front_end(frames[0])
+    fe = polar_front_end(frames[0])
     assert fe.panorama.width == 720
     rows = rows_of(out.read_text())
     assert_rows_match(rows, python_results(frames, motion=dpsym.MotionParams(reference_frames=2), front_end=fe))

@@ -1,5 +1,10 @@
-"""``dpsym demo`` (also ``python -m dpsym.demo``): a person walking around a
-robot, found by symmetry signatures, with the paper's figures as output.
+"""The demo job (``dpsym demo``): a person walking around a robot, found by
+symmetry signatures, with the paper's figures as output.
+
+    from dpsym.evaluate import demo
+    result = demo.run_demo("dpsym-demo", scenario="walk", seed=0)
+    print(result.text)                      # the hit rates beside OpenCV MOG2
+    result.files                            # the paths written
 
 1. :mod:`dpsym.simulate` renders raw frames of a hyperboloidal-mirror camera
    in a furnished room with a person walking round it (``--scenario``); the
@@ -17,25 +22,35 @@ robot, found by symmetry signatures, with the paper's figures as output.
    ROI), ``raw.mp4`` + ``raw.csv`` (the simulated input and its truth, for
    ``dpsym track raw.mp4 --truth raw.csv``), ``track.csv`` and ``summary.md``
    (the hit rates of both methods against the ground truth).
+
+:func:`check_options` raises ``ValueError`` for an unknown scenario or fewer
+than 4 frames (before anything is written); ``progress_factory(total,
+desc)``, when given, makes an object with ``update(k)`` and ``close()`` for
+each phase (rendering the raw video, then the track job).
 """
 
 from __future__ import annotations
 
-import argparse
 import os
-import sys
-import time
-from importlib import resources
+import platform
+from dataclasses import dataclass, field
+from typing import Callable, Optional
 
 import cv2
 import numpy as np
 
-__all__ = ["sample_path", "run", "main"]
+from .. import MotionDetector, MotionParams, PipelineParams, SignaturePipeline
+from .. import figures, simulate
+from .. import track as track_mod
+from ..data import sample_path
+from ..frontend import polar_front_end
+from ..truth import read_truth
 
+__all__ = ["DemoResult", "check_options", "run_demo", "FILES"]
 
-def sample_path() -> str:
-    """Path of the embedded catadioptric sample image (OpenCV's ccalib sample, Apache-2.0, see data/NOTICE)."""
-    return str(resources.files("dpsym") / "data" / "catadioptric_sample.jpg")
+#: The files the demo writes into its folder.
+FILES = ["fig9_panel.png", "fig9_sample.png", "fig10.mp4", "contact_sheet.png", "error_plot.png", "raw.mp4",
+         "raw.csv", "track.csv", "summary.md"]
 
 
 class _Frames:
@@ -58,26 +73,44 @@ class _Frames:
             yield f.index, f.time, f.image
 
 
-def run(a) -> int:
-    from . import figures, simulate
-    from . import track as track_mod
-    from . import MotionDetector, MotionParams, PipelineParams, SignaturePipeline
-    from .cli import UsageError, polar_front_end, run_track
+@dataclass
+class DemoResult:
+    """The summary's Markdown text and the paths written."""
+    text: str
+    files: list = field(default_factory=list)
 
-    if a.scenario not in simulate.SCENARIOS:
-        raise UsageError(f"dpsym demo: unknown scenario {a.scenario!r}; one of {', '.join(simulate.SCENARIOS)}")
-    if a.frames is not None and a.frames < 4:
-        raise UsageError(f"dpsym demo: --frames must be at least 4, got {a.frames}")
-    out = a.output
+
+def check_options(scenario: str, frames: Optional[int]) -> None:
+    """ValueError for options the demo cannot run with."""
+    if scenario not in simulate.SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; one of {', '.join(simulate.SCENARIOS)}")
+    if frames is not None and frames < 4:
+        raise ValueError(f"--frames must be at least 4, got {frames}")
+
+
+def _phase(progress_factory, total: int, desc: str):
+    return progress_factory(total, desc) if progress_factory is not None else None
+
+
+def run_demo(output: str, scenario: str = "walk", seed: int = 0, frames: Optional[int] = None,
+             progress_factory: Optional[Callable] = None) -> DemoResult:
+    """Simulates ``scenario``, runs the track job on its raw frames and writes
+    the figures and the summary into the folder ``output`` (created)."""
+    check_options(scenario, frames)
+    out = output
     os.makedirs(out, exist_ok=True)
-    t_start = time.perf_counter()
 
-    sim = simulate.scenario(a.scenario, seed=a.seed, frames=a.frames)
+    sim = simulate.scenario(scenario, seed=seed, frames=frames)
     cam = sim.camera
     fe = cam.front_end()
     raw_path = os.path.join(out, "raw.mp4")
-    sim.write_video(raw_path, progress=not a.quiet)  # and its truth beside it, raw.csv
-    truth = track_mod.read_truth(os.path.join(out, "raw.csv"))
+    bar = _phase(progress_factory, len(sim), "raw.mp4")
+    try:  # and its truth beside it, raw.csv
+        sim.write_video(raw_path, progress=(lambda done, total: bar.update(1)) if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    truth = read_truth(os.path.join(out, "raw.csv"))
 
     pp = PipelineParams()
     mp = MotionParams(reference_frames=3, smoothing=4)  # the first frames are of the empty room
@@ -90,9 +123,15 @@ def run(a) -> int:
         if i in picks:
             kept[i] = img
 
-    res = run_track(_Frames(sim), det, lambda frame: fe, csv_path=os.path.join(out, "track.csv"),
-                    video_path=os.path.join(out, "fig10.mp4"), truth=truth, baseline=True,
-                    reference_clip=None, quiet=a.quiet, on_frame=on_frame)
+    bar = _phase(progress_factory, len(sim), "track")
+    try:
+        res = track_mod.run_track(_Frames(sim), det, lambda frame: fe, csv_path=os.path.join(out, "track.csv"),
+                                  video_path=os.path.join(out, "fig10.mp4"), truth=truth, baseline=True,
+                                  progress=(lambda k: bar.update(k) if k else None) if bar is not None else None,
+                                  on_frame=on_frame)
+    finally:
+        if bar is not None:
+            bar.close()
 
     # Fig. 9: the frame of the run where person 0 is nearest the front (bearing 0) and visible
     rows = res["rows"]
@@ -123,7 +162,7 @@ def run(a) -> int:
 
     # contact sheet of eight Fig. 10 frames
     sheet = figures.contact_sheet([kept[i] for i in sorted(kept)], columns=2,
-                                  title=f"dpsym demo, scenario {a.scenario}: green ROI, red error, "
+                                  title=f"dpsym demo, scenario {scenario}: green ROI, red error, "
                                         f"yellow truth, orange MOG2")
     cv2.imwrite(os.path.join(out, "contact_sheet.png"), sheet)
 
@@ -139,33 +178,20 @@ def run(a) -> int:
     cv2.imwrite(os.path.join(out, "reference_panorama.png"), ref_pano)
 
     table = track_mod.summarise(res["summaries"])
-    lines = [f"# dpsym demo: scenario {a.scenario} ({simulate.SCENARIOS[a.scenario]})", "",
+    lines = [f"# dpsym demo: scenario {scenario} ({simulate.SCENARIOS[scenario]})", "",
              f"{len(sim)} simulated frames of {cam.image_size[0]}x{cam.image_size[1]} at {sim.fps:g} fps, seed "
-             f"{a.seed}; panorama {fe.panorama.width}x{fe.panorama.height}; reference: the first 3 frames (the empty "
+             f"{seed}; panorama {fe.panorama.width}x{fe.panorama.height}; reference: the first 3 frames (the empty "
              f"room); motion smoothing {mp.smoothing}, ROI {mp.roi_width} columns. A hit: the ROI's columns "
              f"overlap the person's angular extent ({uname()}).", "", table, "",
              f"Time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
              f"{res['ms_dps']:.2f} ms, MOG2 {res['ms_mog2']:.2f} ms.", ""]
-    files = ["fig9_panel.png", "fig9_sample.png", "fig10.mp4", "contact_sheet.png", "error_plot.png", "raw.mp4",
-             "raw.csv", "track.csv", "summary.md"]
     with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines))
-    print("\n".join(lines))
-    for name in files:
-        print(f"wrote  {os.path.abspath(os.path.join(out, name))}")
-    print(f"demo done in {time.perf_counter() - t_start:.1f} s; the figures are in {os.path.abspath(out)}")
-    return 0
+    return DemoResult("\n".join(lines), [os.path.abspath(os.path.join(out, name)) for name in FILES])
 
 
 def uname() -> str:
-    import platform
+    """The machine, as the summary names it."""
     return f"{platform.machine()}, {os.cpu_count()} cores"
 
 
-def main(argv=None) -> int:
-    from .cli import main as cli_main
-    return cli_main(["demo", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    sys.exit(main())

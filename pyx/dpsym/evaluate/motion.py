@@ -3,8 +3,8 @@ signature error, its noise-aware and differencing options, each with and
 without the bearing tracker, and the intensity peers a user would pick
 instead (OpenCV MOG2 and frame differencing), on the same panoramas.
 
-    from dpsym import evaluate, simulate
-    table = evaluate.run(["walk", "lamp"], progress=False)
+    from dpsym import evaluate
+    table = evaluate.run(["walk", "lamp"])          # or progress=callback(frames done)
     print(evaluate.markdown(table))
 
 Every method sees the panoramas of one front end (the scenario camera's, or
@@ -27,8 +27,8 @@ Metrics (``METRICS``), over the scored frames:
 - ``err_median`` / ``err_p90``: degrees from the top ROI (or track) to person 0;
 - ``ms``: time per frame of the method (the front end, shared, excluded).
 
-"Overlap" is :func:`dpsym.track.roi_overlaps`: the ROI's columns touch the
-person's angular extent. When a method fires: the symmetry methods when the
+"Overlap" is :func:`dpsym.track.bearing_overlaps`: the ROI's columns touch
+the person's angular extent. When a method fires: the symmetry methods when the
 score's peak exceeds 1.5 times the largest peak of the same error among the
 reference frames (see ``_Symmetry``), the intensity methods when the peak
 column has at least 10 % of its rows foreground (MOG2), or changed by more
@@ -39,6 +39,8 @@ the tracker.
 
 from __future__ import annotations
 
+import os
+import platform
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
@@ -46,34 +48,20 @@ from typing import Callable, Optional, Sequence
 import cv2
 import numpy as np
 
-from . import (MotionDetector, MotionParams, OmniFrontEnd, PipelineParams, PreprocessParams, SignaturePipeline,
-               smooth_error)
-from . import track as track_mod
+from .. import (BearingTracker, MotionDetector, MotionParams, OmniFrontEnd, PipelineParams, PreprocessParams,
+                SignaturePipeline, smooth_error)
+from .. import simulate
+from .. import track as track_mod
+from ..angles import angle_difference
+from ..intensity import LABELS as INTENSITY_LABELS, FrameScore, IntensityColumns
 
-__all__ = ["METHODS", "METRICS", "FrameScore", "Tally", "Result", "run", "run_sequence", "markdown", "heatmap", "heatmaps", "report",
-           "default_scenarios"]
+__all__ = ["METHODS", "METRICS", "FIRE_FACTOR", "FrameScore", "Tally", "Result", "run", "run_sequence", "markdown",
+           "heatmap", "heatmaps", "report", "default_scenarios", "total_frames"]
 
 METRICS = ["person0", "anyone", "among_k", "tracked", "false_alarm", "err_median", "err_p90", "ms"]
 
 
-@dataclass
-class FrameScore:
-    """One frame of one method: the score, its peaks and whether it fires.
-    ``bearings`` overrides the ROIs' bearings (the tracker's tracks)."""
-    score: np.ndarray
-    rois: list
-    fires: bool
-    bearings: Optional[list] = None
-
-
 # ------------------------------------------------------------------ methods
-
-def _peaks(score: np.ndarray, width: int, k: int, separation: int) -> list:
-    """The k strongest circular peaks as MotionROIs (dpsym.motion_rois when the
-    library has it; the single argmax otherwise)."""
-    from . import motion_rois  # type: ignore[attr-defined]
-    return list(motion_rois(score, width, k, separation))
-
 
 class _Symmetry:
     """A MotionDetector with the given options. It fires when the score's peak
@@ -131,58 +119,12 @@ class _Symmetry:
 FIRE_FACTOR = 1.5
 
 
-class _Columns:
-    """Intensity peers: a foreground or difference image per frame, its column
-    sums smoothed like dpsym's error; fires when the peak column has at least
-    ``fire_fraction`` of its rows foreground."""
-
-    def __init__(self, W: int, reference: int, kind: str, roi_width: int, smoothing: int, k: int,
-                 separation: int, fire_fraction: float = 0.1):
-        self.kind, self.reference, self.n = kind, reference, 0
-        self.roi_width, self.smoothing, self.k, self.separation = roi_width, smoothing, k, separation
-        self.fire_fraction = fire_fraction
-        self.prev: Optional[np.ndarray] = None
-        self.mog = cv2.createBackgroundSubtractorMOG2(history=500, varThreshold=16, detectShadows=False) \
-            if kind == "mog2" else None
-
-    def _image(self, pano: np.ndarray, plain: np.ndarray) -> tuple:
-        """(the per-pixel motion value, the pixels that count as foreground)."""
-        if self.kind == "mog2":
-            assert self.mog is not None
-            fg = self.mog.apply(pano) > 0
-            return fg.astype(np.float64), fg
-        if self.kind == "diff":
-            cur = pano.astype(np.float64)
-            thr = 20.0
-        else:  # illumination-normalised: log of the median-filtered image minus its blur
-            lg = np.log(cv2.medianBlur(plain, 5).astype(np.float64) + 4.0)
-            cur = lg - cv2.GaussianBlur(lg, (0, 0), 6.0)
-            thr = 0.15
-        prev, self.prev = self.prev, cur
-        if prev is None:
-            return np.zeros_like(cur), np.zeros(cur.shape, bool)
-        d = np.abs(cur - prev)
-        return d, d > thr
-
-    def apply(self, pano: np.ndarray, plain: np.ndarray) -> Optional[FrameScore]:
-        value, fg = self._image(pano, plain)
-        self.n += 1
-        if self.n <= self.reference:
-            return None
-        score = smooth_error(value.sum(axis=0), self.smoothing)
-        rois = _peaks(score, self.roi_width, self.k, self.separation)
-        count = smooth_error(fg.sum(axis=0).astype(np.float64), self.smoothing)
-        fires = bool(count.max() >= self.fire_fraction * fg.shape[0])
-        return FrameScore(score, rois, fires)
-
-
 class _Tracked:
     """A method's k ROIs fed to the bearing tracker as measurements (only on
     frames where the method fires); the ROI reported is the confirmed track of
     the highest score, and it fires when a confirmed track exists."""
 
     def __init__(self, dt: float):
-        from . import BearingTracker
         self.dt = dt
         self.tracker = BearingTracker()
 
@@ -215,12 +157,10 @@ def _methods(roi_width: int, smoothing: int, k: int, separation: int) -> dict:
                lambda W, n: _Symmetry(W, n, smoothing=smoothing, error="signature_difference", **sym)),
         Method("symmetry_difference", "symmetry: dense S frame-to-frame difference",
                lambda W, n: _Symmetry(W, n, smoothing=smoothing, error="symmetry_difference", **sym)),
-        Method("mog2", "intensity: OpenCV MOG2 foreground column sums",
-               lambda W, n: _Columns(W, n, "mog2", **cols)),
-        Method("framediff", "intensity: frame differencing of the equalised panoramas",
-               lambda W, n: _Columns(W, n, "diff", **cols)),
-        Method("framediff_lognorm", "intensity: frame differencing, illumination-normalised (log - blur)",
-               lambda W, n: _Columns(W, n, "lognorm", **cols)),
+        Method("mog2", INTENSITY_LABELS["mog2"], lambda W, n: IntensityColumns("mog2", n, **cols)),
+        Method("framediff", INTENSITY_LABELS["framediff"], lambda W, n: IntensityColumns("diff", n, **cols)),
+        Method("framediff_lognorm", INTENSITY_LABELS["framediff_lognorm"],
+               lambda W, n: IntensityColumns("lognorm", n, **cols)),
     ]
     out = {m.name: m for m in base}
     for m in base:
@@ -242,14 +182,6 @@ class Result:
     frames: int = 0
 
 
-def _wrap(d: float) -> float:
-    return (d + 180.0) % 360.0 - 180.0
-
-
-def _overlaps_bearing(bearing: float, roi_width: int, W: int, b: float, w: float) -> bool:
-    return abs(_wrap(bearing - b)) <= roi_width * 180.0 / W + w / 2
-
-
 class Tally:
     """The metrics of one method over a run, fed one frame at a time."""
 
@@ -265,7 +197,7 @@ class Tally:
         self.c[key][1] += 1
 
     def _hit(self, bearings: Sequence[float], b: float, w: float) -> bool:
-        return any(_overlaps_bearing(x, self.roi_width, self.W, b, w) for x in bearings)
+        return any(track_mod.bearing_overlaps(x, self.roi_width, self.W, b, w) for x in bearings)
 
     def observe(self, fs: FrameScore, truth: dict, seconds: float = 0.0) -> None:
         """One scored frame against its truth row."""
@@ -282,7 +214,7 @@ class Tally:
             self._add("person0", self._hit(tops, p0[1], p0[2]))
             self._add("among_k", self._hit(alls, p0[1], p0[2]))
             if tops:
-                self.errs.append(abs(_wrap(tops[0] - p0[1])))
+                self.errs.append(angle_difference(tops[0], p0[1]))
         if people:
             on_someone = any(self._hit(tops, b, w) for _, b, w in people)
             self._add("anyone", on_someone)
@@ -342,35 +274,32 @@ def run_sequence(frames, truth: Sequence[dict], front_end: OmniFrontEnd, methods
 
 def default_scenarios() -> list:
     """The simulator's scenarios (aliases left out)."""
-    from . import simulate
     return [s for s in simulate.SCENARIOS if s != "constant"]
 
 
 def run(scenarios: Optional[Sequence[str]] = None, methods: Optional[Sequence[str]] = None, *,
-        frames: Optional[int] = None, seed: int = 0, progress: bool = True, **options) -> list:
-    """Every method on every simulated scenario: a list of :class:`Result`."""
-    from . import simulate
+        frames: Optional[int] = None, seed: int = 0, progress: Optional[Callable[[], None]] = None,
+        **options) -> list:
+    """Every method on every simulated scenario: a list of :class:`Result`;
+    ``progress()`` is called after every frame (``False`` is None)."""
     scenarios = list(scenarios or default_scenarios())
     methods = list(methods or METHODS)
     bad = [s for s in scenarios if s not in simulate.SCENARIOS]
     if bad:
         raise ValueError(f"unknown scenario(s) {', '.join(bad)}; one of {', '.join(simulate.SCENARIOS)}")
     sims = [simulate.scenario(s, seed=seed, frames=frames) for s in scenarios]
-    bar = None
-    if progress:
-        from tqdm import tqdm  # type: ignore[import-untyped]
-        bar = tqdm(total=sum(len(s) for s in sims), desc="evaluate", unit="frame")
     out = []
-    try:
-        for name, sim in zip(scenarios, sims):
-            fe = sim.camera.front_end()
-            res = run_sequence((f.image for f in sim), sim.truth_rows(), fe, methods, fps=sim.fps,
-                               progress=(bar.update if bar is not None else None), **options)
-            out += [Result(name, m, metrics, n) for m, (metrics, n) in res.items()]
-    finally:
-        if bar is not None:
-            bar.close()
+    for name, sim in zip(scenarios, sims):
+        fe = sim.camera.front_end()
+        res = run_sequence((f.image for f in sim), sim.truth_rows(), fe, methods, fps=sim.fps,
+                           progress=progress or None, **options)
+        out += [Result(name, m, metrics, n) for m, (metrics, n) in res.items()]
     return out
+
+
+def total_frames(scenarios: Sequence[str], frames: Optional[int] = None, seed: int = 0) -> int:
+    """How many frames :func:`run` renders for these scenarios (for a progress bar)."""
+    return sum(len(simulate.scenario(s, seed=seed, frames=frames)) for s in scenarios)
 
 
 # ------------------------------------------------------------------ reports
@@ -461,8 +390,6 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
     ``heldout``: (seed, results) of the same run on scenes rendered from
     another seed, reported in a section of its own; ``load``: the machine's
     load average during the run, to read the ms column by."""
-    import os
-    import platform
     seen = list(dict.fromkeys(r.method for r in results))
     lines = ["# Motion evaluation", "",
              f"Generated by `dpsym evaluate` on {what}: {platform.machine()}, {os.cpu_count()} cores, "
@@ -483,7 +410,7 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
               "10 % of a column is foreground; frame differencing when 10 % of a column changed by more than 20 "
               "grey levels (0.15 in log units normalised); a tracker variant when it has a confirmed track. "
               "Scenarios `real_*` composite the people and lighting into the real catadioptric sample still; the "
-              "others are rendered rooms (docs/simulator.md). The definitions are in `dpsym/evaluate.py`.",
+              "others are rendered rooms (docs/simulator.md). The definitions are in `dpsym/evaluate/motion.py`.",
               "", markdown(results), "",
               "Lighting changes frame by frame (signature correlation and ROI per matching cost, pre-processing "
               "and signature kind): [ILLUMINATION.md](ILLUMINATION.md), `dpsym evaluate --illumination`.", ""]

@@ -1,5 +1,8 @@
 """The illumination benchmark (``dpsym evaluate --illumination``, issue 12).
 
+    from dpsym.evaluate import illumination
+    text = illumination.main(frames=3, quick=True)     # the Markdown report (docs/ILLUMINATION.md)
+
 Every frame of three sources, as a grey panorama (the real catadioptric video
 unwarped with ``PolarUnwrap``, the packaged real still with the simulator's
 walker composited in, and a rendered room), is changed by each lighting
@@ -24,6 +27,9 @@ from typing import Any, Callable, Optional, Sequence, cast
 
 import cv2
 import numpy as np
+
+import dpsym
+from .. import simulate
 
 # the shared data folder beside a worktree, relative to the working directory (`make` runs in the worktree)
 DEFAULT_VIDEO = os.path.join("..", "shared", "data", "bloggie-catadioptric", "input.mp4")
@@ -174,14 +180,12 @@ class Config:
 
 def available_costs() -> list:
     """The matching costs this build of dpsym has (SymmetryParams.cost)."""
-    import dpsym
     if not hasattr(dpsym.SymmetryParams(), "cost"):
         return ["absolute"]
     return [c for c in THRESHOLDS if _cost_ok(c)]
 
 
 def _cost_ok(cost: str) -> bool:
-    import dpsym
     try:
         make: Any = dpsym.SymmetryParams  # the field exists from the costs of issue 12 on
         make(cost=cost)
@@ -191,7 +195,6 @@ def _cost_ok(cost: str) -> bool:
 
 
 def make_config(cost: str, pre: str, threshold: str, kind: str) -> Config:
-    import dpsym
     t = dict(THRESHOLDS[cost])[threshold]
     kd = dict(KINDS)[kind]
     p = dpsym.PipelineParams()
@@ -234,7 +237,6 @@ def configurations(costs: Optional[Sequence[str]] = None, quick: bool = False) -
 
 def preprocess_panorama(pano: np.ndarray, pp) -> np.ndarray:
     """The configuration's pre-processing of a grey panorama (the whole image is the region)."""
-    import dpsym
     h, w = pano.shape[:2]
     region = dpsym.MirrorRegion(((w - 1) / 2, (h - 1) / 2), 0.0, float(np.hypot(w, h)))
     return dpsym.preprocess(pano, region, pp)
@@ -244,7 +246,6 @@ def preprocess_panorama(pano: np.ndarray, pp) -> np.ndarray:
 
 
 def _unwrap_front_end(image_size, annulus):
-    import dpsym
     cx, cy, r0, r1 = annulus
     return dpsym.OmniFrontEnd(dpsym.PolarUnwrap((cx, cy), r0, r1), image_size,
                               panorama=dpsym.PanoramaParams(width=PANO_W, height=PANO_H),
@@ -281,8 +282,6 @@ def simulated_panoramas(scenario: str, n: int, seed: int = 0) -> list:
     """The simulator's ``scenario`` in ``n`` frames (its person enters after
     the first ones), unwarped by its camera's front end without median or
     equalisation."""
-    import dpsym
-    from . import simulate
     sim = simulate.scenario(scenario, seed=seed, frames=n)
     fe = sim.camera.front_end(width=PANO_W, height=PANO_H,
                               preprocess=dpsym.PreprocessParams(median=False, equalize=False))
@@ -330,7 +329,6 @@ PEER = "peer: grey column means after equalisation"
 
 
 def _roi(ref: np.ndarray, s: np.ndarray):
-    import dpsym
     e = dpsym.signature_error(ref, s)
     if not np.any(e > 0):
         return None
@@ -339,7 +337,6 @@ def _roi(ref: np.ndarray, s: np.ndarray):
 
 def _signer(cfg: Optional[Config]) -> Callable[[np.ndarray], np.ndarray]:
     """panorama -> signature of a configuration (None: the peer)."""
-    import dpsym
     if cfg is None:
         return grey_column_means
     pipe = dpsym.SignaturePipeline(cfg.params)
@@ -350,7 +347,6 @@ def _signer(cfg: Optional[Config]) -> Callable[[np.ndarray], np.ndarray]:
 def run(sources: dict, configs: Sequence[Config], perturbations: Optional[Sequence[str]] = None,
         progress: Optional[Callable[[int], None]] = None, notes: Optional[list] = None) -> Outcome:
     """Every configuration (and the peer) on every frame of every source under every change."""
-    import dpsym
     perts = list(perturbations or PERTURBATIONS)
     cells: dict = {}
     for sname, (_, panos) in sources.items():
@@ -401,7 +397,6 @@ def time_configs(configs: Sequence[Config], panos: Sequence[np.ndarray], rounds:
     SignaturePipeline.signature): the configurations take turns, one pass over
     ``panos`` each per round, and the median over the rounds is kept, so that
     a load change on a shared machine hits every configuration alike."""
-    import dpsym
     if not len(panos):
         return {c.name: float("nan") for c in configs}
     pipes = [dpsym.SignaturePipeline(c.params) for c in configs]

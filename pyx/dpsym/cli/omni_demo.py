@@ -1,4 +1,4 @@
-"""``python -m dpsym.omni_demo``: raw catadioptric image -> panorama -> signature.
+"""``python -m dpsym.cli.omni_demo``: raw catadioptric image -> panorama -> signature.
 
 Reads the catadioptric sample picture that ships with the package (OpenCV's
 ccalib sample, Apache-2.0, see ``data/NOTICE``; a real 640x480 image of a
@@ -26,24 +26,11 @@ import time
 import cv2
 import numpy as np
 
-from . import OmniFrontEnd, PanoramaParams, PolarUnwrap, SignaturePipeline, estimate_mirror_region
-from .demo import sample_path
+from .. import SignaturePipeline, estimate_mirror_region
+from ..data import sample_path
+from ..frontend import polar_front_end
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 9]
-
-
-def polar_front_end(image, inner=0.2, width=720):
-    """The demo's front end for an uncalibrated image: rim estimate, then a
-    polar unwrap of the largest annulus on the image (rows = 1 pixel of radius)."""
-    h, w = image.shape[:2]
-    rim = estimate_mirror_region(image)
-    cx, cy = rim.centre
-    outer = min(0.97 * rim.outer_radius, cx, cy, w - 1 - cx, h - 1 - cy)
-    inner_r = inner * rim.outer_radius
-    model = PolarUnwrap((cx, cy), inner_r, outer)
-    height = int(round(outer - inner_r))
-    fe = OmniFrontEnd(model, (w, h), panorama=PanoramaParams(width=width, height=height))
-    return rim, fe
 
 
 def _bearing_ticks(img, remapper, radius_scale=1.0):
@@ -86,7 +73,7 @@ def _signature_plot(signature, height=140):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m dpsym.omni_demo", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m dpsym.cli.omni_demo", description=__doc__.splitlines()[0])
     ap.add_argument("--input", default=sample_path(), help="raw catadioptric image (default: embedded sample)")
     ap.add_argument("--output", default="dpsym-omni-demo", help="output folder")
     ap.add_argument("--inner", type=float, default=0.2,
@@ -97,7 +84,8 @@ def main(argv=None):
     raw = cv2.imread(args.input, cv2.IMREAD_COLOR)
     if raw is None:
         ap.error(f"cannot read image {args.input}")
-    rim, fe = polar_front_end(raw, args.inner, args.width)
+    rim = estimate_mirror_region(raw)
+    fe = polar_front_end(raw, args.inner, args.width)
     pipeline = SignaturePipeline(front_end=fe)
     t0 = time.perf_counter()
     res = pipeline.compute(raw)

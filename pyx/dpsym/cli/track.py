@@ -1,0 +1,134 @@
+"""``dpsym track IN``: where something moved, the motion ROI of every frame.
+
+    dpsym track my_video.mp4                     # raw catadioptric frames: the ROI bearing of every frame
+    dpsym track panoramas/ --panorama --truth truth.csv --baseline   # hit rates, beside OpenCV MOG2
+
+Writes OUT/track.csv (one row per frame, :mod:`dpsym.track`'s columns),
+OUT/track.mp4 (the paper's Fig. 10) and OUT/summary.md, and prints the
+summary. The job is :func:`dpsym.track.run_track`; this module reads the
+flags into its arguments and reports.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from typing import Any
+
+from .. import BearingTracker, MotionDetector
+from .. import track as track_mod
+from ..frames import StreamError, open_frames
+from ..intensity import IntensityDetector
+from ..truth import read_truth
+from .errors import Invocation, UsageError, one_line
+from .options import common, front_end_options, front_end_spec, need_file, need_folder, params_options, \
+    pipeline_params, stem, tracker_params
+
+NAME = "track"
+SUMMARY = "where something moved: the motion ROI of every frame"
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(NAME, help=SUMMARY,
+                       description="Compare each frame's symmetry signature with a reference (the first N "
+                                   "frames, or --reference-clip) and report the column of the largest error as "
+                                   "a bearing. Writes OUT/track.csv (one row per frame), OUT/track.mp4 (the "
+                                   "paper's Fig. 10: error bars in red, the ROI in green, its bearing) and "
+                                   "OUT/summary.md, and prints the summary.")
+    p.add_argument("input", metavar="IN", help="video, image folder or camera index")
+    p.add_argument("-o", "--output", metavar="OUT", help="output folder (default: IN's name + .track)")
+    p.add_argument("--csv", help="the CSV path (default OUT/track.csv; - for stdout)")
+    p.add_argument("--video", help="the annotated video path (default OUT/track.mp4)")
+    p.add_argument("--no-video", action="store_true", help="no annotated video")
+    p.add_argument("--reference-clip", metavar="CLIP", help="a separate clip of the empty scene as the reference")
+    p.add_argument("--truth", metavar="CSV", help="a ground truth (dpsym.simulate's CSV): adds hit columns and "
+                                                  "hit rates")
+    p.add_argument("--baseline", action="store_true", help="also run OpenCV MOG2 on the same panoramas")
+    p.add_argument("--method", choices=["symmetry", "mog2", "framediff", "framediff_lognorm"], default="symmetry",
+                   help="symmetry: the symmetry signature error (the default); or an intensity method for "
+                        "comparison, labelled as such: OpenCV MOG2, frame differencing of the equalised panoramas, "
+                        "or frame differencing of illumination-normalised ones (log minus its blur), which beat "
+                        "symmetry in docs/EVALUATION.md")
+    p.add_argument("--tracker", action="store_true",
+                   help="follow the ROIs with the bearing tracker (Kalman, several targets; docs/tracking.md): "
+                        "track columns in the CSV, tracks drawn in the video")
+    p.add_argument("--tracker-params", metavar="FILE", help="TrackerParams file (implies --tracker)")
+    p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's)")
+    p.add_argument("--color", action="store_true", help="--panorama: keep colour panoramas (default: grey)")
+    params_options(p, motion=True)
+    front_end_options(p, default_polar=True, panorama_flag=True)
+    common(p)
+    p.set_defaults(func=run)
+
+
+def run(a, inv: Invocation) -> int:
+    fes = front_end_spec(a, default_polar=True)
+    pp, mp = pipeline_params(a)
+    truth = None
+    if a.truth:
+        need_file(a.truth, "--truth")
+        try:
+            truth = read_truth(a.truth)
+        except (ValueError, KeyError) as e:
+            raise UsageError(f"--truth {a.truth}: {e}")
+    if a.reference_clip:
+        if not os.path.exists(a.reference_clip):
+            raise UsageError(f"--reference-clip {a.reference_clip}: no such file or folder")
+        if a.reference is None and not a.params:
+            mp.reference_frames = 0  # the clip is the reference
+    out = a.output or f"{stem(a.input)}.track"
+    os.makedirs(out, exist_ok=True)
+    csv_path = a.csv or os.path.join(out, "track.csv")
+    video_path = None if a.no_video else (a.video or os.path.join(out, "track.mp4"))
+    for p, flag in ((csv_path, "--csv"), (video_path, "--video")):
+        if p:
+            need_folder(p, flag)
+    tp = tracker_params(a, mp)
+    src = open_frames(a.input, grey=fes.kind is None and not a.color, fps=a.fps, limit=a.limit)
+    if src.fps:
+        mp.frame_rate = src.fps  # the tracker's time step
+    if a.write_params:
+        need_folder(a.write_params, "--write-params")
+        pp.save(a.write_params, motion=mp, tracker=tp)
+    tracker = BearingTracker(tp) if mp.tracker else None
+    det: Any = MotionDetector(pp, mp, tp)
+    if a.method != "symmetry":
+        if a.reference_clip:
+            raise UsageError("--reference-clip goes with the symmetry method")
+        det = IntensityDetector(a.method, mp, fes)
+    bar: list = []
+
+    def progress(k: int) -> None:  # the job calls progress(0) once its outputs are open
+        if not bar:
+            bar.append(inv.progress(src.count, "track", a.quiet))
+        bar[0].update(k)
+
+    def close_bar() -> None:
+        if bar:
+            bar[0].close()
+
+    t0 = time.perf_counter()
+    try:
+        res = track_mod.run_track(src, det, fes.build, csv_path=csv_path, video_path=video_path, truth=truth,
+                                  baseline=a.baseline, reference_clip=a.reference_clip, progress=progress,
+                                  tracker=tracker, dt=1.0 / mp.frame_rate)
+    except StreamError as e:
+        close_bar()
+        if (video_path and str(e).startswith(f"{video_path}: ")) or getattr(e, "__notes__", None):
+            kept = f"{csv_path} keeps its rows"  # the video's message, or its note, says what the video keeps
+        else:
+            kept = f"the {csv_path} and video keep the frames before it"
+        print(f"dpsym track: {one_line(e, kept)}", file=sys.stderr)
+        return 1
+    except BaseException:
+        close_bar()
+        raise
+    close_bar()
+    wall = time.perf_counter() - t0
+    text = track_mod.summary_text(a.input, res, wall, csv_path, video_path)
+    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as f:
+        f.write(text + "\n")
+    if not a.quiet:
+        print(text)
+    return 0

@@ -1,0 +1,259 @@
+"""The localisation evaluation (``dpsym map evaluate``, docs/LOCALISATION.md):
+every place descriptor on a simulated route, under every revisit condition,
+and query times against large maps.
+
+    from dpsym.evaluate import localisation
+    res = localisation.evaluate(places=8, conditions=["same", "dimmed"], jobs=1)
+    timing = localisation.time_queries(sizes=(100,))
+    print(localisation.report(res, timing, elapsed=0.0, machine="here"))
+
+:func:`evaluate` renders a route of :mod:`dpsym.simulate.routes`, builds a
+map of every configuration of :data:`EVAL_DESCRIPTORS` from the mapping run
+(heading 0, constant light) and locates every revisit (one lighting
+condition each, a random heading): recall@1 and @5 (the true place among
+the best k) and the heading error over the recall@1 hits, per condition and
+descriptor. Places render in ``jobs`` worker processes; ``progress(1)``
+follows each place. :func:`time_queries` times ``locate`` against maps of
+synthetic descriptors; :func:`report` writes the Markdown with the targets.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+from .. import LocalisationParams, PlaceMap, SignaturePipeline
+from ..angles import angle_difference
+from ..localisation import describe_panorama
+from ..routes import CONDITIONS, Route
+
+__all__ = ["EVAL_DESCRIPTORS", "evaluate", "time_queries", "report"]
+
+# (name, parameters): the descriptors run side by side
+EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
+    ("axes (paper)", dict(descriptor="axes", bands=1)),
+    ("axes, 4 bands", dict(descriptor="axes", bands=4)),
+    ("symmetry S", dict(descriptor="symmetry", bands=1)),
+    ("symmetry S, 4 bands", dict(descriptor="symmetry", bands=4)),
+    ("column means", dict(descriptor="column_means", bands=1)),
+    ("column means, 4 bands", dict(descriptor="column_means", bands=4)),
+    ("Fourier", dict(descriptor="fourier", bands=1)),
+    ("Fourier, 4 bands", dict(descriptor="fourier", bands=4)),
+]
+
+
+def _eval_place(args) -> list:
+    """A worker's share of the evaluation: place `index`'s descriptors
+    (every configuration) in every run, with the visits' truth."""
+    route, index, runs, width = args
+    fe = route.front_end(width)
+    pipe = SignaturePipeline()
+    params = [LocalisationParams(**kw) for _, kw in EVAL_DESCRIPTORS]
+    out = []
+    for v, frame in route.place_visits(index, runs):
+        out.append((v.condition, v.heading, describe_panorama(pipe, fe(frame), params)))
+    return out
+
+
+def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]] = None, jobs: int = 2,
+             width: int = 720, progress: Optional[Callable[[int], None]] = None) -> dict:
+    """The route experiment: a map of ``places`` places, every revisit
+    condition located against it with every descriptor of
+    :data:`EVAL_DESCRIPTORS`. Returns the metrics per condition and descriptor."""
+    conds = list(conditions) if conditions is not None else list(CONDITIONS)
+    route = Route.generate(places=places, seed=seed)
+    runs = [("map", 0)] + [(c, seed + 1 + k) for k, c in enumerate(conds)]
+    tasks = [(route, i, runs, width) for i in range(len(route.places))]
+    t0 = time.perf_counter()
+    if jobs > 1:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            per_place = []
+            for r in pool.map(_eval_place, tasks):
+                per_place.append(r)
+                if progress:
+                    progress(1)
+    else:
+        per_place = []
+        for t in tasks:
+            per_place.append(_eval_place(t))
+            if progress:
+                progress(1)
+    render_s = time.perf_counter() - t0
+    results: dict = {"places": len(route.places), "areas": len({p.area for p in route.places}), "seed": seed,
+                     "conditions": conds, "render_s": render_s, "width": width, "metrics": {}}
+    for j, (name, kw) in enumerate(EVAL_DESCRIPTORS):
+        m = PlaceMap(LocalisationParams(**kw))
+        for i, visits in enumerate(per_place):
+            m.add(visits[0][2][j], route.places[i].label, (route.places[i].x, route.places[i].y, 0.0))
+        for c_i, c in enumerate(conds):
+            hits1 = hits5 = 0
+            herr, ms = [], []
+            for i, visits in enumerate(per_place):
+                _, heading, descs = visits[1 + c_i]
+                t1 = time.perf_counter()
+                got = m.locate(descs[j], 5)
+                ms.append((time.perf_counter() - t1) * 1e3)
+                hits1 += got[0].index == i
+                hits5 += any(g.index == i for g in got)
+                if got[0].index == i:
+                    herr.append(angle_difference(got[0].heading, heading))
+            n = len(per_place)
+            results["metrics"][(c, name)] = {
+                "recall1": hits1 / n, "recall5": hits5 / n,
+                "heading_median": float(np.median(herr)) if herr else float("nan"),
+                "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
+                "ms": float(np.median(ms))}
+    return results
+
+
+def _synthetic(rng, n: int, bands: int, W: int) -> np.ndarray:
+    """n synthetic descriptors like the route's axes signatures: 20 to 60
+    spikes of random height per band, each 1 to 3 columns wide, over a small
+    smooth background."""
+    x = np.arange(W)
+    out = np.empty((n, bands, W))
+    for i in range(n):
+        for b in range(bands):
+            d = np.zeros(W)
+            k = int(rng.integers(20, 61))
+            np.add.at(d, rng.integers(0, W, k), rng.uniform(10, 300, k))
+            d = d + np.roll(d, 1) * rng.uniform(0, 1) + np.roll(d, -1) * rng.uniform(0, 1)
+            out[i, b] = d + 20 * (1 + np.cos(2 * np.pi * x / W + rng.uniform(0, 2 * np.pi)))
+    return out
+
+
+def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries: int = 50,
+                 seed: int = 0) -> dict:
+    """ms per query (median of ``queries`` locate(k=5) calls) against maps of
+    synthetic descriptors of every configuration; and whether the coarse
+    ranking found the rolled place."""
+    rng = np.random.default_rng(seed)
+    out: dict = {}
+    pool = {b: _synthetic(rng, max(sizes), b, width) for b in (1, 4)}
+    for name, kw in EVAL_DESCRIPTORS:
+        p = LocalisationParams(**kw)
+        for n in sizes:
+            m = PlaceMap(p)
+            for d in pool[p.bands][:n]:
+                m.add(d, "s")
+            ms, found = [], 0
+            for q in range(queries):
+                i = int(rng.integers(n))
+                d = np.roll(pool[p.bands][i], int(rng.integers(width)), axis=1)
+                d = d + rng.normal(0, 5.0, d.shape)
+                t0 = time.perf_counter()
+                got = m.locate(d, 5)
+                ms.append((time.perf_counter() - t0) * 1e3)
+                found += got[0].index == i
+            out[(name, n)] = {"ms": float(np.median(ms)), "p90": float(np.percentile(ms, 90)),
+                              "found": found / queries}
+    return out
+
+
+def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
+    """docs/LOCALISATION.md: the tables and what they say."""
+    conds = results["conditions"]
+    names = [n for n, _ in EVAL_DESCRIPTORS]
+    W = results["width"]
+    M = results["metrics"]
+    L = ["# Localisation evaluation", "",
+         f"Written by `make evaluate-localisation` (`dpsym map evaluate`) in {elapsed:.0f} s on {machine}. "
+         f"A simulated route (`dpsym.simulate.routes`, seed {results['seed']}) of {results['places']} places about 1 m "
+         f"apart through {results['areas']} rooms and corridors; the map is the mapping run (heading 0, constant "
+         f"light); each revisit sees every place once more under one lighting condition and at a heading drawn "
+         f"uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per column) from the "
+         f"simulator's calibrated front end; default pipeline parameters. Recall@k: the true place among the "
+         f"k best (a neighbouring place 1 m away counts as a miss); heading error: |estimated - true| of the "
+         f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions.", ""]
+    for title, key, fmt in (("Recall@1", "recall1", "{:.0%}"), ("Recall@5", "recall5", "{:.0%}"),
+                            ("Median heading error (degrees)", "heading_median", "{:.2f}"),
+                            ("90th-percentile heading error (degrees)", "heading_p90", "{:.2f}")):
+        L += [f"## {title}", "", "| condition | " + " | ".join(names) + " |",
+              "|---|" + "---:|" * len(names)]
+        for c in conds:
+            cells = []
+            vals = [M[(c, n)][key] for n in names]
+            for v in vals:
+                cells.append("n/a" if v != v else fmt.format(v))
+            L.append(f"| {c} | " + " | ".join(cells) + " |")
+        L.append("")
+    L += ["## Query time", "",
+          f"ms per query (`locate`, k = 5; median over the route's queries, and of 50 queries against maps of "
+          f"synthetic descriptors of width {W}: 20 to 60 spikes per band like the axes signatures, the query a "
+          f"rolled copy with noise). "
+          f"Correlation descriptors: the spectral bound ranks every place, the best `candidates` = 64 get the "
+          f"full circular correlation. 'found': the rolled place ranked first.", "",
+          "| descriptor | route map (" + str(results["places"]) + " places) | " +
+          " | ".join(f"{n} places (found)" for n in sorted({k[1] for k in timing})) + " |",
+          "|---|---:|" + "---:|" * len({k[1] for k in timing})]
+    for n in names:
+        route_ms = float(np.median([M[(c, n)]["ms"] for c in conds]))
+        cells = [f"{timing[(n, s)]['ms']:.2f} ({timing[(n, s)]['found']:.0%})" for s in sorted({k[1] for k in timing})]
+        L.append(f"| {n} | {route_ms:.2f} | " + " | ".join(cells) + " |")
+    L += ["", f"Rendering and describing the route ({results['places']} places x {len(conds) + 1} runs): "
+          f"{results['render_s']:.0f} s.", ""]
+    L += _targets(results, timing)
+    return "\n".join(L)
+
+
+def _targets(results: dict, timing: dict) -> list[str]:
+    """The issue's targets, checked against these numbers (the text follows them)."""
+    M, conds, W = results["metrics"], results["conditions"], results["width"]
+    column = 360.0 / W
+    lighting = [c for c in conds if c not in ("same", "people")]
+    sym = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] in ("axes", "symmetry")]
+    means = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "column_means"}
+    fourier = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "fourier"}
+    bands = {n: kw["bands"] for n, kw in EVAL_DESCRIPTORS}
+    r1 = lambda c, n: M[(c, n)]["recall1"]
+    pct = lambda v: f"{v:.0%}"
+    L = ["## Targets", ""]
+    if lighting:
+        # the strongest changes: those where column means of one band do worst
+        strongest = sorted(lighting, key=lambda c: r1(c, means[1]))[:2]
+        L.append(f"- Recall@1 >= 95 % under every lighting change ({', '.join(lighting)}):")
+        for n in sym:
+            worst = min(lighting, key=lambda c: r1(c, n))
+            ok = r1(worst, n) >= 0.95
+            L.append(f"  {n}: {'met' if ok else 'not met'} (lowest {pct(r1(worst, n))}, {worst}).")
+        L.append(f"- At least 20 points above grey-level column means of the same bands under the strongest "
+                 f"changes ({', '.join(strongest)}, where column means do worst):")
+        for n in sym:
+            gaps = [r1(c, n) - r1(c, means[bands[n]]) for c in strongest]
+            L.append(f"  {n}: {'met' if min(gaps) >= 0.2 else 'not met'} ("
+                     + ", ".join(f"{c} {pct(r1(c, n))} vs {pct(r1(c, means[bands[n]]))}" for c in strongest) + ").")
+    hm = lambda n: [M[(c, n)]["heading_median"] for c in conds if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
+    worst_h = {n: max(hm(n), default=float("nan")) for n in sym}
+    L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition: "
+             + "; ".join(f"{n} {'met' if v <= column else 'not met'} (largest {v:.2f})" if v == v
+                         else f"{n} not met (no place found)" for n, v in worst_h.items())
+             + ".")
+    big = max(k[1] for k in timing)
+    slow = max(timing[(n, big)]["ms"] for n, _ in EVAL_DESCRIPTORS)
+    L.append(f"- A query against {big} places in under 10 ms: {'met' if slow < 10 else 'not met'} for every "
+             f"descriptor (the slowest median {slow:.2f} ms).")
+    L += ["", "Where the Fourier signature wins or ties (recall@1 at least that of every symmetry descriptor of the "
+          "same bands):"]
+    wins = []
+    for b, fn in fourier.items():
+        same = [n for n in sym if bands[n] == b]
+        for c in conds:
+            if all(r1(c, fn) >= r1(c, n) for n in same):
+                wins.append(f"{fn} under {c} ({pct(r1(c, fn))} vs " + ", ".join(f"{n} {pct(r1(c, n))}" for n in same)
+                            + ")")
+    L += [f"- {w}" for w in wins] or ["- nowhere"]
+    fh = [v for n in fourier.values() for v in hm(n)]
+    sh = [v for n in sym for v in hm(n)]
+    if fh and sh:
+        L += ["", f"It is cheaper to query (no correlation: K magnitudes per band). Its heading, from the phase of the "
+              f"first harmonic, has a median error of {min(fh):.2f} to {max(fh):.2f} degrees over the conditions, "
+              f"the symmetry descriptors' {min(sh):.2f} to {max(sh):.2f} degrees (circular correlation)."]
+    L.append("")
+    return L
+
+

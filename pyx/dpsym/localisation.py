@@ -1,0 +1,255 @@
+"""Localisation by place maps: recordings described, maps built, frames located.
+
+    import dpsym
+    from dpsym import localisation
+    from dpsym.frames import open_frames
+    from dpsym.frontend import FrontEndSpec
+    spec = localisation.RecordingSpec("route.mp4", FrontEndSpec(polar=True), dpsym.PipelineParams(),
+                                      dpsym.LocalisationParams(descriptor="axes", bands=4))
+    m = localisation.build_map([localisation.describe_recording(spec)], spec.localisation)
+    query = open_frames("query.mp4")
+    rows = localisation.locate_recording(m, query, spec.front_end, spec.pipeline)
+    rows[0]["label"], rows[0]["heading"]
+
+A recording (video, image folder or image) becomes one descriptor per frame
+(:func:`describe_recording`: front end, signature pipeline,
+:func:`dpsym.place_descriptor` of the image :func:`descriptor_source`
+names); :func:`build_map` merges recordings in input order into a
+:class:`dpsym.PlaceMap`, labelled and posed by an annotation of
+:func:`read_poses` (else ``<name>:<frame>``). Recordings are described
+inline, in local worker processes (``jobs``) or as tasks on a Dask
+distributed cluster (``scheduler``) by :func:`run_recordings`: the same
+function on the same picklable :class:`RecordingSpec`, so the map is the
+same. :func:`locate_recording` gives one row per frame (``LOCATE_COLUMNS``,
+with a truth also ``TRUTH_COLUMNS``; :func:`locate_rows`) and calls its
+``progress(1)`` after each. Bad input raises ``ValueError`` or
+:class:`dpsym.frames.InputError`; the evaluation on simulated routes is
+:mod:`dpsym.evaluate.localisation` (docs/localisation.md).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from typing import Callable, Optional, Sequence
+
+import cv2
+import numpy as np
+
+from . import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, place_descriptor
+from .angles import angle_difference, wrap_degrees
+from .frames import open_frames
+from .frontend import FrontEndSpec
+
+__all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
+           "run_recordings", "read_poses", "build_map", "locate_rows", "locate_recording", "LOCATE_COLUMNS",
+           "TRUTH_COLUMNS"]
+
+LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
+                  "place_heading", "heading_estimate"]
+TRUTH_COLUMNS = ["truth_label", "truth_x", "truth_y", "truth_heading", "hit", "hit_k", "position_error",
+                 "heading_error"]
+
+
+# ------------------------------------------------------------------ descriptors
+
+def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
+    """The image a descriptor is built from: H (axes), S (symmetry) or the
+    grey panorama (column_means, fourier) of a :class:`dpsym.PipelineResult`."""
+    if params.descriptor == "axes":
+        return result.hysteresis
+    if params.descriptor == "symmetry":
+        return result.symmetry
+    pano = result.panorama
+    if pano.ndim == 3:
+        pano = cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY)
+    return pano
+
+
+def describe_panorama(pipeline: SignaturePipeline, panorama: np.ndarray,
+                      params: Sequence[LocalisationParams]) -> list[np.ndarray]:
+    """One descriptor per parameter set of one panorama (the pipeline runs once)."""
+    res = pipeline.compute(panorama)
+    return [place_descriptor(descriptor_source(res, p), p) for p in params]
+
+
+@dataclass
+class RecordingSpec:
+    """What a worker needs to describe one recording (all picklable)."""
+    path: str
+    front_end: FrontEndSpec
+    pipeline: PipelineParams
+    localisation: LocalisationParams
+    every: int = 1
+    limit: Optional[int] = None
+
+
+@dataclass
+class Described:
+    """A recording's descriptors (n, bands, W) and their frame indices and times."""
+    name: str
+    descriptors: np.ndarray
+    frames: list = field(default_factory=list)
+    times: list = field(default_factory=list)
+
+
+def describe_recording(spec: RecordingSpec, progress: Optional[Callable[[int], None]] = None) -> Described:
+    """Every ``every``-th frame of a recording described (a task of
+    ``map build``: the same in this process, a worker process or on Dask)."""
+    fes = spec.front_end
+    src = open_frames(spec.path, limit=spec.limit, grey=fes.kind is None)
+    pipe, fe = None, None
+    out, frames, times = [], [], []
+    with src:
+        for i, t, frame in src:
+            if pipe is None:
+                fe = fes.build(frame)
+                pipe = SignaturePipeline(spec.pipeline)
+            if i % spec.every == 0:
+                pano = fe(frame) if fe is not None else frame
+                out.append(describe_panorama(pipe, pano, [spec.localisation])[0])
+                frames.append(i)
+                times.append(t)
+            if progress is not None:
+                progress(1)
+    if not out:
+        raise ValueError(f"{spec.path}: no frames")
+    return Described(spec.path, np.stack(out), frames, times)
+
+
+def _describe_quietly(spec: RecordingSpec) -> Described:
+    return describe_recording(spec)
+
+
+def run_recordings(specs: Sequence[RecordingSpec], jobs: int = 1, scheduler: Optional[str] = None,
+                   progress: Optional[Callable[[int], None]] = None) -> list[Described]:
+    """Every recording described, in input order: inline (one recording or
+    ``jobs`` 1), in ``jobs`` local worker processes, or on the Dask
+    distributed scheduler at ``scheduler`` (each recording a task).
+    ``progress(n)`` is told the frames done (per recording when parallel)."""
+    if scheduler is not None:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise RuntimeError("--scheduler needs Dask distributed: pip install 'dpsym[dask]'") from None
+        with Client(scheduler) as client:
+            futures = client.map(_describe_quietly, list(specs), pure=False)
+            index = {f.key: k for k, f in enumerate(futures)}
+            out: list = [None] * len(futures)
+            from dask.distributed import as_completed as dask_completed
+            for fut in dask_completed(futures):
+                d = fut.result()
+                out[index[fut.key]] = d
+                if progress is not None:
+                    progress(len(d.frames) * specs[0].every)
+            return out
+    if jobs <= 1 or len(specs) <= 1:
+        return [describe_recording(s, progress) for s in specs]
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process that may hold OpenCV's threads
+    with ProcessPoolExecutor(max_workers=min(jobs, len(specs)), mp_context=ctx) as pool:
+        futs = {pool.submit(_describe_quietly, s): k for k, s in enumerate(specs)}
+        res: list = [None] * len(specs)
+        for f in as_completed(futs):
+            d = f.result()
+            res[futs[f]] = d
+            if progress is not None:
+                progress(len(d.frames) * specs[0].every)
+        return res
+
+
+# ------------------------------------------------------------------ poses and labels
+
+def read_poses(path: str) -> dict[int, dict]:
+    """A poses or labels CSV by frame: columns ``frame`` and any of
+    ``label``, ``x``, ``y``, ``heading`` (a pose needs all three)."""
+    rows: dict[int, dict] = {}
+    with open(path, newline="", encoding="utf-8") as f:
+        r = csv.DictReader(f)
+        if r.fieldnames is None or "frame" not in r.fieldnames:
+            raise ValueError(f"{path}: expected a CSV with a 'frame' column")
+        has_pose = all(c in r.fieldnames for c in ("x", "y", "heading"))
+        if not has_pose and "label" not in r.fieldnames:
+            raise ValueError(f"{path}: expected the columns label, or x, y and heading")
+        for n, row in enumerate(r, start=2):
+            try:
+                i = int(row["frame"])
+                e: dict = {}
+                if has_pose and row.get("x") not in (None, ""):
+                    e["pose"] = (float(row["x"]), float(row["y"]), float(row["heading"]))
+                if row.get("label"):
+                    e["label"] = row["label"]
+            except ValueError as ex:
+                raise ValueError(f"{path} line {n}: {ex}") from None
+            rows[i] = e
+    return rows
+
+
+def build_map(described: Sequence[Described], params: LocalisationParams,
+              annotations: Sequence[Optional[dict]] = ()) -> PlaceMap:
+    """The map of the recordings, in input order: label from the
+    annotation's ``label`` (else ``<name>:<frame>``), its pose when given."""
+    m = PlaceMap(params)
+    for k, d in enumerate(described):
+        ann = annotations[k] if k < len(annotations) else None
+        stem = os.path.splitext(os.path.basename(os.path.normpath(d.name)))[0] or "input"
+        for desc, i in zip(d.descriptors, d.frames):
+            a = (ann or {}).get(i, {})
+            m.add(desc, a.get("label", f"{stem}:{i}"), a.get("pose"))
+    return m
+
+
+# ------------------------------------------------------------------ locate
+
+def locate_rows(m: PlaceMap, descriptor: np.ndarray, frame: int, t, k: int,
+                truth: Optional[dict]) -> dict:
+    """One CSV row of ``map locate``: the best place, and the truth columns
+    when ``truth`` (this frame's row of the truth CSV, possibly empty) is given."""
+    matches = m.locate(descriptor, k)
+    b = matches[0]
+    est = wrap_degrees(b.pose.heading + b.heading) if b.pose is not None else None
+    row = {"frame": frame, "time": t, "place": b.index, "label": b.label, "score": round(b.score, 6),
+           "shift": round(b.shift, 4), "heading": round(b.heading, 4),
+           "place_x": b.pose.x if b.pose else None, "place_y": b.pose.y if b.pose else None,
+           "place_heading": b.pose.heading if b.pose else None,
+           "heading_estimate": round(est, 4) if est is not None else None}
+    if truth is not None:
+        lab = truth.get("label")
+        pose = truth.get("pose")
+        row["truth_label"] = lab
+        row["truth_x"], row["truth_y"], row["truth_heading"] = pose if pose else (None, None, None)
+        row["hit"] = int(b.label == lab) if lab is not None else None
+        row["hit_k"] = int(any(x.label == lab for x in matches)) if lab is not None else None
+        row["position_error"] = (round(math.hypot(b.pose.x - pose[0], b.pose.y - pose[1]), 4)
+                                 if pose and b.pose else None)
+        row["heading_error"] = round(angle_difference(est, pose[2]), 4) if pose and est is not None else None
+    return row
+
+
+def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: PipelineParams, *, k: int = 5,
+                     truth: Optional[dict] = None, sink=None,
+                     progress: Optional[Callable[[int], None]] = None) -> list[dict]:
+    """Every frame of a frame source (:func:`dpsym.frames.open_frames`, grey
+    when ``front_end.kind`` is None) located in ``m``: one
+    :func:`locate_rows` row per frame (``truth``: :func:`read_poses` of the
+    true poses), each also written to ``sink`` (a
+    :class:`dpsym.frames.CsvSink`) as it is made."""
+    pipe, fe = None, None
+    rows = []
+    with src:
+        for i, t, frame in src:
+            if pipe is None:
+                fe = front_end.build(frame)
+                pipe = SignaturePipeline(pipeline)
+            pano = fe(frame) if fe is not None else frame
+            d = describe_panorama(pipe, pano, [m.params])[0]
+            row = locate_rows(m, d, i, t, k, truth.get(i, {}) if truth is not None else None)
+            if sink is not None:
+                sink.write(row)
+            rows.append(row)
+            if progress is not None:
+                progress(1)
+    return rows
