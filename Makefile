@@ -54,7 +54,10 @@ test-cmake: cpp
 python: bootstrap
 	$(PY) -m pip install -q --no-build-isolation -Cbuild-dir=$(BUILD)/python .
 
+# The package's layers (pyproject.toml [tool.importlinter], docs/architecture.md)
+# are checked on the installed package first, from outside the source tree.
 test-python: python cpp
+	cd $(BUILD) && $(CURDIR)/$(VENV)/bin/lint-imports $(CURDIR)/pyproject.toml --no-cache --no-logo
 	DPSYM_SYMMETRY_TOOL=$(CURDIR)/$(BUILD)/cpp/src/dpsym-symmetry \
 	  DPSYM_TRACK_TOOL=$(CURDIR)/$(BUILD)/cpp/src/dpsym-track \
 	  $(PY) -m pytest tests/python -q -p no:cacheprovider

@@ -8,7 +8,7 @@
 // INPUT is a video file, a folder of images (sorted by name), one image, or a
 // camera index. Frames are raw catadioptric images; the front end is the
 // "frontend" node of --front-end FILE, or by default the polar unwrap that
-// dpsym.omni_demo.polar_front_end computes from the first frame; --panorama
+// dpsym.frontend.polar_front_end computes from the first frame; --panorama
 // takes the frames as panoramas (grey). Frames are read as `dpsym track`
 // (pyx/dpsym/frames.py) reads them, so the Python library gives the same
 // rows. Exit codes: 0 done, 1 failure while running (the CSV written so far
@@ -166,7 +166,7 @@ private:
     std::string failure_;
 };
 
-// The front end of dpsym.omni_demo.polar_front_end (inner 0.2, width 720),
+// The front end of dpsym.frontend.polar_front_end (inner 0.2, width 720),
 // step for step, so C++ and Python unwrap the same annulus.
 cv::Ptr<dpsym::OmniFrontEnd> polarFrontEnd(const cv::Mat& image) {
     const dpsym::MirrorRegion rim = dpsym::estimateMirrorRegion(image);

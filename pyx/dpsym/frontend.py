@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, fields
-from typing import Optional, Tuple
+from typing import Optional, Tuple, Union
 
 import cv2
 import numpy as np
@@ -139,7 +139,7 @@ class FrontEndSpec:
         if len(chosen) > 1:
             raise ValueError(f"give one front end, not {' and '.join('--' + c.replace('_', '-') for c in chosen)}")
         self._fixed: Optional[OmniFrontEnd] = None
-        self._model = None
+        self._model: Optional[Union[HyperbolicMirror, UnifiedModel]] = None
         self._check()
 
     @property
