@@ -411,6 +411,23 @@ def _cell(v) -> str:
     return str(v)
 
 
+def need_file(path: str, what: str) -> None:
+    """InputError unless ``path`` is an existing file; ``what`` names it in the message."""
+    if "\0" in path:
+        raise InputError(f"{what}: the path contains a NUL byte")
+    if not os.path.isfile(path):
+        raise InputError(f"{what} {path}: no such file")
+
+
+def need_folder(path: str, what: str) -> None:
+    """InputError unless the folder ``path`` is to be written in exists."""
+    if "\0" in path:
+        raise InputError(f"{what}: the path contains a NUL byte")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise InputError(f"{what} {path}: the folder {folder} does not exist")
+
+
 def _check_writable(path: str) -> None:
     """Fail before any work when an output cannot be written where asked."""
     if "\0" in path:

@@ -47,7 +47,6 @@ the frame's raises :class:`dpsym.frames.InputError`. The C++ program
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, fields
 from typing import Optional, Tuple, Union
 
@@ -55,7 +54,7 @@ import cv2
 import numpy as np
 
 from . import HyperbolicMirror, OmniFrontEnd, PanoramaParams, PolarUnwrap, UnifiedModel, estimate_mirror_region
-from .frames import InputError
+from .frames import InputError, need_file, need_folder
 
 __all__ = ["FrontEndSpec", "polar_front_end", "KINDS"]
 
@@ -89,21 +88,6 @@ def polar_front_end(frame: np.ndarray, inner: float = 0.2, width: int = 720,
     rows = height or int(round(outer - inner_r))
     return OmniFrontEnd(PolarUnwrap((cx, cy), inner_r, outer), (w, h),
                         panorama=PanoramaParams(width=width, height=rows))
-
-
-def _need_file(path: str, option: str) -> None:
-    if "\0" in path:
-        raise ValueError(f"{option}: the path contains a NUL byte")
-    if not os.path.isfile(path):
-        raise ValueError(f"{option} {path}: no such file")
-
-
-def _need_folder(path: str, option: str) -> None:
-    if "\0" in path:
-        raise ValueError(f"{option}: the path contains a NUL byte")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise ValueError(f"{option} {path}: the folder {folder} does not exist")
 
 
 def _load(cls, path: str, option: str):
@@ -164,10 +148,10 @@ class FrontEndSpec:
         if kind == "hyperbolic" and self.centre is None:
             raise ValueError("--hyperbolic needs --centre CX,CY")
         if self.front_end:
-            _need_file(self.front_end, "--front-end")
+            need_file(self.front_end, "--front-end")
             self._fixed = _load(OmniFrontEnd, self.front_end, "--front-end")
         elif self.omnidir:
-            _need_file(self.omnidir, "--omnidir")
+            need_file(self.omnidir, "--omnidir")
             self._model = _load(UnifiedModel, self.omnidir, "--omnidir")
         elif kind == "hyperbolic":
             assert self.hyperbolic is not None and self.centre is not None
@@ -185,7 +169,7 @@ class FrontEndSpec:
         if kind is None and self.write_front_end:
             raise ValueError("--write-front-end needs a front end")
         if self.write_front_end:
-            _need_folder(self.write_front_end, "--write-front-end")
+            need_folder(self.write_front_end, "--write-front-end")
 
     # pickling: the loaded models are rebuilt from the spec's own fields
     def __getstate__(self) -> dict:

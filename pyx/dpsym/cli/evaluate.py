@@ -20,7 +20,7 @@ from ..evaluate import illumination
 from ..frames import InputError, open_frames
 from ..truth import read_truth
 from .errors import Invocation, UsageError
-from .options import common, front_end_options, front_end_spec, imwrite, need_file, need_folder, stem
+from .options import common, front_end_options, front_end_spec, imwrite, need_file, need_folder, read_file, stem
 
 NAME = "evaluate"
 SUMMARY = "motion methods against a ground truth: symmetry options, tracker, MOG2, frame differencing"
@@ -76,11 +76,7 @@ def run(a, inv: Invocation) -> int:
     if a.input:  # a user's sequence with its truth
         if not a.truth:
             raise UsageError("dpsym evaluate IN needs --truth CSV")
-        need_file(a.truth, "--truth")
-        try:
-            truth = read_truth(a.truth)
-        except ValueError as e:
-            raise UsageError(f"--truth {a.truth}: {e}")
+        truth = read_file(read_truth, a.truth, "--truth")
         fes = front_end_spec(a, default_polar=True)
         src = open_frames(a.input, limit=a.limit)
         with src:

@@ -29,7 +29,7 @@ from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_
 from ..routes import CONDITIONS
 from .errors import Invocation, UsageError
 from .options import common, front_end_fields, front_end_options, front_end_spec, need_file, need_folder, \
-    params_options, pipeline_params
+    params_options, pipeline_params, read_file
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -78,10 +78,7 @@ def build(a, inv: Invocation) -> int:
     front_end_spec(a, default_polar=True)  # the flags checked here, once
     annotations = []
     for p in (a.poses or a.labels or []):
-        try:
-            annotations.append(read_poses(p))
-        except (OSError, ValueError) as e:
-            raise UsageError(f"--{'poses' if a.poses else 'labels'} {p}: {e}")
+        annotations.append(read_file(read_poses, p, f"--{'poses' if a.poses else 'labels'}"))
     total: Optional[int] = 0
     for path in a.inputs:
         with open_frames(path, limit=a.limit) as src:  # every input opens before any work starts
@@ -121,11 +118,7 @@ def locate(a, inv: Invocation) -> int:
         raise UsageError(f"-k must be at least 1, got {a.k}")
     truth = None
     if a.truth:
-        need_file(a.truth, "--truth")
-        try:
-            truth = read_poses(a.truth)
-        except (OSError, ValueError) as e:
-            raise UsageError(f"--truth {a.truth}: {e}")
+        truth = read_file(read_poses, a.truth, "--truth")
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
     src = open_frames(a.input, limit=a.limit, grey=fes.kind is None)

@@ -18,7 +18,6 @@ in red, above the signature, column for column).
 """
 
 import argparse
-import math
 import os
 import sys
 import time

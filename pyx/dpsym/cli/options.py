@@ -21,11 +21,13 @@ import cv2
 import numpy as np
 
 from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
+from .. import frames
+from ..frames import InputError
 from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
 __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_params", "tracker_params",
-           "front_end_spec", "front_end_fields", "load", "need_file", "need_folder", "stem", "imwrite"]
+           "front_end_spec", "front_end_fields", "load", "need_file", "need_folder", "read_file", "stem", "imwrite"]
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 6]
 
@@ -123,18 +125,29 @@ def load(cls, path: str, flag: str):
 
 
 def need_file(path: str, flag: str) -> None:
-    if "\0" in path:
-        raise UsageError(f"{flag}: the path contains a NUL byte")
-    if not os.path.isfile(path):
-        raise UsageError(f"{flag} {path}: no such file")
+    """UsageError unless ``path`` (given with ``flag``) is an existing file."""
+    try:
+        frames.need_file(path, flag)
+    except InputError as e:
+        raise UsageError(str(e)) from None
 
 
 def need_folder(path: str, flag: str) -> None:
-    if "\0" in path:
-        raise UsageError(f"{flag}: the path contains a NUL byte")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise UsageError(f"{flag} {path}: the folder {folder} does not exist")
+    """UsageError unless the folder of ``path`` (given with ``flag``) exists."""
+    try:
+        frames.need_folder(path, flag)
+    except InputError as e:
+        raise UsageError(str(e)) from None
+
+
+def read_file(reader, path: str, flag: str):
+    """``reader(path)`` of the file given with ``flag``; a missing file or one
+    the reader refuses (ValueError, KeyError, OSError) is a usage error."""
+    need_file(path, flag)
+    try:
+        return reader(path)
+    except (OSError, ValueError, KeyError) as e:
+        raise UsageError(f"{flag} {path}: {e}") from None
 
 
 def pipeline_params(a) -> tuple:

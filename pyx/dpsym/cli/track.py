@@ -22,8 +22,8 @@ from ..frames import StreamError, open_frames
 from ..intensity import IntensityDetector
 from ..truth import read_truth
 from .errors import Invocation, UsageError, one_line
-from .options import common, front_end_options, front_end_spec, need_file, need_folder, params_options, \
-    pipeline_params, stem, tracker_params
+from .options import common, front_end_options, front_end_spec, need_folder, params_options, \
+    pipeline_params, read_file, stem, tracker_params
 
 NAME = "track"
 SUMMARY = "where something moved: the motion ROI of every frame"
@@ -67,11 +67,7 @@ def run(a, inv: Invocation) -> int:
     pp, mp = pipeline_params(a)
     truth = None
     if a.truth:
-        need_file(a.truth, "--truth")
-        try:
-            truth = read_truth(a.truth)
-        except (ValueError, KeyError) as e:
-            raise UsageError(f"--truth {a.truth}: {e}")
+        truth = read_file(read_truth, a.truth, "--truth")
     if a.reference_clip:
         if not os.path.exists(a.reference_clip):
             raise UsageError(f"--reference-clip {a.reference_clip}: no such file or folder")
