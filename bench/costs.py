@@ -1,8 +1,9 @@
 """Per-frame cost of each matching cost (docs/costs.md) against the default
 absolute difference, on 1024x256 panoramas of the catadioptric video (built
-as bench/run.py builds them: the first frames, polar unwrap from the video's
-settings.txt, dpsym's front end, equalised) or, without the video, on the
-package's sample. Not a test: prints a Markdown table for docs/BENCHMARKS.md.
+as bench/workload.py builds them for bench/run.py: the first frames, polar
+unwrap from the video's settings.txt, dpsym's front end, equalised) or,
+without the video, on the package's sample. Not a test: prints a Markdown
+table for docs/BENCHMARKS.md.
 
     .venv/bin/python bench/costs.py [--frames 8] [--repeats 5] [--threads 0]
 
@@ -21,7 +22,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import run as bench_run  # noqa: E402  (the panorama workload's constants and settings reader)
+import workload  # noqa: E402  (the panorama workload's constants and settings reader)
 
 import dpsym  # noqa: E402
 
@@ -39,26 +40,19 @@ CONFIGS = [
 
 
 def panoramas(frames):
-    video = bench_run.DEFAULT_VIDEO
+    video = workload.DEFAULT_VIDEO
     settings = os.path.join(os.path.dirname(video), "settings.txt")
     if os.path.isfile(video) and os.path.isfile(settings):
-        s = bench_run.read_settings(settings)
-        cap = cv2.VideoCapture(video)
-        raw = []
-        while len(raw) < frames:
-            ok, f = cap.read()
-            if not ok:
-                break
-            raw.append(f)
-        cap.release()
+        s = workload.read_settings(settings)
+        raw = workload.read_frames(video, frames)
         if raw:
             h, w = raw[0].shape[:2]
             ref = min(w, h) / 2.0
             centre = (float(s["OPTICAL_CENTER_X"]) * w, float(s["OPTICAL_CENTER_Y"]) * h)
             fe = dpsym.OmniFrontEnd(dpsym.PolarUnwrap(centre, float(s["MIN_R_PERCENT"]) * ref,
                                                       float(s["MAX_R_PERCENT"]) * ref), (w, h),
-                                    panorama=dpsym.PanoramaParams(width=bench_run.PANO_W, height=bench_run.PANO_H))
-            return [fe(f) for f in raw], f"{len(raw)} panoramas {bench_run.PANO_W}x{bench_run.PANO_H} of {video}"
+                                    panorama=dpsym.PanoramaParams(width=workload.PANO_W, height=workload.PANO_H))
+            return [fe(f) for f in raw], f"{len(raw)} panoramas {workload.PANO_W}x{workload.PANO_H} of {video}"
     path = os.path.join(os.path.dirname(dpsym.__file__), "data", "catadioptric_sample.jpg")
     img = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
     return [img], f"the package sample {img.shape[1]}x{img.shape[0]} (video missing)"
@@ -73,7 +67,7 @@ def main():
     if args.threads:
         dpsym.set_num_threads(args.threads) if hasattr(dpsym, "set_num_threads") else cv2.setNumThreads(args.threads)
     images, what = panoramas(args.frames)
-    base = dict(bench_run.PANO_DPS)
+    base = dict(workload.PANO_DPS)
     params = [dpsym.SymmetryParams(**dict(base, **c)) for _, c in CONFIGS]
     times = [[] for _ in CONFIGS]
     transform = [[] for _ in CONFIGS]
