@@ -25,6 +25,7 @@ install_headers(
   'dpsym/detail/dps_lockstep.hpp',
   'dpsym/detail/errors.hpp',
   'dpsym/detail/exact_sum.hpp',
+  'dpsym/detail/fields.hpp',
   'dpsym/detail/fp.hpp',
   'dpsym/detail/hysteresis_impl.hpp',
   'dpsym/detail/localisation_impl.hpp',

@@ -35,7 +35,7 @@
 #include <opencv2/core.hpp>
 
 #include "errors.hpp"
-#include "../params.hpp"  // FieldName, HasFields, readFieldValues, checkKeys (its end includes this file)
+#include "fields.hpp"  // FieldName, HasFields, printable, tableKeys, checkKeys
 
 namespace dpsym {
 namespace detail {
