@@ -191,15 +191,15 @@ def test_no_dask_is_a_usage_error(route_dir, tmp_path, monkeypatch):
 # --------------------------------------------------------------- evaluation
 
 def test_evaluation_report_on_a_tiny_route():
-    from dpsym.evaluate import localisation as localise
-    res = localise.evaluate(places=3, seed=5, conditions=["dimmed"], jobs=1)
-    names = [n for n, _ in localise.EVAL_DESCRIPTORS]
+    from dpsym.evaluate import localisation as loc_eval
+    res = loc_eval.evaluate(places=3, seed=5, conditions=["dimmed"], jobs=1)
+    names = [n for n, _ in loc_eval.EVAL_DESCRIPTORS]
     for n in names:
         m = res["metrics"][("dimmed", n)]
         assert m["recall1"] in (0, 1 / 3, 2 / 3, 1) and m["recall1"] <= m["recall5"] == 1  # 3 places: all in the top 5
-    timing = localise.time_queries(sizes=(20,), queries=5)
+    timing = loc_eval.time_queries(sizes=(20,), queries=5)
     assert all(v["found"] == 1.0 for v in timing.values())
-    text = localise.report(res, timing, 1.0, "test")
+    text = loc_eval.report(res, timing, 1.0, "test")
     for section in ("## Recall@1", "## Recall@5", "## Median heading error", "## Query time", "## Targets"):
         assert section in text
     assert text.count("| dimmed |") == 4

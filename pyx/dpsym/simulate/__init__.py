@@ -19,7 +19,7 @@ column ``u`` with ``(u + 0.5) * 360 / W - 180 == b``.
 The same people and lighting can go over a real raw still instead of a
 rendered room (:class:`StillCamera`, :meth:`Camera.from_still`, the
 ``real_`` scenarios): a static real background in the polar geometry of
-``dpsym.cli.polar_front_end``, whose panorama shows a person of true
+``dpsym.frontend.polar_front_end``, whose panorama shows a person of true
 bearing ``b`` in the same column ``u``.
 
 Everything is deterministic from the seed (a non-negative integer): the same

@@ -4,7 +4,7 @@
 mirror region of the front end, its pose and sensor) whose raw pixels look
 into the rendered environment map; :class:`StillCamera` puts the people and
 the lighting over a real raw still in the polar geometry of
-``dpsym.cli.polar_front_end``. ``_Optics`` / ``_StillOptics`` are their
+``dpsym.frontend.polar_front_end``. ``_Optics`` / ``_StillOptics`` are their
 per-pixel tables (raw pixel -> environment map and lighting grid), computed
 once per camera and kept in a small cache (:func:`_optics_for`).
 """
@@ -69,7 +69,7 @@ class Camera:
     def from_still(cls, image, **kwargs) -> "StillCamera":
         """A :class:`StillCamera`: the real raw still ``image`` (H x W x 3 uint8
         BGR, grey, or a path) as a static background with the polar geometry
-        of ``dpsym.cli.polar_front_end``; keywords as for StillCamera."""
+        of ``dpsym.frontend.polar_front_end``; keywords as for StillCamera."""
         return StillCamera(background=image, **kwargs)
 
     def model(self) -> UnifiedModel:
@@ -188,7 +188,7 @@ def _load_still(image) -> np.ndarray:
 class StillCamera(Camera):
     """A real raw catadioptric still (``background``, H x W x 3 uint8 BGR, or
     grey, or a path) as the static background of a simulation, with a polar
-    geometry instead of a mirror model: what :func:`dpsym.cli.polar_front_end`
+    geometry instead of a mirror model: what :func:`dpsym.frontend.polar_front_end`
     assumes of an uncalibrated camera. Make one with
     :meth:`Camera.from_still` or :meth:`StillCamera.sample` (the packaged
     OpenCV sample).
@@ -304,7 +304,7 @@ class StillCamera(Camera):
     def front_end(self, width: int = 720, height: int | None = None, preprocess=None,
                   **panorama_kwargs) -> OmniFrontEnd:
         """The ``dpsym.OmniFrontEnd`` with the ``PolarUnwrap`` of the annulus:
-        the same as ``dpsym.cli.polar_front_end(still)`` (with the default
+        the same as ``dpsym.frontend.polar_front_end(still)`` (with the default
         ``inner`` and ``outer``), whose panorama column u looks along the
         bearing ``(u + 0.5) * 360 / width - 180`` of the ground truth."""
         pano = self.panorama_params(width, height, **panorama_kwargs)
