@@ -4,6 +4,7 @@ subdir('dpsym')  # generated version.hpp
 
 install_headers(
   'dpsym/axes.hpp',
+  'dpsym/decision.hpp',
   'dpsym/dpsym.hpp',
   'dpsym/frontend.hpp',
   'dpsym/hysteresis.hpp',
@@ -20,6 +21,7 @@ install_headers(
   'dpsym/tracking.hpp',
   'dpsym/detail/axes_impl.hpp',
   'dpsym/detail/costs_impl.hpp',
+  'dpsym/detail/decision_impl.hpp',
   'dpsym/detail/dps_kernel.hpp',
   'dpsym/detail/dps_lanes_wide.hpp',
   'dpsym/detail/dps_lockstep.hpp',

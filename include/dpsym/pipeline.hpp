@@ -31,6 +31,7 @@
 #include <climits>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -352,6 +353,13 @@ struct MotionResult {
     // the DPS threshold used on it (pipelineThreshold).
     double noise = std::numeric_limits<double>::quiet_NaN();
     double threshold = 0.0;
+    // The decision (docs/decision.md), for detectors that make one
+    // (FusedMotionDetector): whether something moved, and how far its
+    // evidence stands above the scene's noise, in noise units (the smaller of
+    // its evidences' levels). Empty / NaN for a reference frame and for
+    // detectors that do not decide (MotionDetector gives a score only).
+    std::optional<bool> detected;
+    double level = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Feeds frames through a SignaturePipeline; the first referenceFrames frames

@@ -1,0 +1,323 @@
+// Implementation of decision.hpp (docs/decision.md).
+#ifndef DPSYM_DETAIL_DECISION_IMPL_HPP
+#define DPSYM_DETAIL_DECISION_IMPL_HPP
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "../decision.hpp"
+
+namespace dpsym {
+namespace detail {
+
+// The regularised incomplete beta function I_x(a, b), by the continued
+// fraction (modified Lentz), for a, b > 0 and 0 <= x <= 1.
+inline double incompleteBetaFraction(double a, double b, double x) {
+    const double tiny = 1e-300, eps = 1e-15;
+    double c = 1.0, d = 1.0 - (a + b) * x / (a + 1.0);
+    if (std::fabs(d) < tiny) d = tiny;
+    d = 1.0 / d;
+    double h = d;
+    for (int m = 1; m <= 10000; ++m) {
+        const double m2 = 2.0 * m;
+        double aa = m * (b - m) * x / ((a - 1.0 + m2) * (a + m2));
+        d = 1.0 + aa * d;
+        if (std::fabs(d) < tiny) d = tiny;
+        c = 1.0 + aa / c;
+        if (std::fabs(c) < tiny) c = tiny;
+        d = 1.0 / d;
+        h *= d * c;
+        aa = -(a + m) * (a + b + m) * x / ((a + m2) * (a + 1.0 + m2));
+        d = 1.0 + aa * d;
+        if (std::fabs(d) < tiny) d = tiny;
+        c = 1.0 + aa / c;
+        if (std::fabs(c) < tiny) c = tiny;
+        d = 1.0 / d;
+        const double del = d * c;
+        h *= del;
+        if (std::fabs(del - 1.0) < eps) break;
+    }
+    return h;
+}
+
+inline double incompleteBeta(double a, double b, double x) {
+    if (x <= 0.0) return 0.0;
+    if (x >= 1.0) return 1.0;
+    const double lnFront = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) +
+                           b * std::log1p(-x);
+    const double front = std::exp(lnFront);
+    if (x < (a + 1.0) / (a + b + 2.0)) return front * incompleteBetaFraction(a, b, x) / a;
+    return 1.0 - front * incompleteBetaFraction(b, a, 1.0 - x) / b;
+}
+
+// P(T <= t) of Student's t with df degrees of freedom.
+inline double studentTCdf(double t, double df) {
+    const double x = df / (df + t * t);
+    const double tail = 0.5 * incompleteBeta(0.5 * df, 0.5, x);  // P(T > |t|)
+    return t >= 0 ? 1.0 - tail : tail;
+}
+
+inline double studentTQuantile(double p, double df) {
+    if (!(p > 0.0 && p < 1.0)) DPSYM_FAIL(cv::Error::StsOutOfRange, "p must be in (0, 1), got %g", p);
+    if (!(df > 0.0) || !std::isfinite(df))
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "degrees of freedom must be positive, got %g", df);
+    if (p == 0.5) return 0.0;
+    if (p < 0.5) return -studentTQuantile(1.0 - p, df);
+    double lo = 0.0, hi = 1.0;
+    while (studentTCdf(hi, df) < p) {
+        lo = hi;
+        hi *= 2.0;
+        if (hi > 1e300) return hi;
+    }
+    for (int i = 0; i < 200 && hi - lo > 1e-13 * std::max(1.0, hi); ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (studentTCdf(mid, df) < p)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+// The median over the columns of a 1xW CV_64F row (even W: the mean of the two middle values).
+inline double rowMedian(const cv::Mat& row) {
+    std::vector<double> v(row.ptr<double>(), row.ptr<double>() + row.cols);
+    const size_t h = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + h, v.end());
+    const double hiv = v[h];
+    if (v.size() % 2) return hiv;
+    const double lov = *std::max_element(v.begin(), v.begin() + h);
+    return 0.5 * (lov + hiv);
+}
+
+// floor(v) = max(v, noise_floor * median_c v, 1e-9), per column.
+inline cv::Mat floorNoise(const cv::Mat& v, double noiseFloor) {
+    const double f = std::max(noiseFloor * rowMedian(v), 1e-9);
+    cv::Mat out = v.clone();
+    double* o = out.ptr<double>();
+    for (int c = 0; c < out.cols; ++c) o[c] = std::max(o[c], f);
+    return out;
+}
+
+// g(e / n): the per-column ratio to the noise level, divided by the frame's
+// median ratio when that exceeds 1.
+inline cv::Mat normalisedEvidence(const cv::Mat& e, const cv::Mat& n) {
+    cv::Mat z;
+    cv::divide(e, n, z);
+    const double m = rowMedian(z);
+    if (m > 1.0) z /= m;
+    return z;
+}
+
+inline double logOfMax(const double* z, int W) { return std::log(std::max(*std::max_element(z, z + W), 1e-300)); }
+
+// One evidence: its per-column noise level and its null sample of x.
+class Evidence {
+public:
+    void calibrate(const std::vector<cv::Mat>& nulls, double noiseFloor, int window) {
+        const int K = static_cast<int>(nulls.size());
+        cv::Mat sum = cv::Mat::zeros(1, nulls[0].cols, CV_64F);
+        for (const cv::Mat& e : nulls) sum += e;
+        noise_ = floorNoise(sum / K, noiseFloor);
+        null_.clear();
+        for (int j = 0; j < K; ++j) {
+            const cv::Mat loo = floorNoise((sum - nulls[j]) / (K - 1), noiseFloor);
+            const cv::Mat z = normalisedEvidence(nulls[j], loo);
+            push(logOfMax(z.ptr<double>(), z.cols), window);
+        }
+    }
+    cv::Mat normalise(const cv::Mat& e) const { return normalisedEvidence(e, noise_); }
+    // mean, sigma (>= floor) and the bound k of the null sample
+    void stats(double sigmaFloor, double falseAlarmRate, double& mu, double& sigma, double& k) const {
+        const int n = static_cast<int>(null_.size());
+        mu = std::accumulate(null_.begin(), null_.end(), 0.0) / n;
+        double ss = 0.0;
+        for (double x : null_) ss += (x - mu) * (x - mu);
+        sigma = std::max(std::sqrt(ss / (n - 1)), sigmaFloor);
+        k = predictionBound(n, falseAlarmRate);
+    }
+    void adapt(const cv::Mat& e, double x, double rate, double noiseFloor, int window) {
+        cv::Mat blended;
+        cv::addWeighted(noise_, 1.0 - rate, e, rate, 0.0, blended);
+        noise_ = floorNoise(blended, noiseFloor);
+        push(x, window);
+    }
+    int width() const { return noise_.cols; }
+
+private:
+    void push(double x, int window) {
+        null_.push_back(x);
+        while (static_cast<int>(null_.size()) > window) null_.pop_front();
+    }
+    cv::Mat noise_;
+    std::deque<double> null_;
+};
+
+class FusedMotionDetectorImpl final : public FusedMotionDetector {
+public:
+    FusedMotionDetectorImpl(const PipelineParams& pipeline, const FusedMotionParams& fused)
+        : pipelineParams_(pipeline), p_(fused) {
+        pipelineParams_.validate();
+        p_.validate();
+        pipeline_ = SignaturePipeline::create(pipelineParams_);
+    }
+
+    MotionResult apply(cv::InputArray panorama, cv::InputArray plain) override {
+        const cv::Mat P = panorama.getMat();
+        checkOneChannelImage(P, "panorama");
+        if (P.depth() != CV_8U)
+            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "panorama must be 8-bit (CV_8U), got depth %d", P.depth());
+        cv::Mat Q = plain.empty() ? P : plain.getMat();
+        checkOneChannelImage(Q, "plain panorama");
+        if (Q.depth() != CV_8U)
+            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "plain panorama must be 8-bit (CV_8U), got depth %d",
+                       Q.depth());
+        checkSameImageSize(P, Q, "panorama", "plain panorama");
+        if (!size_.empty() && P.size() != size_)
+            DPSYM_FAIL(cv::Error::StsUnmatchedSizes,
+                       "panorama is %dx%d, the stream's frames are %dx%d (reset() starts a new stream)", P.cols,
+                       P.rows, size_.width, size_.height);
+        if (p_.roiWidth > P.cols)
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "roi_width must be at most the panorama width %d, got %d", P.cols,
+                       p_.roiWidth);
+        if (2 * p_.smoothing + 1 > P.cols)
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "smoothing must be at most %d for a panorama of width %d, got %d",
+                       (P.cols - 1) / 2, P.cols, p_.smoothing);
+
+        MotionResult r;
+        cv::Mat S;
+        pipeline_->compute(P, r.signature, S);
+        r.noise = pipeline_->getLastStats().noise;
+        r.threshold = pipeline_->getLastStats().threshold;
+        cv::Mat L = logNormalised(Q);
+        cv::Mat eI, eS;
+        const bool first = prevL_.empty();
+        if (!first) {
+            evidence(prevL_, L, eI);
+            cv::Mat s;
+            symmetryDifference(prevS_, S, s);
+            smoothError(s, eS, p_.smoothing, "smoothing");
+        }
+        size_ = P.size();
+        prevL_ = L;
+        prevS_ = S;
+        if (seen_ < p_.referenceFrames) {
+            ++seen_;
+            if (!first) {
+                nullsI_.push_back(eI);
+                nullsS_.push_back(eS);
+            }
+            if (seen_ == p_.referenceFrames) {
+                I_.calibrate(nullsI_, p_.noiseFloor, p_.window);
+                S_.calibrate(nullsS_, p_.noiseFloor, p_.window);
+                nullsI_.clear();
+                nullsS_.clear();
+            }
+            r.isReference = true;
+            return r;
+        }
+        const int W = P.cols;
+        const cv::Mat zI = I_.normalise(eI), zS = S_.normalise(eS);
+        const double* zi = zI.ptr<double>();
+        const double* zs = zS.ptr<double>();
+        r.error = zI;
+        r.score = zI;
+        r.roi = motionRoi(zI, p_.roiWidth, 0);
+        r.rois = p_.peaks > 1 ? motionRois(zI, p_.roiWidth, p_.peaks, p_.peakSeparation)
+                              : std::vector<MotionRoi>{r.roi};
+        const double xI = logOfMax(zi, W);
+        double xS = -std::numeric_limits<double>::infinity();
+        for (int d = 0; d < p_.roiWidth; ++d) xS = std::max(xS, zs[(r.roi.start + d) % W]);
+        xS = std::log(std::max(xS, 1e-300));
+        double muI, sdI, kI, muS, sdS, kS;
+        I_.stats(p_.sigmaFloor, p_.falseAlarmRate, muI, sdI, kI);
+        S_.stats(p_.structureSigmaFloor, p_.falseAlarmRate, muS, sdS, kS);
+        const double levelI = (xI - muI) / sdI, levelS = (xS - muS) / sdS;
+        const bool raw = levelI > kI && levelS > kS;
+        bool detected = raw;
+        if (p_.confirm) {
+            std::vector<char> mask(W);
+            for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zi[c], 1e-300)) - muI) / sdI > kI;
+            if (raw) {
+                bool near = false;
+                if (!prevMask_.empty())
+                    for (int c = 0; c < W && !near; ++c) {
+                        const int dist = std::abs(c - r.roi.center);
+                        near = prevMask_[c] && std::min(dist, W - dist) <= p_.confirmRadius;
+                    }
+                detected = near;
+            }
+            prevMask_ = std::move(mask);
+        }
+        r.detected = detected;
+        r.level = std::min(levelI, levelS);
+        hold_ = raw ? p_.holdoff : std::max(hold_ - 1, 0);
+        if (!raw && hold_ == 0 && p_.adaptRate > 0) {
+            I_.adapt(eI, xI, p_.adaptRate, p_.noiseFloor, p_.window);
+            S_.adapt(eS, logOfMax(zs, W), p_.adaptRate, p_.noiseFloor, p_.window);
+        }
+        return r;
+    }
+
+    void reset() override {
+        seen_ = 0;
+        hold_ = 0;
+        nullsI_.clear();
+        nullsS_.clear();
+        prevL_.release();
+        prevS_.release();
+        prevMask_.clear();
+        size_ = cv::Size();
+        I_ = Evidence();
+        S_ = Evidence();
+    }
+    int getReferenceCount() const override { return seen_; }
+    PipelineParams getPipelineParams() const override { return pipelineParams_; }
+    FusedMotionParams getFusedParams() const override { return p_; }
+    cv::String getDefaultName() const override { return "dpsym.FusedMotionDetector"; }
+
+private:
+    // L = log(median5(Q) + log_offset) - GaussianBlur(L, sigma), CV_32F
+    cv::Mat logNormalised(const cv::Mat& Q) const {
+        cv::Mat m, f, L, blur;
+        cv::medianBlur(Q, m, 5);
+        m.convertTo(f, CV_32F, 1.0, p_.logOffset);
+        cv::log(f, L);
+        cv::GaussianBlur(L, blur, cv::Size(0, 0), p_.blurSigma);
+        return L - blur;
+    }
+    // smooth(colsum |L - prev|), 1xW CV_64F
+    void evidence(const cv::Mat& prev, const cv::Mat& L, cv::Mat& out) const {
+        cv::Mat d, s;
+        cv::absdiff(prev, L, d);
+        cv::reduce(d, s, 0, cv::REDUCE_SUM, CV_64F);
+        smoothError(s, out, p_.smoothing, "smoothing");
+    }
+
+    PipelineParams pipelineParams_;
+    FusedMotionParams p_;
+    cv::Ptr<SignaturePipeline> pipeline_;
+    int seen_ = 0, hold_ = 0;
+    std::vector<cv::Mat> nullsI_, nullsS_;
+    cv::Mat prevL_, prevS_;
+    std::vector<char> prevMask_;
+    cv::Size size_;
+    Evidence I_, S_;
+};
+
+}  // namespace detail
+
+inline cv::Ptr<FusedMotionDetector> FusedMotionDetector::create(const PipelineParams& pipeline,
+                                                               const FusedMotionParams& fused) {
+    return cv::makePtr<detail::FusedMotionDetectorImpl>(pipeline, fused);
+}
+
+}  // namespace dpsym
+
+#endif
