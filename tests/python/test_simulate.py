@@ -3,6 +3,7 @@ unwarped panorama), lighting events where they are listed, determinism from
 the seed, the ground truth files, the video and image-folder writers."""
 
 import math
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -101,7 +102,7 @@ def test_room_independent_of_people_and_lighting():
 
 # ----------------------------------------------------------------------------- people
 
-@pytest.mark.parametrize("name", ["walk", "two_people", "three_people"])
+@pytest.mark.parametrize("name", ["walk", "two_people", "three_people", "stop_and_go", "far_person", "crowd5"])
 def test_people_where_the_truth_says(name, remapper):
     sim = simulate.scenario(name, seed=2, frames=FRAMES)
     bg = empty_like(sim)
@@ -300,7 +301,8 @@ def test_drift_and_events_listed():
 
 def test_scenarios_all_build():
     needed = {"walk", "dimming", "lamp", "flicker", "lamp_flicker", "shadows", "drift", "exposure",
-              "two_people", "three_people", "symmetric_object", "empty"}
+              "two_people", "three_people", "symmetric_object", "empty", "stop_and_go", "far_person", "crowd5",
+              "exposure_hunting", "noise_only", "still_lighting"}
     assert needed <= set(simulate.SCENARIOS)
     counts = {}
     for name in simulate.SCENARIOS:
@@ -308,6 +310,9 @@ def test_scenarios_all_build():
         assert len(sim) == 30 and sim.render(29).image.shape == (480, 640, 3)
         counts[name] = len(sim.people)
     assert counts["two_people"] == 2 and counts["three_people"] == 3 and counts["walk"] == 1
+    assert counts["stop_and_go"] == counts["far_person"] == 1 and counts["crowd5"] == 5
+    assert counts["exposure_hunting"] == counts["noise_only"] == counts["still_lighting"] == 0
+    assert all(simulate.scenario(n).frames == 120 for n in ("stop_and_go", "crowd5", "noise_only", "still_lighting"))
     assert simulate.scenario("walk").frames == 120 and simulate.scenario("walk").fps == 15.0
     with pytest.raises(ValueError, match="unknown scenario"):
         simulate.scenario("nope")
@@ -329,6 +334,151 @@ def test_empty_and_symmetric_object_have_no_people():
     prof = (d > 40).sum(0)
     u = int((sym.props[0].bearing + 180) * W / 360)
     assert prof[u - 5:u + 5].min() > 10 and prof[(u + W // 2) % W] == 0
+
+
+# ----------------------------------------------------------------------------- the motion study's presets
+# (stop and go, a far person, a crowd, exposure hunting, heavy noise, lighting
+# events with nobody): the truth rows and the frames against what SCENARIOS
+# says of them
+
+def person_path(sim, k=0):
+    """person k's (bearing unwrapped, distance) per frame from the truth (None before entering)."""
+    out = [(p.bearing, p.distance) if p.present else None for p in (sim.truth(i)[0][k] for i in range(len(sim)))]
+    first = next(i for i, x in enumerate(out) if x is not None)
+    b = np.degrees(np.unwrap(np.radians([x[0] for x in out[first:]])))
+    return first, b, np.array([x[1] for x in out[first:]])
+
+
+def test_stop_and_go_stands_still_then_walks_on(remapper):
+    for frames, stop, go in ((60, 30, 50), (120, 60, 100)):     # standing from 50 % to 83 % of the run
+        sim = simulate.scenario("stop_and_go", seed=0, frames=frames)
+        rows = sim.truth_rows()
+        assert [r["people"] for r in rows] == [0] * 10 + [1] * (frames - 10)
+        first, b, d = person_path(sim)
+        assert first == 10 and b[0] == pytest.approx(110.0) and d[0] == pytest.approx(2.6)
+        step = np.diff(b)                                       # step[i]: frame first + i -> first + i + 1
+        assert np.all(step[:stop - first] > 0)                  # walking to 170
+        assert np.all(b[stop - first:go - first + 1] == pytest.approx(170.0))   # standing, frames stop..go
+        assert np.all(d[stop - first:go - first + 1] == pytest.approx(2.3))
+        assert np.all(step[go - first:] > 0)                    # walking on
+        # at 230, 2.0 m at the end of the run (one step after the last frame)
+        assert b[-1] + step[-1] == pytest.approx(230.0) and 2 * d[-1] - d[-2] == pytest.approx(2.0)
+        assert rows[-1]["person0_bearing"] == pytest.approx(wrap(b[-1]))
+    # drawn there, and still: the same figure (gait phase) in two standing frames, but not while walking
+    bg = empty_like(sim)
+    f, g, h = sim.render(62), sim.render(98), sim.render(40)
+    for fr in (f, g):
+        got, _ = locate(remapper, fr, bg.render(fr.index), fr.people[0])
+        assert abs(wrap(got - 170.0)) < 1.5
+    person = np.abs(f.image.astype(np.float32) - bg.render(62).image).sum(-1) > 30
+    assert np.abs(f.image.astype(np.float32) - g.image)[person].mean() < 4       # sensor noise only
+    walking = np.abs(h.image.astype(np.float32) - bg.render(40).image).sum(-1) > 30
+    assert np.abs(h.image.astype(np.float32) - sim.render(42).image)[walking].mean() > 10
+
+
+def test_far_person_is_small_and_far(remapper):
+    sim = simulate.scenario("far_person", seed=2, frames=FRAMES)
+    first, b, d = person_path(sim)
+    rows = sim.truth_rows()
+    assert first == 10 and all(r["people"] == 1 for r in rows[10:])
+    assert b[0] == pytest.approx(-40.0) and np.all(np.diff(b) > 0) and 2 * b[-1] - b[-2] == pytest.approx(40.0)
+    assert np.all(d == pytest.approx(3.3))
+    # 0.32 m wide at 3.3 m
+    assert all(r["person0_width"] == pytest.approx(2 * math.degrees(math.atan(0.16 / 3.3)), abs=1e-3)
+               for r in rows[10:])
+    # smaller in the frame than the walker of the presets at the same bearing (1.75 m tall, 0.5 m wide, 2.6 m)
+    walk = simulate.scenario("walk", seed=2, frames=FRAMES)
+    far_bg, walk_bg = empty_like(sim), empty_like(walk)
+    f, w = sim.render(10), walk.render(10)
+    got, width = locate(remapper, f, far_bg.render(10), f.people[0])
+    assert abs(wrap(got + 40.0)) < 1.5 and width < 0.6 * locate(remapper, w, walk_bg.render(10), w.people[0])[1]
+    area = lambda fr, e: int((np.abs(pano(remapper, fr.image) - pano(remapper, e.image)).sum(-1) > 30).sum())
+    assert area(f, far_bg.render(10)) < 0.4 * area(w, walk_bg.render(10))
+
+
+def test_crowd5_five_walkers():
+    sim = simulate.scenario("crowd5", seed=0, frames=FRAMES)
+    assert len(sim.people) == 5
+    rows = sim.truth_rows()
+    n = [r["people"] for r in rows]
+    assert n[:10] == [0] * 10 and max(n) == 5 and min(n[10:]) < 5     # all five, at times some hidden
+    spec = [(120.0, 40.0, 2.0), (20.0, -30.0, 3.0), (-60.0, 25.0, 2.4), (-150.0, -15.0, 3.2), (70.0, 30.0, 1.6)]
+    for run in (sim, simulate.scenario("crowd5", seed=0, frames=60, fps=30.0)):   # speeds in degrees per second
+        for k, (b0, speed, dist) in enumerate(spec):
+            first, b, d = person_path(run, k)
+            assert first == 10 and b[0] == pytest.approx(b0) and np.all(d == pytest.approx(dist))
+            np.testing.assert_allclose(np.diff(b) * run.fps, speed, atol=1e-2)
+    # hidden people: behind a nearer one (the truth's occlusion), visible again later
+    hidden = [(i, p) for i in range(FRAMES) for p in sim.truth(i)[0] if p.present and not p.visible]
+    assert hidden and all(p.occlusion >= 0.5 for _, p in hidden)
+
+
+def test_exposure_hunting_alternates_the_gain():
+    sim = simulate.scenario("exposure_hunting", seed=1, frames=FRAMES)
+    assert sim.people == []
+    rows = sim.truth_rows()
+    assert all(r["people"] == 0 for r in rows)
+    # x1.35 and x1/1.35 alternately every 6 frames from frame 10
+    want = [1.0] * 10 + [1.35 if ((i - 10) // 6) % 2 == 0 else 1.0 for i in range(10, FRAMES)]
+    assert [r["gain"] for r in rows] == pytest.approx(want)
+    events = {r["frame"]: r["events"] for r in rows if r["events"]}
+    assert list(events) == list(range(10, FRAMES, 6))
+    assert list(events.values()) == ["exposure@1.35", "exposure@0.74"] * 4 + ["exposure@1.35"]
+    # the frames follow the gain
+    ref = sim.render(9)
+    m = sim.camera.mirror_region().mask(ref.image.shape[:2]) > 0
+    mid = m & (ref.image.max(-1) < 150) & (ref.image.min(-1) > 40)
+    for i in (10, 15, 16, 21, 22):
+        f = sim.render(i)
+        assert np.median(f.image[mid].astype(float) / ref.image[mid]) == pytest.approx(f.gain, abs=0.04), i
+    # every 6 frames at another frame rate too: the times scale with fps
+    fast = simulate.scenario("exposure_hunting", seed=1, frames=40, fps=30.0)
+    got = [(r["frame"], r["time"]) for r in fast.truth_rows() if r["events"]]
+    assert got == [(k, pytest.approx(k / 30.0)) for k in (10, 16, 22, 28, 34)]
+
+
+def test_noise_only_is_the_empty_room_with_heavy_noise():
+    for name in ("noise_only", "real_noise_only"):
+        sim = simulate.scenario(name, seed=1, frames=10)
+        rows = sim.truth_rows()
+        assert sim.people == [] and all(r["people"] == 0 and r["gain"] == 1.0 and not r["events"] for r in rows)
+        empty = simulate.scenario(name.replace("noise_only", "empty"), seed=1, frames=10)
+        clean = simulate.Simulation(camera=replace(sim.camera, noise=0.0), frames=10, seed=1)
+        for i in (3, 4):
+            c = clean.render(i).image.astype(np.float32)
+            mid = (sim.camera.mirror_region().mask(c.shape[:2]) > 0)[..., None] & (c > 50) & (c < 200)
+            noisy = sim.render(i).image - c
+            assert noisy[mid].std() == pytest.approx(12.0, rel=0.03) and abs(noisy[mid].mean()) < 0.1
+            assert (empty.render(i).image - c)[mid].std() == pytest.approx(2.0, rel=0.05)
+
+
+@pytest.mark.parametrize("name", ["still_lighting", "real_still_lighting"])
+def test_still_lighting_has_its_events_and_nobody(name):
+    sim = simulate.scenario(name, seed=3)                      # the default 120 frames at 15 fps
+    rows = sim.truth_rows()
+    assert len(rows) == 120 and sim.people == [] and all(r["people"] == 0 for r in rows)
+    # dimming at 15 % (frame 18) over 1 s (15 frames), lamp at 35 %, sector flicker 50 % to 75 %, exposure at 85 %
+    events = {r["frame"]: r["events"] for r in rows if r["events"]}
+    assert events == {18: "dim_start@0.60", 33: "dim_end@0.60", 42: "lamp_on@-90", 60: "flicker_start@60",
+                      90: "flicker_end@60", 102: "exposure@1.40"}
+    g = np.array([r["gain"] for r in rows])
+    assert np.all(g[:18] == 1.0) and np.all(np.diff(g[18:34]) < 0) and np.all(g[33:102] == pytest.approx(0.6))
+    assert np.all(g[102:] == pytest.approx(0.84))              # a sector flicker is not a global gain
+    frames = {i: sim.render(i) for i in (17, 34, 41, 42, 62, 63, 64, 65, 101, 102)}
+    assert all(f.events == (events[i].split(";") if i in events else []) for i, f in frames.items())
+    # the frames: dimmed, a lamp in its sector, flicker in its sector, the exposure jump on everything
+    ref = frames[17].image
+    mid = (sim.camera.mirror_region().mask(ref.shape[:2]) > 0) & (ref.max(-1) < 150) & (ref.min(-1) > 40)
+    ratio = lambda a, b: float(np.median(frames[a].image[mid].astype(float) / frames[b].image[mid]))
+    assert ratio(34, 17) == pytest.approx(0.6, abs=0.03) and ratio(102, 101) == pytest.approx(1.4, abs=0.04)
+    remapper = sim.camera.front_end().remapper
+    W = remapper.params.width
+    bearings = (np.arange(W) + 0.5) * 360 / W - 180
+    sector = lambda i, b: float(pano(remapper, frames[i].image)[:, np.abs(wrap(bearings - b)) < 20].mean())
+    assert sector(42, -90) / sector(41, -90) > 1.3 and sector(42, 150) / sector(41, 150) == pytest.approx(1, abs=0.02)
+    flick = [sector(i, 60) for i in (62, 63, 64, 65)]
+    calm = [sector(i, -150) for i in (62, 63, 64, 65)]
+    assert (max(flick) - min(flick)) / max(flick) > 0.15 and (max(calm) - min(calm)) / max(calm) < 0.02
 
 
 def test_truth_csv_round_trip(tmp_path):
@@ -396,7 +546,7 @@ def test_write_progress_is_a_callback_or_none(tmp_path, capsys):
 # ----------------------------------------------------------------------------- a real still as the background
 
 REAL_NEEDED = {"real_walk", "real_dimming", "real_lamp", "real_flicker", "real_exposure", "real_two_people",
-               "real_empty"}
+               "real_empty", "real_stop_and_go", "real_still_lighting"}
 
 
 @pytest.fixture(scope="module")
@@ -464,7 +614,8 @@ def test_still_geometry_matches_the_panorama(still_cam, polar):
     assert still_cam.radius_at(25.0) == pytest.approx(still_cam.mirror_region().outer_radius)
 
 
-@pytest.mark.parametrize("name", ["real_walk", "real_two_people", "real_three_people"])
+@pytest.mark.parametrize("name", ["real_walk", "real_two_people", "real_three_people", "real_stop_and_go",
+                                  "real_far_person", "real_crowd5"])
 def test_real_people_where_the_truth_says(name, polar):
     sim = simulate.scenario(name, seed=2, frames=FRAMES)
     cam = sim.camera
