@@ -271,6 +271,8 @@ class MotionResult(NamedTuple):
     tracks: Any
     noise: Any
     threshold: Any
+    detected: Any
+    level: Any
 
 class MotionDetector:
     def __init__(self, *args, **kwargs) -> None: ...
@@ -286,6 +288,35 @@ class MotionDetector:
     reference_count: Any
     def reset_reference(self) -> Any: ...
     tracker: Any
+
+class FusedMotionParams(Params):
+    reference_frames: int
+    false_alarm_rate: float
+    sigma_floor: float
+    structure_sigma_floor: float
+    noise_floor: float
+    window: int
+    adapt_rate: float
+    holdoff: int
+    confirm: bool
+    confirm_radius: int
+    smoothing: int
+    roi_width: int
+    peaks: int
+    peak_separation: int
+    blur_sigma: float
+    log_offset: float
+    def __init__(self, *, reference_frames: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., structure_sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ...) -> None: ...
+
+class FusedMotionDetector:
+    def __init__(self, *args, **kwargs) -> None: ...
+    def apply(self, pano, plain=...) -> Any: ...
+    fused: Any
+    params: Any
+    reference_count: Any
+    def reset(self) -> Any: ...
+
+def prediction_bound(n, false_alarm_rate) -> Any: ...
 
 class TrackerParams(Params):
     process_noise: float

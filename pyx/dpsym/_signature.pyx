@@ -27,7 +27,7 @@ cnp.import_array()
 __all__ = ["row_maxima", "hysteresis", "signature", "symmetry_signature", "estimate_noise", "signature_error", "smooth_error", "motion_roi",
            "motion_rois", "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
            "MotionParams", "SignatureParams", "NoiseThresholdParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
-           "MotionDetector"]
+           "MotionDetector", "FusedMotionParams", "FusedMotionDetector", "prediction_bound"]
 
 cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
     cdef cppclass CAxesParams "dpsym::AxesParams":
@@ -63,6 +63,11 @@ cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
         int width()
         void reset()
 
+cdef extern from "dpsym/decision.hpp" namespace "dpsym" nogil:
+    cdef cppclass CFusedMotionParams "dpsym::FusedMotionParams":
+        void validate() except +raise_py_error
+    double cppPredictionBound "dpsym::predictionBound"(int, double) except +raise_py_error
+
 cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
 
     void cppRowMaxima "dpsym_py::rowMaxima"(const View&, int, const string&,
@@ -90,6 +95,15 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
 
     void pipelineCompute(const CPipelineParams&, const View&, View&, View&, View&,
                          View&, CPipelineStats&) except +raise_py_error
+
+    cdef cppclass FusedHandle:
+        void create(const CPipelineParams&, const CFusedMotionParams&) except +raise_py_error
+        void apply(const View&, const View&, View&, View&, CMotionRoi&, vector[CMotionRoi]&, cbool&, cbool&,
+                   double&, CPipelineStats&) except +raise_py_error
+        void reset() except +raise_py_error
+        int referenceCount() except +raise_py_error
+        CPipelineParams pipelineParams() except +raise_py_error
+        CFusedMotionParams fusedParams() except +raise_py_error
 
     cdef cppclass MotionHandle:
         void create(const CMotionDetectorParams&) except +raise_py_error
@@ -622,6 +636,8 @@ class MotionResult(NamedTuple):
     tracks: Optional[list] = None    #: ``motion.tracker``: the tracker's live dpsym.BearingTracks after this frame ([] when off); None for a reference frame
     noise: float = float("nan")      #: the frame's noise estimate (NaN unless ``noise_threshold.factor > 0``)
     threshold: float = 0.0           #: the DPS threshold used on this frame
+    detected: Optional[bool] = None  #: whether something moved (FusedMotionDetector); None for a reference frame and for detectors that give a score only
+    level: float = float("nan")      #: how far the evidence stands above the scene's noise, in noise units (docs/decision.md); NaN without a decision
 
 
 cdef class MotionDetector:
@@ -756,3 +772,120 @@ cdef class MotionDetector:
     def __repr__(self):
         return (f"MotionDetector(params={self.params!r}, motion={self.motion!r}, tracker={self.tracker!r}, "
                 f"reference_count={self.reference_count})")
+
+
+# ---------------------------------------------------------------- the fused detector
+
+def prediction_bound(n, false_alarm_rate):
+    """The one-sided Student-t prediction bound of the next value of a sample of
+    ``n`` >= 2 values, in standard deviations: ``t(1 - rate; n - 1) * sqrt(1 + 1/n)``
+    (docs/decision.md)."""
+    cdef int cn = as_int(n, "n")
+    cdef double r = as_float(false_alarm_rate, "false_alarm_rate")
+    cdef double k
+    with nogil:
+        k = cppPredictionBound(cn, r)
+    return k
+
+
+class FusedMotionParams(Params):
+    """Parameters of the fused detector's decision (node ``fused``; docs/decision.md).
+
+    ``reference_frames`` (>= 3, default 8): the first frames, nobody moving,
+    calibrate the per-column noise levels and the null samples of the two
+    evidences. ``false_alarm_rate`` (default 0.01): the tail of the Student-t
+    prediction bound each evidence must exceed. ``sigma_floor`` /
+    ``structure_sigma_floor``: the least spread (log units) of the intensity
+    and structure null samples. ``noise_floor``: a column's noise level is at
+    least this fraction of the median level. ``window``: null values kept.
+    ``adapt_rate``, ``holdoff``: how the levels follow frames judged still.
+    ``confirm``, ``confirm_radius``: a detection needs the previous frame's
+    intensity evidence near its ROI. ``smoothing``, ``roi_width``, ``peaks``,
+    ``peak_separation``: as in :class:`MotionParams`. ``blur_sigma``,
+    ``log_offset``: the illumination normalisation ``log(median5(plain) +
+    log_offset)`` minus its Gaussian blur.
+    """
+    _type = "FusedMotionParams"
+
+
+cdef class FusedMotionDetector:
+    """Motion as a decision (docs/decision.md): the change of the
+    illumination-normalised panorama, gated by the change of the dense
+    symmetry image, each against its own noise calibrated on the reference
+    frames; ``apply`` returns a :class:`MotionResult` whose ``detected`` says
+    whether something moved and ``level`` how far above the scene's noise.
+
+        det = dpsym.FusedMotionDetector()
+        for pano, plain in frames:              # equalised and unequalised grey panoramas
+            r = det.apply(pano, plain)
+            if r.detected:
+                print(r.roi.bearing, r.level)
+
+    ``params``: a :class:`PipelineParams` (DPS, axes, hysteresis); ``fused``:
+    a :class:`FusedMotionParams`. Panoramas are single-channel uint8 of one
+    size; ``plain`` (default: ``pano``) is the same geometry without
+    equalisation. ``score`` and ``error`` are the noise-normalised intensity
+    evidence ``z_I`` the ROIs are the peaks of. State lives in C++; calls
+    release the GIL and are serialised per detector.
+    """
+    cdef FusedHandle h
+
+    def __init__(self, params=None, fused=None):
+        if params is None:
+            params = PipelineParams()
+        if fused is None:
+            fused = FusedMotionParams()
+        cdef CPipelineParams p = _pipeline_struct(params, "params")
+        cdef CFusedMotionParams f = (<CFusedMotionParams*>params_struct(fused, "FusedMotionParams", "fused"))[0]
+        with nogil:
+            self.h.create(p, f)
+
+    @property
+    def params(self):
+        """A copy of the pipeline parameters."""
+        cdef CPipelineParams c
+        with nogil:
+            c = self.h.pipelineParams()
+        return _pipeline_copy(c)
+
+    @property
+    def fused(self):
+        """A copy of the decision's parameters (a FusedMotionParams)."""
+        cdef CFusedMotionParams c
+        with nogil:
+            c = self.h.fusedParams()
+        return params_copy(&c, "FusedMotionParams")
+
+    @property
+    def reference_count(self):
+        """Frames of the reference seen so far (up to ``fused.reference_frames``)."""
+        cdef int n
+        with nogil:
+            n = self.h.referenceCount()
+        return n
+
+    def apply(self, pano, plain=None):
+        """Process one frame; returns a :class:`MotionResult` (``detected``, ``level``)."""
+        cdef View vp, vq, vs, vc
+        a = image_arg(pano, "panorama", &vp)
+        b = image_arg(plain, "plain", &vq) if plain is not None else None
+        sig = new_array(vp.cols, np.float64, &vs)
+        score = new_array(vp.cols, np.float64, &vc)
+        cdef CMotionRoi r
+        cdef vector[CMotionRoi] rs
+        cdef cbool is_ref = False, det = False
+        cdef double level = float("nan")
+        cdef CPipelineStats st
+        with nogil:
+            self.h.apply(vp, vq, vs, vc, r, rs, is_ref, det, level, st)
+        if is_ref:
+            return MotionResult(True, sig, None, None, None, None, None, st.noise, st.threshold)
+        return MotionResult(False, sig, score, score, _roi(r), _rois(rs), [], st.noise, st.threshold, bool(det), level)
+
+    def reset(self):
+        """A new reference from the next frames."""
+        with nogil:
+            self.h.reset()
+
+    def __repr__(self):
+        return f"FusedMotionDetector(params={self.params!r}, fused={self.fused!r}, reference_count={self.reference_count})"

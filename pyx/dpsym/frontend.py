@@ -53,7 +53,8 @@ from typing import Optional, Tuple, Union
 import cv2
 import numpy as np
 
-from . import HyperbolicMirror, OmniFrontEnd, PanoramaParams, PolarUnwrap, UnifiedModel, estimate_mirror_region
+from . import (HyperbolicMirror, OmniFrontEnd, PanoramaParams, PolarUnwrap, PreprocessParams, UnifiedModel,
+               estimate_mirror_region)
 from .frames import InputError, need_file, need_folder
 
 __all__ = ["FrontEndSpec", "polar_front_end", "KINDS"]
@@ -215,6 +216,16 @@ class FrontEndSpec:
         if self.write_front_end:
             fe.save(self.write_front_end)
         return fe
+
+    def build_plain(self, frame: np.ndarray) -> Optional[OmniFrontEnd]:
+        """The same front end without equalisation (the plain panorama the
+        illumination-normalised methods read); None for panoramas. It does
+        not write ``write_front_end``."""
+        fe = (self.replace(write_front_end=None) if self.write_front_end else self).build(frame)
+        if fe is None:
+            return None
+        return OmniFrontEnd(fe.model, fe.image_size, panorama=fe.panorama, region=fe.region,
+                            preprocess=PreprocessParams(equalize=False))
 
     def required(self, frame: np.ndarray) -> OmniFrontEnd:
         """:meth:`build`, for a job that needs a front end (ValueError for panoramas)."""

@@ -42,9 +42,9 @@ from typing import Callable, Optional
 import cv2
 import numpy as np
 
-from . import MotionParams, MotionResult, OmniFrontEnd, PreprocessParams, motion_rois, smooth_error
+from . import MotionParams, MotionResult, motion_rois, smooth_error
 
-__all__ = ["FrameScore", "IntensityColumns", "IntensityDetector", "LABELS", "METHOD_KINDS"]
+__all__ = ["FrameScore", "IntensityColumns", "IntensityDetector", "PlainPanorama", "grey", "LABELS", "METHOD_KINDS"]
 
 #: The track job's names of the intensity methods, and their kinds.
 METHOD_KINDS = {"mog2": "mog2", "framediff": "diff", "framediff_lognorm": "lognorm"}
@@ -114,6 +114,29 @@ class IntensityColumns:
         return FrameScore(score, rois, fires)
 
 
+def grey(image: np.ndarray) -> np.ndarray:
+    """A grey image (BGR converted)."""
+    return image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+
+
+class PlainPanorama:
+    """The grey panorama without equalisation of a raw frame, by the
+    unequalised twin of a :class:`dpsym.frontend.FrontEndSpec`'s front end
+    (built at the first frame); for frames that are panoramas already (no
+    spec, or a spec of kind None), the panorama itself."""
+
+    def __init__(self, front_end=None):
+        self.front_end = front_end
+        self._built = False
+        self._fe: Optional[Callable[[np.ndarray], np.ndarray]] = None
+
+    def __call__(self, frame: np.ndarray, pano: np.ndarray) -> np.ndarray:
+        if not self._built:
+            self._fe = self.front_end.build_plain(frame) if self.front_end is not None else None
+            self._built = True
+        return grey(pano) if self._fe is None else grey(self._fe(frame))
+
+
 class IntensityDetector:
     """An intensity method (a key of :data:`METHOD_KINDS`) behind the detector
     calls of :func:`dpsym.track.run_track`: the first
@@ -123,6 +146,7 @@ class IntensityDetector:
     illumination-normalised method needs."""
 
     own_tracker = False
+    decides = False
 
     def __init__(self, method: str, motion: MotionParams, front_end=None):
         if method not in METHOD_KINDS:
@@ -132,8 +156,7 @@ class IntensityDetector:
         n = max(motion.reference_frames, 1)
         self.inner = IntensityColumns(METHOD_KINDS[method], n, motion.roi_width, motion.smoothing, motion.peaks,
                                       motion.peak_separation or motion.roi_width)
-        self.front_end = front_end
-        self.plain: Optional[Callable[[np.ndarray], np.ndarray]] = None
+        self.plain = PlainPanorama(front_end)
         self.lognorm = method == "framediff_lognorm"
 
     def add_reference(self, pano: np.ndarray) -> None:
@@ -141,17 +164,8 @@ class IntensityDetector:
 
     def apply(self, frame: np.ndarray, pano: np.ndarray) -> MotionResult:
         """The MotionResult of one frame: ``frame`` raw, ``pano`` its panorama."""
-        plain = pano
-        if self.lognorm:
-            if self.plain is None:
-                fe = self.front_end.build(frame) if self.front_end is not None else None
-                self.plain = (lambda f: f) if fe is None else OmniFrontEnd(
-                    fe.model, fe.image_size, panorama=fe.panorama, region=fe.region,
-                    preprocess=PreprocessParams(equalize=False))
-            plain = self.plain(frame)
-            if plain.ndim == 3:
-                plain = cv2.cvtColor(plain, cv2.COLOR_BGR2GRAY)
-        fs = self.inner.apply(pano if pano.ndim == 2 else cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY), plain)
+        plain = self.plain(frame, pano) if self.lognorm else pano
+        fs = self.inner.apply(grey(pano), plain)
         empty = dict.fromkeys(MotionResult._fields)
         if fs is None:
             return MotionResult(**{**empty, "is_reference": True})

@@ -17,8 +17,12 @@ front end at the first frame (``build_front_end(frame)``, None for
 panoramas), and hands every panorama to the detector: a
 :class:`dpsym.MotionDetector` (wrapped in :class:`SymmetryDetector`) or any
 object with ``motion`` (a :class:`dpsym.MotionParams`), ``label``,
-``own_tracker``, ``add_reference(pano)`` and ``apply(frame, pano) ->``
-:class:`dpsym.MotionResult` (:class:`dpsym.intensity.IntensityDetector`).
+``own_tracker``, ``decides``, ``add_reference(pano)`` and ``apply(frame,
+pano) ->`` :class:`dpsym.MotionResult` (:class:`dpsym.intensity.IntensityDetector`,
+:class:`FusedDetector`). A detector that decides (``decides``: the fused
+one) adds the columns ``detected`` (1: something moved) and ``level`` (how
+far above the scene's noise, docs/decision.md), and only its detected
+frames feed the bearing tracker.
 Rows go to the CSV as they are made and frames to the video, both flushed or
 finalised when a frame fails (the error is raised, the outputs keep the
 frames before it). ``progress(n)`` is called with 0 once the outputs are
@@ -47,21 +51,31 @@ import cv2
 import numpy as np
 
 from . import figures
-from . import BearingTracker, MotionDetector, OmniFrontEnd, column_bearing, motion_roi
+from . import (BearingTracker, FusedMotionDetector, FusedMotionParams, MotionDetector, MotionParams, OmniFrontEnd,
+               PipelineParams, column_bearing, motion_roi)
 from .frames import CsvSink, StreamError, VideoSink, close_all, open_frames
+from .intensity import PlainPanorama, grey
 from .angles import angle_difference
 
 __all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "row", "best_track", "track_columns",
            "truth_columns_at", "visible_people", "truth_columns", "roi_overlaps", "bearing_overlaps", "Mog2Columns",
-           "Summary", "summarise", "SymmetryDetector", "run_track", "summary_text", "SYMMETRY_LABEL"]
+           "Summary", "summarise", "SymmetryDetector", "FusedDetector", "run_track", "summary_text", "SYMMETRY_LABEL",
+           "FUSED_LABEL", "DECISION_COLUMNS"]
 
 COLUMNS = ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing", "error"]
 TRUTH_COLUMNS = ["people", "truth_bearing", "truth_width", "hit", "hit_any", "bearing_error"]
 
 
+DECISION_COLUMNS = ["detected", "level"]
+
+
 def row(index: int, time: Optional[float], result) -> dict:
-    """The CSV row of one :class:`dpsym.MotionResult`."""
+    """The CSV row of one :class:`dpsym.MotionResult` (with ``detected`` and
+    ``level`` when the detector decides)."""
     r = {"frame": index, "time": time, "reference": bool(result.is_reference)}
+    detected = getattr(result, "detected", None)
+    if detected is not None:
+        r.update(detected=bool(detected), level=float(result.level))
     roi = result.roi
     if roi is not None:
         r.update(roi_column=int(roi.center), roi_start=int(roi.start), roi_width=int(roi.width),
@@ -234,6 +248,7 @@ class SymmetryDetector:
 
     label = SYMMETRY_LABEL
     own_tracker = True
+    decides = False
 
     def __init__(self, detector: MotionDetector):
         self.detector = detector
@@ -244,6 +259,35 @@ class SymmetryDetector:
 
     def apply(self, frame: np.ndarray, pano: np.ndarray):
         return self.detector.apply(pano)
+
+
+FUSED_LABEL = "dpsym fused: illumination-normalised change gated by the change of symmetry (decides)"
+
+
+class FusedDetector:
+    """A :class:`dpsym.FusedMotionDetector` behind the detector calls of
+    :func:`run_track`: it decides (``detected``, ``level``); ``front_end``, a
+    :class:`dpsym.frontend.FrontEndSpec`, gives the unequalised panorama.
+    ``motion`` carries the ROI width, smoothing and peaks the job reports
+    with (those of the fused parameters)."""
+
+    label = FUSED_LABEL
+    own_tracker = False
+    decides = True
+
+    def __init__(self, pipeline: PipelineParams, fused: FusedMotionParams, front_end=None,
+                 frame_rate: float = 15.0):
+        self.detector = FusedMotionDetector(pipeline, fused)
+        self.motion = MotionParams(reference_frames=fused.reference_frames, roi_width=fused.roi_width,
+                                   smoothing=fused.smoothing, peaks=fused.peaks,
+                                   peak_separation=fused.peak_separation, frame_rate=frame_rate)
+        self.plain = PlainPanorama(front_end)
+
+    def add_reference(self, pano: np.ndarray) -> None:
+        raise ValueError("a reference clip goes with the symmetry method")
+
+    def apply(self, frame: np.ndarray, pano: np.ndarray):
+        return self.detector.apply(grey(pano), self.plain(frame, pano))
 
 
 def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Optional[OmniFrontEnd]], *,
@@ -260,7 +304,8 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
     mog_rows: list = []
     trk_rows: list = []
     fe = None
-    columns = list(COLUMNS) + (list(TRUTH_COLUMNS) if truth is not None else [])
+    columns = list(COLUMNS) + (DECISION_COLUMNS if detector.decides else []) + \
+        (list(TRUTH_COLUMNS) if truth is not None else [])
     if baseline:
         columns += ["mog2_column", "mog2_bearing"] + (["mog2_hit", "mog2_hit_any"] if truth is not None else [])
     if tracker is not None:
@@ -313,7 +358,9 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                     if detector.own_tracker:  # the MotionDetector's own (motion.tracker)
                         tracks = list(res.tracks)
                     else:
-                        tracks = tracker.update([(float(x.bearing), float(x.error)) for x in res.rois], dt)
+                        fired = getattr(res, "detected", None) is not False  # only detected peaks
+                        tracks = tracker.update([(float(x.bearing), float(x.error)) for x in res.rois]
+                                                if fired else [], dt)
                     t_trk += time.perf_counter() - t3
                     r.update(track_columns(tracks))
                     if gt is not None:
@@ -382,6 +429,10 @@ def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: O
              f"- time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
              f"{res['ms_dps']:.2f} ms" + (f", MOG2 {res['ms_mog2']:.2f} ms" if res.get("ms_mog2") else "")
              + f" (wall {wall:.1f} s with reading and writing)"]
+    decided = [r for r in compared if r.get("detected") is not None]
+    if decided:
+        n = sum(1 for r in decided if r["detected"])
+        lines.append(f"- motion detected on {n} of {len(decided)} compared frames")
     if compared:
         b = np.array([r["bearing"] for r in compared])
         hist, edges = np.histogram(b, bins=12, range=(-180, 180))

@@ -16,7 +16,7 @@ import sys
 import time
 from typing import Any
 
-from .. import BearingTracker, MotionDetector
+from .. import BearingTracker, FusedMotionParams, MotionDetector
 from .. import track as track_mod
 from ..frames import StreamError, open_frames
 from ..intensity import IntensityDetector
@@ -45,11 +45,13 @@ def add_parser(sub) -> None:
     p.add_argument("--truth", metavar="CSV", help="a ground truth (dpsym.simulate's CSV): adds hit columns and "
                                                   "hit rates")
     p.add_argument("--baseline", action="store_true", help="also run OpenCV MOG2 on the same panoramas")
-    p.add_argument("--method", choices=["symmetry", "mog2", "framediff", "framediff_lognorm"], default="symmetry",
-                   help="symmetry: the symmetry signature error (the default); or an intensity method for "
-                        "comparison, labelled as such: OpenCV MOG2, frame differencing of the equalised panoramas, "
-                        "or frame differencing of illumination-normalised ones (log minus its blur), which beat "
-                        "symmetry in docs/EVALUATION.md")
+    p.add_argument("--method", choices=["symmetry", "fused", "mog2", "framediff", "framediff_lognorm"],
+                   default="symmetry",
+                   help="symmetry: the symmetry signature error (the default); fused: the illumination-normalised "
+                        "change gated by the change of symmetry, which decides whether something moved (columns "
+                        "detected and level; docs/decision.md); or an intensity method for comparison, labelled as "
+                        "such: OpenCV MOG2, frame differencing of the equalised panoramas, or frame differencing of "
+                        "illumination-normalised ones (log minus its blur)")
     p.add_argument("--tracker", action="store_true",
                    help="follow the ROIs with the bearing tracker (Kalman, several targets; docs/tracking.md): "
                         "track columns in the CSV, tracks drawn in the video")
@@ -60,6 +62,22 @@ def add_parser(sub) -> None:
     front_end_options(p, default_polar=True, panorama_flag=True)
     common(p)
     p.set_defaults(func=run)
+
+
+def _fused_params(a) -> FusedMotionParams:
+    """The fused detector's parameters: its defaults, with --reference, --roi-width,
+    --smoothing and --peaks when given."""
+    fp = FusedMotionParams()
+    for flag, field in (("reference", "reference_frames"), ("roi_width", "roi_width"), ("smoothing", "smoothing"),
+                        ("peaks", "peaks")):
+        v = getattr(a, flag, None)
+        if v is not None:
+            setattr(fp, field, v)
+    try:
+        fp.validate()
+    except ValueError as e:
+        raise UsageError(f"dpsym track --method fused: {e}") from None
+    return fp
 
 
 def run(a, inv: Invocation) -> int:
@@ -92,7 +110,10 @@ def run(a, inv: Invocation) -> int:
     if a.method != "symmetry":
         if a.reference_clip:
             raise UsageError("--reference-clip goes with the symmetry method")
-        det = IntensityDetector(a.method, mp, fes)
+        if a.method == "fused":
+            det = track_mod.FusedDetector(pp, _fused_params(a), fes, mp.frame_rate)
+        else:
+            det = IntensityDetector(a.method, mp, fes)
     bar: list = []
 
     def progress(k: int) -> None:  # the job calls progress(0) once its outputs are open

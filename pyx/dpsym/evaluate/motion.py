@@ -33,8 +33,9 @@ score's peak exceeds 1.5 times the largest peak of the same error among the
 reference frames (see ``_Symmetry``), the intensity methods when the peak
 column has at least 10 % of its rows foreground (MOG2), or changed by more
 than 20 grey levels (frame differencing) or 0.15 in log units (normalised);
-the tracker variants when a confirmed track exists. Only firing frames feed
-the tracker.
+the fused method by its own calibrated decision (docs/decision.md; its 8
+reference frames are not scored); the tracker variants when a confirmed
+track exists. Only firing frames feed the tracker.
 """
 
 from __future__ import annotations
@@ -48,12 +49,12 @@ from typing import Callable, Optional, Sequence
 import cv2
 import numpy as np
 
-from .. import (BearingTracker, MotionDetector, MotionParams, OmniFrontEnd, PipelineParams, PreprocessParams,
-                SignaturePipeline, smooth_error)
+from .. import (BearingTracker, FusedMotionDetector, FusedMotionParams, MotionDetector, MotionParams, OmniFrontEnd,
+                PipelineParams, PreprocessParams, SignaturePipeline, smooth_error)
 from .. import simulate
 from .. import track as track_mod
 from ..angles import angle_difference
-from ..intensity import LABELS as INTENSITY_LABELS, FrameScore, IntensityColumns
+from ..intensity import LABELS as INTENSITY_LABELS, FrameScore, IntensityColumns, grey
 
 __all__ = ["METHODS", "METRICS", "FIRE_FACTOR", "FrameScore", "Tally", "Result", "run", "run_sequence", "markdown",
            "heatmap", "heatmaps", "report", "default_scenarios", "total_frames"]
@@ -119,6 +120,23 @@ class _Symmetry:
 FIRE_FACTOR = 1.5
 
 
+class _Fused:
+    """The fused detector (docs/decision.md): it decides for itself; its own
+    reference (``reference_frames``, default 8, at least the evaluation's)
+    is not scored."""
+
+    def __init__(self, reference: int, roi_width: int, smoothing: int, k: int, separation: int):
+        fp = FusedMotionParams(reference_frames=max(reference, FusedMotionParams().reference_frames),
+                               roi_width=roi_width, smoothing=smoothing, peaks=k, peak_separation=separation)
+        self.det = FusedMotionDetector(PipelineParams(), fp)
+
+    def apply(self, pano: np.ndarray, plain: np.ndarray) -> Optional[FrameScore]:
+        r = self.det.apply(grey(pano), grey(plain))
+        if r.is_reference:
+            return None
+        return FrameScore(r.score, list(r.rois), bool(r.detected))
+
+
 class _Tracked:
     """A method's k ROIs fed to the bearing tracker as measurements (only on
     frames where the method fires); the ROI reported is the confirmed track of
@@ -157,6 +175,8 @@ def _methods(roi_width: int, smoothing: int, k: int, separation: int) -> dict:
                lambda W, n: _Symmetry(W, n, smoothing=smoothing, error="signature_difference", **sym)),
         Method("symmetry_difference", "symmetry: dense S frame-to-frame difference",
                lambda W, n: _Symmetry(W, n, smoothing=smoothing, error="symmetry_difference", **sym)),
+        Method("fused", "fused: illumination-normalised change gated by the change of symmetry, its own decision "
+               "(docs/decision.md)", lambda W, n: _Fused(n, **cols)),
         Method("mog2", INTENSITY_LABELS["mog2"], lambda W, n: IntensityColumns("mog2", n, **cols)),
         Method("framediff", INTENSITY_LABELS["framediff"], lambda W, n: IntensityColumns("diff", n, **cols)),
         Method("framediff_lognorm", INTENSITY_LABELS["framediff_lognorm"],
@@ -408,7 +428,8 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
               "symmetry method fires when its score's peak exceeds "
               f"{FIRE_FACTOR:g} times the largest peak of the same error among the reference frames; MOG2 when "
               "10 % of a column is foreground; frame differencing when 10 % of a column changed by more than 20 "
-              "grey levels (0.15 in log units normalised); a tracker variant when it has a confirmed track. "
+              "grey levels (0.15 in log units normalised); the fused method when its own decision, calibrated on its "
+              "8 reference frames, says so (docs/decision.md); a tracker variant when it has a confirmed track. "
               "Scenarios `real_*` composite the people and lighting into the real catadioptric sample still; the "
               "others are rendered rooms (docs/simulator.md). The definitions are in `dpsym/evaluate/motion.py`.",
               "", markdown(results), "",

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include <dpsym/decision.hpp>
 #include <dpsym/localisation.hpp>
 #include <dpsym/mirror.hpp>
 #include <dpsym/panorama.hpp>
@@ -32,7 +33,8 @@ using KnownParams =
     ParamsTypes<dpsym::SymmetryParams, dpsym::AxesParams, dpsym::HysteresisParams, dpsym::MotionParams,
                 dpsym::SignatureParams, dpsym::NoiseThresholdParams, dpsym::PipelineParams, dpsym::MirrorRegion,
                 dpsym::HyperbolicMirror, dpsym::UnifiedModel, dpsym::PolarUnwrap, dpsym::PanoramaParams,
-                dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams>;
+                dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams,
+                dpsym::FusedMotionParams>;
 
 // A new struct of the type named `type`, holding its defaults.
 inline std::shared_ptr<AnyParams> makeParams(const std::string& type) { return KnownParams::make(type); }

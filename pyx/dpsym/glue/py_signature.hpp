@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <dpsym/axes.hpp>
+#include <dpsym/decision.hpp>
 #include <dpsym/params.hpp>
 #include <dpsym/hysteresis.hpp>
 #include <dpsym/pipeline.hpp>
@@ -229,6 +230,73 @@ private:
 
     std::mutex m_;
     cv::Ptr<dpsym::MotionDetector> det_;
+    dpsym::SymmetryParams symmetry_;
+};
+
+// ------------------------------------------------------------ fused detector
+
+// The C++ detector behind a Python FusedMotionDetector (docs/decision.md);
+// calls are serialised by a mutex, as for MotionHandle.
+class FusedHandle {
+public:
+    void create(const dpsym::PipelineParams& pipeline, const dpsym::FusedMotionParams& fused) {
+        std::lock_guard<std::mutex> lock(m_);
+        det_ = dpsym::FusedMotionDetector::create(pipeline, fused);
+        symmetry_ = pipeline.symmetry;
+    }
+
+    // pano and plain (empty: pano) are panoramas; sig and score hold the
+    // frame's width of doubles; score, roi, rois, detected and level are left
+    // untouched for a reference frame.
+    void apply(const View& pano, const View& plain, View& sig, View& score, dpsym::MotionRoi& roi,
+               std::vector<dpsym::MotionRoi>& rois, bool& isReference, bool& detected, double& level,
+               dpsym::PipelineStats& stats) {
+        std::lock_guard<std::mutex> lock(m_);
+        const cv::Mat p = pano.mat();
+        dpsym::detail::checkImage(p, "panorama");
+        const cv::Mat q = plain.data ? plain.mat() : cv::Mat();
+        dpsym::MotionResult r;
+        interruptible(dpsCellBound(symmetry_, p.rows, p.cols), [&] { r = detector().apply(p, q); });
+        copyRow(r.signature, sig);
+        isReference = r.isReference;
+        stats.noise = r.noise;
+        stats.threshold = r.threshold;
+        if (!r.isReference) {
+            copyRow(r.score, score);
+            roi = r.roi;
+            rois = r.rois;
+            detected = r.detected.value_or(false);
+            level = r.level;
+        }
+    }
+    void reset() {
+        std::lock_guard<std::mutex> lock(m_);
+        detector().reset();
+    }
+    int referenceCount() {
+        std::lock_guard<std::mutex> lock(m_);
+        return detector().getReferenceCount();
+    }
+    dpsym::PipelineParams pipelineParams() {
+        std::lock_guard<std::mutex> lock(m_);
+        return detector().getPipelineParams();
+    }
+    dpsym::FusedMotionParams fusedParams() {
+        std::lock_guard<std::mutex> lock(m_);
+        return detector().getFusedParams();
+    }
+
+private:
+    dpsym::FusedMotionDetector& detector() const { return initialised(det_, "dpsym.FusedMotionDetector"); }
+    static void copyRow(const cv::Mat& m, View& out) {
+        if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)
+            CV_Error_(cv::Error::StsInternal,
+                      ("unexpected result of %dx%d, expected 1x%d", m.rows, m.cols, out.cols));
+        std::copy(m.ptr<double>(), m.ptr<double>() + out.cols, static_cast<double*>(out.data));
+    }
+
+    std::mutex m_;
+    cv::Ptr<dpsym::FusedMotionDetector> det_;
     dpsym::SymmetryParams symmetry_;
 };
 

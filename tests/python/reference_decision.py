@@ -1,0 +1,120 @@
+"""A plain numpy reference of the fused detector's decision, written from
+docs/decision.md (not from the C++): the evidences, the calibration, the
+levels, the Student-t bound (by bisection on the t CDF written with
+math.lgamma and a midpoint integral), confirmation and adaptation. The dense
+symmetry image S comes from dpsym.SignaturePipeline (an upstream stage with
+its own conformance tests)."""
+
+import math
+
+import cv2
+import numpy as np
+
+
+def smooth(v, k):
+    if k == 0:
+        return v.astype(np.float64)
+    p = np.concatenate([v[-k:], v, v[:k]])
+    return np.array([p[i:i + 2 * k + 1].sum() for i in range(len(v))]) / (2 * k + 1)
+
+
+def t_cdf(t, df, steps=2000):
+    """P(T <= t): 1/2 + the integral of the t density from 0 to t (Simpson's rule)."""
+    c = math.exp(math.lgamma((df + 1) / 2) - math.lgamma(df / 2)) / math.sqrt(df * math.pi)
+    f = lambda x: c * (1 + x * x / df) ** (-(df + 1) / 2)
+    h = t / steps
+    s = f(0) + f(t) + sum((4 if i % 2 else 2) * f(i * h) for i in range(1, steps))
+    return 0.5 + s * h / 3
+
+
+def t_quantile(p, df):
+    lo, hi = 0.0, 1.0
+    while t_cdf(hi, df) < p:
+        lo, hi = hi, 2 * hi
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if t_cdf(mid, df) < p else (lo, mid)
+    return (lo + hi) / 2
+
+
+_K = {}
+
+
+def bound(n, pfa):
+    if (n, pfa) not in _K:
+        _K[(n, pfa)] = t_quantile(1 - pfa, n - 1) * math.sqrt(1 + 1 / n)
+    return _K[(n, pfa)]
+
+
+def floor(v, f):
+    return np.maximum(v, max(f * np.median(v), 1e-9))
+
+
+def g(z):
+    m = np.median(z)
+    return z / m if m > 1 else z
+
+
+class Reference:
+    def __init__(self, pipeline, p):
+        self.pipe, self.p = pipeline, p
+        self.seen, self.hold = 0, 0
+        self.nulls = {"I": [], "S": []}
+        self.prevL = self.prevS = self.mask = None
+
+    def _L(self, plain):
+        lg = np.log(cv2.medianBlur(plain, 5).astype(np.float32) + np.float32(self.p.log_offset))
+        return lg - cv2.GaussianBlur(lg, (0, 0), self.p.blur_sigma)
+
+    def _stats(self, m, sfloor):
+        x = np.array(self.null[m][-self.p.window:])
+        return x.mean(), max(x.std(ddof=1), sfloor), bound(len(x), self.p.false_alarm_rate)
+
+    def apply(self, pano, plain=None):
+        p = self.p
+        plain = pano if plain is None else plain
+        S = self.pipe.compute(pano).symmetry.astype(np.float64)
+        L = self._L(plain).astype(np.float64)
+        e = None
+        if self.prevL is not None:
+            e = {"I": smooth(np.abs(L - self.prevL).sum(axis=0), p.smoothing),
+                 "S": smooth(np.abs(S - self.prevS).sum(axis=0), p.smoothing)}
+        self.prevL, self.prevS = L, S
+        if self.seen < p.reference_frames:
+            self.seen += 1
+            if e is not None:
+                for m in e:
+                    self.nulls[m].append(e[m])
+            if self.seen == p.reference_frames:
+                self.noise, self.null = {}, {}
+                for m, es in self.nulls.items():
+                    es = np.array(es)
+                    self.noise[m] = floor(es.mean(axis=0), p.noise_floor)
+                    K = len(es)
+                    self.null[m] = [math.log(g(es[j] / floor((es.sum(0) - es[j]) / (K - 1), p.noise_floor)).max())
+                                    for j in range(K)]
+            return None
+        W = len(e["I"])
+        zI, zS = g(e["I"] / self.noise["I"]), g(e["S"] / self.noise["S"])
+        c = int(np.argmax(zI))
+        start = (c - p.roi_width // 2) % W
+        xI = math.log(zI.max())
+        xS = math.log(zS[(start + np.arange(p.roi_width)) % W].max())
+        muI, sdI, kI = self._stats("I", p.sigma_floor)
+        muS, sdS, kS = self._stats("S", p.structure_sigma_floor)
+        lI, lS = (xI - muI) / sdI, (xS - muS) / sdS
+        raw = lI > kI and lS > kS
+        det = raw
+        if p.confirm:
+            mask = (np.log(zI) - muI) / sdI > kI
+            if raw:
+                d = np.abs(np.arange(W) - c)
+                near = np.minimum(d, W - d) <= p.confirm_radius
+                det = self.mask is not None and bool((self.mask & near).any())
+            self.mask = mask
+        self.hold = p.holdoff if raw else max(self.hold - 1, 0)
+        if not raw and self.hold == 0 and p.adapt_rate > 0:
+            for m, z in (("I", zI), ("S", zS)):
+                self.noise[m] = floor((1 - p.adapt_rate) * self.noise[m] + p.adapt_rate * e[m], p.noise_floor)
+                self.null[m].append(math.log(z.max()))
+        return {"detected": det, "level": min(lI, lS), "center": c, "levels": (lI, lS), "bounds": (kI, kS)}
