@@ -4,6 +4,11 @@
 //
 //   dpsym-track INPUT [-o OUT.csv] [--params FILE.yml] [--write-params FILE.yml]
 //               [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]
+//               [--method symmetry|fused]
+//
+// --method fused runs dpsym::FusedMotionDetector (docs/decision.md; the plain
+// panorama from the same front end without equalisation) and adds the columns
+// detected and level, as `dpsym track --method fused`.
 //
 // INPUT is a video file, a folder of images (sorted by name), one image, or a
 // camera index. Frames are raw catadioptric images; the front end is the
@@ -44,7 +49,8 @@ namespace {
 
 const char* const kUsage =
     "usage: dpsym-track INPUT [-o OUT.csv] [--params FILE.yml] [--write-params FILE.yml]\n"
-    "                   [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]\n";
+    "                   [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]\n"
+    "                   [--method symmetry|fused]\n";
 
 int usage(const std::string& why) {
     std::fprintf(stderr, "dpsym-track: %s\n%s", why.c_str(), kUsage);
@@ -195,14 +201,14 @@ int main(int argc, char** argv) {
     // the one line of this program says it (OPENCV_LOG_LEVEL in the environment keeps OpenCV's)
     if (!std::getenv("OPENCV_LOG_LEVEL")) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
 
-    std::string input, output = "-", paramsIn, paramsOut, frontEndIn;
+    std::string input, output = "-", paramsIn, paramsOut, frontEndIn, method = "symmetry";
     bool panorama = false, quiet = false, haveInput = false;
     int reference = 0;
     double fpsArg = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const bool takesValue = a == "-o" || a == "--params" || a == "--write-params" || a == "--front-end" ||
-                                a == "--reference" || a == "--fps";
+                                a == "--reference" || a == "--fps" || a == "--method";
         if (takesValue && i + 1 >= argc) return usage(a + " needs a value");
         char* end = nullptr;
         errno = 0;
@@ -214,6 +220,11 @@ int main(int argc, char** argv) {
         else if (a == "--write-params") paramsOut = argv[++i];
         else if (a == "--front-end") frontEndIn = argv[++i];
         else if (a == "--panorama") panorama = true;
+        else if (a == "--method") {
+            method = argv[++i];
+            if (method != "symmetry" && method != "fused")
+                return usage("--method must be symmetry or fused, got '" + method + "'");
+        }
         else if (a == "--quiet") quiet = true;
         else if (a == "--reference") {
             const char* v = argv[++i];
@@ -242,10 +253,14 @@ int main(int argc, char** argv) {
     // Parameters: a file that cannot be read or holds a bad value is bad usage, as in `dpsym track`.
     dpsym::MotionDetectorParams params;
     dpsym::OmniFrontEndParams frontEndParams;
+    dpsym::FusedMotionParams fusedParams;  // --method fused: its defaults, --reference
+    const bool fused = method == "fused";
     try {
         if (!paramsIn.empty()) dpsym::loadParams(paramsIn, params);
         if (reference > 0) params.motion.referenceFrames = reference;
         params.validate();
+        if (fused && reference > 0) fusedParams.referenceFrames = reference;
+        fusedParams.validate();
         if (!frontEndIn.empty()) dpsym::loadParams(frontEndIn, frontEndParams);
     } catch (const cv::Exception& e) {
         return usage(e.err);
@@ -269,7 +284,9 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "dpsym-track: cannot write %s: %s\n", output.c_str(), std::strerror(errno));
             return 1;
         }
-        std::fputs("frame,time,reference,roi_column,roi_start,roi_width,bearing,error\n", out);
+        std::fputs(fused ? "frame,time,reference,roi_column,roi_start,roi_width,bearing,error,detected,level\n"
+                         : "frame,time,reference,roi_column,roi_start,roi_width,bearing,error\n",
+                   out);
         std::fflush(out);
 
         std::signal(SIGINT, onSignal);
@@ -284,13 +301,15 @@ int main(int argc, char** argv) {
         long long referenceRows = 0;
         std::map<int, long long> buckets;  // 10-degree bearing buckets of the compared frames
         cv::Ptr<dpsym::MotionDetector> detector;
-        cv::Mat frame;
+        cv::Ptr<dpsym::FusedMotionDetector> fusedDetector;
+        cv::Ptr<dpsym::OmniFrontEnd> frontEnd, plainFrontEnd;  // fused: the panoramas are made here
+        long long detectedRows = 0;
+        cv::Mat frame, pano, plain;
         std::string failure;
         for (long long k = 0; !gStop && src.next(frame); ++k) {
             const Clock::time_point t0 = Clock::now();
             try {
                 if (k == 0) {  // the front end needs the first frame: its size, or its mirror rim
-                    cv::Ptr<dpsym::OmniFrontEnd> frontEnd;
                     if (!frontEndIn.empty()) {
                         const cv::Size s = frontEndParams.imageSize;
                         if (frame.size() != s) {
@@ -302,12 +321,34 @@ int main(int argc, char** argv) {
                     } else if (!panorama) {
                         frontEnd = polarFrontEnd(frame);
                     }
-                    detector = dpsym::MotionDetector::create(params, frontEnd);
+                    if (fused) {
+                        fusedDetector = dpsym::FusedMotionDetector::create(params.pipeline, fusedParams);
+                        if (frontEnd) {
+                            dpsym::OmniFrontEndParams q = frontEnd->getParams();
+                            q.preprocess.equalize = false;
+                            plainFrontEnd = dpsym::OmniFrontEnd::create(q);
+                        }
+                    } else {
+                        detector = dpsym::MotionDetector::create(params, frontEnd);
+                    }
                 }
                 dpsym::MotionResult r;
                 try {
                     const dpsym::StopScope scope(gStopDps);
-                    r = detector->apply(frame);
+                    if (fused) {
+                        if (frontEnd) {
+                            frontEnd->apply(frame, pano);
+                            plainFrontEnd->apply(frame, plain);
+                        } else {
+                            pano = frame;
+                            plain = frame;
+                        }
+                        if (pano.channels() == 3) cv::cvtColor(pano, pano, cv::COLOR_BGR2GRAY);  // as grey()
+                        if (plain.channels() == 3) cv::cvtColor(plain, plain, cv::COLOR_BGR2GRAY);
+                        r = fusedDetector->apply(pano, plain);
+                    } else {
+                        r = detector->apply(frame);
+                    }
                 } catch (const dpsym::Stopped&) {
                     break;  // interrupted in this frame: it has no row
                 }
@@ -315,12 +356,18 @@ int main(int argc, char** argv) {
 
                 std::string row = std::to_string(k) + "," + (fps > 0 ? number(k / fps, "%.6f") : "") + ",";
                 if (r.isReference) {
-                    row += "1,,,,,\n";
+                    row += fused ? "1,,,,,,,\n" : "1,,,,,\n";
                     ++referenceRows;
                 } else {
                     row += "0," + std::to_string(r.roi.center) + "," + std::to_string(r.roi.start) + "," +
                            std::to_string(r.roi.width) + "," + number(r.roi.bearing, "%.6f") + "," +
-                           number(r.roi.error, "%.17g") + "\n";
+                           number(r.roi.error, "%.17g");
+                    if (fused) {
+                        row += std::string(",") + (r.detected.value_or(false) ? "1" : "0") + "," +
+                               number(r.level, "%.17g");
+                        detectedRows += r.detected.value_or(false);
+                    }
+                    row += "\n";
                     ++buckets[static_cast<int>(std::floor((r.roi.bearing + 180.0) / 10.0))];
                 }
                 // flushed row by row: a failure or a kill later keeps every finished frame
@@ -330,7 +377,7 @@ int main(int argc, char** argv) {
                 }
             } catch (const cv::Exception& e) {
                 failure = "frame " + std::to_string(k) + ": " + whatOf(e);
-                if (!detector && !panorama && frontEndIn.empty())
+                if (!detector && !fusedDetector && !panorama && frontEndIn.empty())
                     failure += " (the polar front end needs a mirror rim on frame 0: give --front-end FILE, or "
                                "--panorama if the frames are panoramas)";
                 break;
@@ -358,6 +405,9 @@ int main(int argc, char** argv) {
                          std::to_string(best->first * 10 - 170) + " deg (" + std::to_string(best->second) + " of " +
                          std::to_string(rows - referenceRows) + " compared frames)";
             }
+            if (fused)
+                common += ", motion detected on " + std::to_string(detectedRows) + " of " +
+                          std::to_string(rows - referenceRows) + " compared frames";
             std::fprintf(stderr, "dpsym-track: %lld frames (%lld reference)%s, %.2f ms per frame (%.2f in dpsym), %s\n",
                          rows, referenceRows, gStop ? ", interrupted" : "", rows ? ms / rows : 0.0,
                          rows ? 1e3 * dpsymSeconds / rows : 0.0, common.c_str());

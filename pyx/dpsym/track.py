@@ -58,7 +58,7 @@ from .intensity import PlainPanorama, grey
 from .angles import angle_difference
 
 __all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "row", "best_track", "track_columns",
-           "truth_columns_at", "visible_people", "truth_columns", "roi_overlaps", "bearing_overlaps", "Mog2Columns",
+           "truth_columns_at", "visible_people", "moving_people", "truth_columns", "roi_overlaps", "bearing_overlaps", "Mog2Columns",
            "Summary", "summarise", "SymmetryDetector", "FusedDetector", "run_track", "summary_text", "SYMMETRY_LABEL",
            "FUSED_LABEL", "DECISION_COLUMNS"]
 
@@ -145,6 +145,24 @@ def visible_people(truth: dict) -> list:
             people.append((k, float(b), float(w)))
         k += 1
     return people
+
+
+def moving_people(previous: Optional[dict], truth: dict) -> list:
+    """(k, bearing, width) of every person of a truth row who moves: visible,
+    and not visible in the ``previous`` row (None: the first frame), or whose
+    bearing changed by more than 0.05 degrees or distance by more than 5 mm
+    since it (a person standing still does not move)."""
+    out = []
+    for k, b, w in visible_people(truth):
+        before = previous.get(f"person{k}_bearing") if previous is not None else None
+        if before is None:
+            out.append((k, b, w))
+            continue
+        d0, d1 = previous.get(f"person{k}_distance"), truth.get(f"person{k}_distance")
+        if angle_difference(b, float(before)) > 0.05 or (d0 is not None and d1 is not None
+                                                        and abs(float(d1) - float(d0)) > 0.005):
+            out.append((k, b, w))
+    return out
 
 
 def truth_columns(r: dict, truth: dict, W: int) -> dict:

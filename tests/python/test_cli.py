@@ -472,3 +472,27 @@ def test_track_offers_the_intensity_methods_labelled(tmp_path, method):
         for r, score in zip(rows[3:], intensity_scores(frames, method)):
             roi = dpsym.motion_roi(score, 32)
             assert int(r["roi_column"]) == roi.center and float(r["bearing"]) == roi.bearing
+
+
+def test_track_fused_decides_like_the_detector_and_counts_its_detections(tmp_path):
+    frames = panoramas(16, start=40, step=6)
+    write_folder(tmp_path / "p", frames)
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--method", "fused", "--no-video",
+            check=0)
+    rows = read_csv(tmp_path / "out" / "track.csv")
+    assert list(rows[0])[:10] == ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing",
+                                  "error", "detected", "level"]
+    det = dpsym.FusedMotionDetector()  # the same frames straight into the binding (panoramas: plain = pano)
+    n = 0
+    for r, f in zip(rows, frames):
+        res = det.apply(f if f.ndim == 2 else cv2.cvtColor(f, cv2.COLOR_BGR2GRAY))
+        assert r["reference"] == ("1" if res.is_reference else "0")
+        if res.is_reference:
+            assert r["detected"] == "" and r["level"] == ""
+            continue
+        assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
+        assert int(r["roi_column"]) == res.roi.center
+        n += bool(res.detected)
+    assert f"- motion detected on {n} of 8 compared frames" in p.stdout
+    assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "o2", "--method", "fused",
+                           "--reference", 2), "reference_frames")

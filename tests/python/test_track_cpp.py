@@ -8,6 +8,7 @@ import io
 import math
 import os
 import subprocess
+import sys
 
 import cv2
 import numpy as np
@@ -25,30 +26,30 @@ HEADER = ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", 
 
 # ------------------------------------------------------------------ frames
 
-def panorama(k, W=256, H=40):
-    """A textured 360-degree panorama; from frame 2 on, a bright symmetric bar
+def panorama(k, W=256, H=40, enter=2):
+    """A textured 360-degree panorama; from frame `enter` on, a bright symmetric bar
     moving 25 columns a frame (across the seam). W = 256: every bearing
     (c + 0.5) * 360 / W - 180 has at most 6 decimals, so %.6f prints it exactly."""
     rng = np.random.default_rng(1)
     img = cv2.GaussianBlur(rng.normal(0, 25, (H, W)).astype(np.float32), (0, 0), 1.0) * 2 + 100
     img += np.random.default_rng(50 + k).normal(0, 2, (H, W)).astype(np.float32)
-    if k >= 2:
+    if k >= enter:
         yy, xx = np.mgrid[0:H, 0:W]
         dx = (xx - (30 + 25 * k) + W // 2) % W - W // 2
         img[(np.abs(dx) <= 5) & (yy >= 5) & (yy < H - 5)] = 230
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
 
-def ring(k, shape=(240, 320), centre=(161.3, 118.6), radius=104.2):
+def ring(k, shape=(240, 320), centre=(161.3, 118.6), radius=104.2, enter=2):
     """A raw catadioptric frame: a textured mirror disc on a bright background
-    (the rim estimate finds it); from frame 2 on, a bright blob in the mirror
+    (the rim estimate finds it); from frame `enter` on, a bright blob in the mirror
     moving 40 degrees of azimuth a frame."""
     h, w = shape
     rng = np.random.default_rng(3)
     tex = cv2.resize(rng.integers(40, 200, (h // 8 + 1, w // 8 + 1), np.uint8), (w, h),
                      interpolation=cv2.INTER_LINEAR).astype(float)
     yy, xx = np.mgrid[0:h, 0:w]
-    if k >= 2:
+    if k >= enter:
         a = math.radians(40 * k)
         tex[np.hypot(xx - centre[0] - 65 * math.cos(a), yy - centre[1] - 65 * math.sin(a)) <= 12] = 250
     cover = np.clip(radius - np.hypot(xx - centre[0], yy - centre[1]) + 0.5, 0, 1)
@@ -283,3 +284,30 @@ def test_write_params_into_a_missing_folder_exits_1(tool, tmp_path):
     assert r.returncode == 1
     assert "cannot open" in r.stderr and str(tmp_path / "no" / "p.yml") in r.stderr
     assert r.stdout == ""  # nothing ran
+
+
+@pytest.mark.parametrize("raw", [False, True])
+def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
+    # the object enters after the fused detector's 8 reference frames
+    frames = [ring(k, enter=9) for k in range(14)] if raw else [panorama(k, enter=9) for k in range(14)]
+    folder = write_folder(tmp_path / "in", frames)
+    r = run(tool, folder, "--method", "fused", "--quiet", *([] if raw else ["--panorama"]))
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == ",".join(HEADER + ["detected", "level"])
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    p = subprocess.run([sys.executable, "-m", "dpsym", "track", folder, "-o", str(tmp_path / "py"), "--method",
+                        "fused", "--no-video", "-q", *([] if raw else ["--panorama"])],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    with open(tmp_path / "py" / "track.csv", newline="") as f:
+        py = list(csv.DictReader(f))
+    assert len(rows) == len(py) == 14
+    for k, (c, q) in enumerate(zip(rows, py)):
+        assert c["reference"] == q["reference"], k
+        if c["reference"] == "1":
+            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
+            continue
+        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
+        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+    assert any(c["detected"] == "1" for c in rows[8:]), "the moving object is detected"

@@ -24,6 +24,12 @@ Metrics (``METRICS``), over the scored frames:
   (what a robot acting on the output gets), over the frames where someone is
   visible;
 - ``false_alarm``: the method fires, over the frames where nobody is visible;
+- ``detection``: the method fires, over the frames where someone moves
+  (:func:`dpsym.track.moving_people`: visible and newly so, or moved by more
+  than 0.05 degrees or 5 mm since the previous frame; a person standing
+  still counts neither here nor as a false alarm);
+- ``on_person``: the top ROI overlaps a visible person, over the frames where
+  the method fires and someone is visible;
 - ``err_median`` / ``err_p90``: degrees from the top ROI (or track) to person 0;
 - ``ms``: time per frame of the method (the front end, shared, excluded).
 
@@ -59,7 +65,8 @@ from ..intensity import LABELS as INTENSITY_LABELS, FrameScore, IntensityColumns
 __all__ = ["METHODS", "METRICS", "FIRE_FACTOR", "FrameScore", "Tally", "Result", "run", "run_sequence", "markdown",
            "heatmap", "heatmaps", "report", "default_scenarios", "total_frames"]
 
-METRICS = ["person0", "anyone", "among_k", "tracked", "false_alarm", "err_median", "err_p90", "ms"]
+METRICS = ["person0", "anyone", "among_k", "tracked", "false_alarm", "detection", "on_person", "err_median", "err_p90",
+           "ms"]
 
 
 # ------------------------------------------------------------------ methods
@@ -207,7 +214,8 @@ class Tally:
 
     def __init__(self, W: int, roi_width: int = 32, k: int = 3):
         self.W, self.roi_width, self.k = W, roi_width, k
-        self.c = {m: [0, 0] for m in ("person0", "anyone", "among_k", "tracked", "false_alarm")}
+        self.c = {m: [0, 0] for m in ("person0", "anyone", "among_k", "tracked", "false_alarm", "detection",
+                                      "on_person")}
         self.errs: list = []
         self.seconds = 0.0
         self.frames = 0
@@ -219,8 +227,9 @@ class Tally:
     def _hit(self, bearings: Sequence[float], b: float, w: float) -> bool:
         return any(track_mod.bearing_overlaps(x, self.roi_width, self.W, b, w) for x in bearings)
 
-    def observe(self, fs: FrameScore, truth: dict, seconds: float = 0.0) -> None:
-        """One scored frame against its truth row."""
+    def observe(self, fs: FrameScore, truth: dict, seconds: float = 0.0, moving: Optional[list] = None) -> None:
+        """One scored frame against its truth row; ``moving``: the people of
+        :func:`dpsym.track.moving_people` (None: not counted)."""
         people = track_mod.visible_people(truth)
         p0 = next((p for p in people if p[0] == 0), None)
         self.seconds += seconds
@@ -235,10 +244,14 @@ class Tally:
             self._add("among_k", self._hit(alls, p0[1], p0[2]))
             if tops:
                 self.errs.append(angle_difference(tops[0], p0[1]))
+        if moving:
+            self._add("detection", fs.fires)
         if people:
             on_someone = any(self._hit(tops, b, w) for _, b, w in people)
             self._add("anyone", on_someone)
             self._add("tracked", fs.fires and on_someone)
+            if fs.fires:
+                self._add("on_person", on_someone)
         else:
             self._add("false_alarm", fs.fires)
 
@@ -273,6 +286,7 @@ def run_sequence(frames, truth: Sequence[dict], front_end: OmniFrontEnd, methods
     for i, raw in enumerate(frames):
         if i >= len(truth):
             raise ValueError(f"the truth has {len(truth)} rows, the sequence more frames")
+        moving = track_mod.moving_people(truth[i - 1] if i else None, truth[i])
         pano, plain = front_end(raw), plain_fe(raw)
         scores = {}
         for b, r in runners.items():
@@ -286,7 +300,7 @@ def run_sequence(frames, truth: Sequence[dict], front_end: OmniFrontEnd, methods
                 t0 = time.perf_counter()
                 fs = trackers[name].follow(fs)
                 dt += time.perf_counter() - t0
-            tallies[name].observe(fs, truth[i], dt)
+            tallies[name].observe(fs, truth[i], dt, moving)
         if progress is not None:
             progress()
     return {name: (t.metrics(), t.frames) for name, t in tallies.items()}
@@ -329,12 +343,14 @@ def _pct(v) -> str:
 
 
 def markdown(results: Sequence[Result], metric_names: Sequence[str] = ("person0", "anyone", "among_k", "tracked",
-                                                                          "false_alarm", "err_median", "ms")) -> str:
+                                                                          "false_alarm", "detection", "on_person",
+                                                                          "err_median", "ms")) -> str:
     """One table per metric would be long: one row per (scenario, method) with
     the metrics as columns (percentages, degrees, ms)."""
     head = ["scenario", "method"] + [{"person0": "ROI on person 0 %", "anyone": "ROI on anyone %",
                                       "among_k": "person 0 among k %", "tracked": "fires on someone %",
-                                      "false_alarm": "false alarms %", "err_median": "median err (deg)",
+                                      "false_alarm": "false alarms %", "detection": "detection %",
+                                      "on_person": "ROI on a person when firing %", "err_median": "median err (deg)",
                                       "err_p90": "p90 err (deg)", "ms": "ms/frame"}[m] for m in metric_names]
     rows = [head]
     for r in results:
@@ -423,8 +439,10 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
     lines += ["", "Columns: *ROI on person 0* (the top ROI overlaps the annotated person, over the frames where "
               "they are visible), *ROI on anyone*, *person 0 among k* (one of the 3 strongest separated peaks), "
               "*fires on someone* (the method reports motion and its top ROI is on a visible person: what a robot "
-              "acting on it gets), *false alarms* (it reports motion on a frame where nobody is visible), the "
-              "median bearing error to person 0, and the method's time per frame (the front end excluded). A "
+              "acting on it gets), *false alarms* (it reports motion on a frame where nobody is visible), "
+              "*detection* (it reports motion on a frame where someone moves: newly visible, or moved by more than "
+              "0.05 degrees or 5 mm since the previous frame), *ROI on a person when firing* (over the frames where "
+              "it reports motion and someone is visible), the median bearing error to person 0, and the method's time per frame (the front end excluded). A "
               "symmetry method fires when its score's peak exceeds "
               f"{FIRE_FACTOR:g} times the largest peak of the same error among the reference frames; MOG2 when "
               "10 % of a column is foreground; frame differencing when 10 % of a column changed by more than 20 "
