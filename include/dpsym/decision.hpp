@@ -35,7 +35,7 @@ struct FusedMotionParams {
     int referenceFrames = 8;
     double falseAlarmRate = 0.01;
     double sigmaFloor = 0.3;
-    double structureSigmaFloor = 0.1;
+    double structureSigmaFloor = 0.05;
     double noiseFloor = 0.25;
     int window = 60;
     double adaptRate = 0.05;

@@ -112,8 +112,9 @@ class Reference:
                 near = np.minimum(d, W - d) <= p.confirm_radius
                 det = self.mask is not None and bool((self.mask & near).any())
             self.mask = mask
-        self.hold = p.holdoff if raw else max(self.hold - 1, 0)
-        if not raw and self.hold == 0 and p.adapt_rate > 0:
+        still = not lI > kI and not lS > kS
+        self.hold = max(self.hold - 1, 0) if still else p.holdoff
+        if still and self.hold == 0 and p.adapt_rate > 0:
             for m, z in (("I", zI), ("S", zS)):
                 self.noise[m] = floor((1 - p.adapt_rate) * self.noise[m] + p.adapt_rate * e[m], p.noise_floor)
                 self.null[m].append(math.log(z.max()))

@@ -257,8 +257,10 @@ public:
         }
         r.detected = detected;
         r.level = std::min(levelI, levelS);
-        hold_ = raw ? p_.holdoff : std::max(hold_ - 1, 0);
-        if (!raw && hold_ == 0 && p_.adaptRate > 0) {
+        // still: neither evidence above its bound (a person whose structure change is weak must not be absorbed)
+        const bool still = !(levelI > kI) && !(levelS > kS);
+        hold_ = still ? std::max(hold_ - 1, 0) : p_.holdoff;
+        if (still && hold_ == 0 && p_.adaptRate > 0) {
             I_.adapt(eI, xI, p_.adaptRate, p_.noiseFloor, p_.window);
             S_.adapt(eS, logOfMax(zs, W), p_.adaptRate, p_.noiseFloor, p_.window);
         }
