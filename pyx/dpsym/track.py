@@ -158,6 +158,7 @@ def moving_people(previous: Optional[dict], truth: dict) -> list:
         if before is None:
             out.append((k, b, w))
             continue
+        assert previous is not None
         d0, d1 = previous.get(f"person{k}_distance"), truth.get(f"person{k}_distance")
         if angle_difference(b, float(before)) > 0.05 or (d0 is not None and d1 is not None
                                                         and abs(float(d1) - float(d0)) > 0.005):

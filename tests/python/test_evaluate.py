@@ -107,7 +107,7 @@ def test_cli_evaluate_heldout_seed_reports_the_other_renderings(tmp_path):
     md = (tmp_path / "E.md").read_text()
     main, held = md.split("## Held-out check: the same scenarios rendered from seed 1")
     # the held-out table is the run on seed 1, the main one the run on seed 0 (ms left out: timing differs)
-    names = ("person0", "anyone", "among_k", "tracked", "false_alarm", "err_median")
+    names = ("person0", "anyone", "among_k", "tracked", "false_alarm", "detection", "on_person", "err_median")
     tables = []
     for seed, part in ((0, main), (1, held)):
         rows = evaluate.markdown(evaluate.run(["walk"], ["paper", "mog2"], frames=10, seed=seed, progress=False),

@@ -42,7 +42,8 @@ def measurements(r):
 def test_fields_and_defaults():
     m = dpsym.MotionParams()
     assert m.tracker is False and m.frame_rate == 15.0
-    assert dpsym.MotionResult._fields[6:] == ("tracks", "noise", "threshold")  # appended after tracks (issue 12)
+    # appended after tracks (issue 12), then the decision (issue 21)
+    assert dpsym.MotionResult._fields[6:] == ("tracks", "noise", "threshold", "detected", "level")
     assert dpsym.MotionResult._fields[:6] == ("is_reference", "signature", "error", "score", "roi", "rois")
     det = dpsym.MotionDetector()
     assert det.tracker == dpsym.TrackerParams()
