@@ -149,6 +149,13 @@ inline void pipelineCompute(const dpsym::PipelineParams& p, const View& src, Vie
 
 // ------------------------------------------------------------ motion detector
 
+// A detector's 1 x W CV_64F result row copied into its preallocated output.
+inline void copyRow(const cv::Mat& m, View& out) {
+    if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)
+        CV_Error_(cv::Error::StsInternal, ("unexpected result of %dx%d, expected 1x%d", m.rows, m.cols, out.cols));
+    std::copy(m.ptr<double>(), m.ptr<double>() + out.cols, static_cast<double*>(out.data));
+}
+
 // The C++ detector behind a Python MotionDetector; a mutex serialises calls
 // from Python threads (they run without the GIL). Until create() (the
 // Python __init__) every call fails.
@@ -221,12 +228,6 @@ private:
     }
     // dpsCellBound of DPS on frame f (the detector's parameters are fixed at create())
     double cells(const cv::Mat& f) const { return dpsCellBound(symmetry_, f.rows, f.cols); }
-    static void copyRow(const cv::Mat& m, View& out) {
-        if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)
-            CV_Error_(cv::Error::StsInternal,
-                      ("unexpected result of %dx%d, expected 1x%d", m.rows, m.cols, out.cols));
-        std::copy(m.ptr<double>(), m.ptr<double>() + out.cols, static_cast<double*>(out.data));
-    }
 
     std::mutex m_;
     cv::Ptr<dpsym::MotionDetector> det_;
@@ -288,12 +289,6 @@ public:
 
 private:
     dpsym::FusedMotionDetector& detector() const { return initialised(det_, "dpsym.FusedMotionDetector"); }
-    static void copyRow(const cv::Mat& m, View& out) {
-        if (m.type() != CV_64FC1 || m.rows != 1 || m.cols != out.cols)
-            CV_Error_(cv::Error::StsInternal,
-                      ("unexpected result of %dx%d, expected 1x%d", m.rows, m.cols, out.cols));
-        std::copy(m.ptr<double>(), m.ptr<double>() + out.cols, static_cast<double*>(out.data));
-    }
 
     std::mutex m_;
     cv::Ptr<dpsym::FusedMotionDetector> det_;
