@@ -19,8 +19,6 @@
 #define DPSYM_DECISION_HPP
 
 #include <cmath>
-#include <deque>
-#include <vector>
 
 #include <opencv2/core.hpp>
 

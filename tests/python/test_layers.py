@@ -57,11 +57,11 @@ def test_the_contracts_break_on_an_upward_import_argparse_or_a_cycle(tmp_path, m
     assert any(broken in ln for ln in broken_lines) or broken in p.stdout.split("Broken contracts")[-1], p.stdout
 
 
-def _calls_below_the_cli(path: pathlib.Path) -> list:
+def _calls_below_the_cli(path: pathlib.Path, root: pathlib.Path = PACKAGE) -> list:
     tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
     found = []
 
-    def visit(node, guarded=False):
+    def visit(node):
         if isinstance(node, ast.If) and isinstance(node.test, ast.Compare) and \
                 isinstance(node.test.left, ast.Name) and node.test.left.id == "__name__":
             return  # a module run as a script (python -m dpsym._stub) may write its output
@@ -71,7 +71,7 @@ def _calls_below_the_cli(path: pathlib.Path) -> list:
             dotted = ast.unparse(f) if isinstance(f, ast.Attribute) else ""
             if name in ("print", "exit", "quit", "input", "breakpoint") or \
                     dotted in ("sys.exit", "sys.stdout.write", "sys.stderr.write", "os._exit"):
-                found.append(f"{path.relative_to(PACKAGE)}:{node.lineno}: {ast.unparse(node)[:60]}")
+                found.append(f"{path.relative_to(root)}:{node.lineno}: {ast.unparse(node)[:60]}")
         for child in ast.iter_child_nodes(node):
             visit(child)
 
@@ -90,9 +90,4 @@ def test_nothing_below_the_command_line_prints_exits_or_reads_the_terminal():
 def test_the_check_finds_a_print(tmp_path):
     p = tmp_path / "x.py"
     p.write_text("import sys\ndef f():\n    print('x')\n    sys.exit(1)\nif __name__ == '__main__':\n    print(2)\n")
-    global PACKAGE
-    old, PACKAGE = PACKAGE, tmp_path
-    try:
-        assert [c.split(":")[1] for c in _calls_below_the_cli(p)] == ["3", "4"]
-    finally:
-        PACKAGE = old
+    assert [c.split(":")[1] for c in _calls_below_the_cli(p, tmp_path)] == ["3", "4"]

@@ -51,8 +51,12 @@ class Invocation:
         """From here on a failure is a failure of the run (exit 1), not of its usage."""
         self.running = True
 
-    def progress(self, total: Optional[int], desc: str, quiet: bool = False) -> Progress:
-        """A progress bar for the work starting now (:class:`dpsym.cli.progress.Progress`)."""
+    def progress(self, total: Optional[int], desc: str, quiet: bool = False, *, lazy: bool = False) -> Progress:
+        """A progress bar (:class:`dpsym.cli.progress.Progress`) for the work
+        starting now, or with ``lazy`` at its first update (a library job's
+        ``progress(0)`` once its outputs are open)."""
+        if lazy:
+            return Progress(total, desc, quiet, on_start=self.start)
         self.start()
         return Progress(total, desc, quiet)
 

@@ -104,12 +104,12 @@ def run(a, inv: Invocation) -> int:
             raise UsageError(f"dpsym evaluate: unknown scenario(s) {', '.join(bad)}; one of "
                              f"{', '.join(simulate.SCENARIOS)}")
         seeds = [a.seed] + ([a.heldout_seed] if a.heldout_seed is not None else [])
-        total = sum(evaluate.total_frames(scenarios, a.frames, s) for s in seeds)
-        with inv.progress(total, "evaluate", a.quiet) as prog:
-            results = evaluate.run(scenarios, methods, frames=a.frames, seed=a.seed, progress=prog.update)
+        inv.start()  # from here on a failure is a failure of the run
+        runs = [evaluate.simulations(scenarios, frames=a.frames, seed=s) for s in seeds]  # built once
+        with inv.progress(sum(len(sim) for sims in runs for _, sim in sims), "evaluate", a.quiet) as prog:
+            results = evaluate.run_simulations(runs[0], methods, progress=prog.update)
             if a.heldout_seed is not None:
-                heldout = (a.heldout_seed, evaluate.run(scenarios, methods, frames=a.frames, seed=a.heldout_seed,
-                                                        progress=prog.update))
+                heldout = (a.heldout_seed, evaluate.run_simulations(runs[1], methods, progress=prog.update))
         what = (f"the simulated scenarios ({', '.join(scenarios)}), seed {a.seed}"
                 + (f", {a.frames} frames each" if a.frames else ""))
     link = os.path.relpath(a.plot, os.path.dirname(os.path.abspath(a.output)) if a.output else ".") if a.plot else None

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import Optional
+from typing import Callable, Optional
 
 __all__ = ["Progress"]
 
@@ -24,7 +24,9 @@ class Progress:
     seconds otherwise; nothing when quiet."""
 
     def __init__(self, total: Optional[int], desc: str, quiet: bool = False, every: float = 10.0,
-                 stream=None):
+                 stream=None, on_start: Optional[Callable[[], None]] = None):
+        self.on_start = on_start  # called at the first update (a job's progress(0) included)
+        self.closed = False
         self.stream = stream or sys.stderr
         self.total, self.desc, self.quiet, self.every = total, desc, quiet, every
         self.n, self.t0, self.last = 0, time.perf_counter(), time.perf_counter()
@@ -34,6 +36,10 @@ class Progress:
             self.bar = tqdm(total=total, desc=desc, unit="frame", file=self.stream, dynamic_ncols=True)
 
     def update(self, k: int = 1) -> None:
+        start = self.on_start
+        if start is not None:
+            self.on_start = None
+            start()
         self.n += k
         if self.bar is not None:
             self.bar.update(k)
@@ -50,6 +56,10 @@ class Progress:
         print(s, file=self.stream, flush=True)
 
     def close(self) -> None:
+        """Ends the bar (or writes the last line); a second close does nothing."""
+        if self.closed:
+            return
+        self.closed = True
         if self.bar is not None:
             self.bar.close()
             self.bar = None

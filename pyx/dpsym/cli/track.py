@@ -114,34 +114,22 @@ def run(a, inv: Invocation) -> int:
             det = track_mod.FusedDetector(pp, _fused_params(a), fes, mp.frame_rate)
         else:
             det = IntensityDetector(a.method, mp, fes)
-    bar: list = []
-
-    def progress(k: int) -> None:  # the job calls progress(0) once its outputs are open
-        if not bar:
-            bar.append(inv.progress(src.count, "track", a.quiet))
-        bar[0].update(k)
-
-    def close_bar() -> None:
-        if bar:
-            bar[0].close()
-
+    prog = inv.progress(src.count, "track", a.quiet, lazy=True)  # started by the job's progress(0)
     t0 = time.perf_counter()
     try:
         res = track_mod.run_track(src, det, fes.build, csv_path=csv_path, video_path=video_path, truth=truth,
-                                  baseline=a.baseline, reference_clip=a.reference_clip, progress=progress,
+                                  baseline=a.baseline, reference_clip=a.reference_clip, progress=prog.update,
                                   tracker=tracker, dt=1.0 / mp.frame_rate)
     except StreamError as e:
-        close_bar()
+        prog.close()
         if (video_path and str(e).startswith(f"{video_path}: ")) or getattr(e, "__notes__", None):
             kept = f"{csv_path} keeps its rows"  # the video's message, or its note, says what the video keeps
         else:
             kept = f"the {csv_path} and video keep the frames before it"
         print(f"dpsym track: {one_line(e, kept)}", file=sys.stderr)
         return 1
-    except BaseException:
-        close_bar()
-        raise
-    close_bar()
+    finally:
+        prog.close()
     wall = time.perf_counter() - t0
     text = track_mod.summary_text(a.input, res, wall, csv_path, video_path)
     with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as f:

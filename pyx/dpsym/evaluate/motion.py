@@ -63,7 +63,7 @@ from ..angles import angle_difference
 from ..intensity import LABELS as INTENSITY_LABELS, FrameScore, IntensityColumns, grey
 
 __all__ = ["METHODS", "METRICS", "FIRE_FACTOR", "FrameScore", "Tally", "Result", "run", "run_sequence", "markdown",
-           "heatmap", "heatmaps", "report", "default_scenarios", "total_frames"]
+           "heatmap", "heatmaps", "report", "default_scenarios", "simulations", "run_simulations"]
 
 METRICS = ["person0", "anyone", "among_k", "tracked", "false_alarm", "detection", "on_person", "err_median", "err_p90",
            "ms"]
@@ -311,19 +311,23 @@ def default_scenarios() -> list:
     return [s for s in simulate.SCENARIOS if s != "constant"]
 
 
-def run(scenarios: Optional[Sequence[str]] = None, methods: Optional[Sequence[str]] = None, *,
-        frames: Optional[int] = None, seed: int = 0, progress: Optional[Callable[[], None]] = None,
-        **options) -> list:
-    """Every method on every simulated scenario: a list of :class:`Result`;
-    ``progress()`` is called after every frame (``False`` is None)."""
+def simulations(scenarios: Optional[Sequence[str]] = None, *, frames: Optional[int] = None,
+                seed: int = 0) -> list:
+    """(name, :class:`dpsym.simulate.Simulation`) of every scenario (default:
+    :func:`default_scenarios`), not rendered yet; their lengths size a progress bar."""
     scenarios = list(scenarios or default_scenarios())
-    methods = list(methods or METHODS)
     bad = [s for s in scenarios if s not in simulate.SCENARIOS]
     if bad:
         raise ValueError(f"unknown scenario(s) {', '.join(bad)}; one of {', '.join(simulate.SCENARIOS)}")
-    sims = [simulate.scenario(s, seed=seed, frames=frames) for s in scenarios]
+    return [(s, simulate.scenario(s, seed=seed, frames=frames)) for s in scenarios]
+
+
+def run_simulations(sims: Sequence[tuple], methods: Optional[Sequence[str]] = None, *,
+                    progress: Optional[Callable[[], None]] = None, **options) -> list:
+    """Every method on every (name, simulation) of :func:`simulations`: a list of :class:`Result`."""
+    methods = list(methods or METHODS)
     out = []
-    for name, sim in zip(scenarios, sims):
+    for name, sim in sims:
         fe = sim.camera.front_end()
         res = run_sequence((f.image for f in sim), sim.truth_rows(), fe, methods, fps=sim.fps,
                            progress=progress or None, **options)
@@ -331,9 +335,12 @@ def run(scenarios: Optional[Sequence[str]] = None, methods: Optional[Sequence[st
     return out
 
 
-def total_frames(scenarios: Sequence[str], frames: Optional[int] = None, seed: int = 0) -> int:
-    """How many frames :func:`run` renders for these scenarios (for a progress bar)."""
-    return sum(len(simulate.scenario(s, seed=seed, frames=frames)) for s in scenarios)
+def run(scenarios: Optional[Sequence[str]] = None, methods: Optional[Sequence[str]] = None, *,
+        frames: Optional[int] = None, seed: int = 0, progress: Optional[Callable[[], None]] = None,
+        **options) -> list:
+    """Every method on every simulated scenario: a list of :class:`Result`;
+    ``progress()`` is called after every frame (``False`` is None)."""
+    return run_simulations(simulations(scenarios, frames=frames, seed=seed), methods, progress=progress, **options)
 
 
 # ------------------------------------------------------------------ reports
