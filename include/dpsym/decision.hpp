@@ -8,12 +8,13 @@
 //       if (!r.isReference && *r.detected) std::cout << r.roi.bearing << " " << r.level << "\n";
 //   }
 //
-// Its evidences are the frame-to-frame change of the illumination-normalised
+// Its evidences are the change over `lag` frames of the illumination-normalised
 // panorama (log of the median-filtered plain panorama minus its blur) and of
 // the dense symmetry image S; each is divided by its per-column noise level
 // from the reference frames and by the frame's median ratio, and the frame is
 // detected when both stand above a Student-t prediction bound of their null
-// distribution (false_alarm_rate), confirmed by the previous frame. The noise
+// distribution (false_alarm_rate), confirmed by the compared frame `lag`
+// frames earlier. The noise
 // levels and null samples keep adapting on frames judged still.
 #ifndef DPSYM_DECISION_HPP
 #define DPSYM_DECISION_HPP
@@ -31,6 +32,7 @@ namespace dpsym {
 
 struct FusedMotionParams {
     int referenceFrames = 8;
+    int lag = 3;
     double falseAlarmRate = 0.01;
     double sigmaFloor = 0.3;
     double structureSigmaFloor = 0.05;
@@ -54,6 +56,10 @@ struct FusedMotionParams {
     static void fields(Self& s, Visit&& v) {
         v(s.referenceFrames, "reference_frames", accept::atLeast(3),
           "the first n frames (nobody moving) calibrate the noise levels and null samples; n - 1 differences");
+        v(s.lag, "lag", accept::atLeast(1),
+          "each frame is compared with the one lag frames earlier (or the stream's first), and confirmed by "
+          "the compared frame lag frames earlier: a small or slow mover changes more over several frames, a "
+          "one-frame step is confirmed by no earlier frame");
         v(s.falseAlarmRate, "false_alarm_rate", accept::aboveUpTo(0, 0.5),
           "the one-sided tail of the Student-t prediction bound each evidence must exceed");
         v(s.sigmaFloor, "sigma_floor", accept::above(0),
@@ -68,8 +74,8 @@ struct FusedMotionParams {
         v(s.holdoff, "holdoff", accept::atLeast(0),
           "frames after a raw detection before the noise levels and null samples adapt again");
         v(s.confirm, "confirm",
-          "detected only when the previous compared frame had intensity evidence above the threshold within "
-          "confirm_radius columns of the ROI");
+          "detected only when the compared frame lag frames earlier had intensity evidence above the threshold "
+          "within confirm_radius columns of the ROI");
         v(s.confirmRadius, "confirm_radius", accept::atLeast(0), "columns (circular) for confirm");
         v(s.smoothing, "smoothing", accept::atLeast(0),
           "circular moving average of each evidence over 2*smoothing+1 columns");

@@ -291,6 +291,7 @@ class MotionDetector:
 
 class FusedMotionParams(Params):
     reference_frames: int
+    lag: int
     false_alarm_rate: float
     sigma_floor: float
     structure_sigma_floor: float
@@ -306,7 +307,7 @@ class FusedMotionParams(Params):
     peak_separation: int
     blur_sigma: float
     log_offset: float
-    def __init__(self, *, reference_frames: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., structure_sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ...) -> None: ...
+    def __init__(self, *, reference_frames: int = ..., lag: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., structure_sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ...) -> None: ...
 
 class FusedMotionDetector:
     def __init__(self, *args, **kwargs) -> None: ...

@@ -60,7 +60,7 @@ class Reference:
         self.pipe, self.p = pipeline, p
         self.seen, self.hold = 0, 0
         self.nulls = {"I": [], "S": []}
-        self.prevL = self.prevS = self.mask = None
+        self.pastL, self.pastS, self.masks = [], [], []  # the last lag frames (masks: compared frames)
 
     def _L(self, plain):
         lg = np.log(cv2.medianBlur(plain, 5).astype(np.float32) + np.float32(self.p.log_offset))
@@ -76,14 +76,16 @@ class Reference:
         S = self.pipe.compute(pano).symmetry.astype(np.float64)
         L = self._L(plain).astype(np.float64)
         e = None
-        if self.prevL is not None:
-            e = {"I": smooth(np.abs(L - self.prevL).sum(axis=0), p.smoothing),
-                 "S": smooth(np.abs(S - self.prevS).sum(axis=0), p.smoothing)}
-        self.prevL, self.prevS = L, S
+        if self.pastL:  # frame max(t - lag, 0): the oldest kept
+            e = {"I": smooth(np.abs(L - self.pastL[0]).sum(axis=0), p.smoothing),
+                 "S": smooth(np.abs(S - self.pastS[0]).sum(axis=0), p.smoothing),
+                 "R": smooth(np.minimum(np.abs(L - self.pastL[0]), np.abs(L - self.pastL[-1])).sum(axis=0),
+                             p.smoothing)}
+        self.pastL, self.pastS = (self.pastL + [L])[-p.lag:], (self.pastS + [S])[-p.lag:]
         if self.seen < p.reference_frames:
             self.seen += 1
             if e is not None:
-                for m in e:
+                for m in self.nulls:
                     self.nulls[m].append(e[m])
             if self.seen == p.reference_frames:
                 self.noise, self.null = {}, {}
@@ -96,7 +98,8 @@ class Reference:
             return None
         W = len(e["I"])
         zI, zS = g(e["I"] / self.noise["I"]), g(e["S"] / self.noise["S"])
-        c = int(np.argmax(zI))
+        zR = g(e["R"] / self.noise["I"]) if p.lag > 1 else zI  # the ROI's score: where the mover is now
+        c = int(np.argmax(zR))
         start = (c - p.roi_width // 2) % W
         xI = math.log(zI.max())
         xS = math.log(zS[(start + np.arange(p.roi_width)) % W].max())
@@ -110,8 +113,8 @@ class Reference:
             if raw:
                 d = np.abs(np.arange(W) - c)
                 near = np.minimum(d, W - d) <= p.confirm_radius
-                det = self.mask is not None and bool((self.mask & near).any())
-            self.mask = mask
+                det = len(self.masks) == p.lag and bool((self.masks[0] & near).any())
+            self.masks = (self.masks + [mask])[-p.lag:]
         still = not lI > kI and not lS > kS
         self.hold = max(self.hold - 1, 0) if still else p.holdoff
         if still and self.hold == 0 and p.adapt_rate > 0:

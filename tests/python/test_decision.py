@@ -46,10 +46,11 @@ def _sequence(name, frames, seed):
     return sim, out
 
 
-@pytest.mark.parametrize("name, seed", [("walk", 0), ("lamp", 1), ("real_walk", 2)])
-def test_decisions_and_levels_match_the_reference(name, seed):
+@pytest.mark.parametrize("name, seed, lag", [("walk", 0, 3), ("lamp", 1, 3), ("real_walk", 2, 3), ("walk", 1, 1),
+                                             ("real_far_person", 0, 5)])
+def test_decisions_and_levels_match_the_reference(name, seed, lag):
     sim, frames = _sequence(name, 30, seed)
-    fused = dpsym.FusedMotionParams()
+    fused = dpsym.FusedMotionParams(lag=lag)
     det = dpsym.FusedMotionDetector(fused=fused)
     ref = Reference(dpsym.SignaturePipeline(), fused)
     compared = detected = 0

@@ -40,17 +40,17 @@ def panorama(k, W=256, H=40, enter=2):
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
 
-def ring(k, shape=(240, 320), centre=(161.3, 118.6), radius=104.2, enter=2):
+def ring(k, shape=(240, 320), centre=(161.3, 118.6), radius=104.2, enter=2, speed=40.0):
     """A raw catadioptric frame: a textured mirror disc on a bright background
     (the rim estimate finds it); from frame `enter` on, a bright blob in the mirror
-    moving 40 degrees of azimuth a frame."""
+    moving `speed` degrees of azimuth a frame."""
     h, w = shape
     rng = np.random.default_rng(3)
     tex = cv2.resize(rng.integers(40, 200, (h // 8 + 1, w // 8 + 1), np.uint8), (w, h),
                      interpolation=cv2.INTER_LINEAR).astype(float)
     yy, xx = np.mgrid[0:h, 0:w]
     if k >= enter:
-        a = math.radians(40 * k)
+        a = math.radians(speed * k)
         tex[np.hypot(xx - centre[0] - 65 * math.cos(a), yy - centre[1] - 65 * math.sin(a)) <= 12] = 250
     cover = np.clip(radius - np.hypot(xx - centre[0], yy - centre[1]) + 0.5, 0, 1)
     img = cover * tex + (1 - cover) * 225 + np.random.default_rng(100 + k).normal(0, 3, (h, w))
@@ -288,8 +288,9 @@ def test_write_params_into_a_missing_folder_exits_1(tool, tmp_path):
 
 @pytest.mark.parametrize("raw", [False, True])
 def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
-    # the object enters after the fused detector's 8 reference frames
-    frames = [ring(k, enter=9) for k in range(14)] if raw else [panorama(k, enter=9) for k in range(14)]
+    # the object enters after the fused detector's 8 reference frames; the blob in the mirror at 10 degrees a
+    # frame stays within the confirmation radius over the fused detector's lag (docs/decision.md)
+    frames = [ring(k, enter=9, speed=10.0) for k in range(14)] if raw else [panorama(k, enter=9) for k in range(14)]
     folder = write_folder(tmp_path / "in", frames)
     r = run(tool, folder, "--method", "fused", "--quiet", *([] if raw else ["--panorama"]))
     assert r.returncode == 0, r.stderr

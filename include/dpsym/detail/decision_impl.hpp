@@ -196,17 +196,19 @@ public:
         r.noise = pipeline_->getLastStats().noise;
         r.threshold = pipeline_->getLastStats().threshold;
         cv::Mat L = logNormalised(Q);
-        cv::Mat eI, eS;
-        const bool first = prevL_.empty();
+        cv::Mat eI, eS, eR;
+        // the frame lag frames earlier, or the stream's first while there are fewer
+        const bool first = pastL_.empty();
         if (!first) {
-            evidence(prevL_, L, eI);
+            evidence(pastL_.front(), L, eI);
+            recentEvidence(pastL_.front(), pastL_.back(), L, eR);
             cv::Mat s;
-            symmetryDifference(prevS_, S, s);
+            symmetryDifference(pastS_.front(), S, s);
             smoothError(s, eS, p_.smoothing, "smoothing");
         }
         size_ = P.size();
-        prevL_ = L;
-        prevS_ = S;
+        remember(pastL_, L, p_.lag);
+        remember(pastS_, S, p_.lag);
         if (seen_ < p_.referenceFrames) {
             ++seen_;
             if (!first) {
@@ -226,10 +228,11 @@ public:
         const cv::Mat zI = I_.normalise(eI), zS = S_.normalise(eS);
         const double* zi = zI.ptr<double>();
         const double* zs = zS.ptr<double>();
+        const cv::Mat zR = p_.lag > 1 ? I_.normalise(eR) : zI;
         r.error = zI;
-        r.score = zI;
-        r.roi = motionRoi(zI, p_.roiWidth, 0);
-        r.rois = p_.peaks > 1 ? motionRois(zI, p_.roiWidth, p_.peaks, p_.peakSeparation)
+        r.score = zR;
+        r.roi = motionRoi(zR, p_.roiWidth, 0);
+        r.rois = p_.peaks > 1 ? motionRois(zR, p_.roiWidth, p_.peaks, p_.peakSeparation)
                               : std::vector<MotionRoi>{r.roi};
         const double xI = logOfMax(zi, W);
         double xS = -std::numeric_limits<double>::infinity();
@@ -245,15 +248,16 @@ public:
             std::vector<char> mask(W);
             for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zi[c], 1e-300)) - muI) / sdI > kI;
             if (raw) {
+                // the mask of the compared frame lag frames earlier
                 bool near = false;
-                if (!prevMask_.empty())
+                if (static_cast<int>(pastMasks_.size()) == p_.lag)
                     for (int c = 0; c < W && !near; ++c) {
                         const int dist = std::abs(c - r.roi.center);
-                        near = prevMask_[c] && std::min(dist, W - dist) <= p_.confirmRadius;
+                        near = pastMasks_.front()[c] && std::min(dist, W - dist) <= p_.confirmRadius;
                     }
                 detected = near;
             }
-            prevMask_ = std::move(mask);
+            remember(pastMasks_, std::move(mask), p_.lag);
         }
         r.detected = detected;
         r.level = std::min(levelI, levelS);
@@ -272,9 +276,9 @@ public:
         hold_ = 0;
         nullsI_.clear();
         nullsS_.clear();
-        prevL_.release();
-        prevS_.release();
-        prevMask_.clear();
+        pastL_.clear();
+        pastS_.clear();
+        pastMasks_.clear();
         size_ = cv::Size();
         I_ = Evidence();
         S_ = Evidence();
@@ -285,6 +289,11 @@ public:
     cv::String getDefaultName() const override { return "dpsym.FusedMotionDetector"; }
 
 private:
+    template <class T>
+    static void remember(std::deque<T>& past, T item, int lag) {
+        past.push_back(std::move(item));
+        while (static_cast<int>(past.size()) > lag) past.pop_front();
+    }
     // L = log(median5(Q) + log_offset) - GaussianBlur(L, sigma), CV_32F
     cv::Mat logNormalised(const cv::Mat& Q) const {
         cv::Mat m, f, L, blur;
@@ -293,6 +302,16 @@ private:
         cv::log(f, L);
         cv::GaussianBlur(L, blur, cv::Size(0, 0), p_.blurSigma);
         return L - blur;
+    }
+    // smooth(colsum min(|L - base|, |L - last|)), 1xW CV_64F: where the frame
+    // differs from both the base and the last frame (where the mover is now,
+    // not where it was lag frames ago)
+    void recentEvidence(const cv::Mat& base, const cv::Mat& last, const cv::Mat& L, cv::Mat& out) const {
+        cv::Mat d1, d2, s;
+        cv::absdiff(base, L, d1);
+        cv::absdiff(last, L, d2);
+        cv::reduce(cv::min(d1, d2), s, 0, cv::REDUCE_SUM, CV_64F);
+        smoothError(s, out, p_.smoothing, "smoothing");
     }
     // smooth(colsum |L - prev|), 1xW CV_64F
     void evidence(const cv::Mat& prev, const cv::Mat& L, cv::Mat& out) const {
@@ -307,8 +326,9 @@ private:
     cv::Ptr<SignaturePipeline> pipeline_;
     int seen_ = 0, hold_ = 0;
     std::vector<cv::Mat> nullsI_, nullsS_;
-    cv::Mat prevL_, prevS_;
-    std::vector<char> prevMask_;
+    // the last lag frames' L, S and (compared frames) confirmation masks, oldest first
+    std::deque<cv::Mat> pastL_, pastS_;
+    std::deque<std::vector<char>> pastMasks_;
     cv::Size size_;
     Evidence I_, S_;
 };
