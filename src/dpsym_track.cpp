@@ -4,11 +4,15 @@
 //
 //   dpsym-track INPUT [-o OUT.csv] [--params FILE.yml] [--write-params FILE.yml]
 //               [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]
-//               [--method symmetry|fused]
+//               [--method fused|symmetry]
 //
-// --method fused runs dpsym::FusedMotionDetector (docs/decision.md; the plain
-// panorama from the same front end without equalisation) and adds the columns
-// detected and level, as `dpsym track --method fused`.
+// The default, --method fused, runs dpsym::FusedMotionDetector (docs/decision.md;
+// the plain panorama from the same front end without equalisation) and adds
+// the columns detected and level, as `dpsym track` (whose default it is too:
+// the best method of docs/EVALUATION.md). --method symmetry runs
+// dpsym::MotionDetector, the paper's symmetry ROI, with the motion node of
+// --params; without --method, a --params file whose motion node sets the
+// symmetry method's own error or update is bad usage (as `dpsym track`).
 //
 // INPUT is a video file, a folder of images (sorted by name), one image, or a
 // camera index. Frames are raw catadioptric images; the front end is the
@@ -50,7 +54,9 @@ namespace {
 const char* const kUsage =
     "usage: dpsym-track INPUT [-o OUT.csv] [--params FILE.yml] [--write-params FILE.yml]\n"
     "                   [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]\n"
-    "                   [--method symmetry|fused]\n";
+    "                   [--method fused|symmetry]\n"
+    "--method fused (the default): moved or not (columns detected, level), the best method of\n"
+    "docs/EVALUATION.md; --method symmetry: the paper's symmetry ROI (the motion node of --params)\n";
 
 int usage(const std::string& why) {
     std::fprintf(stderr, "dpsym-track: %s\n%s", why.c_str(), kUsage);
@@ -201,8 +207,8 @@ int main(int argc, char** argv) {
     // the one line of this program says it (OPENCV_LOG_LEVEL in the environment keeps OpenCV's)
     if (!std::getenv("OPENCV_LOG_LEVEL")) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
 
-    std::string input, output = "-", paramsIn, paramsOut, frontEndIn, method = "symmetry";
-    bool panorama = false, quiet = false, haveInput = false;
+    std::string input, output = "-", paramsIn, paramsOut, frontEndIn, method = "fused";
+    bool panorama = false, quiet = false, haveInput = false, methodGiven = false;
     int reference = 0;
     double fpsArg = 0;
     for (int i = 1; i < argc; ++i) {
@@ -222,8 +228,9 @@ int main(int argc, char** argv) {
         else if (a == "--panorama") panorama = true;
         else if (a == "--method") {
             method = argv[++i];
+            methodGiven = true;
             if (method != "symmetry" && method != "fused")
-                return usage("--method must be symmetry or fused, got '" + method + "'");
+                return usage("--method must be fused or symmetry, got '" + method + "'");
         }
         else if (a == "--quiet") quiet = true;
         else if (a == "--reference") {
@@ -260,12 +267,28 @@ int main(int argc, char** argv) {
         if (reference > 0) params.motion.referenceFrames = reference;
         params.validate();
         if (fused && reference > 0) fusedParams.referenceFrames = reference;
-        fusedParams.validate();
+        try {
+            fusedParams.validate();
+        } catch (const cv::Exception& e) {
+            return usage((methodGiven ? "--method fused: " : "the default method, fused: ") + e.err);
+        }
         if (!frontEndIn.empty()) dpsym::loadParams(frontEndIn, frontEndParams);
     } catch (const cv::Exception& e) {
         return usage(e.err);
     }
-    if (params.motion.referenceFrames == 0)
+    // The fused detector reads only the symmetry, axes and hysteresis nodes of --params: a motion node that
+    // asks for the symmetry method's own error or reference update is not silently dropped by the default.
+    if (!methodGiven && !paramsIn.empty()) {
+        const dpsym::MotionParams defaults;
+        const char* field = params.motion.error != defaults.error     ? "error"
+                            : params.motion.update != defaults.update ? "update"
+                                                                      : nullptr;
+        if (field)
+            return usage("--params " + paramsIn + " sets motion." + field +
+                         ", which goes with --method symmetry, not the default method, fused: give --method "
+                         "symmetry (or --method fused to use only its symmetry, axes and hysteresis nodes)");
+    }
+    if (!fused && params.motion.referenceFrames == 0)
         return usage("reference_frames is 0 in " + paramsIn +
                      ": the reference is the first frames here; give --reference N");
 

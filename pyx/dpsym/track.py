@@ -26,8 +26,9 @@ frames feed the bearing tracker.
 Rows go to the CSV as they are made and frames to the video, both flushed or
 finalised when a frame fails (the error is raised, the outputs keep the
 frames before it). ``progress(n)`` is called with 0 once the outputs are
-open, then with 1 after every frame. It returns the rows, the front end, the
-timings and, with a truth, the per-method :class:`Summary`.
+open, then with 1 after every frame. It returns the rows, the detector's
+label (``method``), the front end, the timings and, with a truth, the
+per-method :class:`Summary`.
 
 The CSV columns (``COLUMNS``) are those of the C++ program ``dpsym-track``:
 frame (0-based), time (s, empty when unknown), reference (1: the frame went
@@ -423,7 +424,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
         raise
     close_all([csv, video])
     n = max(len(rows), 1)
-    out: dict[str, Any] = {"rows": rows, "front_end": fe, "frames": len(rows), "width": W,
+    out: dict[str, Any] = {"rows": rows, "method": detector.label, "front_end": fe, "frames": len(rows), "width": W,
                            "ms_front_end": 1e3 * t_fe / n, "ms_dps": 1e3 * t_dps / n,
                            "ms_mog2": 1e3 * t_mog / n if mog else None,
                            "ms_tracker": 1e3 * t_trk / n if tracker is not None else None}
@@ -443,11 +444,13 @@ def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: O
     """The Markdown summary of a :func:`run_track` result (``summary.md``)."""
     rows = res["rows"]
     compared = [r for r in rows if not r["reference"]]
-    lines = [f"# dpsym track {os.path.basename(name)}", "",
-             f"- frames: {res['frames']} ({res['frames'] - len(compared)} reference, {len(compared)} compared)",
-             f"- time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
-             f"{res['ms_dps']:.2f} ms" + (f", MOG2 {res['ms_mog2']:.2f} ms" if res.get("ms_mog2") else "")
-             + f" (wall {wall:.1f} s with reading and writing)"]
+    lines = [f"# dpsym track {os.path.basename(name)}", ""]
+    if res.get("method"):
+        lines.append(f"- method: {res['method']}")
+    lines += [f"- frames: {res['frames']} ({res['frames'] - len(compared)} reference, {len(compared)} compared)",
+              f"- time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
+              f"{res['ms_dps']:.2f} ms" + (f", MOG2 {res['ms_mog2']:.2f} ms" if res.get("ms_mog2") else "")
+              + f" (wall {wall:.1f} s with reading and writing)"]
     decided = [r for r in compared if r.get("detected") is not None]
     if decided:
         n = sum(1 for r in decided if r["detected"])

@@ -242,8 +242,8 @@ def test_signature_csv_rows_are_the_library_signatures(tmp_path):
 def test_track_panoramas_csv_equals_the_detector(tmp_path):
     frames = panoramas(8)
     write_folder(tmp_path / "p", frames)
-    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 3, "--fps", 10,
-            check=0)
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 3,
+            "--fps", 10, check=0)
     assert "frames: 8 (3 reference, 5 compared)" in p.stdout
     rows = read_csv(tmp_path / "out" / "track.csv")
     assert list(rows[0]) == ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing",
@@ -262,14 +262,14 @@ def test_track_params_file_and_flags(tmp_path):
     pp = dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(threshold=50, border="wrap", max_radius=20))
     mp = dpsym.MotionParams(reference_frames=2, smoothing=3, roi_width=10)
     pp.save(str(tmp_path / "params.yml"), motion=mp)
-    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "a", "--params", tmp_path / "params.yml",
-        "--no-video", "--write-params", tmp_path / "used.yml", "-q", check=0)
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "a", "--method", "symmetry", "--params",
+        tmp_path / "params.yml", "--no-video", "--write-params", tmp_path / "used.yml", "-q", check=0)
     check_rows_equal(read_csv(tmp_path / "a" / "track.csv"), detector_rows(frames, pp, mp))
     assert dpsym.PipelineParams.load(str(tmp_path / "used.yml")) == pp
     assert dpsym.MotionParams.load(str(tmp_path / "used.yml")) == mp
     # a flag overrides the file
-    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "b", "--params", tmp_path / "params.yml",
-        "--no-video", "--roi-width", 20, "-q", check=0)
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "b", "--method", "symmetry", "--params",
+        tmp_path / "params.yml", "--no-video", "--roi-width", 20, "-q", check=0)
     mp.roi_width = 20
     check_rows_equal(read_csv(tmp_path / "b" / "track.csv"), detector_rows(frames, pp, mp))
 
@@ -277,7 +277,8 @@ def test_track_params_file_and_flags(tmp_path):
 def test_track_raw_frames_through_the_default_front_end(tmp_path):
     frames = raw_frames(6)
     write_folder(tmp_path / "raw", frames)
-    run("track", tmp_path / "raw", "-o", tmp_path / "out", "--reference", 2, "--no-video", "-q", check=0)
+    run("track", tmp_path / "raw", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 2, "--no-video", "-q",
+        check=0)
     fe = polar_front_end(frames[0])
     check_rows_equal(read_csv(tmp_path / "out" / "track.csv"),
                      detector_rows(frames, motion=dpsym.MotionParams(reference_frames=2), front_end=fe))
@@ -287,8 +288,8 @@ def test_track_reference_clip(tmp_path):
     frames = panoramas(8)
     write_folder(tmp_path / "ref", frames[:3])
     write_folder(tmp_path / "run", frames[3:])
-    run("track", tmp_path / "run", "--panorama", "--reference-clip", tmp_path / "ref", "-o", tmp_path / "out",
-        "--no-video", "-q", check=0)
+    run("track", tmp_path / "run", "--panorama", "--method", "symmetry", "--reference-clip", tmp_path / "ref", "-o",
+        tmp_path / "out", "--no-video", "-q", check=0)
     det = dpsym.MotionDetector(motion=dpsym.MotionParams(reference_frames=0))
     for f in frames[:3]:
         det.add_reference(f)
@@ -307,8 +308,8 @@ def test_track_truth_and_baseline_columns(tmp_path):
                 f.write(f"{i},{i / 10},1,{(col + 0.5) - 180},12,2.0,1.0,\n")
             else:
                 f.write(f"{i},{i / 10},0,,,,1.0,\n")
-    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 3, "--truth",
-            tmp_path / "truth.csv", "--baseline", "--no-video", "--roi-width", 8, check=0)
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 3,
+            "--truth", tmp_path / "truth.csv", "--baseline", "--no-video", "--roi-width", 8, check=0)
     rows = read_csv(tmp_path / "out" / "track.csv")
     res = detector_rows(frames, motion=dpsym.MotionParams(reference_frames=3, roi_width=8))
     for i, (r, x) in enumerate(zip(rows, res)):
@@ -332,7 +333,8 @@ def test_track_video_file(tmp_path):
     for f in frames:
         w.write(f)
     w.release()
-    run("track", tmp_path / "in.avi", "--panorama", "-o", tmp_path / "out", "--reference", 2, "-q", check=0)
+    run("track", tmp_path / "in.avi", "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 2,
+        "-q", check=0)
     rows = read_csv(tmp_path / "out" / "track.csv")
     assert len(rows) == 6 and rows[3]["time"] == repr(0.3)
 
@@ -345,7 +347,8 @@ def test_truncated_video_exits_1_and_keeps_what_was_written(tmp_path):
     w.release()
     data = (tmp_path / "in.avi").read_bytes()
     (tmp_path / "cut.avi").write_bytes(data[: len(data) // 2])
-    p = run("track", tmp_path / "cut.avi", "--panorama", "-o", tmp_path / "out", "--reference", 2, "-q")
+    p = run("track", tmp_path / "cut.avi", "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference",
+            2, "-q")
     assert p.returncode == 1, p.stderr
     assert "frame" in p.stderr and "Traceback" not in p.stderr
     rows = read_csv(tmp_path / "out" / "track.csv")
@@ -361,7 +364,8 @@ def test_frame_of_another_size_exits_1_naming_it(tmp_path):
     frames = panoramas(5)
     frames[3] = cv2.resize(frames[3], (300, 80))
     write_folder(tmp_path / "p", frames)
-    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 1, "-q")
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 1,
+            "-q")
     assert p.returncode == 1 and "frame 3" in p.stderr, p.stderr
     assert len(read_csv(tmp_path / "out" / "track.csv")) == 3
 
@@ -417,8 +421,8 @@ def test_demo_on_the_empty_room_scores_nothing_and_still_draws(tmp_path):
 def test_track_with_the_tracker_equals_a_tracker_fed_the_rois(tmp_path):
     frames = panoramas(14, start=40, step=4)
     write_folder(tmp_path / "p", frames)
-    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 3, "--fps", 10,
-        "--tracker", "--no-video", "-q", check=0)
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 3,
+        "--fps", 10, "--tracker", "--no-video", "-q", check=0)
     rows = read_csv(tmp_path / "out" / "track.csv")
     assert "track_bearing" in rows[0]
     det = dpsym.MotionDetector(motion=dpsym.MotionParams(reference_frames=3, peaks=3))
@@ -496,3 +500,82 @@ def test_track_fused_decides_like_the_detector_and_counts_its_detections(tmp_pat
     assert f"- motion detected on {n} of 8 compared frames" in p.stdout
     assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "o2", "--method", "fused",
                            "--reference", 2), "reference_frames")
+
+
+# ------------------------------------------------------------------ track: the default method
+
+def test_track_default_is_the_fused_method(tmp_path):
+    # the figure walks in after the fused detector's 8 calibration frames (nobody moving in them)
+    frames = [render([("bar", 300, 230)] + ([("figure", 40 + 6 * (i - 9), 40)] if i >= 9 else []),
+                     frame_seed=100 + i) for i in range(16)]
+    write_folder(tmp_path / "p", frames)
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "default", "--no-video", check=0)
+    rows = read_csv(tmp_path / "default" / "track.csv")
+    assert list(rows[0]) == ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing",
+                             "error", "detected", "level"]
+    assert [r["reference"] for r in rows] == ["1"] * 8 + ["0"] * 8  # the fused detector's 8 calibration frames
+    n = sum(r["detected"] == "1" for r in rows)
+    assert n > 0, "the walking figure is detected"
+    assert f"- motion detected on {n} of 8 compared frames" in p.stdout
+    assert "- method: dpsym fused" in p.stdout
+    # the same rows as --method fused, and other rows than --method symmetry
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "fused", "--method", "fused", "--no-video", "-q",
+        check=0)
+    assert read_csv(tmp_path / "fused" / "track.csv") == rows
+    s = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "sym", "--method", "symmetry", "--no-video",
+            check=0)
+    assert "detected" not in read_csv(tmp_path / "sym" / "track.csv")[0]
+    assert "- method: dpsym symmetry" in s.stdout and "motion detected" not in s.stdout
+
+
+def test_track_help_says_the_default_method_and_why():
+    text = " ".join(run("track", "--help", check=0).stdout.split())
+    assert "fused (the default)" in text and "held-out" in text and "no false alarm" in text
+
+
+@pytest.mark.parametrize("flag", [["--error", "zscore"], ["--update", "running"], ["--update-rate", "0.2"],
+                                  ["--reference-clip", "{ref}"]])
+def test_track_options_of_the_symmetry_method_need_method_symmetry(tmp_path, flag):
+    frames = panoramas(8)
+    write_folder(tmp_path / "ref", frames[:3])
+    write_folder(tmp_path / "p", frames[3:])
+    flag = [f.replace("{ref}", str(tmp_path / "ref")) for f in flag]
+    assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "a", *flag),
+                       f"dpsym track: {flag[0]} goes with --method symmetry, not the default method, fused")
+    for method in ("fused", "framediff"):
+        assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "b", "--method", method,
+                               *flag), f"{flag[0]} goes with --method symmetry, not --method {method}")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # refused before any output
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "c", "--method", "symmetry", *flag, "--no-video",
+        "-q", check=0)
+    assert "detected" not in read_csv(tmp_path / "c" / "track.csv")[0]
+
+
+@pytest.mark.parametrize("motion, field", [(dict(error="symmetry_difference"), "error"),
+                                           (dict(update="running"), "update")])
+def test_track_params_file_of_the_symmetry_method_needs_method_symmetry(tmp_path, motion, field):
+    frames = panoramas(10)
+    write_folder(tmp_path / "p", frames)
+    dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(reference_frames=2, **motion))
+    assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "a", "--params",
+                           tmp_path / "p.yml"), f"--params {tmp_path / 'p.yml'} sets motion.{field} ",
+                       "--method symmetry")
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "s", "--params", tmp_path / "p.yml", "--method",
+        "symmetry", "--no-video", "-q", check=0)
+    check_rows_equal(read_csv(tmp_path / "s" / "track.csv"),
+                     detector_rows(frames, motion=dpsym.MotionParams(reference_frames=2, **motion)))
+    # said explicitly, fused takes the file's pipeline nodes and leaves its motion node
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "f", "--params", tmp_path / "p.yml", "--method",
+        "fused", "--no-video", "-q", check=0)
+    assert "detected" in read_csv(tmp_path / "f" / "track.csv")[0]
+    # a file with the default motion node (what --write-params of a default run writes) is fine
+    dpsym.PipelineParams().save(str(tmp_path / "q.yml"), motion=dpsym.MotionParams(reference_frames=2))
+    run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "q", "--params", tmp_path / "q.yml", "--no-video",
+        "-q", check=0)
+    assert read_csv(tmp_path / "q" / "track.csv") == read_csv(tmp_path / "f" / "track.csv")
+
+
+def test_track_default_reference_of_fewer_than_3_frames_names_the_default_method(tmp_path):
+    write_folder(tmp_path / "p", panoramas(4))
+    assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "o", "--reference", 2),
+                       "dpsym track (the default method, fused): ", "reference_frames")

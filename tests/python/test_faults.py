@@ -72,7 +72,8 @@ def test_track_on_a_camera_that_stops_exits_1_keeping_the_rows(tmp_path, monkeyp
     frames = [cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) for f in panoramas(5)]
     monkeypatch.setattr(dpsym.cli.track, "open_frames",
                         lambda spec, **kw: FrameSource("camera", spec, capture=StoppingCamera(frames), **kw))
-    rc = dpsym.cli.main(["track", "0", "--panorama", "-o", str(tmp_path / "out"), "--reference", "1", "-q"])
+    rc = dpsym.cli.main(["track", "0", "--panorama", "-o", str(tmp_path / "out"), "--method", "symmetry",
+                         "--reference", "1", "-q"])
     err = capsys.readouterr().err
     assert rc == 1, err
     assert "stopped delivering at frame 5" in err and "Traceback" not in err
@@ -86,7 +87,7 @@ def test_a_corrupt_frame_in_a_folder_exits_1_naming_it(tmp_path):
         assert cv2.imwrite(str(folder / f"f{i:03d}.png"), f)
     data = (folder / "f004.png").read_bytes()
     (folder / "f004.png").write_bytes(data[:40] + bytes(len(data) - 40))  # the header kept, the pixels gone
-    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--reference", 1, "-q")
+    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 1, "-q")
     assert p.returncode == 1 and "frame 4" in p.stderr and "Traceback" not in p.stderr, p.stderr
     assert len(rows(tmp_path / "out" / "track.csv")) == 4
 
@@ -100,7 +101,8 @@ def test_a_video_damaged_in_the_middle_never_crashes(tmp_path):
     mid = len(data) // 2
     data[mid:mid + 4000] = bytes(4000)  # a burst of zeros: a frame or two undecodable
     (tmp_path / "bad.avi").write_bytes(bytes(data))
-    p = run("track", tmp_path / "bad.avi", "--panorama", "-o", tmp_path / "out", "--reference", 2, "-q")
+    p = run("track", tmp_path / "bad.avi", "--panorama", "-o", tmp_path / "out", "--method", "symmetry",
+            "--reference", 2, "-q")
     assert p.returncode in (0, 1) and "Traceback" not in p.stderr, p.stderr
     n = len(rows(tmp_path / "out" / "track.csv"))
     if p.returncode == 1:  # stopped at a frame it names, with the rows before it
@@ -116,7 +118,7 @@ def test_a_resolution_change_mid_stream_exits_1_naming_the_frame(tmp_path):
     folder.mkdir()
     for i, f in enumerate(frames):
         assert cv2.imwrite(str(folder / f"f{i:03d}.png"), f)
-    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--reference", 1, "-q")
+    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--method", "symmetry", "--reference", 1, "-q")
     assert p.returncode == 1 and "frame 4 is 360x60" in p.stderr, p.stderr
     assert len(rows(tmp_path / "out" / "track.csv")) == 4
 
@@ -127,7 +129,7 @@ def test_a_full_disk_under_the_csv_exits_1_naming_the_frame(tmp_path):
     for i, f in enumerate(panoramas(3)):
         assert cv2.imwrite(str(folder / f"f{i:03d}.png"), f)
     p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--csv", "/dev/full", "--no-video",
-            "--reference", 1, "-q")
+            "--method", "symmetry", "--reference", 1, "-q")
     assert p.returncode == 1, p.stderr
     assert "/dev/full: cannot write the row of frame 0: No space left on device" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr
@@ -140,7 +142,8 @@ def test_a_video_that_cannot_be_written_exits_1_keeping_the_csv(tmp_path):
     folder.mkdir()
     for i, f in enumerate(panoramas(3)):
         assert cv2.imwrite(str(folder / f"f{i:03d}.png"), f)
-    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--video", "/dev/full", "--reference", 1, "-q")
+    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--video", "/dev/full", "--method", "symmetry",
+            "--reference", 1, "-q")
     assert p.returncode == 1, p.stderr
     assert "cannot open a video writer at frame 0" in p.stderr and "Traceback" not in p.stderr, p.stderr
     assert len(rows(tmp_path / "out" / "track.csv")) <= 1
@@ -209,7 +212,8 @@ def test_a_file_size_limit_mid_video_exits_1_keeping_a_playable_video(tmp_path):
     folder = panorama_folder(tmp_path / "p", 60)
     out = tmp_path / "out"
     # 60 annotated frames make a video of about 0.7 MB: the limit is passed half-way (EFBIG; Python ignores SIGXFSZ)
-    p = run("track", folder, "--panorama", "-o", out, "--reference", 1, "-q", preexec_fn=file_size_limit(1_000_000))
+    p = run("track", folder, "--panorama", "-o", out, "--method", "symmetry", "--reference", 1, "-q",
+            preexec_fn=file_size_limit(1_000_000))
     assert p.returncode == 1, p.stderr
     n = stopped_at(p.stderr, out / "track.mp4")
     assert 0 < n < 60 and "file size limit nearly reached" in p.stderr, p.stderr
@@ -237,7 +241,7 @@ def test_a_fault_the_check_cannot_see_is_found_when_the_video_is_read_back(tmp_p
     folder = panorama_folder(tmp_path / "p", 60)
     out = tmp_path / "out"
     p = subprocess.run([sys.executable, "-c", BLIND, "track", str(folder), "--panorama", "-o", str(out),
-                        "--reference", "1", "-q"], capture_output=True, text=True, timeout=300,
+                        "--method", "symmetry", "--reference", "1", "-q"], capture_output=True, text=True, timeout=300,
                        preexec_fn=file_size_limit(300_000))
     assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
     last = p.stderr.strip().splitlines()[-1]  # before it OpenCV's and FFmpeg's own warnings of the failed writes
@@ -265,7 +269,8 @@ def test_a_full_file_system_mid_video_exits_1_keeping_a_playable_video(tmp_path)
     # a 1000 KiB file system of its own under the output folder (in a mount namespace: gone when it ends);
     # what is left on it is copied out before
     script = ('mount -t tmpfs -o size=1000k tmpfs "$1" || exit 99; "$2" -m dpsym track "$3" --panorama -o "$1" '
-              '--reference 1 -q; rc=$?; df -B1 "$1" >&2; cp "$1"/track.mp4 "$1"/track.csv "$4"/; exit $rc')
+              '--method symmetry --reference 1 -q; rc=$?; df -B1 "$1" >&2; cp "$1"/track.mp4 "$1"/track.csv "$4"/; '
+              'exit $rc')
     p = subprocess.run(["unshare", "--mount", "sh", "-c", script, "sh", str(out), sys.executable, str(folder),
                         str(kept)], capture_output=True, text=True, timeout=300)
     assert p.returncode == 1, p.stderr
@@ -354,7 +359,8 @@ def test_track_keeps_the_first_error_when_the_video_fails_too(tmp_path, monkeypa
     soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
     resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, hard))  # the CSV fits, the video does not
     try:
-        rc = dpsym.cli.main(["track", "0", "--panorama", "-o", str(tmp_path / "out"), "--reference", "1", "-q"])
+        rc = dpsym.cli.main(["track", "0", "--panorama", "-o", str(tmp_path / "out"), "--method", "symmetry",
+                             "--reference", "1", "-q"])
     finally:
         resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
     err = capsys.readouterr().err

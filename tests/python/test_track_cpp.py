@@ -123,7 +123,7 @@ def assert_rows_match(rows, results, fps=None):
 
 def test_panorama_folder_matches_python(tool, tmp_path):
     folder = write_folder(tmp_path / "pano", [panorama(k) for k in range(10)])
-    r = run(tool, folder, "--panorama", "--reference", 2, "--fps", 4)
+    r = run(tool, folder, "--panorama", "--method", "symmetry", "--reference", 2, "--fps", 4)
     assert r.returncode == 0, r.stderr
     rows = rows_of(r.stdout)
     expected = python_results(read_back(folder, cv2.IMREAD_GRAYSCALE), motion=dpsym.MotionParams(reference_frames=2))
@@ -135,7 +135,7 @@ def test_panorama_folder_matches_python(tool, tmp_path):
 def test_polar_front_end_on_raw_frames_matches_python(tool, tmp_path):
     folder = write_folder(tmp_path / "raw", [ring(k) for k in range(6)])
     out = tmp_path / "track.csv"
-    r = run(tool, folder, "-o", out, "--reference", 2, "--quiet")
+    r = run(tool, folder, "-o", out, "--method", "symmetry", "--reference", 2, "--quiet")
     assert r.returncode == 0, r.stderr
     assert r.stderr == "" and r.stdout == ""
     frames = read_back(folder, cv2.IMREAD_COLOR)
@@ -149,7 +149,7 @@ def test_polar_front_end_on_raw_frames_matches_python(tool, tmp_path):
 
     # the same front end from a file (as OmniFrontEnd.save writes it) gives the same rows
     fe.save(str(tmp_path / "fe.yml"))
-    r2 = run(tool, folder, "--front-end", tmp_path / "fe.yml", "--reference", 2, "--quiet")
+    r2 = run(tool, folder, "--front-end", tmp_path / "fe.yml", "--method", "symmetry", "--reference", 2, "--quiet")
     assert r2.returncode == 0, r2.stderr
     assert r2.stdout == out.read_text()
 
@@ -160,19 +160,19 @@ def test_params_file_written_by_python(tool, tmp_path):
     pp = dpsym.PipelineParams(symmetry=dpsym.SymmetryParams(threshold=60, max_radius=12, border="wrap"))
     mp = dpsym.MotionParams(reference_frames=2, smoothing=2, roi_width=9)
     pp.save(str(tmp_path / "p.yml"), motion=mp)
-    r = run(tool, folder, "--panorama", "--params", tmp_path / "p.yml")
+    r = run(tool, folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml")
     assert r.returncode == 0, r.stderr
     rows = rows_of(r.stdout)
     assert_rows_match(rows, python_results(frames, pp, mp))
     assert {row["roi_width"] for row in rows[2:]} == {"9"}
-    default = run(tool, folder, "--panorama", "--reference", 2)
+    default = run(tool, folder, "--panorama", "--method", "symmetry", "--reference", 2)
     assert default.returncode == 0 and default.stdout != r.stdout  # the file's parameters are used
 
 
 def test_reference_overrides_the_params_file(tool, tmp_path):
     folder = write_folder(tmp_path / "pano", [panorama(k) for k in range(7)])
     dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(reference_frames=1))
-    r = run(tool, folder, "--panorama", "--params", tmp_path / "p.yml", "--reference", 3)
+    r = run(tool, folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml", "--reference", 3)
     assert r.returncode == 0, r.stderr
     rows = rows_of(r.stdout)
     assert [row["reference"] for row in rows] == ["1"] * 3 + ["0"] * 4
@@ -183,7 +183,8 @@ def test_reference_overrides_the_params_file(tool, tmp_path):
 def test_write_params_round_trip(tool, tmp_path):
     pp = dpsym.PipelineParams(hysteresis=dpsym.HysteresisParams(low=5, high=11))
     pp.save(str(tmp_path / "in.yml"), motion=dpsym.MotionParams(update="running", update_rate=0.25))
-    r = run(tool, "--params", tmp_path / "in.yml", "--reference", 4, "--write-params", tmp_path / "out.yml")
+    r = run(tool, "--method", "symmetry", "--params", tmp_path / "in.yml", "--reference", 4, "--write-params",
+            tmp_path / "out.yml")
     assert r.returncode == 0, r.stderr
     assert dpsym.PipelineParams.load(str(tmp_path / "out.yml")) == pp
     mp = dpsym.MotionParams.load(str(tmp_path / "out.yml"))
@@ -194,7 +195,7 @@ def test_write_params_round_trip(tool, tmp_path):
 
 def test_video_file(tool, tmp_path):
     video = write_video(tmp_path / "v.avi", [ring(k % 6) for k in range(12)], fps=10)
-    r = run(tool, video, "--reference", 2)
+    r = run(tool, video, "--method", "symmetry", "--reference", 2)
     assert r.returncode == 0, r.stderr
     rows = rows_of(r.stdout)
     assert len(rows) == 12
@@ -209,7 +210,7 @@ def test_truncated_video_fails_and_keeps_the_rows(tool, tmp_path):
     cut = tmp_path / "cut.avi"
     cut.write_bytes(data[: len(data) // 2])
     out = tmp_path / "cut.csv"
-    r = run(tool, cut, "-o", out)
+    r = run(tool, cut, "-o", out, "--method", "symmetry")
     assert r.returncode == 1, r.stderr
     msg = r.stderr.strip().splitlines()[-1]
     assert "stopped at frame" in msg and "of 16" in msg, r.stderr
@@ -234,7 +235,7 @@ def test_undecodable_frame_fails_and_keeps_the_rows(tool, tmp_path):
     with open(os.path.join(folder, "0003.png"), "wb") as f:
         f.write(b"\x89PNG\r\n\x1a\n" + b"\0" * 40)  # a PNG signature and nothing decodable
     out = tmp_path / "o.csv"
-    r = run(tool, folder, "--panorama", "-o", out)
+    r = run(tool, folder, "--panorama", "-o", out, "--method", "symmetry")
     assert r.returncode == 1
     assert "frame 3" in r.stderr and "0003.png" in r.stderr
     assert [row["frame"] for row in rows_of(out.read_text())] == ["0", "1", "2"]
@@ -243,7 +244,7 @@ def test_undecodable_frame_fails_and_keeps_the_rows(tool, tmp_path):
 def test_frame_of_another_size_fails(tool, tmp_path):
     frames = [panorama(k) for k in range(4)] + [panorama(4, W=200)]
     folder = write_folder(tmp_path / "pano", frames)
-    r = run(tool, folder, "--panorama")
+    r = run(tool, folder, "--panorama", "--method", "symmetry")
     assert r.returncode == 1
     assert "frame 4 is 200x40x1, the frames before it 256x40x1" in r.stderr
     assert len(rows_of(r.stdout)) == 4
@@ -261,6 +262,9 @@ def test_frame_of_another_size_fails(tool, tmp_path):
     (["{dir}", "--panorama", "--front-end", "{dir}/0000.png"], "exclude each other"),
     (["{dir}", "--params"], "--params needs a value"),
     (["{dir}", "--params", "{dir}/missing.yml"], "missing.yml"),
+    (["{dir}", "--method", "mog2"], "--method must be fused or symmetry, got 'mog2'"),
+    (["{dir}", "--reference", "2"], "the default method, fused: "),
+    (["{dir}", "--method", "fused", "--reference", "2"], "--method fused: "),
 ])
 def test_bad_usage_exits_2_with_one_line(tool, tmp_path, args, says):
     folder = write_folder(tmp_path / "pano", [panorama(0)])
@@ -311,3 +315,41 @@ def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
         assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
         assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
     assert any(c["detected"] == "1" for c in rows[8:]), "the moving object is detected"
+
+
+def test_the_default_method_is_fused(tool, tmp_path):
+    # the object enters after the fused detector's 8 reference frames
+    folder = write_folder(tmp_path / "in", [panorama(k, enter=9) for k in range(14)])
+    r = run(tool, folder, "--panorama")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0] == ",".join(HEADER + ["detected", "level"])
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    assert [row["reference"] for row in rows] == ["1"] * 8 + ["0"] * 6
+    n = sum(row["detected"] == "1" for row in rows)
+    assert n > 0, "the moving object is detected"
+    assert r.stderr.strip().endswith(f", motion detected on {n} of 6 compared frames"), r.stderr
+    fused = run(tool, folder, "--panorama", "--method", "fused")
+    assert fused.returncode == 0 and fused.stdout == r.stdout
+    symmetry = run(tool, folder, "--panorama", "--method", "symmetry")
+    assert symmetry.returncode == 0 and symmetry.stdout.splitlines()[0] == ",".join(HEADER)
+    help_text = run(tool, "--help")
+    assert help_text.returncode == 0 and "--method fused (the default)" in help_text.stdout
+
+
+@pytest.mark.parametrize("motion, field", [(dict(error="zscore"), "error"), (dict(update="running"), "update")])
+def test_a_params_file_of_the_symmetry_method_needs_method_symmetry(tool, tmp_path, motion, field):
+    folder = write_folder(tmp_path / "pano", [panorama(k) for k in range(10)])
+    dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(reference_frames=2, **motion))
+    r = run(tool, folder, "--panorama", "--params", tmp_path / "p.yml")
+    assert r.returncode == 2 and r.stdout == "", r.stderr
+    line = r.stderr.splitlines()[0]
+    assert line.startswith(f"dpsym-track: --params {tmp_path / 'p.yml'} sets motion.{field}, ") and \
+        "--method symmetry" in line, r.stderr
+    sym = run(tool, folder, "--panorama", "--params", tmp_path / "p.yml", "--method", "symmetry")
+    assert sym.returncode == 0 and sym.stdout.splitlines()[0] == ",".join(HEADER), sym.stderr
+    # said explicitly, the fused method uses the file's pipeline nodes and leaves its motion node
+    fused = run(tool, folder, "--panorama", "--params", tmp_path / "p.yml", "--method", "fused")
+    assert fused.returncode == 0 and fused.stdout.splitlines()[0] == ",".join(HEADER + ["detected", "level"])
+    # a file with the default motion node (as --write-params writes one) is fine under the default
+    dpsym.PipelineParams().save(str(tmp_path / "q.yml"), motion=dpsym.MotionParams(reference_frames=2))
+    assert run(tool, folder, "--panorama", "--params", tmp_path / "q.yml").stdout == fused.stdout

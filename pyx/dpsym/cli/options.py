@@ -74,15 +74,18 @@ def params_options(p: argparse.ArgumentParser, motion: bool) -> None:
     g.add_argument("--low", type=float, help="hysteresis low threshold")
     g.add_argument("--high", type=float, help="hysteresis high threshold")
     if motion:
-        g.add_argument("--reference", type=int, metavar="N", help="the first N frames form the reference")
-        g.add_argument("--update", choices=["fixed", "running"], help="reference update")
-        g.add_argument("--update-rate", type=float, help="weight of the newest signature under running")
+        g.add_argument("--reference", type=int, metavar="N", help="the first N frames form the reference (fused: "
+                                                                   "default 8, at least 3; symmetry: default 1)")
+        g.add_argument("--update", choices=["fixed", "running"], help="--method symmetry: reference update")
+        g.add_argument("--update-rate", type=float, help="--method symmetry: weight of the newest signature under "
+                                                         "running")
         g.add_argument("--smoothing", type=int, help="circular smoothing of the error (columns each side)")
         g.add_argument("--roi-width", type=int, help="ROI width in columns")
         g.add_argument("--peaks", type=int, help="how many peaks of the score become ROIs (default 1; 3 with "
                                                  "--tracker)")
         g.add_argument("--error", choices=["paper", "zscore", "signature_difference", "symmetry_difference"],
-                       help="the error compared per column (default: the paper's; docs/signatures.md)")
+                       help="--method symmetry: the error compared per column (default: the paper's; "
+                            "docs/signatures.md)")
 
 
 def front_end_options(p: argparse.ArgumentParser, default_polar: bool, panorama_flag: bool) -> None:

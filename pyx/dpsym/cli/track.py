@@ -1,7 +1,13 @@
 """``dpsym track IN``: where something moved, the motion ROI of every frame.
 
-    dpsym track my_video.mp4                     # raw catadioptric frames: the ROI bearing of every frame
+    dpsym track my_video.mp4                     # raw catadioptric frames: moved or not, and where
     dpsym track panoramas/ --panorama --truth truth.csv --baseline   # hit rates, beside OpenCV MOG2
+    dpsym track my_video.mp4 --method symmetry --error zscore        # the paper's symmetry ROI
+
+The default method is ``fused`` (:class:`dpsym.FusedMotionDetector`,
+docs/decision.md), the best motion method of docs/EVALUATION.md's held-out
+table; the options of the symmetry method alone (``SYMMETRY_ONLY``) are a
+usage error without ``--method symmetry``.
 
 Writes OUT/track.csv (one row per frame, :mod:`dpsym.track`'s columns),
 OUT/track.mp4 (the paper's Fig. 10) and OUT/summary.md, and prints the
@@ -16,7 +22,7 @@ import sys
 import time
 from typing import Any
 
-from .. import BearingTracker, FusedMotionParams, MotionDetector
+from .. import BearingTracker, FusedMotionParams, MotionDetector, MotionParams
 from .. import track as track_mod
 from ..frames import StreamError, open_frames
 from ..intensity import IntensityDetector
@@ -28,28 +34,41 @@ from .options import common, front_end_options, front_end_spec, need_folder, par
 NAME = "track"
 SUMMARY = "where something moved: the motion ROI of every frame"
 
+DEFAULT_METHOD = "fused"
+# flags of the symmetry method alone (MotionDetector: its reference and its error), and the
+# MotionParams fields of a --params file they set
+SYMMETRY_ONLY = (("reference_clip", "--reference-clip"), ("error", "--error"), ("update", "--update"),
+                 ("update_rate", "--update-rate"))
+SYMMETRY_ONLY_FIELDS = ("error", "update")
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(NAME, help=SUMMARY,
-                       description="Compare each frame's symmetry signature with a reference (the first N "
-                                   "frames, or --reference-clip) and report the column of the largest error as "
-                                   "a bearing. Writes OUT/track.csv (one row per frame), OUT/track.mp4 (the "
-                                   "paper's Fig. 10: error bars in red, the ROI in green, its bearing) and "
-                                   "OUT/summary.md, and prints the summary.")
+                       description="Decide for every frame whether something moved, and where: by default the "
+                                   "fused detector (the illumination-normalised change gated by the change of "
+                                   "symmetry, calibrated on the first frames; docs/decision.md), or with "
+                                   "--method symmetry the paper's method (each frame's symmetry signature "
+                                   "against a reference, the first N frames or --reference-clip). The column of "
+                                   "the largest score is reported as a bearing. Writes OUT/track.csv (one row "
+                                   "per frame), OUT/track.mp4 (the paper's Fig. 10: score bars in red, the ROI "
+                                   "in green, its bearing) and OUT/summary.md, and prints the summary.")
     p.add_argument("input", metavar="IN", help="video, image folder or camera index")
     p.add_argument("-o", "--output", metavar="OUT", help="output folder (default: IN's name + .track)")
     p.add_argument("--csv", help="the CSV path (default OUT/track.csv; - for stdout)")
     p.add_argument("--video", help="the annotated video path (default OUT/track.mp4)")
     p.add_argument("--no-video", action="store_true", help="no annotated video")
-    p.add_argument("--reference-clip", metavar="CLIP", help="a separate clip of the empty scene as the reference")
+    p.add_argument("--reference-clip", metavar="CLIP", help="--method symmetry: a separate clip of the empty scene "
+                                                             "as the reference")
     p.add_argument("--truth", metavar="CSV", help="a ground truth (dpsym.simulate's CSV): adds hit columns and "
                                                   "hit rates")
     p.add_argument("--baseline", action="store_true", help="also run OpenCV MOG2 on the same panoramas")
-    p.add_argument("--method", choices=["symmetry", "fused", "mog2", "framediff", "framediff_lognorm"],
-                   default="symmetry",
-                   help="symmetry: the symmetry signature error (the default); fused: the illumination-normalised "
-                        "change gated by the change of symmetry, which decides whether something moved (columns "
-                        "detected and level; docs/decision.md); or an intensity method for comparison, labelled as "
+    p.add_argument("--method", choices=["fused", "symmetry", "mog2", "framediff", "framediff_lognorm"],
+                   help="fused (the default): the illumination-normalised change gated by the change of "
+                        "symmetry, which decides whether something moved (columns detected and level; "
+                        "docs/decision.md); the default because on docs/EVALUATION.md's held-out scenes it has no "
+                        "false alarm on any scene without a mover and its ROI is on a person whenever it fires. "
+                        "symmetry: the paper's symmetry signature error (--error, --update, --update-rate and "
+                        "--reference-clip go with it alone); or an intensity method for comparison, labelled as "
                         "such: OpenCV MOG2, frame differencing of the equalised panoramas, or frame differencing of "
                         "illumination-normalised ones (log minus its blur)")
     p.add_argument("--tracker", action="store_true",
@@ -64,7 +83,36 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _fused_params(a) -> FusedMotionParams:
+def _method(a) -> str:
+    """--method, else the default; a flag of the symmetry method alone with
+    another method is a usage error."""
+    method = a.method or DEFAULT_METHOD
+    if method != "symmetry":
+        which = f"--method {method}" if a.method else f"the default method, {method}"
+        for flag, name in SYMMETRY_ONLY:
+            if getattr(a, flag, None) is not None:
+                raise UsageError(f"dpsym track: {name} goes with --method symmetry, not {which} "
+                                 f"(see dpsym track --help)")
+    return method
+
+
+def _check_params_file(a, mp) -> None:
+    """A --params file that sets the symmetry method's own motion fields
+    (error, update) to other than their defaults asks for that method: without
+    --method, a usage error rather than the fused default silently ignoring them."""
+    if a.method or not a.params:
+        return
+    defaults = MotionParams()
+    for field in SYMMETRY_ONLY_FIELDS:
+        v = getattr(mp, field)
+        if v != getattr(defaults, field):
+            raise UsageError(f"dpsym track: --params {a.params} sets motion.{field} {v}, which goes with "
+                             f"--method symmetry, not the default method, {DEFAULT_METHOD}: give --method "
+                             f"symmetry (or --method {DEFAULT_METHOD} to use only its symmetry, axes and "
+                             f"hysteresis nodes)")
+
+
+def _fused_params(a, explicit: bool) -> FusedMotionParams:
     """The fused detector's parameters: its defaults, with --reference, --roi-width,
     --smoothing and --peaks when given."""
     fp = FusedMotionParams()
@@ -76,13 +124,16 @@ def _fused_params(a) -> FusedMotionParams:
     try:
         fp.validate()
     except ValueError as e:
-        raise UsageError(f"dpsym track --method fused: {e}") from None
+        which = "--method fused" if explicit else "(the default method, fused)"
+        raise UsageError(f"dpsym track {which}: {e}") from None
     return fp
 
 
 def run(a, inv: Invocation) -> int:
+    method = _method(a)
     fes = front_end_spec(a, default_polar=True)
     pp, mp = pipeline_params(a)
+    _check_params_file(a, mp)
     truth = None
     if a.truth:
         truth = read_file(read_truth, a.truth, "--truth")
@@ -106,14 +157,13 @@ def run(a, inv: Invocation) -> int:
         need_folder(a.write_params, "--write-params")
         pp.save(a.write_params, motion=mp, tracker=tp)
     tracker = BearingTracker(tp) if mp.tracker else None
-    det: Any = MotionDetector(pp, mp, tp)
-    if a.method != "symmetry":
-        if a.reference_clip:
-            raise UsageError("--reference-clip goes with the symmetry method")
-        if a.method == "fused":
-            det = track_mod.FusedDetector(pp, _fused_params(a), fes, mp.frame_rate)
-        else:
-            det = IntensityDetector(a.method, mp, fes)
+    det: Any
+    if method == "symmetry":
+        det = MotionDetector(pp, mp, tp)
+    elif method == "fused":
+        det = track_mod.FusedDetector(pp, _fused_params(a, a.method is not None), fes, mp.frame_rate)
+    else:
+        det = IntensityDetector(method, mp, fes)
     prog = inv.progress(src.count, "track", a.quiet, lazy=True)  # started by the job's progress(0)
     t0 = time.perf_counter()
     try:
