@@ -29,11 +29,15 @@
 
 namespace dpsym {
 
-struct FusedMotionParams {
+// The calibrated decision's parameters (docs/decision.md), shared by the
+// detectors that decide (FusedMotionParams, IntensityMotionParams in
+// intensity.hpp): the same fields with the same keys and defaults in each
+// detector's node. Not a parameter struct of its own: a detector's table
+// lists boundFields, its own fields, then gateFields.
+struct DecisionParams {
     int referenceFrames = 8;
     double falseAlarmRate = 0.01;
     double sigmaFloor = 0.3;
-    double structureSigmaFloor = 0.05;
     double noiseFloor = 0.25;
     int window = 60;
     double adaptRate = 0.05;
@@ -44,22 +48,20 @@ struct FusedMotionParams {
     int roiWidth = 32;
     int peaks = 1;
     int peakSeparation = 0;
-    double blurSigma = 6.0;
-    double logOffset = 4.0;
 
-    static constexpr const char* kTypeName = "FusedMotionParams";
-    static constexpr const char* kNodeName = "fused";
-
+    // reference_frames, false_alarm_rate, sigma_floor
     template <class Self, class Visit>
-    static void fields(Self& s, Visit&& v) {
+    static void boundFields(Self& s, Visit&& v) {
         v(s.referenceFrames, "reference_frames", accept::atLeast(3),
           "the first n frames (nobody moving) calibrate the noise levels and null samples; n - 1 differences");
         v(s.falseAlarmRate, "false_alarm_rate", accept::aboveUpTo(0, 0.5),
           "the one-sided tail of the Student-t prediction bound each evidence must exceed");
         v(s.sigmaFloor, "sigma_floor", accept::above(0),
           "the least spread (log units) of the intensity evidence's null sample");
-        v(s.structureSigmaFloor, "structure_sigma_floor", accept::above(0),
-          "the least spread (log units) of the structure (S difference) evidence's null sample");
+    }
+    // noise_floor .. peak_separation
+    template <class Self, class Visit>
+    static void gateFields(Self& s, Visit&& v) {
         v(s.noiseFloor, "noise_floor", accept::between(0, 1),
           "a column's noise level is at least noise_floor times the median over the columns");
         v(s.window, "window", accept::atLeast(2), "null values kept per evidence (the newest)");
@@ -76,6 +78,23 @@ struct FusedMotionParams {
         v(s.roiWidth, "roi_width", accept::atLeast(1), "ROI width in columns");
         v(s.peaks, "peaks", accept::atLeast(1), "how many ROIs (the strongest separated peaks of z_I)");
         v(s.peakSeparation, "peak_separation", accept::atLeast(0), "least distance between ROI centres; 0: roi_width");
+    }
+};
+
+struct FusedMotionParams : DecisionParams {
+    double structureSigmaFloor = 0.05;
+    double blurSigma = 6.0;
+    double logOffset = 4.0;
+
+    static constexpr const char* kTypeName = "FusedMotionParams";
+    static constexpr const char* kNodeName = "fused";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        boundFields(s, v);
+        v(s.structureSigmaFloor, "structure_sigma_floor", accept::above(0),
+          "the least spread (log units) of the structure (S difference) evidence's null sample");
+        gateFields(s, v);
         v(s.blurSigma, "blur_sigma", accept::above(0), "sigma of the blur subtracted from the log image (pixels)");
         v(s.logOffset, "log_offset", accept::above(0), "L = log(median5(plain) + log_offset)");
     }

@@ -159,6 +159,117 @@ private:
     std::deque<double> null_;
 };
 
+// The evidence of the intensity methods: the frame-to-frame change of an
+// image, smooth(colsum |cur - prev|), 1xW CV_64F.
+inline void columnChange(const cv::Mat& prev, const cv::Mat& cur, int smoothing, cv::Mat& out) {
+    cv::Mat d, s;
+    cv::absdiff(prev, cur, d);
+    cv::reduce(d, s, 0, cv::REDUCE_SUM, CV_64F);
+    smoothError(s, out, smoothing, "smoothing");
+}
+
+// The illumination-normalised panorama L = log(median5(Q) + logOffset) -
+// GaussianBlur(L, blurSigma), computed in `depth` (CV_32F or CV_64F).
+inline cv::Mat illuminationNormalised(const cv::Mat& Q, double logOffset, double blurSigma, int depth) {
+    cv::Mat m, f, L, blur;
+    cv::medianBlur(Q, m, 5);
+    m.convertTo(f, depth, 1.0, logOffset);
+    cv::log(f, L);
+    cv::GaussianBlur(L, blur, cv::Size(0, 0), blurSigma);
+    return L - blur;
+}
+
+// What the calibrated detectors share besides their evidences
+// (docs/decision.md): the reference and its null evidences, the calibrated
+// Evidence objects, the confirmation mask and the holdoff of the still-frame
+// adaptation; decideOne is the whole single-evidence rule. One per stream.
+class CalibratedDecision {
+public:
+    explicit CalibratedDecision(int evidences = 1) : nulls_(evidences), evidences_(evidences) {}
+
+    // Counts a frame against the reference: true while it belongs to it.
+    // `e` holds the frame's evidences (empty for the first frame, which has
+    // none); they become null evidences, and after the reference's last
+    // frame every Evidence is calibrated from them.
+    bool reference(const std::vector<cv::Mat>& e, const DecisionParams& p) {
+        if (seen_ >= p.referenceFrames) return false;
+        ++seen_;
+        for (size_t m = 0; m < e.size(); ++m) nulls_[m].push_back(e[m]);
+        if (seen_ == p.referenceFrames)
+            for (size_t m = 0; m < nulls_.size(); ++m) {
+                evidences_[m].calibrate(nulls_[m], p.noiseFloor, p.window);
+                nulls_[m].clear();
+            }
+        return true;
+    }
+    Evidence& evidence(int m) { return evidences_[m]; }
+
+    // score and error = z, the ROIs those of z (motionRoi, motionRois).
+    static void setScore(const cv::Mat& z, const DecisionParams& p, MotionResult& r) {
+        r.error = z;
+        r.score = z;
+        r.roi = motionRoi(z, p.roiWidth, 0);
+        r.rois = p.peaks > 1 ? motionRois(z, p.roiWidth, p.peaks, p.peakSeparation) : std::vector<MotionRoi>{r.roi};
+    }
+
+    // Confirmation: with p.confirm, this frame's mask is the columns c with
+    // (log z(c) - mu) / sigma > k, and a raw detection stands only when the
+    // previous compared frame's mask has a column within confirm_radius of
+    // `centre` (circular); without it, raw.
+    bool confirmed(bool raw, const cv::Mat& z, double mu, double sigma, double k, int centre,
+                   const DecisionParams& p) {
+        if (!p.confirm) return raw;
+        const int W = z.cols;
+        const double* zc = z.ptr<double>();
+        std::vector<char> mask(W);
+        for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zc[c], 1e-300)) - mu) / sigma > k;
+        bool detected = raw;
+        if (raw) {
+            bool near = false;
+            if (!prevMask_.empty())
+                for (int c = 0; c < W && !near; ++c) {
+                    const int dist = std::abs(c - centre);
+                    near = prevMask_[c] && std::min(dist, W - dist) <= p.confirmRadius;
+                }
+            detected = near;
+        }
+        prevMask_ = std::move(mask);
+        return detected;
+    }
+
+    // The holdoff: hold = holdoff on a frame that is not still, else
+    // max(hold - 1, 0); true when the evidences adapt on this frame.
+    bool adapts(bool still, const DecisionParams& p) {
+        hold_ = still ? std::max(hold_ - 1, 0) : p.holdoff;
+        return still && hold_ == 0 && p.adaptRate > 0;
+    }
+
+    // The single-evidence rule (docs/decision.md, "Single-evidence
+    // detectors") on a compared frame's evidence e: score, ROIs, level,
+    // detected; adapts evidence 0 on a still frame.
+    void decideOne(const cv::Mat& e, const DecisionParams& p, MotionResult& r) {
+        Evidence& ev = evidences_[0];
+        const cv::Mat z = ev.normalise(e);
+        setScore(z, p, r);
+        const double x = logOfMax(z.ptr<double>(), z.cols);
+        double mu, sigma, k;
+        ev.stats(p.sigmaFloor, p.falseAlarmRate, mu, sigma, k);
+        const double level = (x - mu) / sigma;
+        r.level = level;
+        r.detected = confirmed(level > k, z, mu, sigma, k, r.roi.center, p);
+        if (adapts(!(level > k), p)) ev.adapt(e, x, p.adaptRate, p.noiseFloor, p.window);
+    }
+
+    int referenceCount() const { return seen_; }
+    void reset() { *this = CalibratedDecision(static_cast<int>(evidences_.size())); }
+
+private:
+    int seen_ = 0, hold_ = 0;
+    std::vector<std::vector<cv::Mat>> nulls_;
+    std::vector<Evidence> evidences_;
+    std::vector<char> prevMask_;
+};
+
 class FusedMotionDetectorImpl final : public FusedMotionDetector {
 public:
     FusedMotionDetectorImpl(const PipelineParams& pipeline, const FusedMotionParams& fused)
@@ -207,79 +318,43 @@ public:
         size_ = P.size();
         prevL_ = L;
         prevS_ = S;
-        if (seen_ < p_.referenceFrames) {
-            ++seen_;
-            if (!first) {
-                nullsI_.push_back(eI);
-                nullsS_.push_back(eS);
-            }
-            if (seen_ == p_.referenceFrames) {
-                I_.calibrate(nullsI_, p_.noiseFloor, p_.window);
-                S_.calibrate(nullsS_, p_.noiseFloor, p_.window);
-                nullsI_.clear();
-                nullsS_.clear();
-            }
+        if (decision_.reference(first ? std::vector<cv::Mat>{} : std::vector<cv::Mat>{eI, eS}, p_)) {
             r.isReference = true;
             return r;
         }
         const int W = P.cols;
-        const cv::Mat zI = I_.normalise(eI), zS = S_.normalise(eS);
+        Evidence &I = decision_.evidence(0), &Sv = decision_.evidence(1);
+        const cv::Mat zI = I.normalise(eI), zS = Sv.normalise(eS);
         const double* zi = zI.ptr<double>();
         const double* zs = zS.ptr<double>();
-        r.error = zI;
-        r.score = zI;
-        r.roi = motionRoi(zI, p_.roiWidth, 0);
-        r.rois = p_.peaks > 1 ? motionRois(zI, p_.roiWidth, p_.peaks, p_.peakSeparation)
-                              : std::vector<MotionRoi>{r.roi};
+        CalibratedDecision::setScore(zI, p_, r);
         const double xI = logOfMax(zi, W);
         double xS = -std::numeric_limits<double>::infinity();
         for (int d = 0; d < p_.roiWidth; ++d) xS = std::max(xS, zs[(r.roi.start + d) % W]);
         xS = std::log(std::max(xS, 1e-300));
         double muI, sdI, kI, muS, sdS, kS;
-        I_.stats(p_.sigmaFloor, p_.falseAlarmRate, muI, sdI, kI);
-        S_.stats(p_.structureSigmaFloor, p_.falseAlarmRate, muS, sdS, kS);
+        I.stats(p_.sigmaFloor, p_.falseAlarmRate, muI, sdI, kI);
+        Sv.stats(p_.structureSigmaFloor, p_.falseAlarmRate, muS, sdS, kS);
         const double levelI = (xI - muI) / sdI, levelS = (xS - muS) / sdS;
         const bool raw = levelI > kI && levelS > kS;
-        bool detected = raw;
-        if (p_.confirm) {
-            std::vector<char> mask(W);
-            for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zi[c], 1e-300)) - muI) / sdI > kI;
-            if (raw) {
-                bool near = false;
-                if (!prevMask_.empty())
-                    for (int c = 0; c < W && !near; ++c) {
-                        const int dist = std::abs(c - r.roi.center);
-                        near = prevMask_[c] && std::min(dist, W - dist) <= p_.confirmRadius;
-                    }
-                detected = near;
-            }
-            prevMask_ = std::move(mask);
-        }
-        r.detected = detected;
+        r.detected = decision_.confirmed(raw, zI, muI, sdI, kI, r.roi.center, p_);
         r.level = std::min(levelI, levelS);
         // still: neither evidence above its bound (a person whose structure change is weak must not be absorbed)
         const bool still = !(levelI > kI) && !(levelS > kS);
-        hold_ = still ? std::max(hold_ - 1, 0) : p_.holdoff;
-        if (still && hold_ == 0 && p_.adaptRate > 0) {
-            I_.adapt(eI, xI, p_.adaptRate, p_.noiseFloor, p_.window);
-            S_.adapt(eS, logOfMax(zs, W), p_.adaptRate, p_.noiseFloor, p_.window);
+        if (decision_.adapts(still, p_)) {
+            I.adapt(eI, xI, p_.adaptRate, p_.noiseFloor, p_.window);
+            Sv.adapt(eS, logOfMax(zs, W), p_.adaptRate, p_.noiseFloor, p_.window);
         }
         return r;
     }
 
     void reset() override {
-        seen_ = 0;
-        hold_ = 0;
-        nullsI_.clear();
-        nullsS_.clear();
+        decision_.reset();
         prevL_.release();
         prevS_.release();
-        prevMask_.clear();
         size_ = cv::Size();
-        I_ = Evidence();
-        S_ = Evidence();
     }
-    int getReferenceCount() const override { return seen_; }
+    int getReferenceCount() const override { return decision_.referenceCount(); }
     PipelineParams getPipelineParams() const override { return pipelineParams_; }
     FusedMotionParams getFusedParams() const override { return p_; }
     cv::String getDefaultName() const override { return "dpsym.FusedMotionDetector"; }
@@ -287,30 +362,19 @@ public:
 private:
     // L = log(median5(Q) + log_offset) - GaussianBlur(L, sigma), CV_32F
     cv::Mat logNormalised(const cv::Mat& Q) const {
-        cv::Mat m, f, L, blur;
-        cv::medianBlur(Q, m, 5);
-        m.convertTo(f, CV_32F, 1.0, p_.logOffset);
-        cv::log(f, L);
-        cv::GaussianBlur(L, blur, cv::Size(0, 0), p_.blurSigma);
-        return L - blur;
+        return illuminationNormalised(Q, p_.logOffset, p_.blurSigma, CV_32F);
     }
     // smooth(colsum |L - prev|), 1xW CV_64F
     void evidence(const cv::Mat& prev, const cv::Mat& L, cv::Mat& out) const {
-        cv::Mat d, s;
-        cv::absdiff(prev, L, d);
-        cv::reduce(d, s, 0, cv::REDUCE_SUM, CV_64F);
-        smoothError(s, out, p_.smoothing, "smoothing");
+        columnChange(prev, L, p_.smoothing, out);
     }
 
     PipelineParams pipelineParams_;
     FusedMotionParams p_;
     cv::Ptr<SignaturePipeline> pipeline_;
-    int seen_ = 0, hold_ = 0;
-    std::vector<cv::Mat> nullsI_, nullsS_;
     cv::Mat prevL_, prevS_;
-    std::vector<char> prevMask_;
     cv::Size size_;
-    Evidence I_, S_;
+    CalibratedDecision decision_{2};  // evidence 0: intensity, 1: structure
 };
 
 }  // namespace detail
