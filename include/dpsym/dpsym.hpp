@@ -9,6 +9,7 @@
 #include "decision.hpp"
 #include "frontend.hpp"
 #include "hysteresis.hpp"
+#include "intensity.hpp"
 #include "localisation.hpp"
 #include "mirror.hpp"
 #include "omni_frontend.hpp"

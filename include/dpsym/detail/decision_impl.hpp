@@ -179,6 +179,28 @@ inline cv::Mat illuminationNormalised(const cv::Mat& Q, double logOffset, double
     return L - blur;
 }
 
+// A panorama of a deciding detector: single-channel CV_8U.
+inline void checkPanorama8U(const cv::Mat& P, const char* name) {
+    checkOneChannelImage(P, name);
+    if (P.depth() != CV_8U)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s must be 8-bit (CV_8U), got depth %d", name, P.depth());
+}
+
+// A frame of a stream whose frames are `stream` (empty: the first frame),
+// wide enough for roi_width and smoothing.
+inline void checkStreamFrame(const cv::Mat& P, cv::Size stream, const DecisionParams& p) {
+    if (!stream.empty() && P.size() != stream)
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes,
+                   "panorama is %dx%d, the stream's frames are %dx%d (reset() starts a new stream)", P.cols, P.rows,
+                   stream.width, stream.height);
+    if (p.roiWidth > P.cols)
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "roi_width must be at most the panorama width %d, got %d", P.cols,
+                   p.roiWidth);
+    if (2 * p.smoothing + 1 > P.cols)
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "smoothing must be at most %d for a panorama of width %d, got %d",
+                   (P.cols - 1) / 2, P.cols, p.smoothing);
+}
+
 // What the calibrated detectors share besides their evidences
 // (docs/decision.md): the reference and its null evidences, the calibrated
 // Evidence objects, the confirmation mask and the holdoff of the still-frame
@@ -281,25 +303,11 @@ public:
 
     MotionResult apply(cv::InputArray panorama, cv::InputArray plain) override {
         const cv::Mat P = panorama.getMat();
-        checkOneChannelImage(P, "panorama");
-        if (P.depth() != CV_8U)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "panorama must be 8-bit (CV_8U), got depth %d", P.depth());
+        checkPanorama8U(P, "panorama");
         cv::Mat Q = plain.empty() ? P : plain.getMat();
-        checkOneChannelImage(Q, "plain panorama");
-        if (Q.depth() != CV_8U)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "plain panorama must be 8-bit (CV_8U), got depth %d",
-                       Q.depth());
+        checkPanorama8U(Q, "plain panorama");
         checkSameImageSize(P, Q, "panorama", "plain panorama");
-        if (!size_.empty() && P.size() != size_)
-            DPSYM_FAIL(cv::Error::StsUnmatchedSizes,
-                       "panorama is %dx%d, the stream's frames are %dx%d (reset() starts a new stream)", P.cols,
-                       P.rows, size_.width, size_.height);
-        if (p_.roiWidth > P.cols)
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "roi_width must be at most the panorama width %d, got %d", P.cols,
-                       p_.roiWidth);
-        if (2 * p_.smoothing + 1 > P.cols)
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "smoothing must be at most %d for a panorama of width %d, got %d",
-                       (P.cols - 1) / 2, P.cols, p_.smoothing);
+        checkStreamFrame(P, size_, p_);
 
         MotionResult r;
         cv::Mat S;
