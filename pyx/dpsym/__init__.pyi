@@ -318,6 +318,35 @@ class FusedMotionDetector:
 
 def prediction_bound(n, false_alarm_rate) -> Any: ...
 
+class IntensityMotionParams(Params):
+    kind: Literal['lognorm', 'diff', 'mog2']
+    reference_frames: int
+    false_alarm_rate: float
+    sigma_floor: float
+    noise_floor: float
+    window: int
+    adapt_rate: float
+    holdoff: int
+    confirm: bool
+    confirm_radius: int
+    smoothing: int
+    roi_width: int
+    peaks: int
+    peak_separation: int
+    blur_sigma: float
+    log_offset: float
+    history: int
+    var_threshold: float
+    count_offset: float
+    def __init__(self, *, kind: Literal['lognorm', 'diff', 'mog2'] = ..., reference_frames: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ..., history: int = ..., var_threshold: float = ..., count_offset: float = ...) -> None: ...
+
+class IntensityMotionDetector:
+    def __init__(self, *args, **kwargs) -> None: ...
+    def apply(self, pano) -> Any: ...
+    params: Any
+    reference_count: Any
+    def reset(self) -> Any: ...
+
 class TrackerParams(Params):
     process_noise: float
     measurement_noise: float

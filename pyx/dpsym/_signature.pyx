@@ -27,7 +27,8 @@ cnp.import_array()
 __all__ = ["row_maxima", "hysteresis", "signature", "symmetry_signature", "estimate_noise", "signature_error", "smooth_error", "motion_roi",
            "motion_rois", "column_bearing", "ReferenceSignature", "MotionROI", "AxesParams", "HysteresisParams",
            "MotionParams", "SignatureParams", "NoiseThresholdParams", "PipelineParams", "PipelineResult", "SignaturePipeline", "MotionResult",
-           "MotionDetector", "FusedMotionParams", "FusedMotionDetector", "prediction_bound"]
+           "MotionDetector", "FusedMotionParams", "FusedMotionDetector", "prediction_bound",
+           "IntensityMotionParams", "IntensityMotionDetector"]
 
 cdef extern from "dpsym/pipeline.hpp" namespace "dpsym" nogil:
     cdef cppclass CAxesParams "dpsym::AxesParams":
@@ -68,6 +69,10 @@ cdef extern from "dpsym/decision.hpp" namespace "dpsym" nogil:
         void validate() except +raise_py_error
     double cppPredictionBound "dpsym::predictionBound"(int, double) except +raise_py_error
 
+cdef extern from "dpsym/intensity.hpp" namespace "dpsym" nogil:
+    cdef cppclass CIntensityMotionParams "dpsym::IntensityMotionParams":
+        void validate() except +raise_py_error
+
 cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
 
     void cppRowMaxima "dpsym_py::rowMaxima"(const View&, int, const string&,
@@ -104,6 +109,14 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
         int referenceCount() except +raise_py_error
         CPipelineParams pipelineParams() except +raise_py_error
         CFusedMotionParams fusedParams() except +raise_py_error
+
+    cdef cppclass IntensityHandle:
+        void create(const CIntensityMotionParams&) except +raise_py_error
+        void apply(const View&, View&, CMotionRoi&, vector[CMotionRoi]&, cbool&, cbool&,
+                   double&) except +raise_py_error
+        void reset() except +raise_py_error
+        int referenceCount() except +raise_py_error
+        CIntensityMotionParams params() except +raise_py_error
 
     cdef cppclass MotionHandle:
         void create(const CMotionDetectorParams&) except +raise_py_error
@@ -889,3 +902,93 @@ cdef class FusedMotionDetector:
 
     def __repr__(self):
         return f"FusedMotionDetector(params={self.params!r}, fused={self.fused!r}, reference_count={self.reference_count})"
+
+
+# ---------------------------------------------------------------- the intensity detectors
+
+class IntensityMotionParams(Params):
+    """Parameters of an intensity detector (node ``intensity_motion``;
+    docs/decision.md, "Single-evidence detectors").
+
+    ``kind``: ``"lognorm"`` (frame differencing of the illumination-normalised
+    panorama ``log(median5(panorama) + log_offset)`` minus its Gaussian blur
+    of ``blur_sigma``), ``"diff"`` (frame differencing of the panorama) or
+    ``"mog2"`` (OpenCV's MOG2 foreground, ``history``, ``var_threshold``, no
+    shadows; ``count_offset`` is added to every column's foreground count).
+    The decision's fields (``reference_frames``, ``false_alarm_rate``,
+    ``sigma_floor``, ``noise_floor``, ``window``, ``adapt_rate``,
+    ``holdoff``, ``confirm``, ``confirm_radius``, ``smoothing``,
+    ``roi_width``, ``peaks``, ``peak_separation``) are those of
+    :class:`FusedMotionParams`, with the same defaults.
+    """
+    _type = "IntensityMotionParams"
+
+
+cdef class IntensityMotionDetector:
+    """Motion as a decision from one intensity evidence (docs/decision.md,
+    "Single-evidence detectors"): frame differencing (``lognorm``, ``diff``)
+    or MOG2 foreground (``mog2``) per column, against its own noise
+    calibrated on the reference frames, with the fused detector's decision;
+    ``apply`` returns a :class:`MotionResult` whose ``detected`` says whether
+    something moved and ``level`` how far above the scene's noise.
+
+        det = dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(kind="lognorm"))
+        for plain in frames:                    # unequalised grey panoramas
+            r = det.apply(plain)
+            if r.detected:
+                print(r.roi.bearing, r.level)
+
+    ``params``: an :class:`IntensityMotionParams`. Panoramas are
+    single-channel uint8 of one size (``lognorm``: without equalisation).
+    ``score`` and ``error`` are the noise-normalised evidence ``z`` the ROIs
+    are the peaks of; ``signature`` is None. State lives in C++; calls
+    release the GIL and are serialised per detector.
+    """
+    cdef IntensityHandle h
+
+    def __init__(self, params=None):
+        if params is None:
+            params = IntensityMotionParams()
+        cdef CIntensityMotionParams c = (<CIntensityMotionParams*>params_struct(params, "IntensityMotionParams",
+                                                                                 "params"))[0]
+        with nogil:
+            self.h.create(c)
+
+    @property
+    def params(self):
+        """A copy of the parameters (an IntensityMotionParams)."""
+        cdef CIntensityMotionParams c
+        with nogil:
+            c = self.h.params()
+        return params_copy(&c, "IntensityMotionParams")
+
+    @property
+    def reference_count(self):
+        """Frames of the reference seen so far (up to ``params.reference_frames``)."""
+        cdef int n
+        with nogil:
+            n = self.h.referenceCount()
+        return n
+
+    def apply(self, pano):
+        """Process one panorama; returns a :class:`MotionResult` (``detected``, ``level``)."""
+        cdef View vp, vc
+        a = image_arg(pano, "panorama", &vp)
+        score = new_array(vp.cols, np.float64, &vc)
+        cdef CMotionRoi r
+        cdef vector[CMotionRoi] rs
+        cdef cbool is_ref = False, det = False
+        cdef double level = float("nan")
+        with nogil:
+            self.h.apply(vp, vc, r, rs, is_ref, det, level)
+        if is_ref:
+            return MotionResult(True, None, None, None, None, None, None)
+        return MotionResult(False, None, score, score, _roi(r), _rois(rs), [], float("nan"), 0.0, bool(det), level)
+
+    def reset(self):
+        """A new reference (and a new MOG2 model) from the next frames."""
+        with nogil:
+            self.h.reset()
+
+    def __repr__(self):
+        return f"IntensityMotionDetector(params={self.params!r}, reference_count={self.reference_count})"

@@ -3,7 +3,13 @@ docs/decision.md (not from the C++): the evidences, the calibration, the
 levels, the Student-t bound (by bisection on the t CDF written with
 math.lgamma and a midpoint integral), confirmation and adaptation. The dense
 symmetry image S comes from dpsym.SignaturePipeline (an upstream stage with
-its own conformance tests)."""
+its own conformance tests).
+
+SingleReference is the single-evidence rule of the same document (section
+"Single-evidence detectors") on a given evidence; IntensityReference feeds
+it the intensity detectors' evidences (the median filter, the Gaussian blur
+and MOG2 from cv2, upstream stages; opencv-python is another OpenCV build
+than the one the module links)."""
 
 import math
 
@@ -119,3 +125,77 @@ class Reference:
                 self.noise[m] = floor((1 - p.adapt_rate) * self.noise[m] + p.adapt_rate * e[m], p.noise_floor)
                 self.null[m].append(math.log(z.max()))
         return {"detected": det, "level": min(lI, lS), "center": c, "levels": (lI, lS), "bounds": (kI, kS)}
+
+
+class SingleReference:
+    """The single-evidence decision on evidences given frame by frame (None: the first frame)."""
+
+    def __init__(self, p):
+        self.p = p
+        self.seen, self.hold = 0, 0
+        self.nulls, self.mask = [], None
+
+    def apply(self, e):
+        p = self.p
+        if self.seen < p.reference_frames:
+            self.seen += 1
+            if e is not None:
+                self.nulls.append(e)
+            if self.seen == p.reference_frames:
+                es = np.array(self.nulls)
+                K = len(es)
+                self.noise = floor(es.mean(axis=0), p.noise_floor)
+                self.null = [math.log(g(es[j] / floor((es.sum(0) - es[j]) / (K - 1), p.noise_floor)).max())
+                             for j in range(K)]
+            return None
+        W = len(e)
+        z = g(e / self.noise)
+        c = int(np.argmax(z))
+        x = math.log(z.max())
+        sample = np.array(self.null[-p.window:])
+        mu, sd = sample.mean(), max(sample.std(ddof=1), p.sigma_floor)
+        k = bound(len(sample), p.false_alarm_rate)
+        level = (x - mu) / sd
+        det = level > k
+        if p.confirm:
+            mask = (np.log(z) - mu) / sd > k
+            if det:
+                d = np.abs(np.arange(W) - c)
+                det = self.mask is not None and bool((self.mask & (np.minimum(d, W - d) <= p.confirm_radius)).any())
+            self.mask = mask
+        still = not level > k
+        self.hold = max(self.hold - 1, 0) if still else p.holdoff
+        if still and self.hold == 0 and p.adapt_rate > 0:
+            self.noise = floor((1 - p.adapt_rate) * self.noise + p.adapt_rate * e, p.noise_floor)
+            self.null.append(x)
+        return {"detected": bool(det), "level": level, "center": c, "bound": k, "z": z}
+
+
+class IntensityReference:
+    """The intensity detector of docs/decision.md: its evidence by ``p.kind``, then SingleReference."""
+
+    def __init__(self, p):
+        self.p, self.prev = p, None
+        self.decision = SingleReference(p)
+        self.mog = cv2.createBackgroundSubtractorMOG2(history=p.history, varThreshold=p.var_threshold,
+                                                      detectShadows=False) if p.kind == "mog2" else None
+        self.evidences = []
+
+    def evidence(self, pano):
+        p = self.p
+        if p.kind == "mog2":
+            fg = self.mog.apply(pano)
+            first, self.prev = self.prev is None, True
+            return None if first else smooth(fg.sum(axis=0) / 255.0, p.smoothing) + p.count_offset
+        if p.kind == "lognorm":
+            lg = np.log(cv2.medianBlur(pano, 5).astype(np.float64) + p.log_offset)
+            cur = lg - cv2.GaussianBlur(lg, (0, 0), p.blur_sigma)
+        else:
+            cur = pano.astype(np.float64)
+        prev, self.prev = self.prev, cur
+        return None if prev is None else smooth(np.abs(cur - prev).sum(axis=0), p.smoothing)
+
+    def apply(self, pano):
+        e = self.evidence(pano)
+        self.evidences.append(e)
+        return self.decision.apply(e)

@@ -29,7 +29,7 @@ def test_every_parameter_class_is_registered():
     assert names == {"SymmetryParams", "AxesParams", "HysteresisParams", "MotionParams", "PipelineParams",
                      "MirrorRegion", "HyperbolicMirror", "UnifiedModel", "PolarUnwrap", "PanoramaParams",
                      "PreprocessParams", "TrackerParams", "LocalisationParams", "SignatureParams",
-                     "NoiseThresholdParams", "FusedMotionParams"}
+                     "NoiseThresholdParams", "FusedMotionParams", "IntensityMotionParams"}
 
 
 @pytest.mark.parametrize("cls", PARAMS_CLASSES, ids=lambda c: c.__name__)

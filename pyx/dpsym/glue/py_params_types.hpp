@@ -7,6 +7,7 @@
 #include <string>
 
 #include <dpsym/decision.hpp>
+#include <dpsym/intensity.hpp>
 #include <dpsym/localisation.hpp>
 #include <dpsym/mirror.hpp>
 #include <dpsym/panorama.hpp>
@@ -34,7 +35,7 @@ using KnownParams =
                 dpsym::SignatureParams, dpsym::NoiseThresholdParams, dpsym::PipelineParams, dpsym::MirrorRegion,
                 dpsym::HyperbolicMirror, dpsym::UnifiedModel, dpsym::PolarUnwrap, dpsym::PanoramaParams,
                 dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams,
-                dpsym::FusedMotionParams>;
+                dpsym::FusedMotionParams, dpsym::IntensityMotionParams>;
 
 // A new struct of the type named `type`, holding its defaults.
 inline std::shared_ptr<AnyParams> makeParams(const std::string& type) { return KnownParams::make(type); }

@@ -12,6 +12,7 @@
 #include <dpsym/decision.hpp>
 #include <dpsym/params.hpp>
 #include <dpsym/hysteresis.hpp>
+#include <dpsym/intensity.hpp>
 #include <dpsym/pipeline.hpp>
 #include <dpsym/signature.hpp>
 #include <dpsym/tracking.hpp>
@@ -236,10 +237,45 @@ private:
 
 // ------------------------------------------------------------ fused detector
 
-// The C++ detector behind a Python FusedMotionDetector (docs/decision.md);
-// calls are serialised by a mutex, as for MotionHandle.
-class FusedHandle {
+// What the deciding detectors' handles share: the detector, its mutex
+// (calls are serialised, as for MotionHandle), reset and the reference count.
+template <class Detector>
+class DecisionHandle {
 public:
+    void reset() {
+        std::lock_guard<std::mutex> lock(m_);
+        detector().reset();
+    }
+    int referenceCount() {
+        std::lock_guard<std::mutex> lock(m_);
+        return detector().getReferenceCount();
+    }
+
+protected:
+    explicit DecisionHandle(const char* name) : name_(name) {}
+    Detector& detector() const { return initialised(det_, name_); }
+    // A compared frame's decision into the outputs: score (the frame's width
+    // of doubles), roi, rois, detected and level.
+    static void copyDecision(const dpsym::MotionResult& r, View& score, dpsym::MotionRoi& roi,
+                             std::vector<dpsym::MotionRoi>& rois, bool& detected, double& level) {
+        copyRow(r.score, score);
+        roi = r.roi;
+        rois = r.rois;
+        detected = r.detected.value_or(false);
+        level = r.level;
+    }
+
+    std::mutex m_;
+    cv::Ptr<Detector> det_;
+
+private:
+    const char* name_;
+};
+
+// The C++ detector behind a Python FusedMotionDetector (docs/decision.md).
+class FusedHandle : public DecisionHandle<dpsym::FusedMotionDetector> {
+public:
+    FusedHandle() : DecisionHandle("dpsym.FusedMotionDetector") {}
     void create(const dpsym::PipelineParams& pipeline, const dpsym::FusedMotionParams& fused) {
         std::lock_guard<std::mutex> lock(m_);
         det_ = dpsym::FusedMotionDetector::create(pipeline, fused);
@@ -262,21 +298,7 @@ public:
         isReference = r.isReference;
         stats.noise = r.noise;
         stats.threshold = r.threshold;
-        if (!r.isReference) {
-            copyRow(r.score, score);
-            roi = r.roi;
-            rois = r.rois;
-            detected = r.detected.value_or(false);
-            level = r.level;
-        }
-    }
-    void reset() {
-        std::lock_guard<std::mutex> lock(m_);
-        detector().reset();
-    }
-    int referenceCount() {
-        std::lock_guard<std::mutex> lock(m_);
-        return detector().getReferenceCount();
+        if (!r.isReference) copyDecision(r, score, roi, rois, detected, level);
     }
     dpsym::PipelineParams pipelineParams() {
         std::lock_guard<std::mutex> lock(m_);
@@ -288,11 +310,33 @@ public:
     }
 
 private:
-    dpsym::FusedMotionDetector& detector() const { return initialised(det_, "dpsym.FusedMotionDetector"); }
-
-    std::mutex m_;
-    cv::Ptr<dpsym::FusedMotionDetector> det_;
     dpsym::SymmetryParams symmetry_;
+};
+
+// The C++ detector behind a Python IntensityMotionDetector (docs/decision.md,
+// "Single-evidence detectors").
+class IntensityHandle : public DecisionHandle<dpsym::IntensityMotionDetector> {
+public:
+    IntensityHandle() : DecisionHandle("dpsym.IntensityMotionDetector") {}
+    void create(const dpsym::IntensityMotionParams& params) {
+        std::lock_guard<std::mutex> lock(m_);
+        det_ = dpsym::IntensityMotionDetector::create(params);
+    }
+    // pano: a panorama; score holds its width of doubles; score, roi, rois,
+    // detected and level are left untouched for a reference frame.
+    void apply(const View& pano, View& score, dpsym::MotionRoi& roi, std::vector<dpsym::MotionRoi>& rois,
+               bool& isReference, bool& detected, double& level) {
+        std::lock_guard<std::mutex> lock(m_);
+        const cv::Mat p = pano.mat();
+        dpsym::detail::checkImage(p, "panorama");
+        const dpsym::MotionResult r = detector().apply(p);
+        isReference = r.isReference;
+        if (!r.isReference) copyDecision(r, score, roi, rois, detected, level);
+    }
+    dpsym::IntensityMotionParams params() {
+        std::lock_guard<std::mutex> lock(m_);
+        return detector().getParams();
+    }
 };
 
 }  // namespace dpsym_py
