@@ -31,7 +31,10 @@ of the rows. The first ``reference`` frames train the method and give None.
 
 :class:`IntensityDetector` puts one of these behind the calls the track job
 (:func:`dpsym.track.run_track`) makes of a detector, returning a
-:class:`dpsym.MotionResult`.
+:class:`dpsym.MotionResult` whose ``detected`` and ``level`` are the
+decision of the library's :class:`dpsym.IntensityMotionDetector` of the
+same kind (docs/decision.md, "Single-evidence detectors"), the ROIs those of
+the column score above.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ from typing import Callable, Optional
 import cv2
 import numpy as np
 
-from . import MotionParams, MotionResult, motion_rois, smooth_error
+from . import IntensityMotionDetector, IntensityMotionParams, MotionParams, MotionResult, motion_rois, smooth_error
 
 __all__ = ["FrameScore", "IntensityColumns", "IntensityDetector", "PlainPanorama", "grey", "LABELS", "METHOD_KINDS"]
 
@@ -141,12 +144,15 @@ class IntensityDetector:
     """An intensity method (a key of :data:`METHOD_KINDS`) behind the detector
     calls of :func:`dpsym.track.run_track`: the first
     ``motion.reference_frames`` frames (at least one) train it, then its
-    score's strongest peaks are the ROIs. ``front_end`` (a
-    :class:`dpsym.frontend.FrontEndSpec`) gives the unequalised panorama the
-    illumination-normalised method needs."""
+    score's strongest peaks are the ROIs. It decides: ``detected`` and
+    ``level`` come from a :class:`dpsym.IntensityMotionDetector` of the same
+    kind (reference ``max(motion.reference_frames, 3)`` frames, the ROI
+    width, smoothing and peaks of ``motion``), given the same image.
+    ``front_end`` (a :class:`dpsym.frontend.FrontEndSpec`) gives the
+    unequalised panorama the illumination-normalised method needs."""
 
     own_tracker = False
-    decides = False
+    decides = True
 
     def __init__(self, method: str, motion: MotionParams, front_end=None):
         if method not in METHOD_KINDS:
@@ -158,16 +164,21 @@ class IntensityDetector:
                                       motion.peak_separation or motion.roi_width)
         self.plain = PlainPanorama(front_end)
         self.lognorm = method == "framediff_lognorm"
+        self.decision = IntensityMotionDetector(IntensityMotionParams(
+            kind=METHOD_KINDS[method], reference_frames=max(n, 3), roi_width=motion.roi_width,
+            smoothing=motion.smoothing, peaks=motion.peaks, peak_separation=motion.peak_separation))
 
     def add_reference(self, pano: np.ndarray) -> None:
         raise ValueError("a reference clip goes with the symmetry method")
 
     def apply(self, frame: np.ndarray, pano: np.ndarray) -> MotionResult:
         """The MotionResult of one frame: ``frame`` raw, ``pano`` its panorama."""
-        plain = self.plain(frame, pano) if self.lognorm else pano
-        fs = self.inner.apply(grey(pano), plain)
-        empty = dict.fromkeys(MotionResult._fields)
+        g = grey(pano)
+        plain = self.plain(frame, pano) if self.lognorm else g
+        fs = self.inner.apply(g, plain)
+        d = self.decision.apply(plain)
+        empty = {**dict.fromkeys(MotionResult._fields), "level": d.level}
         if fs is None:
             return MotionResult(**{**empty, "is_reference": True})
         return MotionResult(**{**empty, "is_reference": False, "error": fs.score, "score": fs.score,
-                               "roi": fs.rois[0], "rois": fs.rois})
+                               "roi": fs.rois[0], "rois": fs.rois, "detected": d.detected})

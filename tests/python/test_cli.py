@@ -474,6 +474,32 @@ def test_track_offers_the_intensity_methods_labelled(tmp_path, method):
             assert int(r["roi_column"]) == roi.center and float(r["bearing"]) == roi.bearing
 
 
+@pytest.mark.parametrize("method", ["mog2", "framediff", "framediff_lognorm"])
+def test_track_intensity_methods_decide_like_the_library_detector(tmp_path, method):
+    # 8 reference frames (3 would give a bound of t(0.99; 1)), then a figure walking 6 columns a frame
+    frames = [render([("bar", 300, 230)] + ([("figure", 40 + 6 * (i - 8), 40)] if i >= 8 else []), frame_seed=100 + i)
+              for i in range(20)]
+    write_folder(tmp_path / "p", frames)
+    p = run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "out", "--reference", 8, "--method", method,
+            "--no-video", check=0)
+    rows = read_csv(tmp_path / "out" / "track.csv")
+    assert list(rows[0])[8:10] == ["detected", "level"]
+    mp = dpsym.MotionParams()  # the track job's ROI width, smoothing and peaks; panoramas: plain = pano
+    det = dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(
+        kind={"mog2": "mog2", "framediff": "diff", "framediff_lognorm": "lognorm"}[method], reference_frames=8,
+        roi_width=mp.roi_width, smoothing=mp.smoothing, peaks=mp.peaks, peak_separation=mp.peak_separation))
+    n = 0
+    for r, f in zip(rows, frames):
+        res = det.apply(f if f.ndim == 2 else cv2.cvtColor(f, cv2.COLOR_BGR2GRAY))
+        assert r["reference"] == ("1" if res.is_reference else "0")
+        if res.is_reference:
+            assert r["detected"] == "" and r["level"] == ""
+            continue
+        assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
+        n += bool(res.detected)
+    assert n > 0 and f"- motion detected on {n} of 12 compared frames" in p.stdout
+
+
 def test_track_fused_decides_like_the_detector_and_counts_its_detections(tmp_path):
     frames = panoramas(16, start=40, step=6)
     write_folder(tmp_path / "p", frames)
