@@ -1,8 +1,8 @@
 // Unit tests of the intensity detectors (dpsym/intensity.hpp, docs/decision.md,
 // "Single-evidence detectors"): on synthetic panoramas each kind is quiet on
-// sensor noise and detects a moving bright block where it is; the
-// illumination-normalised kind ignores a global brightness step; the
-// reference, reset, bad input and the parameter file.
+// sensor noise and detects a moving bright block where it is; the frame's
+// median ratio removes a global brightness step, confirmation a lamp step;
+// the reference, reset, bad input and the parameter file.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -83,126 +84,136 @@ TEST(IntensityMotionParams, HasTheFusedDetectorsDecisionDefaults) {
     EXPECT_EQ(p.varThreshold, 16.0);
 }
 
+// n frames of scene(seed) with noise, the block centred at blockAt(i) on
+// frame i (none when negative).
+std::vector<cv::Mat> frames(uint64_t seed, int n, const std::function<int(int)>& blockAt) {
+    cv::RNG rng(seed + 10);
+    const cv::Mat s = scene(seed);
+    std::vector<cv::Mat> out;
+    for (int i = 0; i < n; ++i) {
+        cv::Mat f = s.clone();
+        if (blockAt(i) >= 0) block(f, blockAt(i));
+        out.push_back(shot(f, rng));
+    }
+    return out;
+}
+
+// The detector's results on the frames, checking its reference count.
+std::vector<MotionResult> results(IntensityMotionDetector& det, const std::vector<cv::Mat>& fs) {
+    std::vector<MotionResult> out;
+    for (const cv::Mat& f : fs) {
+        const int before = det.getReferenceCount();
+        out.push_back(det.apply(f));
+        EXPECT_EQ(det.getReferenceCount(), std::min(before + 1, det.getParams().referenceFrames));
+    }
+    return out;
+}
+
+std::vector<MotionResult> stream(const IntensityMotionParams& p, uint64_t seed, int n,
+                                 const std::function<int(int)>& blockAt) {
+    return results(*IntensityMotionDetector::create(p), frames(seed, n, blockAt));
+}
+
 TEST(IntensityMotionDetector, TheReferenceGivesNoDecisionThenSensorNoiseIsQuiet) {
     for (IntensityKind kind : kKinds) {
         SCOPED_TRACE(nameOf(kind));
-        auto det = IntensityMotionDetector::create(paramsOf(kind));
-        cv::RNG rng(11);
-        const cv::Mat s = scene(1);
-        int fired = 0;
-        for (int i = 0; i < 80; ++i) {
-            const MotionResult r = det->apply(shot(s, rng));
-            if (i < 8) {
-                EXPECT_TRUE(r.isReference);
-                EXPECT_FALSE(r.detected.has_value());
-                EXPECT_TRUE(std::isnan(r.level));
-                EXPECT_TRUE(r.score.empty());
-                EXPECT_EQ(det->getReferenceCount(), i + 1);
-                continue;
-            }
-            ASSERT_FALSE(r.isReference);
-            ASSERT_TRUE(r.detected.has_value());
-            EXPECT_TRUE(std::isfinite(r.level));
-            EXPECT_EQ(r.score.cols, kCols);
-            EXPECT_EQ(r.roi.width, 16);
-            ASSERT_EQ(r.rois.size(), 1u);
-            EXPECT_TRUE(r.signature.empty());
-            fired += *r.detected;
+        const std::vector<MotionResult> rs = stream(paramsOf(kind), 1, 80, [](int) { return -1; });
+        for (int i = 0; i < 8; ++i) {
+            EXPECT_TRUE(rs[i].isReference && !rs[i].detected.has_value() && std::isnan(rs[i].level)) << i;
+            EXPECT_TRUE(rs[i].score.empty()) << i;
         }
-        EXPECT_EQ(fired, 0);
+        for (int i = 8; i < 80; ++i) {
+            const MotionResult& r = rs[i];
+            ASSERT_TRUE(!r.isReference && r.detected.has_value()) << i;
+            EXPECT_FALSE(*r.detected) << i;
+            EXPECT_TRUE(std::isfinite(r.level)) << i;
+            EXPECT_EQ(r.score.cols, kCols);
+            EXPECT_TRUE(r.roi.width == 16 && r.rois.size() == 1 && r.signature.empty()) << i;
+        }
     }
 }
 
 TEST(IntensityMotionDetector, AMovingBrightBlockIsDetectedWhereItIs) {
     for (IntensityKind kind : kKinds) {
         SCOPED_TRACE(nameOf(kind));
-        auto det = IntensityMotionDetector::create(paramsOf(kind));
-        cv::RNG rng(12);
-        const cv::Mat s = scene(2);
+        const auto at = [](int i) { return i >= 12 ? 60 + 4 * (i - 12) : -1; };
+        const std::vector<MotionResult> rs = stream(paramsOf(kind), 2, 40, at);
         // diff: the change is at the block's edges, where it moves in and out
         const int near = kind == IntensityKind::Diff ? 16 : 12;
-        int detected = 0, on = 0, compared = 0;
-        for (int i = 0; i < 40; ++i) {
-            cv::Mat f = s.clone();
-            const int c = 60 + 4 * (i - 12);
-            if (i >= 12) block(f, c);
-            const MotionResult r = det->apply(shot(f, rng));
-            if (i < 14) continue;  // the reference, the still frames, the entry and its confirmation
-            ++compared;
-            if (*r.detected) {
-                ++detected;
-                const int d = std::abs(r.roi.center - c);
-                on += std::min(d, kCols - d) <= near;
-                EXPECT_GT(r.level, 0.0);
-            }
+        for (int i = 14; i < 40; ++i) {  // after the reference, the still frames, the entry and its confirmation
+            ASSERT_TRUE(rs[i].detected.has_value()) << i;
+            EXPECT_TRUE(*rs[i].detected) << i;
+            const int d = std::abs(rs[i].roi.center - at(i));
+            EXPECT_LE(std::min(d, kCols - d), near) << i;
+            EXPECT_GT(rs[i].level, 0.0) << i;
         }
-        EXPECT_EQ(detected, compared);
-        EXPECT_EQ(on, detected);
     }
 }
 
-TEST(IntensityMotionDetector, TheNormalisedKindIgnoresAGlobalBrightnessStep) {
-    for (double gain : {1.4, 0.7}) {
-        auto det = IntensityMotionDetector::create(paramsOf(IntensityKind::LogNorm));
-        cv::RNG rng(13);
-        const cv::Mat s = scene(3);
-        int fired = 0;
-        for (int i = 0; i < 40; ++i) {
-            const MotionResult r = det->apply(shot(s, rng, i >= 20 ? gain : 1.0));
-            if (!r.isReference) fired += *r.detected;
-        }
-        EXPECT_EQ(fired, 0) << "gain " << gain;
+// Detections on 40 frames of a still scene lit from frame 20 on by `light`.
+int firedUnderALightStep(IntensityKind kind, bool confirm, const std::function<void(cv::Mat&)>& light) {
+    IntensityMotionParams p = paramsOf(kind);
+    p.confirm = confirm;
+    auto det = IntensityMotionDetector::create(p);
+    cv::RNG rng(13);
+    const cv::Mat s = scene(3);
+    int fired = 0;
+    for (int i = 0; i < 40; ++i) {
+        cv::Mat f = s.clone();
+        if (i >= 20) light(f);
+        const MotionResult r = det->apply(shot(f, rng));
+        if (!r.isReference) fired += *r.detected;
+    }
+    return fired;
+}
+
+TEST(IntensityMotionDetector, AGlobalBrightnessStepIsNotMotionALampStepIsStoppedByConfirmation) {
+    // a global step: the frame's median ratio divides it out (g), without confirmation too
+    for (double gain : {1.4, 0.7})
+        for (IntensityKind kind : {IntensityKind::LogNorm, IntensityKind::Diff})
+            for (bool confirm : {true, false})
+                EXPECT_EQ(firedUnderALightStep(kind, confirm, [&](cv::Mat& f) { f *= gain; }), 0)
+                    << "gain " << gain << " " << nameOf(kind) << " confirm " << confirm;
+    // a lamp on columns 200..260: one raw detection on the step, which confirmation stops
+    const auto lamp = [](cv::Mat& f) {
+        cv::Mat lit = f.colRange(200, 260);
+        lit *= 1.6;
+    };
+    for (IntensityKind kind : {IntensityKind::LogNorm, IntensityKind::Diff}) {
+        EXPECT_EQ(firedUnderALightStep(kind, false, lamp), 1) << nameOf(kind);
+        EXPECT_EQ(firedUnderALightStep(kind, true, lamp), 0) << nameOf(kind);
     }
 }
 
 TEST(IntensityMotionDetector, WithoutConfirmationTheEntryFrameIsDetected) {
     IntensityMotionParams p = paramsOf(IntensityKind::LogNorm);
     p.confirm = false;
-    auto det = IntensityMotionDetector::create(p);
-    auto confirmed = IntensityMotionDetector::create(paramsOf(IntensityKind::LogNorm));
-    cv::RNG rng(14);
-    const cv::Mat s = scene(4);
-    for (int i = 0; i < 13; ++i) {
-        cv::Mat f = s.clone();
-        if (i == 12) block(f, 200);
-        const cv::Mat frame = shot(f, rng);
-        const MotionResult a = det->apply(frame), b = confirmed->apply(frame);
-        if (i < 8) continue;
-        EXPECT_EQ(*a.detected, i == 12) << i;  // the block appears on frame 12
-        EXPECT_FALSE(*b.detected) << i;        // nothing before it to confirm it
-        EXPECT_EQ(a.level, b.level);
+    const auto at = [](int i) { return i == 12 ? 200 : -1; };  // the block appears on frame 12
+    const std::vector<MotionResult> a = stream(p, 4, 13, at), b = stream(paramsOf(IntensityKind::LogNorm), 4, 13, at);
+    for (int i = 8; i < 13; ++i) {
+        EXPECT_EQ(*a[i].detected, i == 12) << i;
+        EXPECT_FALSE(*b[i].detected) << i;  // nothing before it to confirm it
+        EXPECT_EQ(a[i].level, b[i].level);
     }
 }
 
 TEST(IntensityMotionDetector, TheSameStreamGivesTheSameDecisionsAndResetStartsANewReference) {
     for (IntensityKind kind : kKinds) {
         SCOPED_TRACE(nameOf(kind));
-        std::vector<cv::Mat> frames;
-        cv::RNG rng(15);
-        const cv::Mat s = scene(5);
-        for (int i = 0; i < 24; ++i) {
-            cv::Mat f = s.clone();
-            if (i >= 12) block(f, 40 + 5 * i);
-            frames.push_back(shot(f, rng));
-        }
+        const std::vector<cv::Mat> fs = frames(5, 24, [](int i) { return i >= 12 ? 40 + 5 * i : -1; });
         auto det = IntensityMotionDetector::create(paramsOf(kind));
-        std::vector<double> levels;
-        std::vector<int> first;
-        for (const cv::Mat& f : frames) {
-            const MotionResult r = det->apply(f);
-            first.push_back(r.isReference ? -1 : *r.detected);
-            levels.push_back(r.level);
-        }
+        const std::vector<MotionResult> a = results(*det, fs);
         det->reset();
         EXPECT_EQ(det->getReferenceCount(), 0);
-        for (size_t i = 0; i < frames.size(); ++i) {
-            const MotionResult r = det->apply(frames[i]);
-            EXPECT_EQ(r.isReference ? -1 : int(*r.detected), first[i]) << i;
-            if (!r.isReference) {
-                EXPECT_EQ(r.level, levels[i]) << i;
-            }
+        const std::vector<MotionResult> b = results(*det, fs);
+        int detected = 0;
+        for (size_t i = 0; i < fs.size(); ++i) {
+            EXPECT_EQ(a[i].isReference, b[i].isReference) << i;
+            EXPECT_EQ(a[i].detected, b[i].detected) << i;
+            EXPECT_TRUE(a[i].isReference || a[i].level == b[i].level) << i;
+            detected += a[i].detected.value_or(false);
         }
-        EXPECT_GT(std::count(first.begin(), first.end(), 1), 0);
+        EXPECT_GT(detected, 0);
     }
 }
 

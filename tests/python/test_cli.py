@@ -474,6 +474,22 @@ def test_track_offers_the_intensity_methods_labelled(tmp_path, method):
             assert int(r["roi_column"]) == roi.center and float(r["bearing"]) == roi.bearing
 
 
+def decided_as_rows(rows, frames, det, same_roi=True):
+    """Checks the track rows' decision against the frames straight into the
+    binding `det` (panoramas: plain = pano); the number of detected frames."""
+    n = 0
+    for r, f in zip(rows, frames):
+        res = det.apply(f if f.ndim == 2 else cv2.cvtColor(f, cv2.COLOR_BGR2GRAY))
+        assert r["reference"] == ("1" if res.is_reference else "0")
+        if res.is_reference:
+            assert r["detected"] == "" and r["level"] == ""
+            continue
+        assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
+        assert not same_roi or int(r["roi_column"]) == res.roi.center
+        n += bool(res.detected)
+    return n
+
+
 @pytest.mark.parametrize("method", ["mog2", "framediff", "framediff_lognorm"])
 def test_track_intensity_methods_decide_like_the_library_detector(tmp_path, method):
     # 8 reference frames (3 would give a bound of t(0.99; 1)), then a figure walking 6 columns a frame
@@ -488,15 +504,7 @@ def test_track_intensity_methods_decide_like_the_library_detector(tmp_path, meth
     det = dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(
         kind={"mog2": "mog2", "framediff": "diff", "framediff_lognorm": "lognorm"}[method], reference_frames=8,
         roi_width=mp.roi_width, smoothing=mp.smoothing, peaks=mp.peaks, peak_separation=mp.peak_separation))
-    n = 0
-    for r, f in zip(rows, frames):
-        res = det.apply(f if f.ndim == 2 else cv2.cvtColor(f, cv2.COLOR_BGR2GRAY))
-        assert r["reference"] == ("1" if res.is_reference else "0")
-        if res.is_reference:
-            assert r["detected"] == "" and r["level"] == ""
-            continue
-        assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
-        n += bool(res.detected)
+    n = decided_as_rows(rows, frames, det, same_roi=False)  # the ROIs are the column score's
     assert n > 0 and f"- motion detected on {n} of 12 compared frames" in p.stdout
 
 
@@ -509,16 +517,7 @@ def test_track_fused_decides_like_the_detector_and_counts_its_detections(tmp_pat
     assert list(rows[0])[:10] == ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing",
                                   "error", "detected", "level"]
     det = dpsym.FusedMotionDetector()  # the same frames straight into the binding (panoramas: plain = pano)
-    n = 0
-    for r, f in zip(rows, frames):
-        res = det.apply(f if f.ndim == 2 else cv2.cvtColor(f, cv2.COLOR_BGR2GRAY))
-        assert r["reference"] == ("1" if res.is_reference else "0")
-        if res.is_reference:
-            assert r["detected"] == "" and r["level"] == ""
-            continue
-        assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
-        assert int(r["roi_column"]) == res.roi.center
-        n += bool(res.detected)
+    n = decided_as_rows(rows, frames, det)
     assert f"- motion detected on {n} of 8 compared frames" in p.stdout
     assert_usage_error(run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "o2", "--method", "fused",
                            "--reference", 2), "reference_frames")

@@ -84,19 +84,13 @@ def test_a_walker_is_detected_where_they_are(kind):
     from dpsym.track import bearing_overlaps
     sim, frames = _sequence("walk", 60, 1)
     det = dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(kind=kind))
+    results = [det.apply(f) for f in _frames(kind, frames)]
     truth = sim.truth_rows()
-    W = frames[0][0].shape[1]
-    hits = fired = moving = 0
-    for i, img in enumerate(_frames(kind, frames)):
-        r = det.apply(img)
-        b = truth[i].get("person0_bearing")
-        if r.is_reference or b is None or i < 12:
-            continue
-        moving += 1
-        if r.detected:
-            fired += 1
-            hits += bearing_overlaps(r.roi.bearing, r.roi.width, W, b, truth[i]["person0_width"])
-    assert fired >= 0.9 * moving and hits >= 0.95 * fired, (fired, moving, hits)
+    moving = [i for i in range(12, len(frames)) if truth[i].get("person0_bearing") is not None]
+    fired = [i for i in moving if results[i].detected]
+    on = [i for i in fired if bearing_overlaps(results[i].roi.bearing, results[i].roi.width, frames[0][0].shape[1],
+                                               truth[i]["person0_bearing"], truth[i]["person0_width"])]
+    assert len(fired) >= 0.9 * len(moving) and len(on) >= 0.95 * len(fired), (len(fired), len(moving), len(on))
 
 
 def test_the_parameters_share_the_fused_detectors_decision_fields(tmp_path):
