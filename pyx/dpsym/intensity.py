@@ -40,7 +40,7 @@ the column score above.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Dict, Literal, Optional
 
 import cv2
 import numpy as np
@@ -50,7 +50,8 @@ from . import IntensityMotionDetector, IntensityMotionParams, MotionParams, Moti
 __all__ = ["FrameScore", "IntensityColumns", "IntensityDetector", "PlainPanorama", "grey", "LABELS", "METHOD_KINDS"]
 
 #: The track job's names of the intensity methods, and their kinds.
-METHOD_KINDS = {"mog2": "mog2", "framediff": "diff", "framediff_lognorm": "lognorm"}
+METHOD_KINDS: Dict[str, Literal["mog2", "diff", "lognorm"]] = {"mog2": "mog2", "framediff": "diff",
+                                                               "framediff_lognorm": "lognorm"}
 
 #: How reports and summaries name them.
 LABELS = {

@@ -110,17 +110,18 @@ def test_the_parameters_share_the_fused_detectors_decision_fields(tmp_path):
 
 def test_bad_input_and_parameters():
     det = dpsym.IntensityMotionDetector()
-    with pytest.raises(TypeError):
-        det.apply(np.zeros((64, 360), np.float64))
-    with pytest.raises(TypeError):
-        det.apply(np.zeros((64, 360, 3), np.uint8))
-    det.apply(np.zeros((64, 360), np.uint8))
-    with pytest.raises(TypeError, match="reset"):
-        det.apply(np.zeros((64, 362), np.uint8))
+    for bad in (np.zeros((64, 360), np.float64), np.zeros((64, 360, 3), np.uint8), np.zeros(360, np.uint8)):
+        with pytest.raises(TypeError):
+            det.apply(bad)
+    assert det.reference_count == 0
+    narrow, wide = np.zeros((64, 360), np.uint8), np.zeros((64, 362), np.uint8)
+    det.apply(narrow)
+    with pytest.raises(TypeError, match="reset"):  # a refused frame changes nothing
+        det.apply(wide)
     assert det.reference_count == 1
     det.reset()
-    assert det.reference_count == 0
-    det.apply(np.zeros((64, 362), np.uint8))  # a new stream
+    det.apply(wide)  # a new stream may have another size
+    assert det.reference_count == 1
     with pytest.raises(ValueError, match="reference_frames"):
         dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(reference_frames=2))
     with pytest.raises(ValueError, match="roi_width"):
