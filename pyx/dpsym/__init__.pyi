@@ -291,9 +291,9 @@ class MotionDetector:
 
 class FusedMotionParams(Params):
     reference_frames: int
-    lag: int
     false_alarm_rate: float
     sigma_floor: float
+    lag: int
     structure_sigma_floor: float
     noise_floor: float
     window: int
@@ -307,7 +307,7 @@ class FusedMotionParams(Params):
     peak_separation: int
     blur_sigma: float
     log_offset: float
-    def __init__(self, *, reference_frames: int = ..., lag: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., structure_sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ...) -> None: ...
+    def __init__(self, *, reference_frames: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., lag: int = ..., structure_sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ...) -> None: ...
 
 class FusedMotionDetector:
     def __init__(self, *args, **kwargs) -> None: ...
@@ -318,6 +318,35 @@ class FusedMotionDetector:
     def reset(self) -> Any: ...
 
 def prediction_bound(n, false_alarm_rate) -> Any: ...
+
+class IntensityMotionParams(Params):
+    kind: Literal['lognorm', 'diff', 'mog2']
+    reference_frames: int
+    false_alarm_rate: float
+    sigma_floor: float
+    noise_floor: float
+    window: int
+    adapt_rate: float
+    holdoff: int
+    confirm: bool
+    confirm_radius: int
+    smoothing: int
+    roi_width: int
+    peaks: int
+    peak_separation: int
+    blur_sigma: float
+    log_offset: float
+    history: int
+    var_threshold: float
+    count_offset: float
+    def __init__(self, *, kind: Literal['lognorm', 'diff', 'mog2'] = ..., reference_frames: int = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ..., smoothing: int = ..., roi_width: int = ..., peaks: int = ..., peak_separation: int = ..., blur_sigma: float = ..., log_offset: float = ..., history: int = ..., var_threshold: float = ..., count_offset: float = ...) -> None: ...
+
+class IntensityMotionDetector:
+    def __init__(self, *args, **kwargs) -> None: ...
+    def apply(self, pano) -> Any: ...
+    params: Any
+    reference_count: Any
+    def reset(self) -> Any: ...
 
 class TrackerParams(Params):
     process_noise: float

@@ -63,8 +63,7 @@ def test_decisions_and_levels_match_the_reference(name, seed, lag):
         assert not r.is_reference
         assert r.level == pytest.approx(q["level"], rel=1e-4, abs=1e-4), i
         assert r.roi.center == q["center"], i
-        margins = [abs(l - k) for l, k in zip(q["levels"], q["bounds"])]
-        if min(margins) > 1e-3:  # not on the threshold itself (the two OpenCV builds may differ in an ulp)
+        if q["margin"] > 1e-3:  # not on a threshold itself (the two OpenCV builds may differ in an ulp)
             assert r.detected == q["detected"], (i, q)
         detected += r.detected
     assert compared == 22

@@ -159,6 +159,152 @@ private:
     std::deque<double> null_;
 };
 
+// The evidence of the intensity methods: the frame-to-frame change of an
+// image, smooth(colsum |cur - prev|), 1xW CV_64F.
+inline void columnChange(const cv::Mat& prev, const cv::Mat& cur, int smoothing, cv::Mat& out) {
+    cv::Mat d, s;
+    cv::absdiff(prev, cur, d);
+    cv::reduce(d, s, 0, cv::REDUCE_SUM, CV_64F);
+    smoothError(s, out, smoothing, "smoothing");
+}
+
+// The illumination-normalised panorama L = log(median5(Q) + logOffset) -
+// GaussianBlur(L, blurSigma), computed in `depth` (CV_32F or CV_64F).
+inline cv::Mat illuminationNormalised(const cv::Mat& Q, double logOffset, double blurSigma, int depth) {
+    cv::Mat m, f, L, blur;
+    cv::medianBlur(Q, m, 5);
+    m.convertTo(f, depth, 1.0, logOffset);
+    cv::log(f, L);
+    cv::GaussianBlur(L, blur, cv::Size(0, 0), blurSigma);
+    return L - blur;
+}
+
+// A panorama of a deciding detector: single-channel CV_8U.
+inline void checkPanorama8U(const cv::Mat& P, const char* name) {
+    checkOneChannelImage(P, name);
+    if (P.depth() != CV_8U)
+        DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s must be 8-bit (CV_8U), got depth %d", name, P.depth());
+}
+
+// A frame of a stream whose frames are `stream` (empty: the first frame),
+// wide enough for roi_width and smoothing.
+inline void checkStreamFrame(const cv::Mat& P, cv::Size stream, const DecisionParams& p) {
+    if (!stream.empty() && P.size() != stream)
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes,
+                   "panorama is %dx%d, the stream's frames are %dx%d (reset() starts a new stream)", P.cols, P.rows,
+                   stream.width, stream.height);
+    if (p.roiWidth > P.cols)
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "roi_width must be at most the panorama width %d, got %d", P.cols,
+                   p.roiWidth);
+    if (2 * p.smoothing + 1 > P.cols)
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "smoothing must be at most %d for a panorama of width %d, got %d",
+                   (P.cols - 1) / 2, P.cols, p.smoothing);
+}
+
+// What the calibrated detectors share besides their evidences
+// (docs/decision.md): the reference and its null evidences, the calibrated
+// Evidence objects, the confirmation mask and the holdoff of the still-frame
+// adaptation; decideOne is the whole single-evidence rule. One per stream.
+class CalibratedDecision {
+public:
+    explicit CalibratedDecision(int evidences = 1) : nulls_(evidences), evidences_(evidences) {}
+
+    // Counts a frame against the reference: true while it belongs to it.
+    // `e` holds the frame's evidences (empty for the first frame, which has
+    // none); they become null evidences, and after the reference's last
+    // frame every Evidence is calibrated from them.
+    bool reference(const std::vector<cv::Mat>& e, const DecisionParams& p) {
+        if (seen_ >= p.referenceFrames) return false;
+        ++seen_;
+        for (size_t m = 0; m < e.size(); ++m) nulls_[m].push_back(e[m]);
+        if (seen_ == p.referenceFrames)
+            for (size_t m = 0; m < nulls_.size(); ++m) {
+                evidences_[m].calibrate(nulls_[m], p.noiseFloor, p.window);
+                nulls_[m].clear();
+            }
+        return true;
+    }
+    Evidence& evidence(int m) { return evidences_[m]; }
+
+    // score and error = z, the ROIs those of z (motionRoi, motionRois).
+    static void setScore(const cv::Mat& z, const DecisionParams& p, MotionResult& r) {
+        r.error = z;
+        r.score = z;
+        r.roi = motionRoi(z, p.roiWidth, 0);
+        r.rois = p.peaks > 1 ? motionRois(z, p.roiWidth, p.peaks, p.peakSeparation) : std::vector<MotionRoi>{r.roi};
+    }
+
+    // Confirmation: with p.confirm, this frame's mask is the columns c with
+    // (log z(c) - mu) / sigma > k, and a raw detection stands only when the
+    // mask of the compared frame `lag` frames earlier has a column within
+    // confirm_radius of `centre` (circular); without it, raw.
+    bool confirmed(bool raw, const cv::Mat& z, double mu, double sigma, double k, int centre,
+                   const DecisionParams& p, int lag = 1) {
+        if (!p.confirm) return raw;
+        const int W = z.cols;
+        const double* zc = z.ptr<double>();
+        std::vector<char> mask(W);
+        for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zc[c], 1e-300)) - mu) / sigma > k;
+        bool detected = raw;
+        if (raw) {
+            bool near = false;
+            if (static_cast<int>(pastMasks_.size()) == lag)
+                for (int c = 0; c < W && !near; ++c) {
+                    const int dist = std::abs(c - centre);
+                    near = pastMasks_.front()[c] && std::min(dist, W - dist) <= p.confirmRadius;
+                }
+            detected = near;
+        }
+        pastMasks_.push_back(std::move(mask));
+        while (static_cast<int>(pastMasks_.size()) > lag) pastMasks_.pop_front();
+        return detected;
+    }
+
+    // The holdoff: hold = holdoff on a frame that is not still, else
+    // max(hold - 1, 0); true when the evidences adapt on this frame.
+    bool adapts(bool still, const DecisionParams& p) {
+        hold_ = still ? std::max(hold_ - 1, 0) : p.holdoff;
+        return still && hold_ == 0 && p.adaptRate > 0;
+    }
+
+    // The single-evidence rule (docs/decision.md, "Single-evidence
+    // detectors") on a compared frame's evidence e: score, ROIs, level,
+    // detected; adapts evidence 0 on a still frame.
+    void decideOne(const cv::Mat& e, const DecisionParams& p, MotionResult& r) {
+        Evidence& ev = evidences_[0];
+        const cv::Mat z = ev.normalise(e);
+        setScore(z, p, r);
+        const double x = logOfMax(z.ptr<double>(), z.cols);
+        double mu, sigma, k;
+        ev.stats(p.sigmaFloor, p.falseAlarmRate, mu, sigma, k);
+        const double level = (x - mu) / sigma;
+        r.level = level;
+        r.detected = confirmed(level > k, z, mu, sigma, k, r.roi.center, p);
+        if (adapts(!(level > k), p)) ev.adapt(e, x, p.adaptRate, p.noiseFloor, p.window);
+    }
+
+    int referenceCount() const { return seen_; }
+    void reset() { *this = CalibratedDecision(static_cast<int>(evidences_.size())); }
+
+private:
+    int seen_ = 0, hold_ = 0;
+    std::vector<std::vector<cv::Mat>> nulls_;
+    std::vector<Evidence> evidences_;
+    std::deque<std::vector<char>> pastMasks_;  // the last lag compared frames' masks, oldest first
+};
+
+// One rule of the fused detector (docs/decision.md): its lag, its two
+// calibrated evidences (0: intensity, 1: structure), its confirmation masks.
+struct FusedRule {
+    int lag = 1;
+    CalibratedDecision decision{2};
+    // this frame's evidences (eRecent: the ROI's, lag > 1) and, compared, its outcome
+    cv::Mat eI, eS, eRecent;
+    double xI = 0, level = 0;
+    bool detected = false, still = true;
+    MotionResult out;  // error, score, roi, rois
+};
+
 class FusedMotionDetectorImpl final : public FusedMotionDetector {
 public:
     FusedMotionDetectorImpl(const PipelineParams& pipeline, const FusedMotionParams& fused)
@@ -166,171 +312,136 @@ public:
         pipelineParams_.validate();
         p_.validate();
         pipeline_ = SignaturePipeline::create(pipelineParams_);
+        reset();
     }
 
     MotionResult apply(cv::InputArray panorama, cv::InputArray plain) override {
         const cv::Mat P = panorama.getMat();
-        checkOneChannelImage(P, "panorama");
-        if (P.depth() != CV_8U)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "panorama must be 8-bit (CV_8U), got depth %d", P.depth());
+        checkPanorama8U(P, "panorama");
         cv::Mat Q = plain.empty() ? P : plain.getMat();
-        checkOneChannelImage(Q, "plain panorama");
-        if (Q.depth() != CV_8U)
-            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "plain panorama must be 8-bit (CV_8U), got depth %d",
-                       Q.depth());
+        checkPanorama8U(Q, "plain panorama");
         checkSameImageSize(P, Q, "panorama", "plain panorama");
-        if (!size_.empty() && P.size() != size_)
-            DPSYM_FAIL(cv::Error::StsUnmatchedSizes,
-                       "panorama is %dx%d, the stream's frames are %dx%d (reset() starts a new stream)", P.cols,
-                       P.rows, size_.width, size_.height);
-        if (p_.roiWidth > P.cols)
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "roi_width must be at most the panorama width %d, got %d", P.cols,
-                       p_.roiWidth);
-        if (2 * p_.smoothing + 1 > P.cols)
-            DPSYM_FAIL(cv::Error::StsOutOfRange, "smoothing must be at most %d for a panorama of width %d, got %d",
-                       (P.cols - 1) / 2, P.cols, p_.smoothing);
+        checkStreamFrame(P, size_, p_);
 
         MotionResult r;
         cv::Mat S;
         pipeline_->compute(P, r.signature, S);
         r.noise = pipeline_->getLastStats().noise;
         r.threshold = pipeline_->getLastStats().threshold;
-        cv::Mat L = logNormalised(Q);
-        cv::Mat eI, eS, eR;
-        // the frame lag frames earlier, or the stream's first while there are fewer
+        const cv::Mat L = logNormalised(Q);
+        // each rule compares with the frame its lag earlier, or the stream's first while there are fewer
         const bool first = pastL_.empty();
-        if (!first) {
-            evidence(pastL_.front(), L, eI);
-            recentEvidence(pastL_.front(), pastL_.back(), L, eR);
+        const int kept = static_cast<int>(pastL_.size());
+        for (FusedRule& rule : rules_) {
+            // new buffers: the last frame's evidences may be held as null evidences or by adaptation
+            rule.eI = cv::Mat();
+            rule.eS = cv::Mat();
+            rule.eRecent = cv::Mat();
+            if (first) continue;
+            const int b = std::max(kept - rule.lag, 0);
+            columnChange(pastL_[b], L, p_.smoothing, rule.eI);
+            if (rule.lag > 1) recentChange(pastL_[b], pastL_.back(), L, rule.eRecent);
             cv::Mat s;
-            symmetryDifference(pastS_.front(), S, s);
-            smoothError(s, eS, p_.smoothing, "smoothing");
+            symmetryDifference(pastS_[b], S, s);
+            smoothError(s, rule.eS, p_.smoothing, "smoothing");
         }
         size_ = P.size();
-        remember(pastL_, L, p_.lag);
-        remember(pastS_, S, p_.lag);
-        if (seen_ < p_.referenceFrames) {
-            ++seen_;
-            if (!first) {
-                nullsI_.push_back(eI);
-                nullsS_.push_back(eS);
-            }
-            if (seen_ == p_.referenceFrames) {
-                I_.calibrate(nullsI_, p_.noiseFloor, p_.window);
-                S_.calibrate(nullsS_, p_.noiseFloor, p_.window);
-                nullsI_.clear();
-                nullsS_.clear();
-            }
+        remember(pastL_, L);
+        remember(pastS_, S);
+        bool reference = false;
+        for (FusedRule& rule : rules_)
+            reference = rule.decision.reference(first ? std::vector<cv::Mat>{} : std::vector<cv::Mat>{rule.eI, rule.eS},
+                                                p_);
+        if (reference) {
             r.isReference = true;
             return r;
         }
-        const int W = P.cols;
-        const cv::Mat zI = I_.normalise(eI), zS = S_.normalise(eS);
-        const double* zi = zI.ptr<double>();
-        const double* zs = zS.ptr<double>();
-        const cv::Mat zR = p_.lag > 1 ? I_.normalise(eR) : zI;
-        r.error = zI;
-        r.score = zR;
-        r.roi = motionRoi(zR, p_.roiWidth, 0);
-        r.rois = p_.peaks > 1 ? motionRois(zR, p_.roiWidth, p_.peaks, p_.peakSeparation)
-                              : std::vector<MotionRoi>{r.roi};
-        const double xI = logOfMax(zi, W);
-        double xS = -std::numeric_limits<double>::infinity();
-        for (int d = 0; d < p_.roiWidth; ++d) xS = std::max(xS, zs[(r.roi.start + d) % W]);
-        xS = std::log(std::max(xS, 1e-300));
-        double muI, sdI, kI, muS, sdS, kS;
-        I_.stats(p_.sigmaFloor, p_.falseAlarmRate, muI, sdI, kI);
-        S_.stats(p_.structureSigmaFloor, p_.falseAlarmRate, muS, sdS, kS);
-        const double levelI = (xI - muI) / sdI, levelS = (xS - muS) / sdS;
-        const bool raw = levelI > kI && levelS > kS;
-        bool detected = raw;
-        if (p_.confirm) {
-            std::vector<char> mask(W);
-            for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zi[c], 1e-300)) - muI) / sdI > kI;
-            if (raw) {
-                // the mask of the compared frame lag frames earlier
-                bool near = false;
-                if (static_cast<int>(pastMasks_.size()) == p_.lag)
-                    for (int c = 0; c < W && !near; ++c) {
-                        const int dist = std::abs(c - r.roi.center);
-                        near = pastMasks_.front()[c] && std::min(dist, W - dist) <= p_.confirmRadius;
-                    }
-                detected = near;
+        for (FusedRule& rule : rules_) decide(rule);
+        // detected when a rule detects; the result is the detecting rule's with the higher level (none
+        // detecting: the higher level); adapted only when every rule is still
+        const FusedRule* best = nullptr;
+        bool still = true;
+        for (const FusedRule& rule : rules_) {
+            still = still && rule.still;
+            if (!best || std::make_pair(rule.detected, rule.level) > std::make_pair(best->detected, best->level))
+                best = &rule;
+        }
+        r.error = best->out.error;
+        r.score = best->out.score;
+        r.roi = best->out.roi;
+        r.rois = best->out.rois;
+        r.detected = best->detected;
+        r.level = best->level;
+        for (FusedRule& rule : rules_)
+            if (rule.decision.adapts(still, p_)) {
+                rule.decision.evidence(0).adapt(rule.eI, rule.xI, p_.adaptRate, p_.noiseFloor, p_.window);
+                const cv::Mat zS = rule.decision.evidence(1).normalise(rule.eS);
+                rule.decision.evidence(1).adapt(rule.eS, logOfMax(zS.ptr<double>(), zS.cols), p_.adaptRate,
+                                                p_.noiseFloor, p_.window);
             }
-            remember(pastMasks_, std::move(mask), p_.lag);
-        }
-        r.detected = detected;
-        r.level = std::min(levelI, levelS);
-        // still: neither evidence above its bound (a person whose structure change is weak must not be absorbed)
-        const bool still = !(levelI > kI) && !(levelS > kS);
-        hold_ = still ? std::max(hold_ - 1, 0) : p_.holdoff;
-        if (still && hold_ == 0 && p_.adaptRate > 0) {
-            I_.adapt(eI, xI, p_.adaptRate, p_.noiseFloor, p_.window);
-            S_.adapt(eS, logOfMax(zs, W), p_.adaptRate, p_.noiseFloor, p_.window);
-        }
         return r;
     }
 
     void reset() override {
-        seen_ = 0;
-        hold_ = 0;
-        nullsI_.clear();
-        nullsS_.clear();
+        rules_.assign(p_.lag > 1 ? 2 : 1, FusedRule());
+        rules_.back().lag = p_.lag;
         pastL_.clear();
         pastS_.clear();
-        pastMasks_.clear();
         size_ = cv::Size();
-        I_ = Evidence();
-        S_ = Evidence();
     }
-    int getReferenceCount() const override { return seen_; }
+    int getReferenceCount() const override { return rules_.front().decision.referenceCount(); }
     PipelineParams getPipelineParams() const override { return pipelineParams_; }
     FusedMotionParams getFusedParams() const override { return p_; }
     cv::String getDefaultName() const override { return "dpsym.FusedMotionDetector"; }
 
 private:
-    template <class T>
-    static void remember(std::deque<T>& past, T item, int lag) {
-        past.push_back(std::move(item));
-        while (static_cast<int>(past.size()) > lag) past.pop_front();
+    // one rule on a compared frame: levels, raw, confirmation, stillness (docs/decision.md)
+    void decide(FusedRule& rule) const {
+        Evidence &I = rule.decision.evidence(0), &Sv = rule.decision.evidence(1);
+        const cv::Mat zI = I.normalise(rule.eI), zS = Sv.normalise(rule.eS);
+        const int W = zI.cols;
+        const double* zs = zS.ptr<double>();
+        CalibratedDecision::setScore(rule.lag > 1 ? I.normalise(rule.eRecent) : zI, p_, rule.out);
+        rule.out.error = zI;
+        rule.xI = logOfMax(zI.ptr<double>(), W);
+        double xS = -std::numeric_limits<double>::infinity();
+        for (int d = 0; d < p_.roiWidth; ++d) xS = std::max(xS, zs[(rule.out.roi.start + d) % W]);
+        xS = std::log(std::max(xS, 1e-300));
+        double muI, sdI, kI, muS, sdS, kS;
+        I.stats(p_.sigmaFloor, p_.falseAlarmRate, muI, sdI, kI);
+        Sv.stats(p_.structureSigmaFloor, p_.falseAlarmRate, muS, sdS, kS);
+        const double levelI = (rule.xI - muI) / sdI, levelS = (xS - muS) / sdS;
+        const bool raw = levelI > kI && levelS > kS;
+        rule.detected = rule.decision.confirmed(raw, zI, muI, sdI, kI, rule.out.roi.center, p_, rule.lag);
+        rule.level = std::min(levelI, levelS);
+        // still: neither evidence above its bound (a person whose structure change is weak must not be absorbed)
+        rule.still = !(levelI > kI) && !(levelS > kS);
+    }
+    void remember(std::deque<cv::Mat>& past, const cv::Mat& item) const {
+        past.push_back(item);
+        while (static_cast<int>(past.size()) > p_.lag) past.pop_front();
     }
     // L = log(median5(Q) + log_offset) - GaussianBlur(L, sigma), CV_32F
     cv::Mat logNormalised(const cv::Mat& Q) const {
-        cv::Mat m, f, L, blur;
-        cv::medianBlur(Q, m, 5);
-        m.convertTo(f, CV_32F, 1.0, p_.logOffset);
-        cv::log(f, L);
-        cv::GaussianBlur(L, blur, cv::Size(0, 0), p_.blurSigma);
-        return L - blur;
+        return illuminationNormalised(Q, p_.logOffset, p_.blurSigma, CV_32F);
     }
     // smooth(colsum min(|L - base|, |L - last|)), 1xW CV_64F: where the frame
     // differs from both the base and the last frame (where the mover is now,
     // not where it was lag frames ago)
-    void recentEvidence(const cv::Mat& base, const cv::Mat& last, const cv::Mat& L, cv::Mat& out) const {
+    void recentChange(const cv::Mat& base, const cv::Mat& last, const cv::Mat& L, cv::Mat& out) const {
         cv::Mat d1, d2, s;
         cv::absdiff(base, L, d1);
         cv::absdiff(last, L, d2);
         cv::reduce(cv::min(d1, d2), s, 0, cv::REDUCE_SUM, CV_64F);
         smoothError(s, out, p_.smoothing, "smoothing");
     }
-    // smooth(colsum |L - prev|), 1xW CV_64F
-    void evidence(const cv::Mat& prev, const cv::Mat& L, cv::Mat& out) const {
-        cv::Mat d, s;
-        cv::absdiff(prev, L, d);
-        cv::reduce(d, s, 0, cv::REDUCE_SUM, CV_64F);
-        smoothError(s, out, p_.smoothing, "smoothing");
-    }
 
     PipelineParams pipelineParams_;
     FusedMotionParams p_;
     cv::Ptr<SignaturePipeline> pipeline_;
-    int seen_ = 0, hold_ = 0;
-    std::vector<cv::Mat> nullsI_, nullsS_;
-    // the last lag frames' L, S and (compared frames) confirmation masks, oldest first
-    std::deque<cv::Mat> pastL_, pastS_;
-    std::deque<std::vector<char>> pastMasks_;
+    std::vector<FusedRule> rules_;    // lag 1, and lag p_.lag when above 1
+    std::deque<cv::Mat> pastL_, pastS_;  // the last lag frames' L and S, oldest first
     cv::Size size_;
-    Evidence I_, S_;
 };
 
 }  // namespace detail
