@@ -157,6 +157,56 @@ TEST(FusedMotionDetector, AMovingSymmetricObjectIsDetectedWhereItIs) {
     EXPECT_EQ(on, detected);
 }
 
+// A faint, narrow bar (+amp over the room, 5 columns) at column c.
+void drawFaint(cv::Mat& f, int c, float amp) {
+    for (int d = -2; d <= 2; ++d) {
+        const int x = ((c + d) % kW + kW) % kW;
+        for (int y = 20; y < kH - 10; ++y) f.at<float>(y, x) += amp;
+    }
+}
+
+// How many of frames 14..59 each lag detects, for a faint bar moving `speed` columns a frame from frame 10.
+std::vector<int> detectionsByLag(double speed, float amp, std::vector<int>* onTarget = nullptr) {
+    std::vector<int> out;
+    for (int lag : {1, 3}) {
+        FusedMotionParams fp = smallParams();
+        fp.lag = lag;
+        auto det = FusedMotionDetector::create(pipelineFor(), fp);
+        cv::RNG rng(11);
+        const cv::Mat base = room(5);
+        int detected = 0, on = 0;
+        for (int i = 0; i < 60; ++i) {
+            cv::Mat f = base.clone();
+            const int c = static_cast<int>(std::lround(120 + speed * (i - 10)));
+            if (i >= 10) drawFaint(f, c, amp);
+            MotionResult r = det->apply(frameOf(f, rng));
+            if (i < 14 || !*r.detected) continue;
+            ++detected;
+            const int d = std::abs(r.roi.center - c);
+            on += std::min(d, kW - d) <= 10;
+        }
+        out.push_back(detected);
+        if (onTarget) onTarget->push_back(on);
+    }
+    return out;
+}
+
+TEST(FusedMotionDetector, TheSlowRuleFindsASlowFaintMoverTheFrameToFrameRuleMisses) {
+    std::vector<int> on;
+    const std::vector<int> n = detectionsByLag(1.0, 10.0f, &on);  // a column a frame, 10 grey levels
+    EXPECT_GE(n[1], 40) << "lag 3 detects " << n[1] << " of 46";
+    EXPECT_LT(n[0], n[1] / 2) << "lag 1 alone detects " << n[0] << ", lag 3 " << n[1];
+    EXPECT_EQ(on[1], n[1]) << "the ROI is on the bar whenever it fires";
+}
+
+TEST(FusedMotionDetector, AFastMoverIsWhereItIsNowNotWhereItWasLagFramesAgo) {
+    // 6 columns a frame: over 3 frames the bar moves 18 columns, farther than its width
+    std::vector<int> on;
+    const std::vector<int> n = detectionsByLag(6.0, 60.0f, &on);
+    EXPECT_GE(n[1], 44);
+    EXPECT_EQ(on[1], n[1]);
+}
+
 TEST(FusedMotionDetector, AGlobalGainStepAndALampStepAreNotMotion) {
     for (int kind = 0; kind < 2; ++kind) {
         auto det = FusedMotionDetector::create(pipelineFor(), smallParams());
