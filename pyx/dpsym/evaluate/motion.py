@@ -55,8 +55,9 @@ from typing import Callable, Optional, Sequence
 import cv2
 import numpy as np
 
-from .. import (BearingTracker, FusedMotionDetector, FusedMotionParams, MotionDetector, MotionParams, OmniFrontEnd,
-                PipelineParams, PreprocessParams, SignaturePipeline, smooth_error)
+from .. import (BearingTracker, FusedMotionDetector, FusedMotionParams, IntensityMotionDetector,
+                IntensityMotionParams, MotionDetector, MotionParams, OmniFrontEnd, PipelineParams, PreprocessParams,
+                SignaturePipeline, smooth_error)
 from .. import simulate
 from .. import track as track_mod
 from ..angles import angle_difference
@@ -144,6 +145,24 @@ class _Fused:
         return FrameScore(r.score, list(r.rois), bool(r.detected))
 
 
+class _Decided:
+    """An intensity method as the library's detector (dpsym.IntensityMotionDetector):
+    the fused detector's calibrated frame-to-frame decision on one evidence
+    (docs/decision.md, "Single-evidence detectors"); its reference (at least
+    8 frames) is not scored."""
+
+    def __init__(self, kind: str, reference: int, roi_width: int, smoothing: int, k: int, separation: int):
+        ip = IntensityMotionParams(kind=kind, reference_frames=max(reference, IntensityMotionParams().reference_frames),
+                                   roi_width=roi_width, smoothing=smoothing, peaks=k, peak_separation=separation)
+        self.det, self.plain = IntensityMotionDetector(ip), kind == "lognorm"
+
+    def apply(self, pano: np.ndarray, plain: np.ndarray) -> Optional[FrameScore]:
+        r = self.det.apply(grey(plain if self.plain else pano))
+        if r.is_reference:
+            return None
+        return FrameScore(r.score, list(r.rois), bool(r.detected))
+
+
 class _Tracked:
     """A method's k ROIs fed to the bearing tracker as measurements (only on
     frames where the method fires); the ROI reported is the confirmed track of
@@ -188,6 +207,11 @@ def _methods(roi_width: int, smoothing: int, k: int, separation: int) -> dict:
         Method("framediff", INTENSITY_LABELS["framediff"], lambda W, n: IntensityColumns("diff", n, **cols)),
         Method("framediff_lognorm", INTENSITY_LABELS["framediff_lognorm"],
                lambda W, n: IntensityColumns("lognorm", n, **cols)),
+        Method("mog2_decided", INTENSITY_LABELS["mog2"] + ", the calibrated decision (docs/decision.md)",
+               lambda W, n: _Decided("mog2", n, **cols)),
+        Method("framediff_lognorm_decided",
+               INTENSITY_LABELS["framediff_lognorm"] + ", the calibrated decision (docs/decision.md)",
+               lambda W, n: _Decided("lognorm", n, **cols)),
     ]
     out = {m.name: m for m in base}
     for m in base:
