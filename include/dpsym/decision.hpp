@@ -130,5 +130,6 @@ public:
 }  // namespace dpsym
 
 #include "detail/decision_impl.hpp"
+#include "detail/pipeline_impl.hpp"  // MotionDetector decides with detail::Evidence
 
 #endif

@@ -264,6 +264,17 @@ struct MotionParams {
     int peakSeparation = 0;  // 0: roiWidth
     bool tracker = false;    // feed the ROIs to a BearingTracker (MotionResult::tracks)
     double frameRate = 15.0;  // frames per second: the tracker's dt = 1 / frameRate
+    // The decision (docs/decision.md, "The symmetry detector's decision"):
+    // made once the reference holds at least 3 signatures; the names and
+    // defaults of FusedMotionParams.
+    double falseAlarmRate = 0.01;
+    double sigmaFloor = 0.3;
+    double noiseFloor = 0.25;
+    int window = 60;
+    double adaptRate = 0.05;
+    int holdoff = 5;
+    bool confirm = true;
+    int confirmRadius = 64;
 
     static constexpr const char* kTypeName = "MotionParams";
     static constexpr const char* kNodeName = "motion";
@@ -291,6 +302,21 @@ struct MotionParams {
           "node 'tracker')");
         v(s.frameRate, "frame_rate", accept::above(0),
           "frames per second of the sequence: the tracker's dt = 1 / frame_rate seconds");
+        v(s.falseAlarmRate, "false_alarm_rate", accept::aboveUpTo(0, 0.5),
+          "decision (reference of >= 3 signatures): the one-sided tail of the Student-t prediction bound the "
+          "evidence must exceed");
+        v(s.sigmaFloor, "sigma_floor", accept::above(0), "decision: the least spread (log units) of the null sample");
+        v(s.noiseFloor, "noise_floor", accept::between(0, 1),
+          "decision: a column's noise level is at least noise_floor times the median over the columns");
+        v(s.window, "window", accept::atLeast(2), "decision: null values kept (the newest)");
+        v(s.adaptRate, "adapt_rate", accept::between(0, 1),
+          "decision: noise level update on still frames: n = (1 - rate) n + rate e; 0: no adaptation");
+        v(s.holdoff, "holdoff", accept::atLeast(0),
+          "decision: frames after a raw detection before the noise level and null sample adapt again");
+        v(s.confirm, "confirm",
+          "decision: detected only when the previous compared frame had evidence above the threshold within "
+          "confirm_radius columns of the ROI");
+        v(s.confirmRadius, "confirm_radius", accept::atLeast(0), "decision: columns (circular) for confirm");
     }
     void validate() const {
         validateFields(*this);
@@ -353,18 +379,25 @@ struct MotionResult {
     // the DPS threshold used on it (pipelineThreshold).
     double noise = std::numeric_limits<double>::quiet_NaN();
     double threshold = 0.0;
-    // The decision (docs/decision.md), for detectors that make one
-    // (FusedMotionDetector): whether something moved, and how far its
-    // evidence stands above the scene's noise, in noise units (the smaller of
-    // its evidences' levels). Empty / NaN for a reference frame and for
-    // detectors that do not decide (MotionDetector gives a score only).
+    // The decision (docs/decision.md): whether something moved, and how far
+    // the evidence stands above the scene's noise, in noise units.
+    // FusedMotionDetector: every compared frame (level: the smaller of its two
+    // evidences' levels). MotionDetector: every compared frame once its
+    // reference holds at least 3 signatures (the error's evidence; "The
+    // symmetry detector's decision"); with fewer (the default reference_frames
+    // is 1) it gives a score only. Empty / NaN for a reference frame and
+    // without a decision.
     std::optional<bool> detected;
     double level = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Feeds frames through a SignaturePipeline; the first referenceFrames frames
 // (and any passed to addReference) form the reference, the mean of their
-// signatures; every later frame yields its error vector and its ROI.
+// signatures; every later frame yields its error vector and its ROI, and,
+// once the reference holds at least 3 signatures, a decision (detected,
+// level: docs/decision.md, "The symmetry detector's decision") calibrated on
+// the reference signatures (leave one out) or, for the difference errors, on
+// the differences between consecutive reference frames.
 // Not thread-safe: one object per thread.
 class MotionDetector : public cv::Algorithm {
 public:
@@ -380,7 +413,8 @@ public:
     // frame instead), and under Running blended into it afterwards. With
     // MotionParams::tracker, the rois of a compared frame then update the
     // detector's BearingTracker (measurements {bearing, error}, dt = 1 /
-    // frame_rate) and tracks holds its tracks. The intermediates are the
+    // frame_rate) and tracks holds its tracks; when the detector decides, only
+    // a detected frame's rois (otherwise an update without measurements). The intermediates are the
     // pipeline's. One stream: the first frame (apply or addReference) after
     // creation, resetReference or setParams fixes the frame size and type;
     // a frame of another size or type is an error (StsUnmatchedSizes) naming
@@ -392,9 +426,12 @@ public:
     // Adds a frame (through the pipeline) or a signature to the reference.
     virtual void addReference(cv::InputArray frame) = 0;
     virtual void addReferenceSignature(cv::InputArray signature) = 0;
+    // A reference added after the decision was calibrated recalibrates it at
+    // the next compared frame (from every reference signature since the
+    // last reset; the adaptation starts again).
     // Empties the reference (and forgets the previous frame of the difference
-    // options, and deletes the tracker's tracks): the next referenceFrames
-    // frames form a new one.
+    // options, the decision's calibration, and deletes the tracker's tracks):
+    // the next referenceFrames frames form a new one.
     virtual void resetReference() = 0;
     // A copy of the reference signature (empty while there is none).
     virtual cv::Mat getReference() const = 0;
@@ -402,7 +439,7 @@ public:
 
     virtual MotionDetectorParams getParams() const = 0;
     // New parameters also empty the reference (its signatures came from the old
-    // ones), forget the previous frame and delete the tracker's tracks (the
+    // ones), forget the previous frame and the decision's calibration and delete the tracker's tracks (the
     // tracker takes the new TrackerParams).
     virtual void setParams(const MotionDetectorParams& params) = 0;
     // A new pipeline with the detector's pipeline parameters and front end (the
@@ -413,6 +450,9 @@ public:
 
 }  // namespace dpsym
 
-#include "detail/pipeline_impl.hpp"
+// The motion detector's implementation uses the decision's evidence
+// (decision.hpp), which needs the declarations above: decision.hpp includes
+// both implementations, decision_impl.hpp first.
+#include "decision.hpp"
 
 #endif

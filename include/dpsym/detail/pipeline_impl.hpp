@@ -6,9 +6,13 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
 #include <vector>
 
-#include "../pipeline.hpp"
+#include "../pipeline.hpp"  // and decision.hpp: detail::Evidence
 #include "errors.hpp"
 
 namespace dpsym {
@@ -71,6 +75,99 @@ inline cv::Ptr<SignaturePipeline> SignaturePipeline::create(const PipelineParams
 
 namespace detail {
 
+// The symmetry detector's decision (docs/decision.md, "The symmetry
+// detector's decision"): one evidence, the chosen error smoothed as the
+// ROI's score, against its per-column noise level and null sample
+// (detail::Evidence), calibrated on the reference.
+class MotionDecision {
+public:
+    // A reference signature, and the error it gives against the previous
+    // frame (the difference errors' null evidence; empty: none).
+    void addReference(const cv::Mat& signature, const cv::Mat& difference) {
+        signatures_.push_back(signature.clone());
+        if (!difference.empty()) differences_.push_back(difference.clone());
+    }
+    void reset() { *this = MotionDecision(); }
+
+    // The decision on a compared frame's evidence e (its score) whose first
+    // ROI is centred at column `center`; calibrates first when the reference
+    // changed since. detected stays empty and level NaN without a decision
+    // (fewer than 3 reference signatures, or fewer than 2 null evidences).
+    void decide(const MotionParams& m, const cv::Mat& e, int center, std::optional<bool>& detected,
+                double& level) {
+        if (calibratedOn_ != signatures_.size() + differences_.size() && !calibrate(m)) return;
+        const cv::Mat z = evidence_.normalise(e);
+        const int W = z.cols;
+        const double* zp = z.ptr<double>();
+        const double x = logOfMax(zp, W);
+        double mu, sigma, k;
+        evidence_.stats(m.sigmaFloor, m.falseAlarmRate, mu, sigma, k);
+        level = (x - mu) / sigma;
+        const bool raw = level > k;
+        detected = raw;
+        if (m.confirm) {
+            std::vector<char> mask(W);
+            for (int c = 0; c < W; ++c) mask[c] = (std::log(std::max(zp[c], 1e-300)) - mu) / sigma > k;
+            if (raw) {  // the previous compared frame's mask near the ROI
+                bool near = false;
+                for (int c = 0; c < static_cast<int>(mask_.size()) && !near; ++c) {
+                    const int dist = std::abs(c - center);
+                    near = mask_[c] && std::min(dist, W - dist) <= m.confirmRadius;
+                }
+                detected = near;
+            }
+            mask_ = std::move(mask);
+        }
+        hold_ = raw ? m.holdoff : std::max(hold_ - 1, 0);
+        if (!raw && hold_ == 0 && m.adaptRate > 0) evidence_.adapt(e, x, m.adaptRate, m.noiseFloor, m.window);
+    }
+
+private:
+    // The null evidences: the difference errors' differences between
+    // consecutive reference frames, or each reference signature's error
+    // against the others (leave one out); smoothed as the score.
+    bool calibrate(const MotionParams& m) {
+        const int K = static_cast<int>(signatures_.size());
+        if (K < 3) return false;
+        std::vector<cv::Mat> nulls;
+        const bool difference =
+            m.error == MotionError::SignatureDifference || m.error == MotionError::SymmetryDifference;
+        if (difference) {
+            nulls = differences_;
+        } else {
+            for (int j = 0; j < K; ++j) {
+                ReferenceSignature others;
+                for (int i = 0; i < K; ++i)
+                    if (i != j) others.add(signatures_[i]);
+                cv::Mat e;
+                if (m.error == MotionError::ZScore)
+                    zscoreError(others.mean(), others.variance(), signatures_[j], m.varianceFloor, e);
+                else
+                    signatureError(others.mean(), signatures_[j], e);
+                nulls.push_back(e);
+            }
+        }
+        if (nulls.size() < 2) return false;
+        for (cv::Mat& e : nulls) {
+            cv::Mat smoothed;
+            smoothError(e, smoothed, m.smoothing, "smoothing");
+            e = smoothed;
+        }
+        evidence_ = Evidence();
+        evidence_.calibrate(nulls, m.noiseFloor, m.window);
+        mask_.clear();
+        hold_ = 0;
+        calibratedOn_ = signatures_.size() + differences_.size();
+        return true;
+    }
+
+    std::vector<cv::Mat> signatures_, differences_;  // the reference's, since the last reset
+    size_t calibratedOn_ = 0;                        // 0: not calibrated; else the counts it was calibrated on
+    Evidence evidence_;
+    std::vector<char> mask_;  // the previous compared frame's confirmation mask (empty: none)
+    int hold_ = 0;
+};
+
 class MotionDetectorImpl final : public MotionDetector {
 public:
     MotionDetectorImpl(const MotionDetectorParams& p, const cv::Ptr<FrontEnd>& f) : params_(p) {
@@ -96,6 +193,7 @@ public:
         noteStream(frame);
         if (reference_.count() < m.referenceFrames) {
             reference_.add(r.signature);
+            noteReference(r.signature, S);
             remember(r.signature.clone(), S);
             r.isReference = true;
             return r;
@@ -128,13 +226,18 @@ public:
             r.rois = motionRois(r.score, m.roiWidth, m.peaks, m.peakSeparation);
         else
             r.rois = {r.roi};
+        // the decision on a copy of its state, kept once nothing can fail
+        MotionDecision decision = decision_;
+        decision.decide(m, r.score, r.roi.center, r.detected, r.level);
         if (m.tracker) {  // before any change of state: a failed update leaves the detector as it was
             std::vector<BearingMeasurement> measurements;
             measurements.reserve(r.rois.size());
-            for (const MotionRoi& roi : r.rois) measurements.push_back({roi.bearing, roi.error});
+            if (r.detected.value_or(true))  // deciding: a detected frame's rois only
+                for (const MotionRoi& roi : r.rois) measurements.push_back({roi.bearing, roi.error});
             r.tracks = tracker_->update(measurements, 1.0 / m.frameRate);
         }
         if (m.update == ReferenceUpdate::Running) reference_.blend(r.signature, m.updateRate);
+        decision_ = std::move(decision);
         remember(r.signature.clone(), S);
         return r;
     }
@@ -148,11 +251,14 @@ public:
             pipeline_->compute(frame, s);
         noteStream(frame);
         reference_.add(s);
+        noteReference(s, S);
         remember(s, S);
     }
     void addReferenceSignature(cv::InputArray signature) override {
         reference_.add(signature);
-        previousSignature_ = signature.getMat().clone();  // the previous symmetry image stays
+        const cv::Mat s = signature.getMat().clone();
+        noteReference(s, cv::Mat());
+        previousSignature_ = s;  // the previous symmetry image stays
     }
     void resetReference() override {
         reference_.reset();
@@ -200,6 +306,19 @@ private:
         previousSignature_.release();
         previousSymmetry_.release();
         streamType_ = -1;
+        decision_.reset();
+    }
+    // A signature just added to the reference (and its frame's symmetry
+    // image S, empty for a signature alone): the decision's calibration data,
+    // with the difference errors' change from the previous frame.
+    void noteReference(const cv::Mat& signature, const cv::Mat& S) {
+        cv::Mat difference;
+        const MotionError error = params_.motion.error;
+        if (error == MotionError::SignatureDifference && !previousSignature_.empty())
+            signatureError(previousSignature_, signature, difference);
+        else if (error == MotionError::SymmetryDifference && !previousSymmetry_.empty() && !S.empty())
+            symmetryDifference(previousSymmetry_, S, difference);
+        decision_.addReference(signature, difference);
     }
     // One stream of frames: the first frame after a reset fixes the size and
     // type (noted once it went through), later ones must match it.
@@ -220,6 +339,7 @@ private:
     cv::Size streamSize_;
     int streamType_ = -1;  // none yet
     cv::Ptr<BearingTracker> tracker_;  // updated under MotionParams::tracker only
+    MotionDecision decision_;
 };
 
 }  // namespace detail
