@@ -108,7 +108,7 @@ cdef extern from "glue/py_signature.hpp" namespace "dpsym_py" nogil:
     cdef cppclass MotionHandle:
         void create(const CMotionDetectorParams&) except +raise_py_error
         void apply(const View&, View&, View&, View&, CMotionRoi&, vector[CMotionRoi]&, vector[CBearingTrack]&,
-                   cbool&, CPipelineStats&) except +raise_py_error
+                   cbool&, int&, double&, CPipelineStats&) except +raise_py_error
         void addReference(const View&) except +raise_py_error
         void addReferenceSignature(const View&) except +raise_py_error
         void resetReference() except +raise_py_error
@@ -457,8 +457,15 @@ class MotionParams(Params):
     ROIs, as (bearing, error) measurements, to the detector's
     :class:`dpsym.BearingTracker` (its parameters: the detector's ``tracker``,
     a :class:`dpsym.TrackerParams`), ``dt = 1 / frame_rate`` seconds after the
-    previous compared frame; ``MotionResult.tracks`` holds its tracks.
+    previous compared frame; ``MotionResult.tracks`` holds its tracks (when
+    the detector decides, a frame not detected gives no measurement).
     ``frame_rate``: frames per second, a finite number > 0 (default 15).
+
+    The decision (docs/decision.md, "The symmetry detector's decision"; made
+    once the reference holds at least 3 signatures; the names and defaults of
+    :class:`FusedMotionParams`): ``false_alarm_rate`` (0.01), ``sigma_floor``
+    (0.3), ``noise_floor`` (0.25), ``window`` (60), ``adapt_rate`` (0.05),
+    ``holdoff`` (5), ``confirm`` (True) and ``confirm_radius`` (64).
 
     ``save(path)`` writes a file with the ``motion`` node only (see
     ``PipelineParams.save`` for one file); ``load`` reads the ``motion`` node
@@ -636,7 +643,7 @@ class MotionResult(NamedTuple):
     tracks: Optional[list] = None    #: ``motion.tracker``: the tracker's live dpsym.BearingTracks after this frame ([] when off); None for a reference frame
     noise: float = float("nan")      #: the frame's noise estimate (NaN unless ``noise_threshold.factor > 0``)
     threshold: float = 0.0           #: the DPS threshold used on this frame
-    detected: Optional[bool] = None  #: whether something moved (FusedMotionDetector); None for a reference frame and for detectors that give a score only
+    detected: Optional[bool] = None  #: whether something moved (FusedMotionDetector; MotionDetector with at least 3 reference signatures); None for a reference frame and without a decision
     level: float = float("nan")      #: how far the evidence stands above the scene's noise, in noise units (docs/decision.md); NaN without a decision
 
 
@@ -651,9 +658,14 @@ cdef class MotionDetector:
     passed to ``add_reference``) form the reference, the mean of their
     signatures; every later frame yields its error vector and its
     :class:`MotionROI` (centre column, width, bearing in degrees). With
-    ``motion.update="running"`` the reference follows the scene slowly. With
+    ``motion.update="running"`` the reference follows the scene slowly. Once
+    the reference holds at least 3 signatures the detector also decides
+    (``MotionResult.detected`` and ``level``; docs/decision.md, "The symmetry
+    detector's decision"; the fields ``false_alarm_rate`` .. ``confirm_radius``
+    of :class:`MotionParams`); with fewer it gives a score only. With
     ``motion.tracker=True`` the ROIs of every compared frame update a
-    :class:`dpsym.BearingTracker` (``dt = 1 / motion.frame_rate``) and
+    :class:`dpsym.BearingTracker` (``dt = 1 / motion.frame_rate``; when the
+    detector decides, only those of detected frames) and
     ``MotionResult.tracks`` is its list of tracks, as ``BearingTracker.update``
     returns it; ``reset_reference()`` deletes the tracks.
     State lives in C++; calls release the GIL (also to wait for another
@@ -726,12 +738,15 @@ cdef class MotionDetector:
         cdef vector[CMotionRoi] rs
         cdef vector[CBearingTrack] ts
         cdef cbool is_ref = False
+        cdef int decided = -1
+        cdef double level = float("nan")
         cdef CPipelineStats st
         with nogil:
-            self.h.apply(src, vs, ve, vc, r, rs, ts, is_ref, st)
+            self.h.apply(src, vs, ve, vc, r, rs, ts, is_ref, decided, level, st)
         if is_ref:
             return MotionResult(True, sig, None, None, None, None, None, st.noise, st.threshold)
-        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), track_list(ts), st.noise, st.threshold)
+        return MotionResult(False, sig, err, score, _roi(r), _rois(rs), track_list(ts), st.noise, st.threshold,
+                            None if decided < 0 else bool(decided), level)
 
     def add_reference(self, frame):
         """Add a frame's signature to the reference."""

@@ -168,11 +168,12 @@ public:
     }
 
     // The frame is a panorama (any front end ran in Python). sig, err, score
-    // hold the frame's width of doubles; err, score, roi, rois and tracks are
-    // left untouched for a reference frame.
+    // hold the frame's width of doubles; err, score, roi, rois, tracks,
+    // detected (-1: no decision, 0, 1) and level are left untouched for a
+    // reference frame.
     void apply(const View& src, View& sig, View& err, View& score, dpsym::MotionRoi& roi,
                std::vector<dpsym::MotionRoi>& rois, std::vector<dpsym::BearingTrack>& tracks, bool& isReference,
-               dpsym::PipelineStats& stats) {
+               int& detected, double& level, dpsym::PipelineStats& stats) {
         std::lock_guard<std::mutex> lock(m_);
         const cv::Mat f = frame(src);
         dpsym::MotionResult r;
@@ -187,6 +188,8 @@ public:
             roi = r.roi;
             rois = r.rois;
             tracks = r.tracks;
+            detected = r.detected ? int(*r.detected) : -1;
+            level = r.level;
         }
     }
 
