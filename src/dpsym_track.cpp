@@ -11,8 +11,11 @@
 // the columns detected and level, as `dpsym track` (whose default it is too:
 // the best method of docs/EVALUATION.md). --method symmetry runs
 // dpsym::MotionDetector, the paper's symmetry ROI, with the motion node of
-// --params; without --method, a --params file whose motion node sets the
-// symmetry method's own error or update is bad usage (as `dpsym track`).
+// --params; with reference_frames >= 3 (--reference N) it decides too
+// (docs/decision.md, "The symmetry detector's decision") and the CSV has the
+// columns detected and level. Without --method, a --params file whose motion
+// node sets the symmetry method's own error or update is bad usage (as
+// `dpsym track`).
 //
 // INPUT is a video file, a folder of images (sorted by name), one image, or a
 // camera index. Frames are raw catadioptric images; the front end is the
@@ -288,6 +291,8 @@ int main(int argc, char** argv) {
                          ", which goes with --method symmetry, not the default method, fused: give --method "
                          "symmetry (or --method fused to use only its symmetry, axes and hysteresis nodes)");
     }
+    // the columns detected and level: the fused detector, and the symmetry one with a reference of >= 3 frames
+    const bool decides = fused || params.motion.referenceFrames >= 3;
     if (!fused && params.motion.referenceFrames == 0)
         return usage("reference_frames is 0 in " + paramsIn +
                      ": the reference is the first frames here; give --reference N");
@@ -307,7 +312,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "dpsym-track: cannot write %s: %s\n", output.c_str(), std::strerror(errno));
             return 1;
         }
-        std::fputs(fused ? "frame,time,reference,roi_column,roi_start,roi_width,bearing,error,detected,level\n"
+        std::fputs(decides ? "frame,time,reference,roi_column,roi_start,roi_width,bearing,error,detected,level\n"
                          : "frame,time,reference,roi_column,roi_start,roi_width,bearing,error\n",
                    out);
         std::fflush(out);
@@ -379,15 +384,15 @@ int main(int argc, char** argv) {
 
                 std::string row = std::to_string(k) + "," + (fps > 0 ? number(k / fps, "%.6f") : "") + ",";
                 if (r.isReference) {
-                    row += fused ? "1,,,,,,,\n" : "1,,,,,\n";
+                    row += decides ? "1,,,,,,,\n" : "1,,,,,\n";
                     ++referenceRows;
                 } else {
                     row += "0," + std::to_string(r.roi.center) + "," + std::to_string(r.roi.start) + "," +
                            std::to_string(r.roi.width) + "," + number(r.roi.bearing, "%.6f") + "," +
                            number(r.roi.error, "%.17g");
-                    if (fused) {
-                        row += std::string(",") + (r.detected.value_or(false) ? "1" : "0") + "," +
-                               number(r.level, "%.17g");
+                    if (decides) {  // empty without a decision
+                        row += std::string(",") + (r.detected ? (*r.detected ? "1" : "0") : "") + "," +
+                               (r.detected ? number(r.level, "%.17g") : "");
                         detectedRows += r.detected.value_or(false);
                     }
                     row += "\n";
@@ -428,7 +433,7 @@ int main(int argc, char** argv) {
                          std::to_string(best->first * 10 - 170) + " deg (" + std::to_string(best->second) + " of " +
                          std::to_string(rows - referenceRows) + " compared frames)";
             }
-            if (fused)
+            if (decides)
                 common += ", motion detected on " + std::to_string(detectedRows) + " of " +
                           std::to_string(rows - referenceRows) + " compared frames";
             std::fprintf(stderr, "dpsym-track: %lld frames (%lld reference)%s, %.2f ms per frame (%.2f in dpsym), %s\n",

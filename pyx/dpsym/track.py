@@ -20,9 +20,10 @@ object with ``motion`` (a :class:`dpsym.MotionParams`), ``label``,
 ``own_tracker``, ``decides``, ``add_reference(pano)`` and ``apply(frame,
 pano) ->`` :class:`dpsym.MotionResult` (:class:`dpsym.intensity.IntensityDetector`,
 :class:`FusedDetector`). A detector that decides (``decides``: the fused
-one) adds the columns ``detected`` (1: something moved) and ``level`` (how
-far above the scene's noise, docs/decision.md), and only its detected
-frames feed the bearing tracker.
+one, and the symmetry one with a reference of at least 3 frames) adds the
+columns ``detected`` (1: something moved) and ``level`` (how far above the
+scene's noise, docs/decision.md), and only its detected frames feed the
+bearing tracker.
 Rows go to the CSV as they are made and frames to the video, both flushed or
 finalised when a frame fails (the error is raised, the outputs keep the
 frames before it). ``progress(n)`` is called with 0 once the outputs are
@@ -264,15 +265,20 @@ SYMMETRY_LABEL = "dpsym symmetry signatures (the paper's ROI)"
 
 class SymmetryDetector:
     """A :class:`dpsym.MotionDetector` behind the detector calls of
-    :func:`run_track` (its own tracker when ``motion.tracker``)."""
+    :func:`run_track` (its own tracker when ``motion.tracker``, which gets
+    the detected frames' ROIs when it decides). It decides (``decides``) with
+    a reference of at least 3 frames (``motion.reference_frames``; or a
+    reference clip, ``reference_clip``): docs/decision.md, "The symmetry
+    detector's decision"; its frames without a decision have empty
+    ``detected`` and ``level``."""
 
     label = SYMMETRY_LABEL
     own_tracker = True
-    decides = False
 
-    def __init__(self, detector: MotionDetector):
+    def __init__(self, detector: MotionDetector, reference_clip: bool = False):
         self.detector = detector
         self.motion = detector.motion
+        self.decides = reference_clip or self.motion.reference_frames >= 3
 
     def add_reference(self, pano: np.ndarray) -> None:
         self.detector.add_reference(pano)
@@ -318,7 +324,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
               dt: float = 1.0 / 15) -> dict:
     """The track job over a frame source (see the module's contract)."""
     if isinstance(detector, MotionDetector):
-        detector = SymmetryDetector(detector)
+        detector = SymmetryDetector(detector, reference_clip is not None)
     motion = detector.motion
     rows: list = []
     mog_rows: list = []

@@ -122,3 +122,86 @@ class Reference:
                 self.noise[m] = floor((1 - p.adapt_rate) * self.noise[m] + p.adapt_rate * e[m], p.noise_floor)
                 self.null[m].append(math.log(z.max()))
         return {"detected": det, "level": min(lI, lS), "center": c, "levels": (lI, lS), "bounds": (kI, kS)}
+
+
+class SymmetryReference:
+    """docs/decision.md, "The symmetry detector's decision": the decision of
+    a dpsym.MotionDetector (reference frames from ``apply`` only, update
+    fixed), from the signatures and symmetry images of dpsym.SignaturePipeline;
+    the errors written from docs/signatures.md in numpy (mean, population
+    variance)."""
+
+    def __init__(self, pipeline, motion):
+        self.pipe, self.p = pipeline, motion
+        self.sigs, self.diffs = [], []
+        self.prev_s = self.prev_S = None
+        self.calibrated_on = 0
+        self.mask, self.hold = None, 0
+
+    def _error(self, refs, s, S):
+        p = self.p
+        if p.error == "signature_difference":
+            return (self.prev_s - s) ** 2
+        if p.error == "symmetry_difference":
+            return np.abs(S - self.prev_S).sum(axis=0)
+        refs = np.array(refs)
+        e = (refs.mean(axis=0) - s) ** 2
+        return e / np.maximum(refs.var(axis=0), p.variance_floor) if p.error == "zscore" else e
+
+    def _calibrate(self):
+        p = self.p
+        K = len(self.sigs)
+        if p.error in ("signature_difference", "symmetry_difference"):
+            nulls = list(self.diffs)
+        else:
+            nulls = [self._error(self.sigs[:j] + self.sigs[j + 1:], self.sigs[j], None) for j in range(K)]
+        if K < 3 or len(nulls) < 2:
+            return False
+        es = np.array([smooth(e, p.smoothing) for e in nulls])
+        M = len(es)
+        self.noise = floor(es.mean(axis=0), p.noise_floor)
+        self.null = [math.log(max(g(es[j] / floor((es.sum(0) - es[j]) / (M - 1), p.noise_floor)).max(), 1e-300))
+                     for j in range(M)]
+        self.mask, self.hold = None, 0
+        self.calibrated_on = K + len(self.diffs)
+        return True
+
+    def apply(self, pano):
+        """None for a reference frame, else a dict: detected (None without a
+        decision), level, center (the ROI's), bound k."""
+        p = self.p
+        res = self.pipe.compute(pano)
+        s, S = res.signature.astype(np.float64), res.symmetry.astype(np.float64)
+        if len(self.sigs) < p.reference_frames:
+            if p.error == "signature_difference" and self.prev_s is not None:
+                self.diffs.append((self.prev_s - s) ** 2)
+            if p.error == "symmetry_difference" and self.prev_S is not None:
+                self.diffs.append(np.abs(S - self.prev_S).sum(axis=0))
+            self.sigs.append(s)
+            self.prev_s, self.prev_S = s, S
+            return None
+        e = smooth(self._error(self.sigs, s, S), p.smoothing)
+        self.prev_s, self.prev_S = s, S
+        c = int(np.argmax(e))
+        W = len(e)
+        if self.calibrated_on != len(self.sigs) + len(self.diffs) and not self._calibrate():
+            return {"detected": None, "level": math.nan, "center": c, "bound": math.nan}
+        z = g(e / self.noise)
+        x = math.log(max(z.max(), 1e-300))
+        xs = np.array(self.null[-p.window:])
+        mu, sd, k = xs.mean(), max(xs.std(ddof=1), p.sigma_floor), bound(len(xs), p.false_alarm_rate)
+        level = (x - mu) / sd
+        raw = level > k
+        det = raw
+        if p.confirm:
+            mask = (np.log(np.maximum(z, 1e-300)) - mu) / sd > k
+            if raw:
+                d = np.abs(np.arange(W) - c)
+                near = np.minimum(d, W - d) <= p.confirm_radius
+                det = self.mask is not None and bool((self.mask & near).any())
+            self.mask = mask
+        self.hold = p.holdoff if raw else max(self.hold - 1, 0)
+        if not raw and self.hold == 0 and p.adapt_rate > 0:
+            self.noise = floor((1 - p.adapt_rate) * self.noise + p.adapt_rate * e, p.noise_floor)
+            self.null.append(x)
+        return {"detected": bool(det), "level": level, "center": c, "bound": k}

@@ -100,6 +100,8 @@ def check_rows_equal(rows, results):
             assert int(r["roi_width"]) == res.roi.width
             assert float(r["bearing"]) == res.roi.bearing
             assert float(r["error"]) == res.roi.error
+            if res.detected is not None:  # the detector decides: the columns detected and level
+                assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
 
 
 # ------------------------------------------------------------------ help and usage
@@ -246,8 +248,9 @@ def test_track_panoramas_csv_equals_the_detector(tmp_path):
             "--fps", 10, check=0)
     assert "frames: 8 (3 reference, 5 compared)" in p.stdout
     rows = read_csv(tmp_path / "out" / "track.csv")
+    # a reference of 3 frames: the symmetry detector decides (docs/decision.md)
     assert list(rows[0]) == ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing",
-                             "error"]
+                             "error", "detected", "level"]
     check_rows_equal(rows, detector_rows(frames, motion=dpsym.MotionParams(reference_frames=3)))
     assert [float(r["time"]) for r in rows] == [i / 10 for i in range(8)]
     cap = cv2.VideoCapture(str(tmp_path / "out" / "track.mp4"))
@@ -432,7 +435,9 @@ def test_track_with_the_tracker_equals_a_tracker_fed_the_rois(tmp_path):
         if res.is_reference:
             assert r["tracks"] == ""
             continue
-        tracks = trk.update([(x.bearing, x.error) for x in res.rois], 0.1)
+        # the detector decides (a reference of 3): only detected frames' ROIs are measurements
+        assert res.detected is not None and r["detected"] == ("1" if res.detected else "0")
+        tracks = trk.update([(x.bearing, x.error) for x in res.rois] if res.detected else [], 0.1)
         conf = [t for t in tracks if t.confirmed]
         assert int(r["tracks"]) == len(conf)
         if conf:

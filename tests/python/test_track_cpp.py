@@ -318,6 +318,41 @@ def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
     assert any(c["detected"] == "1" for c in rows[8:]), "the moving object is detected"
 
 
+@pytest.mark.parametrize("error", ["zscore", "symmetry_difference"])
+def test_method_symmetry_decides_as_dpsym_track_does(tool, tmp_path, error):
+    # a reference of 4 frames: the symmetry detector decides (docs/decision.md, "The symmetry detector's
+    # decision"), in both programs alike; the object enters at frame 6
+    folder = write_folder(tmp_path / "in", [panorama(k, enter=6) for k in range(14)])
+    dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(error=error, smoothing=2))
+    args = [folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml", "--reference", 4]
+    r = run(tool, *args)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0] == ",".join(HEADER + ["detected", "level"])
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    n = sum(row["detected"] == "1" for row in rows)
+    assert r.stderr.strip().endswith(f", motion detected on {n} of 10 compared frames"), r.stderr
+    p = subprocess.run([sys.executable, "-m", "dpsym", "track", str(folder), "-o", str(tmp_path / "py"),
+                        "--method", "symmetry", "--params", str(tmp_path / "p.yml"), "--reference", "4",
+                        "--no-video", "-q", "--panorama"], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    with open(tmp_path / "py" / "track.csv", newline="") as f:
+        py = list(csv.DictReader(f))
+    assert len(rows) == len(py) == 14
+    for k, (c, q) in enumerate(zip(rows, py)):
+        assert c["reference"] == q["reference"], k
+        if c["reference"] == "1":
+            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
+            continue
+        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
+        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+    assert [c["detected"] for c in rows[4:6]] == ["0", "0"], "nothing moves before frame 6"
+    assert n > 0, "the moving object is detected"
+    # a reference of fewer than 3 frames: no decision, no columns
+    small = run(tool, folder, "--panorama", "--method", "symmetry", "--reference", 2)
+    assert small.returncode == 0 and small.stdout.splitlines()[0] == ",".join(HEADER)
+    assert "motion detected" not in small.stderr
+
+
 def test_the_default_method_is_fused(tool, tmp_path):
     # the object enters after the fused detector's 8 reference frames
     folder = write_folder(tmp_path / "in", [panorama(k, enter=9) for k in range(14)])

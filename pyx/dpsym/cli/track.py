@@ -68,7 +68,8 @@ def add_parser(sub) -> None:
                         "docs/decision.md); the default because on docs/EVALUATION.md's held-out scenes it has no "
                         "false alarm on any scene without a mover and its ROI is on a person whenever it fires. "
                         "symmetry: the paper's symmetry signature error (--error, --update, --update-rate and "
-                        "--reference-clip go with it alone); or an intensity method for comparison, labelled as "
+                        "--reference-clip go with it alone), which decides too with a reference of >= 3 frames "
+                        "(--reference N; docs/decision.md); or an intensity method for comparison, labelled as "
                         "such: OpenCV MOG2, frame differencing of the equalised panoramas, or frame differencing of "
                         "illumination-normalised ones (log minus its blur)")
     p.add_argument("--tracker", action="store_true",
