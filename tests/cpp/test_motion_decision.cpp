@@ -12,6 +12,8 @@
 
 #include <dpsym/pipeline.hpp>  // MotionDetector; its decision is decision.hpp's evidence
 
+#include "decision_scene.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -23,37 +25,10 @@ using dpsym::MotionDetectorParams;
 using dpsym::MotionError;
 using dpsym::MotionResult;
 
-constexpr int kW = 360, kH = 64;
-
-// A textured room: smooth random background with a few symmetric bars, fixed seed.
-cv::Mat room(uint64_t seed = 7) {
-    cv::RNG rng(seed);
-    cv::Mat f(kH, kW, CV_32F);
-    rng.fill(f, cv::RNG::UNIFORM, 60, 180);
-    cv::GaussianBlur(f, f, cv::Size(0, 0), 3.0);
-    for (int b = 0; b < 6; ++b) {
-        const int c = rng.uniform(10, kW - 20), w = rng.uniform(4, 10);
-        cv::rectangle(f, cv::Rect(c, 8, w, kH - 16), cv::Scalar(rng.uniform(20, 230)), cv::FILLED);
-    }
-    return f;
-}
-
-// A symmetric "person": a bright vertical bar with a dark core, centred at column c.
-void drawPerson(cv::Mat& f, int c) {
-    for (int d = -8; d <= 8; ++d) {
-        const int x = ((c + d) % kW + kW) % kW;
-        const float v = std::abs(d) <= 2 ? 40.0f : 230.0f;
-        for (int y = 10; y < kH - 4; ++y) f.at<float>(y, x) = v;
-    }
-}
-
-cv::Mat frameOf(const cv::Mat& base, cv::RNG& rng, double gain = 1.0, double noise = 2.0) {
-    cv::Mat n(kH, kW, CV_32F), f, out;
-    rng.fill(n, cv::RNG::NORMAL, 0, noise);
-    f = base * gain + n;
-    f.convertTo(out, CV_8U);  // saturating
-    return out;
-}
+constexpr int kW = dpsym_test::kSceneW;
+using dpsym_test::drawPerson;
+using dpsym_test::frameOf;
+using dpsym_test::room;
 
 // The reference frames these tests give: 8, zscore 20 (its variance from a few
 // signatures is noisy: docs/decision.md, "The symmetry detector's decision").

@@ -151,11 +151,13 @@ class SymmetryReference:
     def _calibrate(self):
         p = self.p
         K = len(self.sigs)
+        if K < 3:
+            return False
         if p.error in ("signature_difference", "symmetry_difference"):
             nulls = list(self.diffs)
         else:
             nulls = [self._error(self.sigs[:j] + self.sigs[j + 1:], self.sigs[j], None) for j in range(K)]
-        if K < 3 or len(nulls) < 2:
+        if len(nulls) < 2:
             return False
         es = np.array([smooth(e, p.smoothing) for e in nulls])
         M = len(es)

@@ -83,7 +83,7 @@ def test_signatures_added_as_reference_calibrate_it():
     pipe = dpsym.SignaturePipeline()
     det = dpsym.MotionDetector(motion=dpsym.MotionParams(reference_frames=0))
     for p in frames[:2]:
-        det.add_reference_signature(pipe.signature(p).signature)
+        det.add_reference_signature(pipe.signature(p))
     assert det.apply(frames[2]).detected is None
     det.add_reference(frames[3])
     r = det.apply(frames[4])

@@ -290,6 +290,19 @@ def test_write_params_into_a_missing_folder_exits_1(tool, tmp_path):
     assert r.stdout == ""  # nothing ran
 
 
+def assert_same_decisions(rows, py, n):
+    """dpsym-track's rows and dpsym track's (both CSVs as dicts): the same
+    reference frames, ROI centres, decisions and levels."""
+    assert len(rows) == len(py) == n
+    for k, (c, q) in enumerate(zip(rows, py)):
+        assert c["reference"] == q["reference"], k
+        if c["reference"] == "1":
+            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
+            continue
+        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
+        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+
+
 @pytest.mark.parametrize("raw", [False, True])
 def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
     # the object enters after the fused detector's 8 reference frames; the blob in the mirror at 10 degrees a
@@ -307,14 +320,7 @@ def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
     assert p.returncode == 0, p.stderr
     with open(tmp_path / "py" / "track.csv", newline="") as f:
         py = list(csv.DictReader(f))
-    assert len(rows) == len(py) == 14
-    for k, (c, q) in enumerate(zip(rows, py)):
-        assert c["reference"] == q["reference"], k
-        if c["reference"] == "1":
-            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
-            continue
-        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
-        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+    assert_same_decisions(rows, py, 14)
     assert any(c["detected"] == "1" for c in rows[8:]), "the moving object is detected"
 
 
@@ -337,14 +343,7 @@ def test_method_symmetry_decides_as_dpsym_track_does(tool, tmp_path, error):
     assert p.returncode == 0, p.stderr
     with open(tmp_path / "py" / "track.csv", newline="") as f:
         py = list(csv.DictReader(f))
-    assert len(rows) == len(py) == 14
-    for k, (c, q) in enumerate(zip(rows, py)):
-        assert c["reference"] == q["reference"], k
-        if c["reference"] == "1":
-            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
-            continue
-        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
-        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+    assert_same_decisions(rows, py, 14)
     assert [c["detected"] for c in rows[4:6]] == ["0", "0"], "nothing moves before frame 6"
     assert n > 0, "the moving object is detected"
     # a reference of fewer than 3 frames: no decision, no columns
