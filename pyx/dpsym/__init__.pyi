@@ -223,7 +223,15 @@ class MotionParams(Params):
     peak_separation: int
     tracker: bool
     frame_rate: float
-    def __init__(self, *, reference_frames: int = ..., update: Literal['fixed', 'running'] = ..., update_rate: float = ..., smoothing: int = ..., roi_width: int = ..., error: Literal['paper', 'zscore', 'signature_difference', 'symmetry_difference'] = ..., variance_floor: float = ..., peaks: int = ..., peak_separation: int = ..., tracker: bool = ..., frame_rate: float = ...) -> None: ...
+    false_alarm_rate: float
+    sigma_floor: float
+    noise_floor: float
+    window: int
+    adapt_rate: float
+    holdoff: int
+    confirm: bool
+    confirm_radius: int
+    def __init__(self, *, reference_frames: int = ..., update: Literal['fixed', 'running'] = ..., update_rate: float = ..., smoothing: int = ..., roi_width: int = ..., error: Literal['paper', 'zscore', 'signature_difference', 'symmetry_difference'] = ..., variance_floor: float = ..., peaks: int = ..., peak_separation: int = ..., tracker: bool = ..., frame_rate: float = ..., false_alarm_rate: float = ..., sigma_floor: float = ..., noise_floor: float = ..., window: int = ..., adapt_rate: float = ..., holdoff: int = ..., confirm: bool = ..., confirm_radius: int = ...) -> None: ...
 
 class SignatureParams(Params):
     kind: Literal['axes', 'symmetry', 'symmetry_above']
