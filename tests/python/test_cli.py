@@ -553,7 +553,8 @@ def test_track_options_of_the_symmetry_method_need_method_symmetry(tmp_path, fla
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # refused before any output
     run("track", tmp_path / "p", "--panorama", "-o", tmp_path / "c", "--method", "symmetry", *flag, "--no-video",
         "-q", check=0)
-    assert "detected" not in read_csv(tmp_path / "c" / "track.csv")[0]
+    # a reference of 1 frame gives no decision; the reference clip's 3 frames do (docs/decision.md)
+    assert ("detected" in read_csv(tmp_path / "c" / "track.csv")[0]) == (flag[0] == "--reference-clip")
 
 
 @pytest.mark.parametrize("motion, field", [(dict(error="symmetry_difference"), "error"),

@@ -91,9 +91,9 @@ def run(tool, *args):
     return subprocess.run([tool, *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
-def rows_of(text):
+def rows_of(text, decides=False):
     lines = text.splitlines()
-    assert lines and lines[0] == ",".join(HEADER)
+    assert lines and lines[0] == ",".join(HEADER + (["detected", "level"] if decides else []))
     return list(csv.DictReader(io.StringIO(text)))
 
 
@@ -117,6 +117,8 @@ def assert_rows_match(rows, results, fps=None):
             (roi.center, roi.start, roi.width), k
         assert abs(float(row["bearing"]) - roi.bearing) <= 1e-9, k
         assert float(row["error"]) == roi.error, k  # %.17g: the same double
+        if res.detected is not None:  # the detector decides: the same decision and level
+            assert row["detected"] == ("1" if res.detected else "0") and float(row["level"]) == res.level, k
 
 
 # ------------------------------------------------------------------ agreement with Python
@@ -174,7 +176,7 @@ def test_reference_overrides_the_params_file(tool, tmp_path):
     dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(reference_frames=1))
     r = run(tool, folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml", "--reference", 3)
     assert r.returncode == 0, r.stderr
-    rows = rows_of(r.stdout)
+    rows = rows_of(r.stdout, decides=True)  # a reference of 3 frames: the detector decides
     assert [row["reference"] for row in rows] == ["1"] * 3 + ["0"] * 4
     assert_rows_match(rows, python_results(read_back(folder, cv2.IMREAD_GRAYSCALE),
                                            motion=dpsym.MotionParams(reference_frames=3)))
@@ -324,10 +326,10 @@ def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
     assert any(c["detected"] == "1" for c in rows[8:]), "the moving object is detected"
 
 
-@pytest.mark.parametrize("error", ["zscore", "symmetry_difference"])
+@pytest.mark.parametrize("error", ["paper", "symmetry_difference"])
 def test_method_symmetry_decides_as_dpsym_track_does(tool, tmp_path, error):
     # a reference of 4 frames: the symmetry detector decides (docs/decision.md, "The symmetry detector's
-    # decision"), in both programs alike; the object enters at frame 6
+    # decision"), in both programs alike; the object enters at frame 6 (zscore wants a larger reference)
     folder = write_folder(tmp_path / "in", [panorama(k, enter=6) for k in range(14)])
     dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(error=error, smoothing=2))
     args = [folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml", "--reference", 4]
