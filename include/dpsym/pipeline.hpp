@@ -12,9 +12,14 @@
 //       if (!r.isReference) std::cout << r.roi.center << " " << r.roi.bearing << "\n";
 //   }
 //
+// With a reference of at least 3 frames (MotionParams::referenceFrames >= 3)
+// the detector also decides: MotionResult::detected and level
+// (docs/decision.md, "The symmetry detector's decision").
+//
 // With MotionParams::tracker on, every compared frame also feeds its ROIs to a
-// BearingTracker (tracking.hpp; dt = 1 / frame_rate) and MotionResult::tracks
-// holds the tracks after the frame.
+// BearingTracker (tracking.hpp; dt = 1 / frame_rate; when the detector
+// decides, a frame not detected gives it no measurement) and
+// MotionResult::tracks holds the tracks after the frame.
 //
 // Options (docs/signatures.md, "Soft signatures and a noise-relative
 // threshold"): p.signature.kind = SignatureKind::Symmetry gives the column
