@@ -165,7 +165,8 @@ def test_normalized_image_matches_a_float64_reference(seed, dtype, channels, sig
     want = normalized_image(img, **p)
     diff = np.abs(q - want)
     assert diff.max() <= 1  # float32 blur and rounding against float64
-    assert (diff > 0).mean() <= 0.02
+    # a few pixels off by one where float32 rounds the other way: 2 %, and at least one pixel of a tiny image
+    assert (diff > 0).sum() <= max(1, 0.02 * diff.size)
 
 
 def test_normalized_removes_a_smooth_gain():

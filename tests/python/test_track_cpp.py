@@ -91,9 +91,9 @@ def run(tool, *args):
     return subprocess.run([tool, *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
-def rows_of(text):
+def rows_of(text, decides=False):
     lines = text.splitlines()
-    assert lines and lines[0] == ",".join(HEADER)
+    assert lines and lines[0] == ",".join(HEADER + (["detected", "level"] if decides else []))
     return list(csv.DictReader(io.StringIO(text)))
 
 
@@ -117,6 +117,8 @@ def assert_rows_match(rows, results, fps=None):
             (roi.center, roi.start, roi.width), k
         assert abs(float(row["bearing"]) - roi.bearing) <= 1e-9, k
         assert float(row["error"]) == roi.error, k  # %.17g: the same double
+        if res.detected is not None:  # the detector decides: the same decision and level
+            assert row["detected"] == ("1" if res.detected else "0") and float(row["level"]) == res.level, k
 
 
 # ------------------------------------------------------------------ agreement with Python
@@ -174,7 +176,7 @@ def test_reference_overrides_the_params_file(tool, tmp_path):
     dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(reference_frames=1))
     r = run(tool, folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml", "--reference", 3)
     assert r.returncode == 0, r.stderr
-    rows = rows_of(r.stdout)
+    rows = rows_of(r.stdout, decides=True)  # a reference of 3 frames: the detector decides
     assert [row["reference"] for row in rows] == ["1"] * 3 + ["0"] * 4
     assert_rows_match(rows, python_results(read_back(folder, cv2.IMREAD_GRAYSCALE),
                                            motion=dpsym.MotionParams(reference_frames=3)))
@@ -290,6 +292,19 @@ def test_write_params_into_a_missing_folder_exits_1(tool, tmp_path):
     assert r.stdout == ""  # nothing ran
 
 
+def assert_same_decisions(rows, py, n):
+    """dpsym-track's rows and dpsym track's (both CSVs as dicts): the same
+    reference frames, ROI centres, decisions and levels."""
+    assert len(rows) == len(py) == n
+    for k, (c, q) in enumerate(zip(rows, py)):
+        assert c["reference"] == q["reference"], k
+        if c["reference"] == "1":
+            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
+            continue
+        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
+        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+
+
 @pytest.mark.parametrize("raw", [False, True])
 def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
     # the object enters after the fused detector's 8 reference frames; the blob in the mirror at 10 degrees a
@@ -307,15 +322,36 @@ def test_method_fused_decides_as_dpsym_track_does(tool, tmp_path, raw):
     assert p.returncode == 0, p.stderr
     with open(tmp_path / "py" / "track.csv", newline="") as f:
         py = list(csv.DictReader(f))
-    assert len(rows) == len(py) == 14
-    for k, (c, q) in enumerate(zip(rows, py)):
-        assert c["reference"] == q["reference"], k
-        if c["reference"] == "1":
-            assert c["detected"] == q["detected"] == "" and c["level"] == q["level"] == ""
-            continue
-        assert c["roi_column"] == q["roi_column"] and c["detected"] == q["detected"], (k, c, q)
-        assert float(c["level"]) == pytest.approx(float(q["level"]), rel=1e-12, abs=1e-12), k
+    assert_same_decisions(rows, py, 14)
     assert any(c["detected"] == "1" for c in rows[8:]), "the moving object is detected"
+
+
+@pytest.mark.parametrize("error", ["paper", "symmetry_difference"])
+def test_method_symmetry_decides_as_dpsym_track_does(tool, tmp_path, error):
+    # a reference of 4 frames: the symmetry detector decides (docs/decision.md, "The symmetry detector's
+    # decision"), in both programs alike; the object enters at frame 6 (zscore wants a larger reference)
+    folder = write_folder(tmp_path / "in", [panorama(k, enter=6) for k in range(14)])
+    dpsym.PipelineParams().save(str(tmp_path / "p.yml"), motion=dpsym.MotionParams(error=error, smoothing=2))
+    args = [folder, "--panorama", "--method", "symmetry", "--params", tmp_path / "p.yml", "--reference", 4]
+    r = run(tool, *args)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0] == ",".join(HEADER + ["detected", "level"])
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    n = sum(row["detected"] == "1" for row in rows)
+    assert r.stderr.strip().endswith(f", motion detected on {n} of 10 compared frames"), r.stderr
+    p = subprocess.run([sys.executable, "-m", "dpsym", "track", str(folder), "-o", str(tmp_path / "py"),
+                        "--method", "symmetry", "--params", str(tmp_path / "p.yml"), "--reference", "4",
+                        "--no-video", "-q", "--panorama"], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    with open(tmp_path / "py" / "track.csv", newline="") as f:
+        py = list(csv.DictReader(f))
+    assert_same_decisions(rows, py, 14)
+    assert [c["detected"] for c in rows[4:6]] == ["0", "0"], "nothing moves before frame 6"
+    assert n > 0, "the moving object is detected"
+    # a reference of fewer than 3 frames: no decision, no columns
+    small = run(tool, folder, "--panorama", "--method", "symmetry", "--reference", 2)
+    assert small.returncode == 0 and small.stdout.splitlines()[0] == ",".join(HEADER)
+    assert "motion detected" not in small.stderr
 
 
 def test_the_default_method_is_fused(tool, tmp_path):

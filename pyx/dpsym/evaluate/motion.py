@@ -478,7 +478,9 @@ def report(results: Sequence[Result], what: str, seconds: float, plot: Optional[
               f"{FIRE_FACTOR:g} times the largest peak of the same error among the reference frames; MOG2 when "
               "10 % of a column is foreground; frame differencing when 10 % of a column changed by more than 20 "
               "grey levels (0.15 in log units normalised); the fused method when its own decision, calibrated on its "
-              "8 reference frames, says so (docs/decision.md); a tracker variant when it has a confirmed track. "
+              "8 reference frames, says so (docs/decision.md), and so do the `_decided` intensity methods (the "
+              "library's IntensityMotionDetector, the same decision on one evidence); a tracker variant when it "
+              "has a confirmed track. "
               "Scenarios `real_*` composite the people and lighting into the real catadioptric sample still; the "
               "others are rendered rooms (docs/simulator.md). The definitions are in `dpsym/evaluate/motion.py`.",
               "", markdown(results), "",
