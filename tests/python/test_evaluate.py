@@ -78,8 +78,9 @@ def test_every_method_runs_and_reports(tmp_path):
     res = evaluate.run(["walk"], list(evaluate.METHODS), frames=14, progress=False)
     assert {r.method for r in res} == set(evaluate.METHODS)
     for r in res:
-        # the first 3 train; the fused detector calibrates on its own 8 (docs/decision.md)
-        assert r.frames == 14 - (8 if r.method.startswith("fused") else 3), r.method
+        # the first 3 train; the deciding detectors calibrate on their own 8 (docs/decision.md)
+        decides = r.method.startswith("fused") or "_decided" in r.method
+        assert r.frames == 14 - (8 if decides else 3), r.method
         for name in ("person0", "anyone", "tracked", "false_alarm"):
             v = r.metrics[name]
             assert v is None or 0.0 <= v <= 1.0

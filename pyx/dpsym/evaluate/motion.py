@@ -50,7 +50,7 @@ import os
 import platform
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Sequence
+from typing import Callable, Literal, Optional, Sequence
 
 import cv2
 import numpy as np
@@ -151,7 +151,8 @@ class _Decided:
     (docs/decision.md, "Single-evidence detectors"); its reference (at least
     8 frames) is not scored."""
 
-    def __init__(self, kind: str, reference: int, roi_width: int, smoothing: int, k: int, separation: int):
+    def __init__(self, kind: Literal["lognorm", "diff", "mog2"], reference: int, roi_width: int, smoothing: int,
+                 k: int, separation: int):
         ip = IntensityMotionParams(kind=kind, reference_frames=max(reference, IntensityMotionParams().reference_frames),
                                    roi_width=roi_width, smoothing=smoothing, peaks=k, peak_separation=separation)
         self.det, self.plain = IntensityMotionDetector(ip), kind == "lognorm"
