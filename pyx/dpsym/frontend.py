@@ -209,6 +209,7 @@ class FrontEndSpec:
                               panorama=PanoramaParams(width=self.width or 720,
                                                       height=self.height or int(round(r1 - r0))))
         else:
+            assert self._model is not None
             fe = OmniFrontEnd(self._model, (w, h), panorama=self._geometry())
         if tuple(fe.image_size) != (w, h):
             raise InputError(f"the front end is for {fe.image_size[0]}x{fe.image_size[1]} frames, "

@@ -40,7 +40,7 @@ the column score above.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Dict, Literal, Optional
+from typing import Any, Callable, Dict, Literal, Optional
 
 import cv2
 import numpy as np
@@ -178,7 +178,7 @@ class IntensityDetector:
         plain = self.plain(frame, pano) if self.lognorm else g
         fs = self.inner.apply(g, plain)
         d = self.decision.apply(plain)
-        empty = {**dict.fromkeys(MotionResult._fields), "level": d.level}
+        empty: dict[str, Any] = {**dict.fromkeys(MotionResult._fields), "level": d.level}
         if fs is None:
             return MotionResult(**{**empty, "is_reference": True})
         return MotionResult(**{**empty, "is_reference": False, "error": fs.score, "score": fs.score,

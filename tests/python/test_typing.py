@@ -1,7 +1,8 @@
 """The typed Python API: mypy sees every signature through the shipped stub
 (``__init__.pyi`` + ``py.typed``) and the inline hints of the pure-Python
-modules. A user's script type-checks, and the mistakes in a wrong one are
-found (so the check can fail)."""
+modules. Under ``--strict``, a user's script and the README's examples
+type-check, and the mistakes in a wrong script are found where they are (so
+the check can fail)."""
 
 import os
 import re
@@ -12,6 +13,7 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent / "typing"
+README = Path(__file__).parents[2] / "README.md"
 pytest.importorskip("mypy")
 
 
@@ -23,19 +25,56 @@ def mypy(*args, cwd):
                           capture_output=True, text=True, cwd=cwd, env=env, timeout=600)
 
 
+def readme_examples():
+    """The README's ```python blocks that use dpsym, in order."""
+    blocks = re.findall(r"^```python\n(.*?)^```", README.read_text(), re.S | re.M)
+    return [b for b in blocks if "dpsym" in b]
+
+
 def test_a_users_script_type_checks(tmp_path):
-    p = mypy(HERE / "example_ok.py", cwd=tmp_path)
+    p = mypy("--strict", HERE / "example_ok.py", cwd=tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_the_readme_examples_type_check(tmp_path):
+    blocks = readme_examples()
+    assert len(blocks) >= 3
+    script = tmp_path / "readme_examples.py"
+    script.write_text((HERE / "readme_prelude.py").read_text() + "\n" + "\n".join(blocks))
+    p = mypy("--strict", script, cwd=tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
 
 
 def test_mistakes_are_found_where_they_are(tmp_path):
-    p = mypy(HERE / "example_bad.py", cwd=tmp_path)
+    bad = HERE / "example_bad.py"
+    planted = [i for i, line in enumerate(bad.read_text().splitlines(), 1) if "# mistake" in line]
+    assert len(planted) >= 10
+    p = mypy("--strict", bad, cwd=tmp_path)
     assert p.returncode == 1, p.stdout + p.stderr
-    lines = sorted(int(m.group(1)) for m in re.finditer(r"example_bad\.py:(\d+): error", p.stdout))
-    assert lines == [6, 7, 8], p.stdout
+    found = sorted({int(m.group(1)) for m in re.finditer(r"example_bad\.py:(\d+): error", p.stdout)})
+    assert found == planted, p.stdout
 
 
 def test_the_package_type_checks_against_its_own_stub(tmp_path):
     # every pure-Python module of the installed package, checked against the stub of the compiled ones
     p = mypy("-p", "dpsym", cwd=tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_the_stub_has_no_untyped_names():
+    # the generator refuses a public name TYPES misses; what is left of Any is inside the stub's aliases
+    import ast
+    import dpsym
+    stub = (Path(dpsym.__file__).parent / "__init__.pyi").read_text()
+    assert not re.search(r"(->|:) Any\b", stub), "an Any result, property or field in the stub"
+    untyped = []
+    for node in ast.walk(ast.parse(stub)):
+        if isinstance(node, ast.FunctionDef):
+            args = node.args.posonlyargs + node.args.args + node.args.kwonlyargs
+            if args and args[0].arg in ("self", "cls"):
+                args = args[1:]
+            args += [a for a in (node.args.vararg, node.args.kwarg) if a]
+            untyped += [f"{node.name}({a.arg})" for a in args if a.annotation is None]
+            if node.returns is None:
+                untyped.append(f"{node.name} ->")
+    assert not untyped, untyped

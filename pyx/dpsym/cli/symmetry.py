@@ -71,8 +71,9 @@ def run(a, inv: Invocation) -> int:
     elapsed = time.perf_counter() - t0
     for path, img in ((a.output, S), (axes_out, N)):
         if not path.lower().endswith((".png", ".tif", ".tiff")):  # 8-bit formats: scaled to 0..255
-            img = cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX, cv2.CV_8U)
-        imwrite(path, img)
+            imwrite(path, cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX, cv2.CV_8U))
+        else:
+            imwrite(path, img)
     if not a.quiet:
         print(f"symmetry: {a.input} ({image.shape[1]}x{image.shape[0]}) S in [0, {int(S.max())}], "
               f"{int((N > 0).sum())} axis pixels, {elapsed * 1e3:.1f} ms -> {a.output}, {axes_out}",

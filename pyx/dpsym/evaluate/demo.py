@@ -145,6 +145,7 @@ def run_demo(output: str, scenario: str = "walk", seed: int = 0, frames: Optiona
 
     # the error plot of the same frame: reference and frame signatures, error, truth and ROI
     ref_sig = det.reference
+    assert ref_sig is not None  # the detector has its reference frames
     err = (ref_sig - pr.signature) ** 2
     W = pr.signature.size
     markers = []

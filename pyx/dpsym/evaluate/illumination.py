@@ -170,7 +170,7 @@ class Config:
     pre: str
     threshold: str
     kind: str
-    params: object  # dpsym.PipelineParams
+    params: dpsym.PipelineParams
     preprocess: object  # dpsym.PreprocessParams
 
     @property

@@ -50,7 +50,7 @@ import os
 import platform
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Sequence
+from typing import Callable, Literal, Optional, Sequence
 
 import cv2
 import numpy as np
@@ -118,6 +118,7 @@ class _Symmetry:
             return None
         if self.threshold is None:
             self.threshold = self._calibrate()
+        assert r.roi is not None and r.score is not None  # not a reference frame
         rois = list(r.rois or [r.roi])
         return FrameScore(r.score, rois, bool(r.roi.error > self.threshold))
 
@@ -142,6 +143,7 @@ class _Fused:
         r = self.det.apply(grey(pano), grey(plain))
         if r.is_reference:
             return None
+        assert r.score is not None and r.rois is not None  # not a reference frame
         return FrameScore(r.score, list(r.rois), bool(r.detected))
 
 
@@ -151,7 +153,7 @@ class _Decided:
     (docs/decision.md, "Single-evidence detectors"); its reference (at least
     8 frames) is not scored."""
 
-    def __init__(self, kind: str, reference: int, roi_width: int, smoothing: int, k: int, separation: int):
+    def __init__(self, kind: Literal["lognorm", "diff", "mog2"], reference: int, roi_width: int, smoothing: int, k: int, separation: int):
         ip = IntensityMotionParams(kind=kind, reference_frames=max(reference, IntensityMotionParams().reference_frames),
                                    roi_width=roi_width, smoothing=smoothing, peaks=k, peak_separation=separation)
         self.det, self.plain = IntensityMotionDetector(ip), kind == "lognorm"
@@ -160,6 +162,7 @@ class _Decided:
         r = self.det.apply(grey(plain if self.plain else pano))
         if r.is_reference:
             return None
+        assert r.score is not None and r.rois is not None  # not a reference frame
         return FrameScore(r.score, list(r.rois), bool(r.detected))
 
 
