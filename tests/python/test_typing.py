@@ -78,3 +78,68 @@ def test_the_stub_has_no_untyped_names():
             if node.returns is None:
                 untyped.append(f"{node.name} ->")
     assert not untyped, untyped
+
+
+def _stub_fields():
+    """{NamedTuple: {field: its type in the shipped stub}}."""
+    import dpsym
+    stub = (Path(dpsym.__file__).parent / "__init__.pyi").read_text()
+    out = {}
+    for name, body in re.findall(r"^class (\w+)\(NamedTuple\):\n((?:    .*\n)*)", stub, re.M):
+        out[name] = {m.group(1): m.group(2).strip() for m in re.finditer(r"^    (\w+): ([^=#\n]+)", body, re.M)}
+    return out
+
+
+def _conforms(value, text):
+    """Whether a run-time value has the stub's type `text` (the forms the stub uses for fields)."""
+    import numpy as np
+    alts = [t.strip() for t in re.split(r"\|(?![^\[]*\])", text)]
+    for t in alts:
+        t = {"_F64": "NDArray[np.float64]"}.get(t, t)
+        if t == "None" and value is None:
+            return True
+        m = re.fullmatch(r"NDArray\[np\.(\w+)(?: \| np\.(\w+))*\]", t)
+        if m and isinstance(value, np.ndarray):
+            return value.dtype.name in re.findall(r"np\.(\w+)", t)
+        m = re.fullmatch(r"list\[(\w+)\]", t)
+        if m and isinstance(value, list):
+            return all(type(v).__name__ == m.group(1) for v in value)
+        if t in ("int", "float", "str") and type(value).__name__ == t:
+            return True
+        if t == "bool" and isinstance(value, bool):
+            return True
+        if type(value).__name__ == t:
+            return True
+    return False
+
+
+def test_the_stubs_field_types_are_what_the_module_returns():
+    # the dtypes and Optional-ness of the stub, checked on real results
+    import numpy as np
+    import dpsym
+    rng = np.random.default_rng(0)
+    pano = rng.integers(0, 255, (40, 360)).astype(np.uint8)
+    results = [dpsym.symmetry(pano), dpsym.SignaturePipeline().compute(pano), dpsym.PlacePose(1.0, 2.0, 3.0)]
+    det = dpsym.MotionDetector(motion=dpsym.MotionParams(reference_frames=3, tracker=True))
+    results += [det.apply(rng.integers(0, 255, (40, 360)).astype(np.uint8)) for _ in range(5)]
+    results += [dpsym.FusedMotionDetector().apply(pano) for _ in range(1)]
+    fused = dpsym.FusedMotionDetector(fused=dpsym.FusedMotionParams(reference_frames=3))
+    results += [fused.apply(rng.integers(0, 255, (40, 360)).astype(np.uint8)) for _ in range(5)]
+    intensity = dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(reference_frames=3))
+    results += [intensity.apply(rng.integers(0, 255, (40, 360)).astype(np.uint8)) for _ in range(5)]
+    moving = [r for r in results if isinstance(r, dpsym.MotionResult) and not r.is_reference]
+    results += [r.roi for r in moving] + [t for r in moving for t in r.tracks or []]
+    places = dpsym.PlaceMap()
+    places.add(dpsym.place_descriptor(results[1].axes), "a", (0.0, 0.0, 0.0))
+    places.add(np.ones(360), "b")
+    results += places.locate(np.ones(360), k=2)
+    fields = _stub_fields()
+    seen = set()
+    for r in results:
+        name = type(r).__name__
+        for f, t in fields[name].items():
+            assert _conforms(getattr(r, f), t), f"{name}.{f} is {getattr(r, f)!r}, the stub says {t}"
+        seen.add(name)
+    assert {"SymmetryResult", "PipelineResult", "MotionResult", "MotionROI", "BearingTrack", "PlaceMatch",
+            "PlacePose"} <= seen
+    assert len(moving) >= 6 and any(r.tracks for r in moving)
