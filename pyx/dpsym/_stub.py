@@ -53,7 +53,8 @@ _TRACK_IN = "Sequence[float] | Sequence[tuple[float, float]] | NDArray[np.floati
 # the fields) take; a list of such entries is a set of overloads. A compiled
 # class's __init__ and __call__ have no signature to read: the entry "sig" is
 # the whole one (the keywords of a class named "**Class"), "->" the return.
-# A property's, attribute's or field's entry is its type.
+# A property's or field's entry is its type; a compiled class's property is
+# read-only unless its entry is (type, "settable").
 TYPES: dict[str, typing.Any] = {
     # ------------------------------------------------------------ symmetry
     "SymmetryParams.__init__": {"weights": "Sequence[float] | None", "**": "SymmetryParams"},
@@ -132,8 +133,7 @@ TYPES: dict[str, typing.Any] = {
     "motion_roi": {"error": "_Vector", "width": "int", "smoothing": "int", "->": "MotionROI"},
     "motion_rois": {"score": "_Vector", "width": "int", "k": "int", "separation": "int", "->": "list[MotionROI]"},
     "column_bearing": [{"column": "float", "width": "int", "->": "float"},
-                       {"column": "NDArray[np.integer[Any] | np.floating[Any]] | Sequence[float]", "width": "int",
-                        "->": "_F64"}],
+                       {"column": "_Vector", "width": "int", "->": "_F64"}],
     "ReferenceSignature.__init__": {"sig": "(self)"},
     "ReferenceSignature.__len__": {"sig": "(self)", "->": "int"},
     "ReferenceSignature.add": {"signature": "_Vector", "->": "None"},
@@ -198,7 +198,7 @@ TYPES: dict[str, typing.Any] = {
     "BearingTracker.__init__": {"sig": "(self, params: TrackerParams | None = ..., **TrackerParams)"},
     "BearingTracker.update": {"measurements": _TRACK_IN, "dt": "float", "->": "list[BearingTrack]"},
     "BearingTracker.reset": {"->": "None"},
-    "BearingTracker.params": "TrackerParams",
+    "BearingTracker.params": ("TrackerParams", "settable"),
     "BearingTracker.tracks": "list[BearingTrack]",
     "wrap_bearing": {"degrees": "float", "->": "float"},
     # ------------------------------------------------------------ localisation
@@ -349,8 +349,12 @@ def _members(cls, skip=()):
             lines += _def(key, name, value.__func__, "    ", type(value).__name__)
         elif callable(value) or name == "__init__":
             lines += _def(key, name, value, "    ")
-        else:
-            lines.append(f"    {name}: {_type(key)}")
+        else:  # a compiled class's property: read-only unless its entry says settable
+            t = _type(key)
+            if isinstance(t, tuple) and t[1] == "settable":
+                lines.append(f"    {name}: {t[0]}")
+            else:
+                lines.append(f"    @property\n    def {name}(self) -> {t}: ...")
     return lines
 
 

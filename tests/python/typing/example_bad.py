@@ -29,3 +29,7 @@ for match in places.locate(np.zeros(360), k=3):
     match.label + 1                             # mistake: a label is a str
     match.score.conjugate()
 kernels: list[int] = dpsym.available_kernels()  # mistake: kernel names are str
+det.params = dpsym.PipelineParams()             # mistake: a detector's parameters are read-only
+tracker = dpsym.BearingTracker()
+tracker.params = dpsym.TrackerParams(gate=3.0)  # settable
+tracker.params = dpsym.MotionParams()           # mistake: not a TrackerParams
