@@ -118,6 +118,7 @@ class _Symmetry:
             return None
         if self.threshold is None:
             self.threshold = self._calibrate()
+        assert r.roi is not None and r.score is not None  # not a reference frame
         rois = list(r.rois or [r.roi])
         return FrameScore(r.score, rois, bool(r.roi.error > self.threshold))
 
@@ -142,6 +143,7 @@ class _Fused:
         r = self.det.apply(grey(pano), grey(plain))
         if r.is_reference:
             return None
+        assert r.score is not None and r.rois is not None  # not a reference frame
         return FrameScore(r.score, list(r.rois), bool(r.detected))
 
 
@@ -161,6 +163,7 @@ class _Decided:
         r = self.det.apply(grey(plain if self.plain else pano))
         if r.is_reference:
             return None
+        assert r.score is not None and r.rois is not None  # not a reference frame
         return FrameScore(r.score, list(r.rois), bool(r.detected))
 
 
