@@ -21,13 +21,14 @@ import cv2
 import numpy as np
 
 from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
-from .. import frames
-from ..frames import InputError
+from .. import bags, frames
+from ..frames import FrameSource, InputError
 from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
 __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_params", "tracker_params",
-           "front_end_spec", "front_end_fields", "load", "need_file", "need_folder", "read_file", "stem", "imwrite"]
+           "front_end_spec", "front_end_fields", "bag_options", "open_input", "load", "need_file", "need_folder",
+           "read_file", "stem", "imwrite"]
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 6]
 
@@ -117,6 +118,22 @@ def front_end_options(p: argparse.ArgumentParser, default_polar: bool, panorama_
 def common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress and no summary")
     p.add_argument("--limit", type=int, metavar="N", help="stop after N frames")
+
+
+def bag_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("ROS bags (IN a .bag or .mcap file or a ROS 2 bag folder; needs pip install dpsym[ros])")
+    g.add_argument("--topic", metavar="TOPIC", help="the image topic (sensor_msgs/msg/Image or CompressedImage; "
+                                                    "default: the bag's only image topic)")
+    g.add_argument("--start", type=float, metavar="S", help="from S seconds after the bag's first message")
+    g.add_argument("--end", type=float, metavar="S", help="up to S seconds after the bag's first message")
+
+
+def open_input(a, **kw) -> FrameSource:
+    """The frame source of IN (``a.input``): a ROS bag with --topic, --start
+    and --end (:func:`dpsym.bags.open_source`), else a video, image, folder
+    or camera; ``kw`` as :func:`dpsym.frames.open_frames` takes them."""
+    return bags.open_source(a.input, topic=getattr(a, "topic", None), start=getattr(a, "start", None),
+                            end=getattr(a, "end", None), limit=a.limit, **kw)
 
 
 def load(cls, path: str, flag: str):

@@ -17,9 +17,9 @@ from typing import Optional
 import cv2
 
 from .. import OmniFrontEnd
-from ..frames import IMAGE_EXTENSIONS, VIDEO_EXTENSIONS, VideoSink, close_all, open_frames
+from ..frames import IMAGE_EXTENSIONS, VIDEO_EXTENSIONS, VideoSink, close_all
 from .errors import Invocation, UsageError
-from .options import common, front_end_options, front_end_spec, imwrite, need_folder
+from .options import bag_options, common, front_end_options, front_end_spec, imwrite, need_folder, open_input
 
 NAME = "panorama"
 SUMMARY = "raw catadioptric image, video or folder -> panorama(s)"
@@ -30,16 +30,17 @@ def add_parser(sub) -> None:
                        description="Unwarp raw catadioptric frames to 360-degree panoramas (pre-processing: "
                                    "mirror region, median, equalisation). OUT: an image for an image, a video "
                                    "(.mp4/.avi) or a folder for a sequence.")
-    p.add_argument("input", metavar="IN", help="image, video, image folder or camera index")
+    p.add_argument("input", metavar="IN", help="image, video, image folder, camera index or ROS bag (--topic)")
     p.add_argument("-o", "--output", required=True, metavar="OUT")
     front_end_options(p, default_polar=True, panorama_flag=False)
+    bag_options(p)
     common(p)
     p.set_defaults(func=run)
 
 
 def run(a, inv: Invocation) -> int:
     fes = front_end_spec(a, default_polar=True)
-    src = open_frames(a.input, limit=a.limit)
+    src = open_input(a)
     out = a.output
     if src.kind == "image":
         if not out.lower().endswith(IMAGE_EXTENSIONS):

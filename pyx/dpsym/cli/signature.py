@@ -15,10 +15,10 @@ import sys
 import numpy as np
 
 from .. import SignaturePipeline, figures
-from ..frames import CsvSink, open_frames
+from ..frames import CsvSink
 from .errors import Invocation
-from .options import common, front_end_options, front_end_spec, imwrite, need_folder, params_options, \
-    pipeline_params
+from .options import bag_options, common, front_end_options, front_end_spec, imwrite, need_folder, open_input, \
+    params_options, pipeline_params
 
 NAME = "signature"
 SUMMARY = "symmetry signatures of an image or a sequence"
@@ -30,11 +30,12 @@ def add_parser(sub) -> None:
                                    "threshold) of every frame: a CSV with one row per frame (frame, time, s0.."
                                    "s{W-1}). Frames are taken as panoramas (grey) unless a front-end option "
                                    "is given.")
-    p.add_argument("input", metavar="IN", help="image, video, image folder or camera index")
+    p.add_argument("input", metavar="IN", help="image, video, image folder, camera index or ROS bag (--topic)")
     p.add_argument("-o", "--output", required=True, metavar="SIG_CSV", help="CSV file, or - for stdout")
     p.add_argument("--plot", metavar="PNG", help="plot the signature (sequences: the mean and the last frame)")
     params_options(p, motion=False)
     front_end_options(p, default_polar=False, panorama_flag=False)
+    bag_options(p)
     common(p)
     p.set_defaults(func=run)
 
@@ -44,7 +45,7 @@ def run(a, inv: Invocation) -> int:
     pp, _ = pipeline_params(a)
     if a.plot:
         need_folder(a.plot, "--plot")
-    src = open_frames(a.input, limit=a.limit, grey=fes.kind is None)
+    src = open_input(a, grey=fes.kind is None)
     sink = None
     fe, pipe = None, None
     sigs = []

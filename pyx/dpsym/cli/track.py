@@ -24,12 +24,12 @@ from typing import Any
 
 from .. import BearingTracker, FusedMotionParams, MotionDetector, MotionParams
 from .. import track as track_mod
-from ..frames import StreamError, open_frames
+from ..frames import StreamError
 from ..intensity import IntensityDetector
 from ..truth import read_truth
 from .errors import Invocation, UsageError, one_line
-from .options import common, front_end_options, front_end_spec, need_folder, params_options, \
-    pipeline_params, read_file, stem, tracker_params
+from .options import bag_options, common, front_end_options, front_end_spec, need_folder, open_input, \
+    params_options, pipeline_params, read_file, stem, tracker_params
 
 NAME = "track"
 SUMMARY = "where something moved: the motion ROI of every frame"
@@ -52,7 +52,7 @@ def add_parser(sub) -> None:
                                    "the largest score is reported as a bearing. Writes OUT/track.csv (one row "
                                    "per frame), OUT/track.mp4 (the paper's Fig. 10: score bars in red, the ROI "
                                    "in green, its bearing) and OUT/summary.md, and prints the summary.")
-    p.add_argument("input", metavar="IN", help="video, image folder or camera index")
+    p.add_argument("input", metavar="IN", help="video, image folder, camera index or ROS bag (--topic)")
     p.add_argument("-o", "--output", metavar="OUT", help="output folder (default: IN's name + .track)")
     p.add_argument("--csv", help="the CSV path (default OUT/track.csv; - for stdout)")
     p.add_argument("--video", help="the annotated video path (default OUT/track.mp4)")
@@ -76,10 +76,12 @@ def add_parser(sub) -> None:
                    help="follow the ROIs with the bearing tracker (Kalman, several targets; docs/tracking.md): "
                         "track columns in the CSV, tracks drawn in the video")
     p.add_argument("--tracker-params", metavar="FILE", help="TrackerParams file (implies --tracker)")
-    p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's)")
+    p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's; a bag's time "
+                                             "column is its messages' stamps)")
     p.add_argument("--color", action="store_true", help="--panorama: keep colour panoramas (default: grey)")
     params_options(p, motion=True)
     front_end_options(p, default_polar=True, panorama_flag=True)
+    bag_options(p)
     common(p)
     p.set_defaults(func=run)
 
@@ -151,7 +153,7 @@ def run(a, inv: Invocation) -> int:
         if p:
             need_folder(p, flag)
     tp = tracker_params(a, mp)
-    src = open_frames(a.input, grey=fes.kind is None and not a.color, fps=a.fps, limit=a.limit)
+    src = open_input(a, grey=fes.kind is None and not a.color, fps=a.fps)
     if src.fps:
         mp.frame_rate = src.fps  # the tracker's time step
     if a.write_params:
