@@ -320,3 +320,24 @@ def test_track_cli_topic_errors_exit_2_naming_the_topics(tmp_path):
     cv2.imwrite(str(folder / "a.png"), grey_frames(1)[0])
     p = run("track", folder, "--topic", "/cam", "--panorama", "-o", tmp_path / "o2", "-q")
     assert p.returncode == 2 and "not a ROS bag" in p.stderr, p.stderr
+
+
+def test_signature_and_panorama_read_a_bag_too(tmp_path):
+    frames = panoramas(3)
+    path = write_bag(tmp_path / "walk", "sqlite3", {"/pano": (IMAGE, [lambda s, i, a=a: image_msg(s, i, a, "mono8")
+                                                                      for a in frames])})
+    (tmp_path / "p").mkdir()
+    for i, f in enumerate(frames):
+        cv2.imwrite(str(tmp_path / "p" / f"{i:03d}.png"), f)
+    p = run("signature", path, "-o", tmp_path / "bag.csv", "-q")
+    assert p.returncode == 0, p.stderr
+    q = run("signature", tmp_path / "p", "-o", tmp_path / "folder.csv", "-q")
+    assert q.returncode == 0, q.stderr
+    rows, ref = read_csv(tmp_path / "bag.csv"), read_csv(tmp_path / "folder.csv")
+    assert [float(r["time"]) for r in rows] == [seconds(i) for i in range(3)]
+    assert [{k: v for k, v in r.items() if k != "time"} for r in rows] == \
+        [{k: v for k, v in r.items() if k != "time"} for r in ref]
+    p = run("panorama", path, "--topic", "/pano", "--end", 0.15, "-o", tmp_path / "panos", "--annulus",
+            "180,40,5,39", "--width", 90, "-q")
+    assert p.returncode == 0, p.stderr
+    assert sorted(x.name for x in (tmp_path / "panos").iterdir()) == ["panorama_00000.png", "panorama_00001.png"]
