@@ -66,6 +66,18 @@ def render(objects, texture_seed=1, frame_seed=None, noise=2.0, illumination=Non
     return cv2.equalizeHist(img) if equalize else img
 
 
+def panoramas(n=8, start=40, step=23):
+    """Panoramas (80x360) with a symmetric figure walking `step` columns per frame,
+    after `3` frames without it."""
+    out = []
+    for i in range(n):
+        objs = [("bar", 300, 230)]
+        if i >= 3:
+            objs.append(("figure", (start + step * (i - 3)) % 360, 40))
+        out.append(render(objs, frame_seed=100 + i))
+    return out
+
+
 def gain(g):
     return lambda img: img * g
 

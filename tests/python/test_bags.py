@@ -23,7 +23,7 @@ from rosbags.typesys import Stores, get_typestore  # noqa: E402
 from dpsym import bags  # noqa: E402
 from dpsym.frames import InputError  # noqa: E402
 
-from synthetic_scene import render  # noqa: E402
+from synthetic_scene import panoramas  # noqa: E402
 
 ROS2 = get_typestore(Stores.ROS2_HUMBLE)
 ROS1 = get_typestore(Stores.ROS1_NOETIC)
@@ -258,17 +258,6 @@ def test_without_rosbags_the_error_says_how_to_install(tmp_path, monkeypatch):
 
 
 # ------------------------------------------------------------------ the command line
-
-def panoramas(n=8, start=40, step=23):
-    """As test_cli's: 80x360 grey panoramas, a symmetric figure walking after 3 empty frames."""
-    out = []
-    for i in range(n):
-        objs = [("bar", 300, 230)]
-        if i >= 3:
-            objs.append(("figure", (start + step * (i - 3)) % 360, 40))
-        out.append(render(objs, frame_seed=100 + i))
-    return out
-
 
 def read_csv(path):
     with open(path, newline="") as f:

@@ -18,7 +18,7 @@ import dpsym.simulate
 from dpsym.frontend import polar_front_end
 from dpsym.data import sample_path
 
-from synthetic_scene import render
+from synthetic_scene import panoramas, render
 
 BIN = Path(sys.executable).parent / "dpsym"
 
@@ -44,18 +44,6 @@ def assert_usage_error(p, *words):
 def read_csv(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
-
-
-def panoramas(n=8, start=40, step=23):
-    """Panoramas (80x360) with a symmetric figure walking `step` columns per frame,
-    after `3` frames without it."""
-    out = []
-    for i in range(n):
-        objs = [("bar", 300, 230)]
-        if i >= 3:
-            objs.append(("figure", (start + step * (i - 3)) % 360, 40))
-        out.append(render(objs, frame_seed=100 + i))
-    return out
 
 
 def write_folder(folder, frames):
