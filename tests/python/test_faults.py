@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 import pytest
 
+import dpsym.bags
 import dpsym.cli
 import dpsym.cli.track
 import dpsym.frames
@@ -70,7 +71,7 @@ def test_a_camera_that_stops_delivering_is_a_stream_error():
 
 def test_track_on_a_camera_that_stops_exits_1_keeping_the_rows(tmp_path, monkeypatch, capsys):
     frames = [cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) for f in panoramas(5)]
-    monkeypatch.setattr(dpsym.cli.track, "open_frames",
+    monkeypatch.setattr(dpsym.bags, "open_frames",  # what dpsym.cli.options.open_input opens IN with
                         lambda spec, **kw: FrameSource("camera", spec, capture=StoppingCamera(frames), **kw))
     rc = dpsym.cli.main(["track", "0", "--panorama", "-o", str(tmp_path / "out"), "--method", "symmetry",
                          "--reference", "1", "-q"])
@@ -354,7 +355,7 @@ def test_close_reads_the_video_back_and_never_masks_the_first_error(tmp_path, mo
 def test_track_keeps_the_first_error_when_the_video_fails_too(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(VideoSink, "room", lambda self: (None, None))
     frames = [cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) for f in panoramas(5)]
-    monkeypatch.setattr(dpsym.cli.track, "open_frames",
+    monkeypatch.setattr(dpsym.bags, "open_frames",  # what dpsym.cli.options.open_input opens IN with
                         lambda spec, **kw: FrameSource("camera", spec, capture=StoppingCamera(frames), **kw))
     soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
     resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, hard))  # the CSV fits, the video does not
