@@ -300,6 +300,7 @@ struct FusedRule {
     CalibratedDecision decision{2};
     // this frame's evidences (eRecent: the ROI's, lag > 1) and, compared, its outcome
     cv::Mat eI, eS, eRecent;
+    cv::Mat zS;  // the normalised structure evidence (decide), reused when the rule adapts
     double xI = 0, level = 0;
     bool detected = false, still = true;
     MotionResult out;  // error, score, roi, rois
@@ -375,8 +376,7 @@ public:
         for (FusedRule& rule : rules_)
             if (rule.decision.adapts(still, p_)) {
                 rule.decision.evidence(0).adapt(rule.eI, rule.xI, p_.adaptRate, p_.noiseFloor, p_.window);
-                const cv::Mat zS = rule.decision.evidence(1).normalise(rule.eS);
-                rule.decision.evidence(1).adapt(rule.eS, logOfMax(zS.ptr<double>(), zS.cols), p_.adaptRate,
+                rule.decision.evidence(1).adapt(rule.eS, logOfMax(rule.zS.ptr<double>(), rule.zS.cols), p_.adaptRate,
                                                 p_.noiseFloor, p_.window);
             }
         return r;
@@ -398,7 +398,8 @@ private:
     // one rule on a compared frame: levels, raw, confirmation, stillness (docs/decision.md)
     void decide(FusedRule& rule) const {
         Evidence &I = rule.decision.evidence(0), &Sv = rule.decision.evidence(1);
-        const cv::Mat zI = I.normalise(rule.eI), zS = Sv.normalise(rule.eS);
+        const cv::Mat zI = I.normalise(rule.eI);
+        const cv::Mat& zS = rule.zS = Sv.normalise(rule.eS);
         const int W = zI.cols;
         const double* zs = zS.ptr<double>();
         CalibratedDecision::setScore(rule.lag > 1 ? I.normalise(rule.eRecent) : zI, p_, rule.out);
