@@ -179,8 +179,11 @@ def open_bag(spec: str, topic: Optional[str] = None, *, start: Optional[float] =
              grey: bool = False, color: Optional[bool] = True, fps: Optional[float] = None,
              limit: Optional[int] = None) -> BagSource:
     """A :class:`BagSource` for the bag ``spec`` (see the module's contract).
-    ``fps`` is the source's frame rate for what needs one (a video's, a
-    tracker's time step); the frames' times are their stamps all the same."""
+    ``fps`` is the source's nominal frame rate for what needs one (the
+    annotated video's rate, a tracker's time step where two stamps do not
+    give it); None: the topic's message rate over the bag (its messages less
+    one over the bag's duration). The frames' times are their stamps all the
+    same."""
     spec = os.fspath(spec)
     if "\0" in spec:
         raise InputError("the input path contains a NUL byte")
@@ -205,7 +208,10 @@ def open_bag(spec: str, topic: Optional[str] = None, *, start: Optional[float] =
         t0 = reader.start_time
         start_ns = t0 + int(round(start * 1e9)) if start is not None else None
         stop_ns = t0 + int(round(end * 1e9)) + 1 if end is not None else None
-        count = sum(c.msgcount for c in conns) if start is None and end is None else None
+        total = sum(c.msgcount for c in conns)
+        count = total if start is None and end is None else None
+        if fps is None and total > 1 and reader.end_time > reader.start_time:
+            fps = (total - 1) / ((reader.end_time - reader.start_time) * 1e-9)  # the topic's rate over the bag
         return BagSource(spec, reader, topic, conns, start_ns=start_ns, stop_ns=stop_ns, count=count, fps=fps,
                          grey=grey, color=color, limit=limit)
     except BaseException:

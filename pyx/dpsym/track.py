@@ -23,7 +23,10 @@ pano) ->`` :class:`dpsym.MotionResult` (:class:`dpsym.intensity.IntensityDetecto
 one, and the symmetry one with a reference of at least 3 frames) adds the
 columns ``detected`` (1: something moved) and ``level`` (how far above the
 scene's noise, docs/decision.md), and only its detected frames feed the
-bearing tracker.
+bearing tracker. The tracker's time step is the difference of two
+consecutive frames' times when both are known and increasing (a bag's
+header stamps, a video's frame times), else ``dt`` (a detector with its
+own tracker, ``own_tracker``, steps by its ``motion.frame_rate``).
 Rows go to the CSV as they are made and frames to the video, both flushed or
 finalised when a frame fails (the error is raised, the outputs keep the
 frames before it). ``progress(n)`` is called with 0 once the outputs are
@@ -348,6 +351,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
         raise
     t_dps = t_fe = t_mog = t_trk = 0.0
     W = None
+    t_prev: Optional[float] = None  # the previous frame's time: the tracker's step when both are known
     try:
         if progress is not None:
             progress(0)
@@ -385,8 +389,9 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                         tracks = list(res.tracks)
                     else:
                         fired = getattr(res, "detected", None) is not False  # only detected peaks
+                        step = t - t_prev if t is not None and t_prev is not None and t > t_prev else dt
                         tracks = tracker.update([(float(x.bearing), float(x.error)) for x in res.rois]
-                                                if fired else [], dt)
+                                                if fired else [], step)
                     t_trk += time.perf_counter() - t3
                     r.update(track_columns(tracks))
                     if gt is not None:
@@ -409,6 +414,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                             mog_rows.append({"hit": m.get("hit"), "hit_any": m.get("hit_any"),
                                              "bearing_error": m.get("bearing_error")})
                     t_mog += time.perf_counter() - t3
+                t_prev = t
                 rows.append(r)
                 if csv is not None:
                     csv.write(r)

@@ -4,8 +4,10 @@
     >>> sim = simulate.scenario("walk", frames=3)
     >>> path = truth.write_truth("walk.csv", sim.truth_rows())
     >>> rows = truth.read_truth(path)
-    >>> rows[0]["frame"], rows[0]["people"], sorted(rows[0])[:3]
-    (0, 1, ['events', 'frame', 'gain'])
+    >>> [r["frame"] for r in rows], [r["people"] for r in rows]   # the first frame is the empty scene
+    ([0, 1, 2], [0, 1, 1])
+    >>> sorted(rows[1])[:3]
+    ['events', 'frame', 'gain']
 
 The format: one row per frame, in order, ``frame`` 0, 1, 2, ...; ``time``
 (seconds), ``people`` (how many are visible), and per person ``k``

@@ -465,13 +465,22 @@ def test_track_offers_the_intensity_methods_labelled(tmp_path, method):
     rows = read_csv(tmp_path / "out" / "track.csv")
     assert [r["reference"] for r in rows] == ["1"] * 3 + ["0"] * 5
     assert "| intensity: " in p.stdout
-    if method != "framediff_lognorm":  # the log-normalised peer needs the raw frames: checked by running
-        for r, score in zip(rows[3:], intensity_scores(frames, method)):
-            roi = dpsym.motion_roi(score, 32)
-            assert int(r["roi_column"]) == roi.center and float(r["bearing"]) == roi.bearing
 
 
-def decided_as_rows(rows, frames, det, same_roi=True):
+@pytest.mark.parametrize("method", ["mog2", "framediff"])
+def test_the_evaluations_undecided_intensity_peers_score_as_defined(method):
+    from dpsym.evaluate.motion import IntensityColumns
+    frames = panoramas(8)
+    cols = IntensityColumns({"mog2": "mog2", "framediff": "diff"}[method], 3, roi_width=32, smoothing=0, k=1,
+                            separation=32)
+    got = [cols.apply(f, f) for f in frames]
+    assert got[:3] == [None] * 3
+    for fs, score in zip(got[3:], intensity_scores(frames, method)):
+        roi = dpsym.motion_roi(score, 32)
+        assert np.array_equal(fs.score, score) and fs.rois[0].center == roi.center
+
+
+def decided_as_rows(rows, frames, det):
     """Checks the track rows' decision against the frames straight into the
     binding `det` (panoramas: plain = pano); the number of detected frames."""
     n = 0
@@ -482,7 +491,7 @@ def decided_as_rows(rows, frames, det, same_roi=True):
             assert r["detected"] == "" and r["level"] == ""
             continue
         assert r["detected"] == ("1" if res.detected else "0") and float(r["level"]) == res.level
-        assert not same_roi or int(r["roi_column"]) == res.roi.center
+        assert int(r["roi_column"]) == res.roi.center
         n += bool(res.detected)
     return n
 
@@ -497,11 +506,12 @@ def test_track_intensity_methods_decide_like_the_library_detector(tmp_path, meth
             "--no-video", check=0)
     rows = read_csv(tmp_path / "out" / "track.csv")
     assert list(rows[0])[8:10] == ["detected", "level"]
+    assert [r["reference"] for r in rows] == ["1"] * 8 + ["0"] * 12
     mp = dpsym.MotionParams()  # the track job's ROI width, smoothing and peaks; panoramas: plain = pano
     det = dpsym.IntensityMotionDetector(dpsym.IntensityMotionParams(
         kind={"mog2": "mog2", "framediff": "diff", "framediff_lognorm": "lognorm"}[method], reference_frames=8,
         roi_width=mp.roi_width, smoothing=mp.smoothing, peaks=mp.peaks, peak_separation=mp.peak_separation))
-    n = decided_as_rows(rows, frames, det, same_roi=False)  # the ROIs are the column score's
+    n = decided_as_rows(rows, frames, det)  # the detector's result itself: its decision and its ROI
     assert n > 0 and f"- motion detected on {n} of 12 compared frames" in p.stdout
 
 

@@ -76,8 +76,11 @@ def add_parser(sub) -> None:
                    help="follow the ROIs with the bearing tracker (Kalman, several targets; docs/tracking.md): "
                         "track columns in the CSV, tracks drawn in the video")
     p.add_argument("--tracker-params", metavar="FILE", help="TrackerParams file (implies --tracker)")
-    p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's; a bag's time "
-                                             "column is its messages' stamps)")
+    p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's) and the annotated "
+                                             "video; a bag's time column is its messages' stamps, its rate "
+                                             "(default) the topic's messages over the bag's duration, and the "
+                                             "tracker steps by the stamps' differences (--method symmetry's by "
+                                             "1/fps)")
     p.add_argument("--color", action="store_true", help="--panorama: keep colour panoramas (default: grey)")
     params_options(p, motion=True)
     front_end_options(p, default_polar=True, panorama_flag=True)

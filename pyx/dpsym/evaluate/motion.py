@@ -57,13 +57,13 @@ import numpy as np
 
 from .. import (BearingTracker, FusedMotionDetector, FusedMotionParams, IntensityMotionDetector,
                 IntensityMotionParams, MotionDetector, MotionParams, OmniFrontEnd, PipelineParams, PreprocessParams,
-                SignaturePipeline, smooth_error)
+                SignaturePipeline, motion_rois, smooth_error)
 from .. import simulate
 from .. import track as track_mod
 from ..angles import angle_difference
-from ..intensity import LABELS as INTENSITY_LABELS, FrameScore, IntensityColumns, grey
+from ..intensity import LABELS as INTENSITY_LABELS, grey
 
-__all__ = ["METHODS", "METRICS", "FIRE_FACTOR", "FrameScore", "Tally", "Result", "run", "run_sequence", "markdown",
+__all__ = ["METHODS", "METRICS", "FIRE_FACTOR", "FrameScore", "IntensityColumns", "Tally", "Result", "run", "run_sequence", "markdown",
            "heatmap", "heatmaps", "report", "default_scenarios", "simulations", "run_simulations"]
 
 METRICS = ["person0", "anyone", "among_k", "tracked", "false_alarm", "detection", "on_person", "err_median", "err_p90",
@@ -71,6 +71,74 @@ METRICS = ["person0", "anyone", "among_k", "tracked", "false_alarm", "detection"
 
 
 # ------------------------------------------------------------------ methods
+
+@dataclass
+class FrameScore:
+    """One frame of one method: the score, its peaks and whether it fires.
+    ``bearings`` overrides the ROIs' bearings (the tracker's tracks)."""
+    score: np.ndarray
+    rois: list
+    fires: bool
+    bearings: Optional[list] = None
+
+
+class IntensityColumns:
+    """An intensity peer as a user would run it, undecided: per panorama a
+    per-pixel motion value and a foreground mask, by ``kind``: ``"mog2"``
+    (OpenCV's MOG2, history 500, variance threshold 16, no shadows; value =
+    foreground), ``"diff"`` (``|pano - previous|`` in grey levels,
+    foreground above 20) or ``"lognorm"`` (the same of ``L = log(median5(plain)
+    + 4)`` minus its Gaussian blur, sigma 6; foreground above 0.15). The score
+    is the column sum of the value smoothed over ``smoothing`` columns each
+    side, the ROIs its ``k`` strongest peaks ``separation`` apart; the frame
+    fires when the smoothed foreground count of a column reaches
+    ``fire_fraction`` of the rows. The first ``reference`` frames train and
+    give None. (The track job's intensity methods decide instead:
+    :class:`dpsym.intensity.IntensityDetector`.)"""
+
+    def __init__(self, kind: str, reference: int, roi_width: int, smoothing: int, k: int, separation: int,
+                 fire_fraction: float = 0.1):
+        if kind not in ("mog2", "diff", "lognorm"):
+            raise ValueError(f"unknown intensity method {kind!r}; one of mog2, diff, lognorm")
+        self.kind, self.reference, self.n = kind, reference, 0
+        self.roi_width, self.smoothing, self.k, self.separation = roi_width, smoothing, k, separation
+        self.fire_fraction = fire_fraction
+        self.prev: Optional[np.ndarray] = None
+        self.mog = cv2.createBackgroundSubtractorMOG2(history=500, varThreshold=16, detectShadows=False) \
+            if kind == "mog2" else None
+
+    def _image(self, pano: np.ndarray, plain: np.ndarray) -> tuple:
+        """(the per-pixel motion value, the pixels that count as foreground)."""
+        if self.kind == "mog2":
+            assert self.mog is not None
+            fg = self.mog.apply(pano) > 0
+            return fg.astype(np.float64), fg
+        if self.kind == "diff":
+            cur = pano.astype(np.float64)
+            thr = 20.0
+        else:  # illumination-normalised: log of the median-filtered image minus its blur
+            lg = np.log(cv2.medianBlur(plain, 5).astype(np.float64) + 4.0)
+            cur = lg - cv2.GaussianBlur(lg, (0, 0), 6.0)
+            thr = 0.15
+        prev, self.prev = self.prev, cur
+        if prev is None:
+            return np.zeros_like(cur), np.zeros(cur.shape, bool)
+        d = np.abs(cur - prev)
+        return d, d > thr
+
+    def apply(self, pano: np.ndarray, plain: np.ndarray) -> Optional[FrameScore]:
+        """The frame's score (None while training): ``pano`` the equalised
+        grey panorama, ``plain`` the same without equalisation (``lognorm``)."""
+        value, fg = self._image(pano, plain)
+        self.n += 1
+        if self.n <= self.reference:
+            return None
+        score = smooth_error(value.sum(axis=0), self.smoothing)
+        rois = list(motion_rois(score, self.roi_width, self.k, self.separation))
+        count = smooth_error(fg.sum(axis=0).astype(np.float64), self.smoothing)
+        fires = bool(count.max() >= self.fire_fraction * fg.shape[0])
+        return FrameScore(score, rois, fires)
+
 
 class _Symmetry:
     """A MotionDetector with the given options. It fires when the score's peak
