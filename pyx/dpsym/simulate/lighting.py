@@ -198,7 +198,7 @@ class _LightModel:
         t = i / self.fps
         fps = self.fps
         ambient = 1.0
-        colour = np.ones(3, np.float32)
+        colour: np.ndarray = np.ones(3, np.float32)  # (B, G, R) factors, float32 throughout
         exposure = 1.0
         grid_mul = None      # multiplies the room light
         grid_add = None      # lamps, added to the room light
