@@ -1,6 +1,5 @@
-"""ROS bags as frame sources: the images of one topic of a ROS 1 ``.bag``, a
-ROS 2 bag folder (sqlite3 or MCAP storage, the folder with its
-``metadata.yaml``) or a lone ``.mcap`` file, read with ``rosbags``
+"""ROS bags: the images of one topic of a bag as frames, and a ROS 2 bag
+(MCAP) as a sink of a job's results, both with ``rosbags``
 (``pip install dpsym[ros]``).
 
     from dpsym.bags import open_source
@@ -8,17 +7,25 @@ ROS 2 bag folder (sqlite3 or MCAP storage, the folder with its
         for index, stamp, frame in src:   # stamp: the header's, in seconds
             ...
 
-:func:`open_source` opens a bag as a :class:`BagSource` and anything else
-with :func:`dpsym.frames.open_frames`. A bag's frames are what the other
+    from dpsym.bags import BagSink
+    with BagSink("out_bag", ["roi", "annotated"]) as bag:   # a new folder: metadata.yaml + out_bag_0.mcap
+        bag.roi(0, 12.5, bearing=30.0)                      # frame 0 at 12.5 s: a PoseStamped, yaw -30 deg
+        bag.image(0, 12.5, annotated_bgr)
+
+**Sources.** :func:`open_source` opens a bag as a :class:`BagSource` and
+anything else with :func:`dpsym.frames.open_frames`. A bag is a ROS 1
+``.bag``, a ROS 2 bag folder (sqlite3 or MCAP storage, the folder with its
+``metadata.yaml``) or a lone ``.mcap`` file. Its frames are what the other
 sources give: BGR uint8 (grey with ``grey``; as the message holds them,
 grey or BGR, with ``color=None``), from ``sensor_msgs/msg/Image`` (mono8,
 mono16 scaled to 8 bits, bgr8, rgb8, rgba8/bgra8, the Bayer and YUV
 encodings, through ``rosbags.image``) or ``sensor_msgs/msg/CompressedImage``
 (JPEG, PNG: ``cv2.imdecode``). Each frame's time is its header stamp,
-``sec + nanosec * 1e-9``. ``start`` / ``end`` keep the messages recorded
-between those seconds after the bag's first message (bag time, as
-``rosbag play -s`` / ``ros2 bag play --start-offset`` count; ``end``
-included).
+``sec + nanosec * 1e-9``, a :class:`Stamp` (a float that keeps the exact
+nanoseconds, so a sink stamps its results with the input's stamp to the
+nanosecond). ``start`` / ``end`` keep the messages recorded between those
+seconds after the bag's first message (bag time, as ``rosbag play -s`` /
+``ros2 bag play --start-offset`` count; ``end`` included).
 
 The topic: the one given, else the bag's only image topic. Several image
 topics and none given is a :class:`TopicChoiceError`; a topic the bag does
@@ -27,25 +34,88 @@ not have, one that is not an image, or a bag without images is a
 to fix) naming the bag and its topics with their types. A message that
 cannot be read or decoded once frames flow is a
 :class:`dpsym.frames.StreamError`.
+
+**The sink.** :class:`BagSink` writes a new ROS 2 bag folder (MCAP storage,
+rosbag2 format version 9, the ROS 2 Humble message types) with the topics
+asked for (``TOPICS``), each registered at the start so that a topic
+without a message is still in the bag:
+
+- ``roi``: ``/dpsym/roi``, geometry_msgs/msg/PoseStamped in frame
+  ``camera``: the ROI's bearing as a direction, position 0 and yaw
+  ``-radians(bearing)``;
+- ``tracks``: ``/dpsym/tracks``, visualization_msgs/msg/MarkerArray in
+  frame ``camera``: a DELETEALL (the tracks of the frame before vanish),
+  then one ARROW per track of the frame (namespace ``dpsym/tracks``, ``id``
+  the track's, yaw ``-radians(bearing)``, 1 m long; a confirmed track opaque
+  green, ``CONFIRMED_RGBA``, a tentative one translucent grey,
+  ``TENTATIVE_RGBA``);
+- ``annotated``: ``/dpsym/annotated``, sensor_msgs/msg/Image in frame
+  ``camera``: a BGR image as bgr8 (a grey one as mono8);
+- ``pose``: ``/dpsym/pose``, geometry_msgs/msg/PoseStamped in frame
+  ``map``: position (x, y, 0) and yaw ``-radians(heading)``;
+- ``place``: ``/dpsym/place``, std_msgs/msg/String: a place's label.
+
+The bearing convention: dpsym's bearing of panorama column u is
+``(u + 0.5) * 360 / W - 180`` degrees (:func:`dpsym.column_bearing`,
+wrapped as :mod:`dpsym.angles` wraps), and with the front ends' default
+``flip`` it grows clockwise seen from above (docs/omnidirectional.md,
+"Handedness"); ROS's yaw grows counter-clockwise about z up (REP 103). So
+the ``camera`` frame has x along bearing 0, y along bearing -90 and z up,
+and yaw is ``-radians(bearing)`` (a panorama input keeps the
+handedness it was made with). Headings (``dpsym map locate``'s, which turn in
+the bearing's sense) map to yaw the same way. Every message of a frame has
+its header stamp and its bag log time equal: the frame's time (a
+:class:`Stamp` to the nanosecond; another time rounded to the nanosecond),
+else, for a frame without a time (an image folder without a frame rate),
+``index / rate`` seconds (``rate``: ``DEFAULT_RATE``, 15 frames/s, unless
+given).
+
+Its contract is the one of :class:`dpsym.frames.CsvSink` and
+:class:`dpsym.frames.VideoSink` (usable with
+:func:`dpsym.frames.close_all`): an existing path (a bag is never
+overwritten), a folder that does not exist or rosbags not installed is an
+:class:`dpsym.frames.InputError` before anything is written
+(:func:`check_bag_out`); a message that cannot be written is a
+:class:`dpsym.frames.StreamError` with the frame index; ``close()`` (also
+through ``with``, and after a failure) finishes the bag, so that it holds
+every message written before and reads back.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Iterator, Optional, Sequence
 
 import cv2
 import numpy as np
 
-from .frames import FrameSource, InputError, StreamError, open_frames
+from .frames import FrameSource, InputError, StreamError, close_all, need_folder, open_frames
 
 __all__ = ["BagError", "TopicChoiceError", "BagSource", "IMAGE_TYPES", "INSTALL_HINT", "is_bag", "open_bag",
-           "open_source"]
+           "open_source", "Stamp", "BagSink", "check_bag_out", "TOPICS", "CAMERA_FRAME", "MAP_FRAME",
+           "DEFAULT_RATE", "CONFIRMED_RGBA", "TENTATIVE_RGBA"]
 
 IMAGE = "sensor_msgs/msg/Image"
 COMPRESSED = "sensor_msgs/msg/CompressedImage"
 IMAGE_TYPES = (IMAGE, COMPRESSED)
 INSTALL_HINT = "pip install dpsym[ros]"
+
+
+class Stamp(float):
+    """A header stamp: its time in seconds (``sec + nanosec * 1e-9``, a
+    float like any frame time) that keeps the exact nanoseconds (``ns``)."""
+
+    __slots__ = ("ns",)
+    ns: int
+
+    def __new__(cls, sec: int, nanosec: int) -> "Stamp":
+        t = super().__new__(cls, sec + nanosec * 1e-9)
+        t.ns = int(sec) * 1_000_000_000 + int(nanosec)
+        return t
+
+    def __reduce__(self):
+        return Stamp, divmod(self.ns, 1_000_000_000)
 
 
 class BagError(InputError):
@@ -166,8 +236,7 @@ class BagSource(FrameSource):
                 raise StreamError(f"{self.name}: cannot read message {i} of {self.topic}: {e}", i) from None
             try:
                 msg = self._reader.deserialize(raw, c.msgtype)
-                stamp = msg.header.stamp
-                t = stamp.sec + stamp.nanosec * 1e-9
+                t = Stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
                 frame = _frame(msg, c.msgtype, self.grey, self.color)
             except Exception as e:
                 raise StreamError(f"{self.name}: message {i} of {self.topic} ({c.msgtype}): {e}", i) from None
@@ -227,3 +296,178 @@ def open_source(spec: str, *, topic: Optional[str] = None, start: Optional[float
         raise InputError(f"{spec}: not a ROS bag (a .bag or .mcap file, or a folder with metadata.yaml), and "
                          f"{', '.join(given)} go{'es' if len(given) == 1 else ''} with a bag alone")
     return open_frames(spec, grey=grey, color=color, fps=fps, limit=limit)
+
+
+# ------------------------------------------------------------------ the sink
+
+POSE = "geometry_msgs/msg/PoseStamped"
+MARKERS = "visualization_msgs/msg/MarkerArray"
+STRING = "std_msgs/msg/String"
+TOPICS = {"roi": ("/dpsym/roi", POSE), "tracks": ("/dpsym/tracks", MARKERS), "annotated": ("/dpsym/annotated", IMAGE),
+          "pose": ("/dpsym/pose", POSE), "place": ("/dpsym/place", STRING)}
+CAMERA_FRAME = "camera"
+MAP_FRAME = "map"
+DEFAULT_RATE = 15.0
+CONFIRMED_RGBA = (0.1, 0.9, 0.2, 1.0)
+TENTATIVE_RGBA = (0.6, 0.6, 0.6, 0.4)
+TRACKS_NS = "dpsym/tracks"
+ARROW_SCALE = (1.0, 0.04, 0.08)  # length, shaft and head diameter (m)
+
+
+def _writer_modules(what: str):
+    try:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError as e:
+        raise InputError(f"{what}: writing a ROS bag needs the rosbags packages ({INSTALL_HINT}): {e}") from None
+    return Writer, StoragePlugin, get_typestore(Stores.ROS2_HUMBLE)
+
+
+def check_bag_out(path: str, what: str = "the bag") -> None:
+    """:class:`dpsym.frames.InputError` unless a new bag can be written at
+    ``path``: rosbags installed, its folder existing, the path not (``what``
+    names it in the message)."""
+    path = os.fspath(path)
+    need_folder(path, what)
+    if os.path.lexists(path):
+        raise InputError(f"{what} {path}: exists already (a bag is written to a new path, never over one)")
+    _writer_modules(f"{what} {path}")
+
+
+class BagSink:
+    """A new ROS 2 bag (MCAP) of the streams ``streams`` (keys of
+    ``TOPICS``), written message by message and finished by ``close()``
+    (see the module's contract). ``rate`` stamps a frame without a time
+    (``index / rate`` seconds); ``frame_id`` is the camera's frame."""
+
+    def __init__(self, path: str, streams: Sequence[str], *, rate: float = DEFAULT_RATE,
+                 frame_id: str = CAMERA_FRAME):
+        self.path = os.fspath(path)
+        unknown = [x for x in streams if x not in TOPICS]
+        if unknown:
+            raise ValueError(f"unknown bag stream(s) {', '.join(unknown)}; one of {', '.join(TOPICS)}")
+        if not (rate > 0 and math.isfinite(rate)):
+            raise ValueError(f"the bag's frame rate must be > 0, got {rate}")
+        check_bag_out(self.path)
+        Writer, StoragePlugin, self._store = _writer_modules(self.path)
+        self.rate, self.frame_id = float(rate), frame_id
+        self.messages, self.frames = 0, 0  # frames: one past the last frame index written
+        self._failed = False
+        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        try:
+            self._writer.open()
+            self._connections = {k: self._writer.add_connection(TOPICS[k][0], TOPICS[k][1], typestore=self._store)
+                                 for k in dict.fromkeys(streams)}
+        except Exception as e:
+            self._writer = None
+            raise InputError(f"{self.path}: cannot create the bag: {e}") from None
+        t = self._store.types
+        self._Header, self._Time, self._Pose = t["std_msgs/msg/Header"], t["builtin_interfaces/msg/Time"], \
+            t["geometry_msgs/msg/Pose"]
+        self._Point, self._Quaternion = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Quaternion"]
+
+    # -- stamps and messages
+
+    def stamp(self, index: int, time: Optional[float]) -> int:
+        """The nanoseconds a frame's messages are stamped and logged with."""
+        if isinstance(time, Stamp):
+            return time.ns
+        return int(round((time if time is not None else index / self.rate) * 1e9))
+
+    def _header(self, ns: int, frame_id: str):
+        sec, nanosec = divmod(ns, 1_000_000_000)
+        return self._Header(stamp=self._Time(sec=sec, nanosec=nanosec), frame_id=frame_id)
+
+    def _pose(self, x: float, y: float, degrees: float):
+        """A pose at (x, y, 0) turned by -degrees about z (dpsym's clockwise to ROS's yaw)."""
+        half = -math.radians(degrees) / 2
+        return self._Pose(position=self._Point(x=float(x), y=float(y), z=0.0),
+                          orientation=self._Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half)))
+
+    def _write(self, stream: str, index: int, ns: int, msg) -> None:
+        if self._writer is None or self._failed:
+            raise StreamError(f"{self.path}: the bag was {'stopped' if self._failed else 'closed'} before "
+                              f"frame {index}", index)
+        c = self._connections.get(stream)
+        if c is None:
+            raise ValueError(f"{self.path}: the bag was opened without the {stream} stream")
+        try:
+            self._writer.write(c, ns, self._store.serialize_cdr(msg, c.msgtype))
+        except Exception as e:  # a full disk or a file size limit: the bag is finished with what it holds
+            self._failed = True
+            raise StreamError(f"{self.path}: cannot write {c.topic} of frame {index}: {e}", index) from None
+        self.messages += 1
+        self.frames = max(self.frames, index + 1)
+
+    def roi(self, index: int, time: Optional[float], bearing: float) -> None:
+        """The ROI's bearing (degrees) as a direction in the camera frame."""
+        ns = self.stamp(index, time)
+        self._write("roi", index, ns, self._store.types[POSE](header=self._header(ns, self.frame_id),
+                                                             pose=self._pose(0.0, 0.0, bearing)))
+
+    def tracks(self, index: int, time: Optional[float], tracks: Sequence[tuple]) -> None:
+        """The tracks of a frame, (id, bearing in degrees, confirmed) each."""
+        ns = self.stamp(index, time)
+        t = self._store.types
+        Marker, Color = t["visualization_msgs/msg/Marker"], t["std_msgs/msg/ColorRGBA"]
+
+        def marker(action: int, ns_: str = "", id_: int = 0, bearing: float = 0.0, rgba=(0.0, 0.0, 0.0, 0.0)):
+            return Marker(header=self._header(ns, self.frame_id), ns=ns_, id=int(id_), type=Marker.ARROW,
+                          action=action, pose=self._pose(0.0, 0.0, bearing),
+                          scale=t["geometry_msgs/msg/Vector3"](*ARROW_SCALE), color=Color(*rgba),
+                          lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=0), frame_locked=False,
+                          points=[], colors=[], texture_resource="",
+                          texture=t[COMPRESSED](header=self._header(0, ""), format="", data=np.zeros(0, np.uint8)),
+                          uv_coordinates=[], text="", mesh_resource="",
+                          mesh_file=t["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
+                          mesh_use_embedded_materials=False)
+
+        markers = [marker(Marker.DELETEALL)] + [
+            marker(Marker.ADD, TRACKS_NS, i, b, CONFIRMED_RGBA if confirmed else TENTATIVE_RGBA)
+            for i, b, confirmed in tracks]
+        self._write("tracks", index, ns, t[MARKERS](markers=markers))
+
+    def image(self, index: int, time: Optional[float], img: np.ndarray) -> None:
+        """A BGR (bgr8) or grey (mono8) uint8 image."""
+        ns = self.stamp(index, time)
+        if img.dtype != np.uint8 or img.ndim not in (2, 3) or (img.ndim == 3 and img.shape[2] != 3):
+            raise ValueError(f"{self.path}: an image to write is BGR or grey uint8, got {img.dtype} {img.shape}")
+        a = np.ascontiguousarray(img)
+        msg = self._store.types[IMAGE](header=self._header(ns, self.frame_id), height=a.shape[0], width=a.shape[1],
+                                       encoding="bgr8" if a.ndim == 3 else "mono8", is_bigendian=0,
+                                       step=a.strides[0], data=a.reshape(-1))
+        self._write("annotated", index, ns, msg)
+
+    def pose(self, index: int, time: Optional[float], x: float, y: float, heading: float) -> None:
+        """A pose in the map frame: (x, y) and the heading (degrees, dpsym's sense)."""
+        ns = self.stamp(index, time)
+        self._write("pose", index, ns, self._store.types[POSE](header=self._header(ns, MAP_FRAME),
+                                                              pose=self._pose(x, y, heading)))
+
+    def place(self, index: int, time: Optional[float], label: str) -> None:
+        """A place's label (std_msgs/msg/String: no header; logged at the frame's stamp)."""
+        self._write("place", index, self.stamp(index, time), self._store.types[STRING](data=str(label)))
+
+    # -- the end
+
+    def close(self) -> None:
+        """Finish the bag (its MCAP index and metadata.yaml); :class:`StreamError`
+        when it cannot be finished."""
+        w, self._writer = self._writer, None
+        if w is None:
+            return
+        try:
+            w.close()
+        except Exception as e:
+            try:
+                w.abort()
+            except Exception:
+                pass
+            raise StreamError(f"{self.path}: cannot finish the bag after {self.messages} messages: {e}",
+                              self.frames) from None
+
+    def __enter__(self) -> "BagSink":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        close_all([self], exc)
