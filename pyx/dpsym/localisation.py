@@ -231,12 +231,16 @@ def locate_rows(m: PlaceMap, descriptor: np.ndarray, frame: int, t, k: int,
 
 def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: PipelineParams, *, k: int = 5,
                      truth: Optional[dict] = None, sink=None,
-                     progress: Optional[Callable[[int], None]] = None) -> list[dict]:
-    """Every frame of a frame source (:func:`dpsym.frames.open_frames`, grey
-    when ``front_end.kind`` is None) located in ``m``: one
-    :func:`locate_rows` row per frame (``truth``: :func:`read_poses` of the
-    true poses), each also written to ``sink`` (a
-    :class:`dpsym.frames.CsvSink`) as it is made."""
+                     progress: Optional[Callable[[int], None]] = None, bag=None) -> list[dict]:
+    """Every frame of a frame source (:func:`dpsym.frames.open_frames` or
+    :func:`dpsym.bags.open_source`, grey when ``front_end.kind`` is None)
+    located in ``m``: one :func:`locate_rows` row per frame (``truth``:
+    :func:`read_poses` of the true poses), each also written to ``sink`` (a
+    :class:`dpsym.frames.CsvSink`) as it is made, and to ``bag`` (a
+    :class:`dpsym.bags.BagSink` with the streams ``place`` and ``pose``):
+    the row's label, and when the place has a pose, the pose (place_x,
+    place_y, heading_estimate), stamped with the frame's time. The caller
+    closes the sinks."""
     pipe, fe = None, None
     rows = []
     with src:
@@ -249,6 +253,10 @@ def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: Pipeli
             row = locate_rows(m, d, i, t, k, truth.get(i, {}) if truth is not None else None)
             if sink is not None:
                 sink.write(row)
+            if bag is not None:
+                bag.place(i, t, row["label"])
+                if row["heading_estimate"] is not None:
+                    bag.pose(i, t, row["place_x"], row["place_y"], row["heading_estimate"])
             rows.append(row)
             if progress is not None:
                 progress(1)

@@ -26,7 +26,14 @@ scene's noise, docs/decision.md), and only its detected frames feed the
 bearing tracker.
 Rows go to the CSV as they are made and frames to the video, both flushed or
 finalised when a frame fails (the error is raised, the outputs keep the
-frames before it). ``progress(n)`` is called with 0 once the outputs are
+frames before it). With ``bag_path``, a ROS 2 bag too
+(:class:`dpsym.bags.BagSink`, finished the same way): every frame's
+annotated image on ``/dpsym/annotated``, the ROI's bearing on
+``/dpsym/roi`` on every frame with a bearing that is not ``detected`` 0
+(reference frames have none), and with a ``tracker`` the frame's tracks on
+``/dpsym/tracks`` (every frame: a reference frame clears them), each
+message stamped with the frame's time (a bag input's header stamp), else
+``index * dt``. ``progress(n)`` is called with 0 once the outputs are
 open, then with 1 after every frame. It returns the rows, the detector's
 label (``method``), the front end, the timings and, with a truth, the
 per-method :class:`Summary`.
@@ -55,6 +62,7 @@ import numpy as np
 from . import figures
 from . import (BearingTracker, FusedMotionDetector, FusedMotionParams, MotionDetector, MotionParams, OmniFrontEnd,
                PipelineParams, column_bearing, motion_roi)
+from .bags import BagSink
 from .frames import CsvSink, StreamError, VideoSink, close_all, open_frames
 from .intensity import PlainPanorama, grey
 from .angles import angle_difference
@@ -321,7 +329,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
               baseline: bool = False, reference_clip: Optional[str] = None,
               progress: Optional[Callable[[int], None]] = None, on_frame: Optional[Callable] = None,
               mog_training: Sequence = (), tracker: Optional[BearingTracker] = None,
-              dt: float = 1.0 / 15) -> dict:
+              dt: float = 1.0 / 15, bag_path: Optional[str] = None) -> dict:
     """The track job over a frame source (see the module's contract)."""
     if isinstance(detector, MotionDetector):
         detector = SymmetryDetector(detector, reference_clip is not None)
@@ -341,10 +349,14 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
         for pano in mog_training:
             mog.learn(pano)
     csv = CsvSink(csv_path, columns) if csv_path else None
+    video: Optional[VideoSink] = None
+    bag: Optional[BagSink] = None
     try:
         video = VideoSink(video_path, src.fps) if video_path else None
+        bag = BagSink(bag_path, ["roi", "annotated"] + (["tracks"] if tracker is not None else []),
+                      rate=1.0 / dt) if bag_path else None
     except BaseException as e:
-        close_all([csv], e)
+        close_all([csv, video], e)
         raise
     t_dps = t_fe = t_mog = t_trk = 0.0
     W = None
@@ -412,7 +424,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                 rows.append(r)
                 if csv is not None:
                     csv.write(r)
-                if video is not None or on_frame is not None:
+                if video is not None or on_frame is not None or bag is not None:
                     people = [(b, w) for _, b, w in visible_people(gt)] if gt is not None else []
                     label = f"frame {i}" + (f"  t={t:.2f} s" if t is not None else "") + \
                         ("  reference" if res.is_reference else "")
@@ -421,14 +433,20 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                                               tracks=[(x.id, x.bearing, x.confirmed) for x in tracks])
                     if video is not None:
                         video.write(img)
+                    if bag is not None:
+                        if r.get("bearing") is not None and r.get("detected") is not False:
+                            bag.roi(i, t, r["bearing"])
+                        if tracker is not None:
+                            bag.tracks(i, t, [(x.id, float(x.bearing), bool(x.confirmed)) for x in tracks])
+                        bag.image(i, t, img)
                     if on_frame is not None:
                         on_frame(i, frame, pano, res, img)
                 if progress is not None:
                     progress(1)
     except BaseException as e:  # a failure of a sink's own does not replace e
-        close_all([csv, video], e)
+        close_all([csv, video, bag], e)
         raise
-    close_all([csv, video])
+    close_all([csv, video, bag])
     n = max(len(rows), 1)
     out: dict[str, Any] = {"rows": rows, "method": detector.label, "front_end": fe, "frames": len(rows), "width": W,
                            "ms_front_end": 1e3 * t_fe / n, "ms_dps": 1e3 * t_dps / n,
@@ -446,7 +464,8 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
     return out
 
 
-def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: Optional[str]) -> str:
+def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: Optional[str],
+                 bag_path: Optional[str] = None) -> str:
     """The Markdown summary of a :func:`run_track` result (``summary.md``)."""
     rows = res["rows"]
     compared = [r for r in rows if not r["reference"]]
@@ -470,6 +489,8 @@ def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: O
     lines.append(f"- CSV: {os.path.abspath(csv_path)}")
     if video_path:
         lines.append(f"- annotated video: {os.path.abspath(video_path)}")
+    if bag_path:
+        lines.append(f"- ROS 2 bag: {os.path.abspath(bag_path)}")
     if res.get("summaries"):
         lines += ["", "Against the ground truth (a hit: the ROI's columns overlap the person's angular extent):", "",
                   summarise(res["summaries"])]

@@ -3,6 +3,7 @@ place and heading of every frame, and the evaluation on simulated routes.
 
     dpsym map build run1.mp4 run2.mp4 -o map.yml --poses p1.csv --poses p2.csv -j 2
     dpsym map locate query.mp4 --map map.yml -o located.csv --truth truth.csv
+    dpsym map locate run.bag --topic /omni/image_raw --map map.yml -o located.csv --bag-out located_bag
     dpsym map evaluate -o docs/LOCALISATION.md
 
 The jobs are :mod:`dpsym.localisation` (build, locate) and
@@ -22,14 +23,15 @@ import numpy as np
 
 from .. import LocalisationParams, PlaceMap
 from ..evaluate import localisation as loc_eval
-from ..frames import CsvSink, open_frames
+from ..bags import BagSink
+from ..frames import CsvSink, close_all, open_frames
 from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings)
 from ..simulate.routes import CONDITIONS
 from .errors import Invocation, UsageError
-from .options import common, front_end_fields, front_end_options, front_end_spec, need_file, need_folder, \
-    params_options, pipeline_params, read_file
+from .options import bag_options, bag_out_option, check_bag_out, common, front_end_fields, front_end_options, \
+    front_end_spec, need_file, need_folder, open_input, params_options, pipeline_params, read_file
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -119,17 +121,28 @@ def locate(a, inv: Invocation) -> int:
     truth = None
     if a.truth:
         truth = read_file(read_poses, a.truth, "--truth")
+    if a.fps is not None and not a.fps > 0:
+        raise UsageError(f"--fps must be > 0, got {a.fps}")
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
-    src = open_frames(a.input, limit=a.limit, grey=fes.kind is None)
+    check_bag_out(a)
+    src = open_input(a, grey=fes.kind is None, fps=a.fps)
     cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None else [])
     sink = CsvSink(a.output, cols)
+    try:
+        bag = BagSink(a.bag_out, ["pose", "place"]) if a.bag_out else None
+    except BaseException as e:
+        close_all([sink], e)
+        raise
     prog = inv.progress(src.count, "map locate", a.quiet)
     try:
-        rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, sink=sink, progress=prog.update)
-    finally:
+        rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, sink=sink, progress=prog.update, bag=bag)
+    except BaseException as e:
         prog.close()
-        sink.close()
+        close_all([sink, bag], e)
+        raise
+    prog.close()
+    close_all([sink, bag])
     n = len(rows)
     scored = [r for r in rows if truth is not None and r.get("hit") is not None]
     hits = sum(r["hit"] for r in scored)
@@ -214,16 +227,23 @@ def add_parser(sub) -> None:
 
     q = msub.add_parser("locate", help="the place and heading of every frame of a recording",
                         description="Each frame's best place of the map: CSV columns " + ", ".join(LOCATE_COLUMNS)
-                                    + "; with --truth (a poses CSV) also " + ", ".join(TRUTH_COLUMNS) + ". Give "
-                                    "the front-end and parameter flags the map was built with.")
-    q.add_argument("input", metavar="IN", help="video, image folder or image")
+                                    + "; with --truth (a poses CSV) also " + ", ".join(TRUTH_COLUMNS) + "; with "
+                                    "--bag-out also a ROS 2 bag of the places and poses. Give the front-end and "
+                                    "parameter flags the map was built with.")
+    q.add_argument("input", metavar="IN", help="video, image folder, image or ROS bag (--topic)")
     q.add_argument("--map", required=True, metavar="MAP", help="a map file (dpsym map build)")
     q.add_argument("-o", "--output", required=True, metavar="CSV", help="CSV file, or - for stdout")
+    q.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's; a bag's time "
+                                             "column is its messages' stamps)")
+    bag_out_option(q, "/dpsym/place (the best place's label, std_msgs/msg/String, every frame) and, when the "
+                      "place has a pose, /dpsym/pose (geometry_msgs/msg/PoseStamped in frame map: place_x, "
+                      "place_y and heading_estimate)")
     q.add_argument("-k", type=int, default=5, help="places ranked per frame (hit_k; default 5)")
     q.add_argument("--truth", metavar="CSV", help="the true poses and labels (frame,x,y,heading,label)")
     desc_options(q, False)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)
+    bag_options(q)
     common(q)
     q.set_defaults(func=locate)
 

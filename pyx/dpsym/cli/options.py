@@ -27,7 +27,7 @@ from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
 __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_params", "tracker_params",
-           "front_end_spec", "front_end_fields", "bag_options", "open_input", "load", "need_file", "need_folder",
+           "front_end_spec", "front_end_fields", "bag_options", "bag_out_option", "check_bag_out", "open_input", "load", "need_file", "need_folder",
            "read_file", "stem", "imwrite"]
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 6]
@@ -126,6 +126,23 @@ def bag_options(p: argparse.ArgumentParser) -> None:
                                                     "default: the bag's only image topic)")
     g.add_argument("--start", type=float, metavar="S", help="from S seconds after the bag's first message")
     g.add_argument("--end", type=float, metavar="S", help="up to S seconds after the bag's first message")
+
+
+def bag_out_option(p: argparse.ArgumentParser, what: str) -> None:
+    """``--bag-out BAG``: the results as a new ROS 2 bag (MCAP); ``what`` says which."""
+    p.add_argument("--bag-out", metavar="BAG",
+                   help=f"also write the results as a ROS 2 bag, a new folder BAG (MCAP storage; needs pip install "
+                        f"dpsym[ros]): {what}, every message stamped with its frame's time (a bag's header stamp; "
+                        f"see docs/cli.md)")
+
+
+def check_bag_out(a) -> None:
+    """--bag-out, when given, names a new path in an existing folder, and rosbags is installed."""
+    if getattr(a, "bag_out", None):
+        try:
+            bags.check_bag_out(a.bag_out, "--bag-out")
+        except InputError as e:
+            raise UsageError(str(e)) from None
 
 
 def open_input(a, **kw) -> FrameSource:

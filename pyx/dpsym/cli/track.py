@@ -11,7 +11,9 @@ usage error without ``--method symmetry``.
 
 Writes OUT/track.csv (one row per frame, :mod:`dpsym.track`'s columns),
 OUT/track.mp4 (the paper's Fig. 10) and OUT/summary.md, and prints the
-summary. The job is :func:`dpsym.track.run_track`; this module reads the
+summary; ``--bag-out BAG`` writes the results as a ROS 2 bag too
+(:class:`dpsym.bags.BagSink`: the ROI bearings, the tracks, the annotated
+frames). The job is :func:`dpsym.track.run_track`; this module reads the
 flags into its arguments and reports.
 """
 
@@ -28,8 +30,8 @@ from ..frames import StreamError
 from ..intensity import IntensityDetector
 from ..truth import read_truth
 from .errors import Invocation, UsageError, one_line
-from .options import bag_options, common, front_end_options, front_end_spec, need_folder, open_input, \
-    params_options, pipeline_params, read_file, stem, tracker_params
+from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
+    need_folder, open_input, params_options, pipeline_params, read_file, stem, tracker_params
 
 NAME = "track"
 SUMMARY = "where something moved: the motion ROI of every frame"
@@ -51,12 +53,17 @@ def add_parser(sub) -> None:
                                    "against a reference, the first N frames or --reference-clip). The column of "
                                    "the largest score is reported as a bearing. Writes OUT/track.csv (one row "
                                    "per frame), OUT/track.mp4 (the paper's Fig. 10: score bars in red, the ROI "
-                                   "in green, its bearing) and OUT/summary.md, and prints the summary.")
+                                   "in green, its bearing) and OUT/summary.md, and prints the summary; with "
+                                   "--bag-out also a ROS 2 bag of the results.")
     p.add_argument("input", metavar="IN", help="video, image folder, camera index or ROS bag (--topic)")
     p.add_argument("-o", "--output", metavar="OUT", help="output folder (default: IN's name + .track)")
     p.add_argument("--csv", help="the CSV path (default OUT/track.csv; - for stdout)")
     p.add_argument("--video", help="the annotated video path (default OUT/track.mp4)")
     p.add_argument("--no-video", action="store_true", help="no annotated video")
+    bag_out_option(p, "/dpsym/roi (the ROI bearing as a geometry_msgs/msg/PoseStamped, on the frames that "
+                      "detected something), /dpsym/annotated (the annotated frame, sensor_msgs/msg/Image, every "
+                      "frame, with --no-video too) and with --tracker /dpsym/tracks "
+                      "(visualization_msgs/msg/MarkerArray)")
     p.add_argument("--reference-clip", metavar="CLIP", help="--method symmetry: a separate clip of the empty scene "
                                                              "as the reference")
     p.add_argument("--truth", metavar="CSV", help="a ground truth (dpsym.simulate's CSV): adds hit columns and "
@@ -152,6 +159,7 @@ def run(a, inv: Invocation) -> int:
     for p, flag in ((csv_path, "--csv"), (video_path, "--video")):
         if p:
             need_folder(p, flag)
+    check_bag_out(a)
     tp = tracker_params(a, mp)
     src = open_input(a, grey=fes.kind is None and not a.color, fps=a.fps)
     if src.fps:
@@ -172,19 +180,21 @@ def run(a, inv: Invocation) -> int:
     try:
         res = track_mod.run_track(src, det, fes.build, csv_path=csv_path, video_path=video_path, truth=truth,
                                   baseline=a.baseline, reference_clip=a.reference_clip, progress=prog.update,
-                                  tracker=tracker, dt=1.0 / mp.frame_rate)
+                                  tracker=tracker, dt=1.0 / mp.frame_rate, bag_path=a.bag_out)
     except StreamError as e:
         prog.close()
         if (video_path and str(e).startswith(f"{video_path}: ")) or getattr(e, "__notes__", None):
             kept = f"{csv_path} keeps its rows"  # the video's message, or its note, says what the video keeps
         else:
-            kept = f"the {csv_path} and video keep the frames before it"
+            outputs = [o for o in (csv_path, video_path and "video", a.bag_out and "bag") if o]
+            kept = f"the {', '.join(outputs[:-1])} and {outputs[-1]}" if len(outputs) > 1 else f"the {outputs[0]}"
+            kept += f" keep{'s' if len(outputs) == 1 else ''} the frames before it"
         print(f"dpsym track: {one_line(e, kept)}", file=sys.stderr)
         return 1
     finally:
         prog.close()
     wall = time.perf_counter() - t0
-    text = track_mod.summary_text(a.input, res, wall, csv_path, video_path)
+    text = track_mod.summary_text(a.input, res, wall, csv_path, video_path, a.bag_out)
     with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as f:
         f.write(text + "\n")
     if not a.quiet:
