@@ -98,15 +98,18 @@ TEST(StrictFiles, ALineLeftOfTheFirstKeyIsRefused) {
 }
 
 // band: 4294967298 was read as 2 (OpenCV's parser wraps); every integer
-// outside 32 bits is refused with its line, in each format.
-TEST(StrictFiles, IntegersOutside32BitsAreRefusedWithTheirLine) {
+// outside 32 bits is refused with its line and its key, in each format
+// (the key was not named: one of the first fuzzing round's last three).
+TEST(StrictFiles, IntegersOutside32BitsAreRefusedWithTheirLineAndKey) {
     expectLoadError<dpsym::SymmetryParams>("wrap.yml", kTagged + "   band: 4294967298\n", {cv::Error::StsParseError},
-                                           {"line 6", "4294967298", "32-bit"});
+                                           {"line 6: key band: the integer 4294967298", "32-bit"});
     expectLoadError<dpsym::SymmetryParams>("wrap.json", "{\"symmetry\": {\"band\": -2147483649}}",
-                                           {cv::Error::StsParseError}, {"line 1", "-2147483649"});
+                                           {cv::Error::StsParseError}, {"line 1: key band: the integer -2147483649"});
     expectLoadError<dpsym::SymmetryParams>(
         "wrap.xml", "<?xml version=\"1.0\"?>\n<opencv_storage>\n<symmetry>\n<band>0x100000002</band></symmetry>"
-                    "</opencv_storage>\n", {cv::Error::StsParseError}, {"line 4", "0x100000002"});
+                    "</opencv_storage>\n", {cv::Error::StsParseError}, {"line 4: key band: the integer 0x100000002"});
+    expectLoadError<dpsym::SymmetryParams>("seq.yml", kTagged + "   band: [ 1,\n      4294967298 ]\n",
+                                           {cv::Error::StsParseError}, {"line 7: the integer 4294967298"});
     TempFile f("edge.json");  // the 32-bit edges themselves are read (and validated)
     f.write("{\"symmetry\": {\"band\": 2147483647, \"threshold\": 1e300}}");
     dpsym::SymmetryParams p;

@@ -104,7 +104,7 @@ def test_values_of_other_structs_in_files(tmp_path):
 def test_integers_outside_32_bits_are_refused(tmp_path):
     path = tmp_path / "p.yml"
     path.write_text(TAGGED + "   band: 4294967298\n")  # was read as 2
-    with pytest.raises(RuntimeError, match=r"line 6: the integer 4294967298 is outside the 32-bit range"):
+    with pytest.raises(RuntimeError, match=r"line 6: key band: the integer 4294967298 is outside the 32-bit range"):
         dpsym.SymmetryParams.load(path)
 
 

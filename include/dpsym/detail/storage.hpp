@@ -190,6 +190,39 @@ inline int nestingDepth(const std::string& t, size_t& badInteger, size_t& badInd
     return deepest;
 }
 
+// The key whose value holds position `at` of a FileStorage text, for
+// messages: in XML the innermost element opened before it, in YAML and JSON
+// the key before the last ':' of its line (quotes removed); empty when the
+// line has none (a continued sequence).
+inline std::string keyAt(const std::string& t, size_t at) {
+    const size_t first = t.find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && t[first] == '<') {
+        for (size_t lt = t.rfind('<', at); lt != std::string::npos; lt = lt ? t.rfind('<', lt - 1) : std::string::npos) {
+            if (lt + 1 < t.size() && !std::strchr("/!?", t[lt + 1])) {
+                size_t e = lt + 1;
+                while (e < t.size() && !std::strchr(" \t\r\n/>", t[e])) ++e;
+                return t.substr(lt + 1, e - lt - 1);
+            }
+            if (!lt) break;
+        }
+        return {};
+    }
+    const size_t ls = at ? t.rfind('\n', at - 1) : std::string::npos;
+    const size_t begin = ls == std::string::npos ? 0 : ls + 1;
+    const size_t colon = t.rfind(':', at);
+    if (colon == std::string::npos || colon < begin) return {};
+    size_t e = colon;
+    while (e > begin && (t[e - 1] == ' ' || t[e - 1] == '\t')) --e;
+    if (e > begin && (t[e - 1] == '"' || t[e - 1] == '\'')) {
+        const size_t q = t.rfind(t[e - 1], e - 2);
+        if (q != std::string::npos && q >= begin && q + 1 < e - 1) return t.substr(q + 1, e - q - 2);
+        return {};
+    }
+    size_t b = e;
+    while (b > begin && !std::strchr(" \t{,[", t[b - 1])) --b;
+    return t.substr(b, e - b);
+}
+
 // The bytes of a parameter file (of at most maxBytes), or an error naming it.
 inline std::string readStorageFile(const std::string& path, size_t maxBytes = kMaxFileBytes) {
     checkStoragePath(path);
@@ -229,9 +262,11 @@ inline std::string readStorageFile(const std::string& path, size_t maxBytes = kM
     if (badInteger != std::string::npos) {
         size_t end = badInteger;
         while (end < text.size() && !std::strchr(" \t\r\n,]}#<", text[end])) ++end;
-        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: line %d: the integer %s is outside the 32-bit range "
-                   "[-2147483648, 2147483647] that a parameter file holds", name.c_str(),
+        const std::string key = keyAt(text, badInteger);
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: line %d: %s%s%sthe integer %s is outside the 32-bit "
+                   "range [-2147483648, 2147483647] that a parameter file holds", name.c_str(),
                    1 + static_cast<int>(std::count(text.begin(), text.begin() + badInteger, '\n')),
+                   key.empty() ? "" : "key ", printable(key.substr(0, 80)).c_str(), key.empty() ? "" : ": ",
                    printable(text.substr(badInteger, std::min<size_t>(end - badInteger, 40))).c_str());
     }
     if (depth > kMaxNesting)
