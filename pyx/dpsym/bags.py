@@ -3,10 +3,12 @@ ROS 2 bag folder (sqlite3 or MCAP storage, the folder with its
 ``metadata.yaml``) or a lone ``.mcap`` file, read with ``rosbags``
 (``pip install dpsym[ros]``).
 
-    from dpsym.bags import open_source
+    from dpsym.bags import interpolate_poses, open_source, read_pose_topic
     with open_source("run.bag", topic="/camera/image_raw") as src:
         for index, stamp, frame in src:   # stamp: the header's, in seconds
             ...
+    track = read_pose_topic("run.bag", "/odom")            # stamps, x, y, heading (degrees)
+    x, y, heading = interpolate_poses(track, [stamp])      # NaN outside the topic's time span
 
 :func:`open_source` opens a bag as a :class:`BagSource` and anything else
 with :func:`dpsym.frames.open_frames`. A bag's frames are what the other
@@ -25,26 +27,46 @@ topics and none given is a :class:`TopicChoiceError`; a topic the bag does
 not have, one that is not an image, or a bag without images is a
 :class:`BagError`; both are :class:`dpsym.frames.InputError` (the caller's
 to fix) naming the bag and its topics with their types. A message that
-cannot be read or decoded once frames flow is a
-:class:`dpsym.frames.StreamError`.
+cannot be read (a corrupt or truncated bag), decoded or converted (an
+encoding ``rosbags.image`` does not know; the 32-bit and floating-point
+ones, which have no 8-bit scale) once frames flow, or an image of another
+size than the first, is a :class:`dpsym.frames.StreamError` naming the bag,
+the topic and the message's index (``frame``: that index). A bag cut so
+that rosbags cannot open it is an :class:`dpsym.frames.InputError`.
+
+Poses: :func:`read_pose_topic` reads a whole topic of ``POSE_TYPES``
+(``nav_msgs/msg/Odometry``, ``geometry_msgs/msg/PoseStamped``,
+``PoseWithCovarianceStamped``; a ROS 1 bag's names come as these) into a
+:class:`PoseTrack` in stamp order: x, y of the position and the heading,
+the quaternion's yaw in degrees in [-180, 180) (:func:`yaw_degrees`, REP
+103: counter-clockwise about z), the unit of ``heading`` in a poses CSV.
+:func:`interpolate_poses` gives x, y (linear) and heading (along the
+shorter arc) at given times; NaN outside [first stamp, last stamp]. A topic
+the bag lacks, one that is not a pose or one without messages is a
+:class:`BagError`, a message that cannot be read an
+:class:`dpsym.frames.InputError` (poses are read before the work).
 """
 
 from __future__ import annotations
 
+import math
 import os
-from typing import Iterator, Optional, Sequence
+from typing import Iterator, NamedTuple, Optional, Sequence
 
 import cv2
 import numpy as np
 
+from .angles import wrap_degrees
 from .frames import FrameSource, InputError, StreamError, open_frames
 
-__all__ = ["BagError", "TopicChoiceError", "BagSource", "IMAGE_TYPES", "INSTALL_HINT", "is_bag", "open_bag",
-           "open_source"]
+__all__ = ["BagError", "TopicChoiceError", "BagSource", "IMAGE_TYPES", "POSE_TYPES", "INSTALL_HINT", "is_bag",
+           "open_bag", "open_source", "PoseTrack", "yaw_degrees", "read_pose_topic", "interpolate_poses"]
 
 IMAGE = "sensor_msgs/msg/Image"
 COMPRESSED = "sensor_msgs/msg/CompressedImage"
 IMAGE_TYPES = (IMAGE, COMPRESSED)
+POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
+POSE_TYPES = ("nav_msgs/msg/Odometry", POSE_STAMPED, "geometry_msgs/msg/PoseWithCovarianceStamped")
 INSTALL_HINT = "pip install dpsym[ros]"
 
 
@@ -55,6 +77,9 @@ class BagError(InputError):
     def __init__(self, message: str, path: str, topic: Optional[str], topics: Sequence[tuple]):
         super().__init__(message)
         self.path, self.topic, self.topics = path, topic, list(topics)
+
+    def __reduce__(self):  # picklable, as dpsym.frames.StreamError
+        return type(self), (str(self), self.path, self.topic, self.topics)
 
 
 class TopicChoiceError(BagError):
@@ -83,11 +108,17 @@ def _rosbags(spec: str):
     return AnyReader, get_typestore(Stores.ROS2_HUMBLE)
 
 
-def _choose(spec: str, connections, topic: Optional[str]) -> tuple:
-    """(topic, its connections) of the image topic to read."""
+def _topics(connections) -> dict:
+    """topic -> its message type."""
     types: dict = {}
     for c in connections:
         types.setdefault(c.topic, c.msgtype)
+    return types
+
+
+def _choose(spec: str, connections, topic: Optional[str]) -> tuple:
+    """(topic, its connections) of the image topic to read."""
+    types = _topics(connections)
     topics = sorted(types.items())
     images = [(t, ty) for t, ty in topics if ty in IMAGE_TYPES]
     if topic is None:
@@ -122,6 +153,8 @@ def _frame(msg, msgtype: str, grey: bool, color: Optional[bool]) -> np.ndarray:
     else:
         from rosbags.image import message_to_cvimage
         enc = msg.encoding.lower()
+        if enc.startswith(("32s", "32f", "64f")):  # no 8-bit scale to read them with
+            raise ValueError(f"its encoding {msg.encoding} is not supported (8- or 16-bit integer images only)")
         native = message_to_cvimage(msg)
         img = message_to_cvimage(msg, "bgr8" if native.ndim == 3 or enc.startswith(("bayer", "yuv", "uyvy",
                                                                                        "yuyv", "nv"))
@@ -163,7 +196,8 @@ class BagSource(FrameSource):
             except StopIteration:
                 return
             except Exception as e:  # a truncated or corrupt bag
-                raise StreamError(f"{self.name}: cannot read message {i} of {self.topic}: {e}", i) from None
+                raise StreamError(f"{self.name}: cannot read message {i} of {self.topic} (a truncated or corrupt "
+                                  f"bag): {' '.join(str(e).split())}", i) from None
             try:
                 msg = self._reader.deserialize(raw, c.msgtype)
                 stamp = msg.header.stamp
@@ -171,8 +205,28 @@ class BagSource(FrameSource):
                 frame = _frame(msg, c.msgtype, self.grey, self.color)
             except Exception as e:
                 raise StreamError(f"{self.name}: message {i} of {self.topic} ({c.msgtype}): {e}", i) from None
-            yield i, t, self._checked(i, frame)
+            try:
+                frame = self._checked(i, frame)
+            except StreamError as e:  # the size changed: FrameSource's words, and the topic's
+                raise StreamError(f"{e} (message {i} of {self.topic})", i) from None
+            yield i, t, frame
             i += 1
+
+
+def _open_reader(spec: str):
+    """An open ``rosbags`` AnyReader of the bag ``spec``."""
+    if "\0" in spec:
+        raise InputError("the input path contains a NUL byte")
+    if not os.path.exists(spec):
+        raise InputError(f"{spec}: no such file or folder")
+    AnyReader, typestore = _rosbags(spec)
+    from pathlib import Path
+    try:
+        reader = AnyReader([Path(spec)], default_typestore=typestore)
+        reader.open()
+    except Exception as e:  # not a bag, or a broken one
+        raise InputError(f"{spec}: cannot read it as a ROS bag: {' '.join(str(e).split())}") from None
+    return reader
 
 
 def open_bag(spec: str, topic: Optional[str] = None, *, start: Optional[float] = None, end: Optional[float] = None,
@@ -182,8 +236,6 @@ def open_bag(spec: str, topic: Optional[str] = None, *, start: Optional[float] =
     ``fps`` is the source's frame rate for what needs one (a video's, a
     tracker's time step); the frames' times are their stamps all the same."""
     spec = os.fspath(spec)
-    if "\0" in spec:
-        raise InputError("the input path contains a NUL byte")
     if limit is not None and limit < 1:
         raise InputError(f"the frame limit must be at least 1, got {limit}")
     for name, v in (("start", start), ("end", end)):
@@ -191,15 +243,7 @@ def open_bag(spec: str, topic: Optional[str] = None, *, start: Optional[float] =
             raise InputError(f"{spec}: the {name} must be a number of seconds >= 0, got {v}")
     if start is not None and end is not None and end < start:
         raise InputError(f"{spec}: the end ({end} s) is before the start ({start} s)")
-    if not os.path.exists(spec):
-        raise InputError(f"{spec}: no such file or folder")
-    AnyReader, typestore = _rosbags(spec)
-    from pathlib import Path
-    try:
-        reader = AnyReader([Path(spec)], default_typestore=typestore)
-        reader.open()
-    except Exception as e:  # not a bag, or a broken one
-        raise InputError(f"{spec}: cannot read it as a ROS bag: {e}") from None
+    reader = _open_reader(spec)
     try:
         topic, conns = _choose(spec, reader.connections, topic)
         t0 = reader.start_time
@@ -227,3 +271,92 @@ def open_source(spec: str, *, topic: Optional[str] = None, start: Optional[float
         raise InputError(f"{spec}: not a ROS bag (a .bag or .mcap file, or a folder with metadata.yaml), and "
                          f"{', '.join(given)} go{'es' if len(given) == 1 else ''} with a bag alone")
     return open_frames(spec, grey=grey, color=color, fps=fps, limit=limit)
+
+
+# ------------------------------------------------------------------ poses
+
+class PoseTrack(NamedTuple):
+    """The poses of a pose topic in stamp order: ``stamps`` (header stamps,
+    seconds), ``x``, ``y`` (the position's, in the message's frame) and
+    ``heading`` (the yaw in degrees, in [-180, 180)), float64 arrays."""
+    stamps: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+
+
+def _pose_of(msg, msgtype: str):
+    """The geometry_msgs/msg/Pose of a pose message."""
+    return msg.pose if msgtype == POSE_STAMPED else msg.pose.pose  # Odometry, PoseWithCovarianceStamped
+
+
+def yaw_degrees(x: float, y: float, z: float, w: float) -> float:
+    """The yaw (rotation about z, counter-clockwise seen from above: REP 103)
+    of the quaternion (x, y, z, w), in degrees in [-180, 180)."""
+    return wrap_degrees(math.degrees(math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))))
+
+
+def read_pose_topic(spec: str, topic: str) -> PoseTrack:
+    """Every message of the pose topic ``topic`` of the bag ``spec``
+    (``POSE_TYPES``; the whole topic, whatever ``start`` / ``end`` the
+    images take) as a :class:`PoseTrack`. A topic the bag does not have, one
+    that is not a pose, one without messages (a :class:`BagError`) or a
+    message that cannot be read (an :class:`dpsym.frames.InputError` naming
+    its index) is the caller's to fix: the poses are read before the work."""
+    spec = os.fspath(spec)
+    reader = _open_reader(spec)
+    try:
+        types = _topics(reader.connections)
+        topics = sorted(types.items())
+        poses = [(t, ty) for t, ty in topics if ty in POSE_TYPES]
+        if topic not in types:
+            raise BagError(f"{spec}: no pose topic {topic}; its topics: {_listing(topics)}", spec, topic, topics)
+        if types[topic] not in POSE_TYPES:
+            raise BagError(f"{spec}: topic {topic} is {types[topic]}, not a pose ({', '.join(POSE_TYPES)}); its "
+                           f"pose topics: {_listing(poses)}", spec, topic, topics)
+        conns = [c for c in reader.connections if c.topic == topic and c.msgtype in POSE_TYPES]
+        rows = []
+        messages = reader.messages(connections=conns)
+        i = 0
+        while True:
+            try:
+                c, _, raw = next(messages)
+            except StopIteration:
+                break
+            except Exception as e:  # a truncated or corrupt bag
+                raise InputError(f"{spec}: cannot read message {i} of {topic} (a truncated or corrupt bag): "
+                                 f"{' '.join(str(e).split())}") from None
+            try:
+                msg = reader.deserialize(raw, c.msgtype)
+                p, st = _pose_of(msg, c.msgtype), msg.header.stamp
+                q = p.orientation
+                rows.append((st.sec + st.nanosec * 1e-9, p.position.x, p.position.y,
+                             yaw_degrees(q.x, q.y, q.z, q.w)))
+            except Exception as e:
+                raise InputError(f"{spec}: message {i} of {topic} ({c.msgtype}): {' '.join(str(e).split())}") \
+                    from None
+            i += 1
+    finally:
+        reader.close()
+    if not rows:
+        raise BagError(f"{spec}: the pose topic {topic} has no messages", spec, topic, topics)
+    a = np.array(sorted(rows, key=lambda r: r[0]), dtype=np.float64)
+    if not np.isfinite(a).all():
+        bad = int(np.flatnonzero(~np.isfinite(a).all(axis=1))[0])
+        raise InputError(f"{spec}: the pose at {a[bad, 0]} s of {topic} is not finite")
+    return PoseTrack(a[:, 0], a[:, 1], a[:, 2], a[:, 3])
+
+
+def interpolate_poses(track: PoseTrack, times) -> tuple:
+    """(x, y, heading) float64 arrays at ``times`` (seconds, as the stamps):
+    linear in x and y, the heading along the shorter arc between the two
+    poses around each time (``np.unwrap``), wrapped to [-180, 180); NaN for a
+    time outside [first stamp, last stamp] (no pose there)."""
+    t = np.asarray(times, dtype=np.float64).reshape(-1)
+    s = track.stamps
+    x, y = np.interp(t, s, track.x), np.interp(t, s, track.y)
+    h = wrap_degrees(np.degrees(np.interp(t, s, np.unwrap(np.radians(track.heading)))))
+    out = ~((t >= s[0]) & (t <= s[-1]))
+    for v in (x, y, h):
+        v[out] = np.nan
+    return x, y, h

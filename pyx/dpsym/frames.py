@@ -46,6 +46,9 @@ class StreamError(RuntimeError):
         super().__init__(message)
         self.frame = frame
 
+    def __reduce__(self):  # picklable, so a worker process's error reaches the caller whole
+        return type(self), (str(self), self.frame)
+
 
 class FrameSource:
     """Frames with their index and time (seconds, or None when unknown).

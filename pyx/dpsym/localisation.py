@@ -2,21 +2,23 @@
 
     import dpsym
     from dpsym import localisation
-    from dpsym.frames import open_frames
+    from dpsym.bags import open_source
     from dpsym.frontend import FrontEndSpec
     spec = localisation.RecordingSpec("route.mp4", FrontEndSpec(polar=True), dpsym.PipelineParams(),
                                       dpsym.LocalisationParams(descriptor="axes", bands=4))
     m = localisation.build_map([localisation.describe_recording(spec)], spec.localisation)
-    query = open_frames("query.mp4")
+    query = open_source("query.mp4")
     rows = localisation.locate_recording(m, query, spec.front_end, spec.pipeline)
     rows[0]["label"], rows[0]["heading"]
 
-A recording (video, image folder or image) becomes one descriptor per frame
+A recording (video, image folder, image, or a ROS bag's image topic:
+:func:`dpsym.bags.open_source`) becomes one descriptor per frame
 (:func:`describe_recording`: front end, signature pipeline,
 :func:`dpsym.place_descriptor` of the image :func:`descriptor_source`
 names); :func:`build_map` merges recordings in input order into a
 :class:`dpsym.PlaceMap`, labelled and posed by an annotation of
-:func:`read_poses` (else ``<name>:<frame>``). Recordings are described
+:func:`read_poses` (else ``<name>:<frame>``) or posed by a bag's pose topic
+(:func:`track_poses`). Recordings are described
 inline, in local worker processes (``jobs``) or as tasks on a Dask
 distributed cluster (``scheduler``) by :func:`run_recordings`: the same
 function on the same picklable :class:`RecordingSpec`, so the map is the
@@ -42,11 +44,11 @@ import numpy as np
 
 from . import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, place_descriptor
 from .angles import angle_difference, wrap_degrees
-from .frames import open_frames
+from .bags import PoseTrack, interpolate_poses, open_source
 from .frontend import FrontEndSpec
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
-           "run_recordings", "read_poses", "build_map", "locate_rows", "locate_recording", "LOCATE_COLUMNS",
+           "run_recordings", "read_poses", "track_poses", "build_map", "locate_rows", "locate_recording", "LOCATE_COLUMNS",
            "TRUTH_COLUMNS"]
 
 LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
@@ -86,6 +88,9 @@ class RecordingSpec:
     localisation: LocalisationParams
     every: int = 1
     limit: Optional[int] = None
+    topic: Optional[str] = None  # a bag's image topic, start and end (dpsym.bags.open_source)
+    start: Optional[float] = None
+    end: Optional[float] = None
 
 
 @dataclass
@@ -101,7 +106,8 @@ def describe_recording(spec: RecordingSpec, progress: Optional[Callable[[int], N
     """Every ``every``-th frame of a recording described (a task of
     ``map build``: the same in this process, a worker process or on Dask)."""
     fes = spec.front_end
-    src = open_frames(spec.path, limit=spec.limit, grey=fes.kind is None)
+    src = open_source(spec.path, topic=spec.topic, start=spec.start, end=spec.end, limit=spec.limit,
+                      grey=fes.kind is None)
     pipe, fe = None, None
     out, frames, times = [], [], []
     with src:
@@ -188,6 +194,16 @@ def read_poses(path: str) -> dict[int, dict]:
     return rows
 
 
+def track_poses(described: Described, track: PoseTrack) -> dict[int, dict]:
+    """The annotation (as :func:`read_poses` gives) of a recording's frames
+    posed by a pose topic (:func:`dpsym.bags.read_pose_topic`) at their
+    times (:func:`dpsym.bags.interpolate_poses`); a frame outside the
+    topic's time span has none (its place has no pose)."""
+    x, y, h = interpolate_poses(track, np.asarray(described.times, dtype=np.float64))
+    return {i: {"pose": (float(a), float(b), float(c))} for i, a, b, c in zip(described.frames, x, y, h)
+            if np.isfinite(a)}
+
+
 def build_map(described: Sequence[Described], params: LocalisationParams,
               annotations: Sequence[Optional[dict]] = ()) -> PlaceMap:
     """The map of the recordings, in input order: label from the
@@ -230,13 +246,16 @@ def locate_rows(m: PlaceMap, descriptor: np.ndarray, frame: int, t, k: int,
 
 
 def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: PipelineParams, *, k: int = 5,
-                     truth: Optional[dict] = None, sink=None,
+                     truth: Optional[dict] = None, truth_track: Optional[PoseTrack] = None, sink=None,
                      progress: Optional[Callable[[int], None]] = None) -> list[dict]:
-    """Every frame of a frame source (:func:`dpsym.frames.open_frames`, grey
+    """Every frame of a frame source (:func:`dpsym.bags.open_source`, grey
     when ``front_end.kind`` is None) located in ``m``: one
     :func:`locate_rows` row per frame (``truth``: :func:`read_poses` of the
-    true poses), each also written to ``sink`` (a
-    :class:`dpsym.frames.CsvSink`) as it is made."""
+    true poses; or ``truth_track``, a bag's pose topic, the true pose at each
+    frame's time, none outside its span, no label), each also written to
+    ``sink`` (a :class:`dpsym.frames.CsvSink`) as it is made."""
+    if truth is not None and truth_track is not None:
+        raise ValueError("give truth or truth_track, not both")
     pipe, fe = None, None
     rows = []
     with src:
@@ -246,7 +265,13 @@ def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: Pipeli
                 pipe = SignaturePipeline(pipeline)
             pano = fe(frame) if fe is not None else frame
             d = describe_panorama(pipe, pano, [m.params])[0]
-            row = locate_rows(m, d, i, t, k, truth.get(i, {}) if truth is not None else None)
+            if truth_track is not None:
+                x, y, h = interpolate_poses(truth_track, [t])
+                this: Optional[dict] = {"pose": (float(x[0]), float(y[0]), float(h[0]))} if np.isfinite(x[0]) \
+                    else {}
+            else:
+                this = truth.get(i, {}) if truth is not None else None
+            row = locate_rows(m, d, i, t, k, this)
             if sink is not None:
                 sink.write(row)
             rows.append(row)

@@ -4,6 +4,7 @@ stamps and topic choices written; and `dpsym track BAG --topic T` against
 the same frames as an image folder."""
 
 import csv
+import re
 import shutil
 import subprocess
 import sys
@@ -330,3 +331,130 @@ def test_signature_and_panorama_read_a_bag_too(tmp_path):
             "180,40,5,39", "--width", 90, "-q")
     assert p.returncode == 0, p.stderr
     assert sorted(x.name for x in (tmp_path / "panos").iterdir()) == ["panorama_00000.png", "panorama_00001.png"]
+
+
+# ------------------------------------------------------------------ bad bags through the command line
+
+TRACK = ["--panorama", "--method", "symmetry", "--reference", 2, "--no-video", "-q"]
+
+
+def track_bag(tmp_path, path, *args):
+    out = tmp_path / "out"
+    p = run("track", path, *args, "-o", out, *TRACK)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    csv_path = out / "track.csv"
+    return p, lines[0], read_csv(csv_path) if csv_path.exists() else None
+
+
+@pytest.mark.parametrize("encoding", ["nv24", "32FC1"])
+def test_an_unsupported_encoding_is_one_line_naming_the_bag_topic_and_message(tmp_path, encoding):
+    # nv24 is a ROS encoding rosbags.image does not know; 32FC1 has no 8-bit scale dpsym could read it with
+    a = np.zeros((80, 360), np.float32) if encoding == "32FC1" else np.zeros((80 * 3, 360), np.uint8)
+    path = write_bag(tmp_path / "enc", "sqlite3", {"/cam": (IMAGE, [lambda s, i: image_msg(s, i, a, encoding)] * 2)})
+    p, line, _ = track_bag(tmp_path, path)
+    assert p.returncode in (1, 2), p.stderr
+    for w in (str(path), "message 0 of /cam", encoding):
+        assert w in line, line
+
+
+@pytest.mark.parametrize("kind", ["ros1", "mcap"])
+def test_track_cli_unknown_and_non_image_topics_of_every_kind(tmp_path, kind):
+    path, _ = every_encoding(tmp_path, kind)
+    for topic, words in (("/nope", ["no topic /nope", "/chatter (std_msgs/msg/String)"]),
+                         ("/chatter", ["/chatter is std_msgs/msg/String, not an image"])):
+        p, line, _ = track_bag(tmp_path, path, "--topic", topic)
+        assert p.returncode == 2, p.stderr
+        assert str(path) in line and all(w in line for w in words), line
+
+
+def test_a_corrupt_compressed_image_mid_way_exits_1_keeping_the_rows_before(tmp_path):
+    frames = panoramas(6)
+
+    def message(s, i):
+        if i != 4:
+            return compressed_msg(s, i, frames[i])
+        m = compressed_msg(s, i, frames[i])
+        m.data = np.frombuffer(b"not a png at all" * 20, np.uint8)
+        return m
+    path = write_bag(tmp_path / "bad", "mcap", {"/pano": (COMPRESSED, [message] * 6)})
+    p, line, rows = track_bag(tmp_path, path)
+    assert p.returncode == 1, p.stderr
+    for w in (str(path), "message 4 of /pano", "cannot decode"):
+        assert w in line, line
+    assert [int(r["frame"]) for r in rows] == [0, 1, 2, 3]
+    assert [float(r["time"]) for r in rows] == [seconds(i) for i in range(4)]
+
+
+@pytest.mark.parametrize("kind", ["ros1", "sqlite3"])
+def test_images_that_change_size_mid_way_exit_1_naming_the_message_and_both_sizes(tmp_path, kind):
+    frames = panoramas(6)
+    frames[3] = cv2.resize(frames[3], (180, 40))
+    path = write_bag(tmp_path / "sizes", kind, {"/pano": (IMAGE, [lambda s, i, a=a: image_msg(s, i, a, "mono8")
+                                                                  for a in frames])})
+    p, line, rows = track_bag(tmp_path, path)
+    assert p.returncode == 1, p.stderr
+    for w in (str(path), "message 3 of /pano", "180x40", "360x80"):
+        assert w in line, line
+    assert [int(r["frame"]) for r in rows] == [0, 1, 2]
+
+
+def bag_file(path, kind):
+    """The file of a bag that holds its messages."""
+    files = [path] if kind == "ros1" else [f for f in path.iterdir() if f.suffix in (".db3", ".mcap")]
+    assert len(files) == 1
+    return files[0]
+
+
+def twelve_panoramas(tmp_path, kind, name="cut"):
+    frames = panoramas(12)
+    return write_bag(tmp_path / name, kind, {"/pano": (IMAGE, [lambda s, i, a=a: image_msg(s, i, a, "mono8")
+                                                               for a in frames])})
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_truncated_bag_is_exit_2_naming_it(tmp_path, kind):
+    # cut in half, each kind loses what rosbags opens it by (ROS 1: the index at its end; sqlite3: pages the
+    # database needs; MCAP: the summary and end magic): it is not a bag any more, before any frame
+    path = twelve_panoramas(tmp_path, kind)
+    f = bag_file(path, kind)
+    data = f.read_bytes()
+    f.write_bytes(data[: len(data) // 2])
+    p, line, rows = track_bag(tmp_path, path)
+    assert p.returncode == 2, p.stderr
+    assert f"{path}: cannot read it as a ROS bag" in line, line
+    assert rows is None
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_bag_damaged_mid_way_exits_1_naming_the_message_and_keeps_the_rows_before(tmp_path, kind):
+    path = twelve_panoramas(tmp_path, kind)
+    f = bag_file(path, kind)
+    data = bytearray(f.read_bytes())
+    k = int(len(data) * 0.6)
+    data[k:k + 30000] = b"\xff" * 30000  # messages 7 or 8 on (MCAP: its one chunk, so from message 0)
+    f.write_bytes(bytes(data))
+    p, line, rows = track_bag(tmp_path, path)
+    assert p.returncode == 1, p.stderr
+    m = re.search(r"cannot read message (\d+) of /pano \(a truncated or corrupt bag\)", line)
+    assert m and line.startswith(f"dpsym track: {path}: "), line
+    n = int(m.group(1))
+    assert n > 5 or kind == "mcap", line
+    assert [int(r["frame"]) for r in rows] == list(range(n))
+    assert [float(r["time"]) for r in rows] == [seconds(i) for i in range(n)]
+    assert f"{tmp_path / 'out' / 'track.csv'} keeps the frames before it" in line, line
+
+
+def test_map_build_on_a_damaged_bag_in_a_worker_exits_1_naming_it(tmp_path):
+    good = twelve_panoramas(tmp_path, "sqlite3", "good")
+    bad = twelve_panoramas(tmp_path, "ros1", "bad")
+    data = bytearray(bad.read_bytes())
+    k = int(len(data) * 0.6)
+    data[k:k + 30000] = b"\xff" * 30000
+    bad.write_bytes(bytes(data))
+    p = run("map", "build", good, bad, "--panorama", "-j", 2, "-o", tmp_path / "m.yml", "-q")
+    assert p.returncode == 1, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    assert re.search(rf"{re.escape(str(bad))}: cannot read message \d+ of /pano", lines[0]), lines[0]
+    assert not (tmp_path / "m.yml").exists()

@@ -3,6 +3,7 @@ place and heading of every frame, and the evaluation on simulated routes.
 
     dpsym map build run1.mp4 run2.mp4 -o map.yml --poses p1.csv --poses p2.csv -j 2
     dpsym map locate query.mp4 --map map.yml -o located.csv --truth truth.csv
+    dpsym map build run.bag -o map.yml --topic /camera/image_raw --pose-topic /odom
     dpsym map evaluate -o docs/LOCALISATION.md
 
 The jobs are :mod:`dpsym.localisation` (build, locate) and
@@ -20,16 +21,16 @@ from typing import Optional
 
 import numpy as np
 
-from .. import LocalisationParams, PlaceMap
+from .. import LocalisationParams, PlaceMap, bags
 from ..evaluate import localisation as loc_eval
-from ..frames import CsvSink, open_frames
+from ..frames import CsvSink
 from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
-                            run_recordings)
+                            run_recordings, track_poses)
 from ..simulate.routes import CONDITIONS
 from .errors import Invocation, UsageError
-from .options import common, front_end_fields, front_end_options, front_end_spec, need_file, need_folder, \
-    params_options, pipeline_params, read_file
+from .options import bag_options, common, front_end_fields, front_end_options, front_end_spec, need_file, \
+    need_folder, open_input, params_options, pipeline_params, read_file
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -64,6 +65,14 @@ def build(a, inv: Invocation) -> int:
             need_file(p, f"--{flag}")
     if a.poses and a.labels:
         raise UsageError("give --poses (which may have a label column) or --labels, not both")
+    if a.pose_topic is not None:
+        if a.poses or a.labels:
+            raise UsageError(f"give --pose-topic or --{'poses' if a.poses else 'labels'}, not both")
+        for path in a.inputs:
+            if not bags.is_bag(path):
+                raise UsageError(f"--pose-topic {a.pose_topic}: {path} is not a ROS bag (a .bag or .mcap file, "
+                                 f"or a folder with metadata.yaml); --pose-topic poses every input, so every "
+                                 f"input must be a bag")
     if a.every < 1:
         raise UsageError(f"--every must be at least 1, got {a.every}")
     if a.jobs is not None and a.jobs < 1:
@@ -80,11 +89,15 @@ def build(a, inv: Invocation) -> int:
     for p in (a.poses or a.labels or []):
         annotations.append(read_file(read_poses, p, f"--{'poses' if a.poses else 'labels'}"))
     total: Optional[int] = 0
-    for path in a.inputs:
-        with open_frames(path, limit=a.limit) as src:  # every input opens before any work starts
+    topics = []
+    for path in a.inputs:  # every input opens (a bag's topic chosen) before any work starts
+        with bags.open_source(path, topic=a.topic, start=a.start, end=a.end, limit=a.limit) as src:
             total = total + src.count if (src.count is not None and total is not None) else None
+            topics.append(getattr(src, "topic", None))
+    tracks = [bags.read_pose_topic(path, a.pose_topic) for path in a.inputs] if a.pose_topic is not None else []
     worker_fe = _worker_front_end(a)
-    specs = [RecordingSpec(path, worker_fe, pp, lp, a.every, a.limit) for path in a.inputs]
+    specs = [RecordingSpec(path, worker_fe, pp, lp, a.every, a.limit, topic, a.start, a.end)
+             for path, topic in zip(a.inputs, topics)]
     jobs = a.jobs if a.jobs is not None else min(len(specs), os.cpu_count() or 1)
     prog = inv.progress(total, "map build", a.quiet)
     t0 = time.perf_counter()
@@ -92,12 +105,17 @@ def build(a, inv: Invocation) -> int:
         described = run_recordings(specs, jobs=jobs, scheduler=a.scheduler, progress=prog.update)
     finally:
         prog.close()
+    if tracks:
+        annotations = [track_poses(d, tr) for d, tr in zip(described, tracks)]
     m = build_map(described, lp, annotations)
     m.save(a.output)
     if not a.quiet:
         how = f"Dask at {a.scheduler}" if a.scheduler else f"{min(jobs, len(specs))} process(es)"
+        unposed = sum(len(d.frames) - len(ann) for d, ann in zip(described, annotations)) if tracks else 0
         print(f"map build: {len(m.labels)} places of width {m.width} from {len(specs)} recording(s) ({how}, "
-              f"{time.perf_counter() - t0:.1f} s) -> {a.output}", file=sys.stderr)
+              f"{time.perf_counter() - t0:.1f} s) -> {a.output}"
+              + (f"; {unposed} place(s) outside the time span of {a.pose_topic} have no pose" if unposed else ""),
+              file=sys.stderr)
     return 0
 
 
@@ -116,17 +134,25 @@ def locate(a, inv: Invocation) -> int:
         raise UsageError(f"--map {a.map} has no places")
     if a.k < 1:
         raise UsageError(f"-k must be at least 1, got {a.k}")
-    truth = None
+    truth, track = None, None
+    if a.truth and a.truth_topic:
+        raise UsageError("give --truth or --truth-topic, not both")
     if a.truth:
         truth = read_file(read_poses, a.truth, "--truth")
+    if a.truth_topic is not None:
+        if not bags.is_bag(a.input):
+            raise UsageError(f"--truth-topic {a.truth_topic}: {a.input} is not a ROS bag (a .bag or .mcap file, "
+                             f"or a folder with metadata.yaml)")
+        track = bags.read_pose_topic(a.input, a.truth_topic)
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
-    src = open_frames(a.input, limit=a.limit, grey=fes.kind is None)
-    cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None else [])
+    src = open_input(a, grey=fes.kind is None)
+    cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None or track is not None else [])
     sink = CsvSink(a.output, cols)
     prog = inv.progress(src.count, "map locate", a.quiet)
     try:
-        rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, sink=sink, progress=prog.update)
+        rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, truth_track=track, sink=sink,
+                                progress=prog.update)
     finally:
         prog.close()
         sink.close()
@@ -141,6 +167,9 @@ def locate(a, inv: Invocation) -> int:
             s += f"; recall@1 {hits / n:.0%}, recall@{a.k} {hits_k / n:.0%}"
             if herr:
                 s += f", median heading error {float(np.median(herr)):.2f} deg"
+        perr = [r["position_error"] for r in rows if r.get("position_error") is not None]
+        if track is not None and perr:
+            s += f"; median position error {float(np.median(perr)):.3g} against {a.truth_topic}"
         print(s, file=sys.stderr)
     return 0
 
@@ -194,19 +223,25 @@ def add_parser(sub) -> None:
     q = msub.add_parser("build", help="a place map from recordings",
                         description="Every frame (or every --every-th) of each input becomes a place: its "
                                     "descriptor, a label (from --poses or --labels, else NAME:FRAME) and a pose "
-                                    "when --poses gives one. Inputs run in local worker processes (-j) or on a "
+                                    "when --poses gives one, or, for bags, --pose-topic (interpolated at the "
+                                    "image's stamp). Inputs run in local worker processes (-j) or on a "
                                     "Dask cluster (--scheduler), merged in input order.")
-    q.add_argument("inputs", metavar="IN", nargs="+", help="videos, image folders or images")
+    q.add_argument("inputs", metavar="IN", nargs="+", help="videos, image folders, images or ROS bags")
     q.add_argument("-o", "--output", required=True, metavar="MAP", help="the map file (.yml, .xml, .json)")
     q.add_argument("--poses", action="append", metavar="CSV",
                    help="per input (repeat in input order): frame,x,y,heading[,label]")
     q.add_argument("--labels", action="append", metavar="CSV", help="per input (repeat in input order): frame,label")
+    q.add_argument("--pose-topic", metavar="TOPIC",
+                   help="the poses from this topic of every input (all bags; nav_msgs/msg/Odometry, "
+                        "geometry_msgs/msg/PoseStamped or PoseWithCovarianceStamped): x, y and the yaw in degrees "
+                        "interpolated at each image's stamp; an image outside the topic's time span has no pose")
     q.add_argument("--every", type=int, default=1, metavar="N", help="every N-th frame is a place (default 1)")
     q.add_argument("-j", "--jobs", type=int, help="local worker processes (default: one per input, at most the "
                                                   "cores)")
     q.add_argument("--scheduler", metavar="ADDRESS", help="run each input as a task on this Dask distributed "
                                                           "scheduler (needs dpsym[dask])")
     desc_options(q, True)
+    bag_options(q)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)
     common(q)
@@ -214,14 +249,17 @@ def add_parser(sub) -> None:
 
     q = msub.add_parser("locate", help="the place and heading of every frame of a recording",
                         description="Each frame's best place of the map: CSV columns " + ", ".join(LOCATE_COLUMNS)
-                                    + "; with --truth (a poses CSV) also " + ", ".join(TRUTH_COLUMNS) + ". Give "
+                                    + "; with --truth (a poses CSV) or --truth-topic (a pose topic of the bag IN) also " + ", ".join(TRUTH_COLUMNS) + ". Give "
                                     "the front-end and parameter flags the map was built with.")
-    q.add_argument("input", metavar="IN", help="video, image folder or image")
+    q.add_argument("input", metavar="IN", help="video, image folder, image or ROS bag")
     q.add_argument("--map", required=True, metavar="MAP", help="a map file (dpsym map build)")
     q.add_argument("-o", "--output", required=True, metavar="CSV", help="CSV file, or - for stdout")
     q.add_argument("-k", type=int, default=5, help="places ranked per frame (hit_k; default 5)")
     q.add_argument("--truth", metavar="CSV", help="the true poses and labels (frame,x,y,heading,label)")
+    q.add_argument("--truth-topic", metavar="TOPIC", help="IN a bag: the true poses from this pose topic of it, as "
+                                                          "--pose-topic of build (no labels: no hit, hit_k)")
     desc_options(q, False)
+    bag_options(q)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)
     common(q)

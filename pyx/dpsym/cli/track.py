@@ -177,8 +177,10 @@ def run(a, inv: Invocation) -> int:
         prog.close()
         if (video_path and str(e).startswith(f"{video_path}: ")) or getattr(e, "__notes__", None):
             kept = f"{csv_path} keeps its rows"  # the video's message, or its note, says what the video keeps
-        else:
+        elif video_path:
             kept = f"the {csv_path} and video keep the frames before it"
+        else:
+            kept = f"{csv_path} keeps the frames before it"
         print(f"dpsym track: {one_line(e, kept)}", file=sys.stderr)
         return 1
     finally:
