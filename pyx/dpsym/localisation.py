@@ -48,8 +48,8 @@ from .bags import PoseTrack, interpolate_poses, open_source
 from .frontend import FrontEndSpec
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
-           "run_recordings", "read_poses", "track_poses", "build_map", "locate_rows", "locate_recording", "LOCATE_COLUMNS",
-           "TRUTH_COLUMNS"]
+           "run_recordings", "read_poses", "track_poses", "build_map", "locate_rows", "locate_recording",
+           "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
 
 LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
                   "place_heading", "heading_estimate"]
@@ -252,7 +252,8 @@ def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: Pipeli
     when ``front_end.kind`` is None) located in ``m``: one
     :func:`locate_rows` row per frame (``truth``: :func:`read_poses` of the
     true poses; or ``truth_track``, a bag's pose topic, the true pose at each
-    frame's time, none outside its span, no label), each also written to
+    frame's time, which a bag's frames have: none outside its span, no
+    label), each also written to
     ``sink`` (a :class:`dpsym.frames.CsvSink`) as it is made."""
     if truth is not None and truth_track is not None:
         raise ValueError("give truth or truth_track, not both")
