@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -67,10 +68,23 @@ int main(int argc, char** argv) {
             dpsym::computeSymmetry(img, S, params);
         }
         if (!isSixteenBitFormat(output)) cv::normalize(S, S, 0, 255, cv::NORM_MINMAX, CV_8U);
-        if (!cv::imwrite(output, S)) {
-            std::fprintf(stderr, "cannot write %s\n", output.c_str());
+        // encoded in memory, then written whole or not at all (a failed write keeps an old file)
+        const size_t dot = output.rfind('.'), slash = output.rfind('/');
+        const std::string ext = dot == std::string::npos || (slash != std::string::npos && dot < slash)
+                                    ? std::string() : output.substr(dot);
+        std::vector<uchar> encoded;
+        bool ok = false;
+        try {
+            ok = cv::imencode(ext, S, encoded);
+        } catch (const cv::Exception&) {
+            ok = false;
+        }
+        if (!ok) {
+            std::fprintf(stderr, "cannot write %s: OpenCV has no image writer for '%s'\n", output.c_str(),
+                         ext.c_str());
             return 1;
         }
+        dpsym::detail::writeStorageFile(output, std::string(encoded.begin(), encoded.end()));
         std::printf("%s: %dx%d, S in [0, %d] -> %s\n", input.c_str(), img.cols, img.rows,
                     static_cast<int>(cv::norm(S, cv::NORM_INF)), output.c_str());
     } catch (const dpsym::Stopped&) {

@@ -308,9 +308,15 @@ int main(int argc, char** argv) {
         if (!why.empty()) return usage(why);
         const double fps = fpsArg > 0 ? fpsArg : src.fps;
 
-        if (output != "-" && !(out = std::fopen(output.c_str(), "w"))) {
-            std::fprintf(stderr, "dpsym-track: cannot write %s: %s\n", output.c_str(), std::strerror(errno));
-            return 1;
+        // the rows go to a temporary file beside the output, renamed over it at the end (after a failure
+        // too, with the rows written before it): an old file is replaced only by a finished run's
+        dpsym::detail::WriteTarget csv;
+        if (output != "-") {
+            csv = dpsym::detail::writeTargetFor(output);
+            if (!(out = std::fopen(csv.tmp.c_str(), "w"))) {
+                std::fprintf(stderr, "dpsym-track: cannot write %s: %s\n", output.c_str(), std::strerror(errno));
+                return 1;
+            }
         }
         std::fputs(decides ? "frame,time,reference,roi_column,roi_start,roi_width,bearing,error,detected,level\n"
                          : "frame,time,reference,roi_column,roi_start,roi_width,bearing,error\n",
@@ -398,7 +404,8 @@ int main(int argc, char** argv) {
                     row += "\n";
                     ++buckets[static_cast<int>(std::floor((r.roi.bearing + 180.0) / 10.0))];
                 }
-                // flushed row by row: a failure or a kill later keeps every finished frame
+                // flushed row by row: a failure or a kill later keeps every finished frame (a kill: in the
+                // temporary file, not yet renamed over the output)
                 if (std::fputs(row.c_str(), out) < 0 || std::fflush(out) != 0) {
                     failure = "cannot write row " + std::to_string(k) + ": " + std::strerror(errno);
                     break;
@@ -419,8 +426,11 @@ int main(int argc, char** argv) {
             }
         }
         if (failure.empty()) failure = src.failure();
-        if (out != stdout && std::fclose(out) != 0 && failure.empty())
-            failure = "cannot write " + output + ": " + std::strerror(errno);
+        if (out != stdout) {
+            if (std::fclose(out) != 0 && failure.empty()) failure = "cannot write " + output + ": " + std::strerror(errno);
+            if (const int err = dpsym::detail::putInPlace(csv); err != 0 && failure.empty())
+                failure = "cannot write " + output + ": " + std::strerror(err);
+        }
         if (progress) std::fputs("\r\033[K", stderr);
 
         if (!quiet) {

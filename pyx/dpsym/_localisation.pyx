@@ -176,7 +176,11 @@ cdef class PlaceMap:
             x, y, hd = as_float(pose[0], "pose x"), as_float(pose[1], "pose y"), as_float(pose[2], "pose heading")
         cdef View v
         arr = _descriptor_arg(descriptor, "descriptor", &v)
-        cdef string lab = label.encode()
+        try:
+            lab_bytes = label.encode()
+        except UnicodeEncodeError as e:  # a lone surrogate: bytes that were not UTF-8 (os.fsdecode, surrogateescape)
+            raise ValueError(f"label {label!r} is not valid UTF-8 (at character {e.start}): a label is text") from None
+        cdef string lab = lab_bytes
         cdef int i
         with nogil:
             i = self.h.add(v, lab, has, x, y, hd)

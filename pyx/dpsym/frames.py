@@ -7,6 +7,20 @@ written so that what was done before a failure is kept.
         for index, time, frame in src:   # frame: HxWx3 uint8 BGR (grey with grey=True)
             ...
 
+Every file is written whole or not at all: :func:`atomic_path` gives a
+temporary name beside the file (the same folder, the same extension) that
+is renamed over it once written, so a write that fails (a full disk, a file
+size limit) keeps the old file; :func:`write_text` and :func:`write_image` write a text file and an image that
+way. :class:`CsvSink` and :class:`VideoSink` write to such a name and rename
+it into place at ``close()``, also after an error: what was written before
+it replaces the old file (a video that got no frame leaves it alone).
+
+    from dpsym.frames import atomic_path, write_image, write_text
+    write_text("summary.md", text)
+    write_image("plot.png", image)               # cv2.imwrite, whole or not at all
+    with atomic_path("poses.csv") as tmp:         # any other writer: at tmp, renamed into place
+        numpy.savetxt(tmp, poses, delimiter=",")
+
 Errors: :class:`InputError` for an input that cannot be opened at all (a bad
 path, an unreadable first frame: the caller's mistake), :class:`StreamError`
 for a stream that fails after it started (a truncated or corrupt video, a
@@ -28,8 +42,11 @@ except ImportError:  # not on Windows: no file size limit to check
 import cv2
 import numpy as np
 
+from ._files import atomic_path, put_in_place as _put_in_place, remove_quietly as _remove, \
+    temporary_beside as _temporary_beside, write_bytes, write_image, write_text
+
 __all__ = ["InputError", "StreamError", "FrameSource", "open_frames", "VideoSink", "CsvSink", "close_all",
-           "IMAGE_EXTENSIONS", "VIDEO_EXTENSIONS"]
+           "atomic_path", "write_text", "write_bytes", "write_image", "IMAGE_EXTENSIONS", "VIDEO_EXTENSIONS"]
 
 IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp")
 VIDEO_EXTENSIONS = (".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv")
@@ -220,6 +237,7 @@ class VideoSink:
         self._stopped = False
         self.frames = 0
         _check_writable(self.path)
+        self._target, self._tmp = _temporary_beside(self.path)  # written at _tmp, renamed into place at close
         self.folder = os.path.dirname(os.path.realpath(self.path))  # the file system it lands on
 
     def margin(self, frame: np.ndarray) -> int:
@@ -242,7 +260,7 @@ class VideoSink:
             soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
             if soft != resource.RLIM_INFINITY:
                 try:
-                    size = os.stat(self.path).st_size if self._writer is not None else 0
+                    size = os.stat(self._tmp).st_size if self._writer is not None else 0
                 except OSError:
                     size = 0
                 left = max(soft - size, 0)
@@ -261,9 +279,10 @@ class VideoSink:
             ext = os.path.splitext(self.path)[1].lower()
             fourcc = cv2.VideoWriter.fourcc(*(self.fourcc or ("MJPG" if ext == ".avi" else "mp4v")))
             h, w = frame.shape[:2]
-            self._writer = cv2.VideoWriter(self.path, fourcc, self.fps, (w, h), frame.ndim == 3)
+            self._writer = cv2.VideoWriter(self._tmp, fourcc, self.fps, (w, h), frame.ndim == 3)
             if not self._writer.isOpened():
                 self._writer = None
+                _remove(self._tmp)
                 raise StreamError(f"{self.path}: cannot open a video writer at frame {self.frames} (use .mp4 "
                                   f"or .avi in a writable folder)", self.frames)
         self._writer.write(np.ascontiguousarray(frame))
@@ -285,14 +304,24 @@ class VideoSink:
         raise StreamError(f"{self.path}: {why}; {kept}", n)
 
     def _finish(self) -> Optional[tuple]:
-        """Release the writer and read the file back: None when it holds
-        every frame written, else (what went wrong, frames readable)."""
+        """Release the writer, read the file back and rename it into place
+        (also when it holds fewer frames: those it holds are kept): None
+        when it holds every frame written, else (what went wrong, frames readable)."""
         if self._writer is None:
             return None
         self._writer.release()
         self._writer = None
+        try:
+            problem = self._read_back(self._tmp)
+        finally:
+            why = _put_in_place(self._tmp, self._target)
+        if why is not None:
+            return (f"cannot rename the video into place: {why}", 0)
+        return problem
+
+    def _read_back(self, path: str) -> Optional[tuple]:
         n = self.frames
-        cap = cv2.VideoCapture(self.path)
+        cap = cv2.VideoCapture(path)
         try:  # the fast check: the container's count, then the last frame decoded
             if cap.isOpened() and int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == n \
                     and (n == 1 or cap.set(cv2.CAP_PROP_POS_FRAMES, n - 1)):
@@ -300,7 +329,7 @@ class VideoSink:
                 if ok and last is not None:
                     return None
             cap.release()  # a fault (or a seek OpenCV got wrong): count what decodes from the start
-            cap = cv2.VideoCapture(self.path)
+            cap = cv2.VideoCapture(path)
             readable = 0
             while cap.isOpened() and readable < n:
                 ok, f = cap.read()
@@ -332,16 +361,24 @@ class VideoSink:
 
 class CsvSink:
     """A CSV file written row by row and flushed after each, so that a run
-    that fails keeps every row before the failure. ``path`` "-" is stdout."""
+    that fails keeps every row before the failure. The rows go to a
+    temporary file beside ``path`` (:func:`atomic_path`), renamed over it at
+    ``close()``, also after an error: an old file is replaced only once the
+    new one holds what the run got to. ``path`` "-" is stdout (streamed)."""
 
     def __init__(self, path: str, columns: Sequence[str]):
         import sys
         self.path, self.columns = os.fspath(path), list(columns)
+        self._tmp: Optional[str] = None
         if self.path == "-":
             self._file, self._own = sys.stdout, False
         else:
             _check_writable(self.path)
-            self._file, self._own = open(self.path, "w", newline="", encoding="utf-8"), True
+            self._target, self._tmp = _temporary_beside(self.path)
+            try:
+                self._file, self._own = open(self._tmp, "w", newline="", encoding="utf-8"), True
+            except OSError as e:
+                raise InputError(f"{self.path}: cannot write: {e.strerror or e}") from None
         self._writer = csv.DictWriter(self._file, self.columns, extrasaction="ignore", lineterminator="\n")
         self._writer.writeheader()
         self.rows, self._failed = 0, False
@@ -359,12 +396,17 @@ class CsvSink:
 
     def close(self) -> None:
         if self._own and not self._file.closed:
+            problem = None
             try:
                 self._file.close()
             except OSError as e:  # the rest of a failed row: that failure was reported
                 if not self._failed:
-                    raise StreamError(f"{self.path}: cannot finish the file after {self.rows} rows: "
-                                      f"{e.strerror or e}", self.rows) from None
+                    problem = f"cannot finish the file after {self.rows} rows: {e.strerror or e}"
+            why = _put_in_place(self._tmp, self._target)
+            if why is not None and problem is None:
+                problem = f"cannot rename the file into place after {self.rows} rows: {why}"
+            if problem is not None:
+                raise StreamError(f"{self.path}: {problem}", self.rows) from None
 
     def __enter__(self) -> "CsvSink":
         return self

@@ -2,7 +2,7 @@
 # per stage, built as C++ against the same headers as C++ users get.
 # L0 (bindings: the extensions below, _convert, _stub) and L1 (the library) at the top;
 # the simulation, evaluation and command-line layers as subpackages (docs/architecture.md).
-py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '__main__.py', '_convert.py', '_stub.py',
+py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '__main__.py', '_convert.py', '_files.py', '_stub.py',
                    'angles.py', 'data.py', 'truth.py', 'frames.py', 'bags.py', 'figures.py', 'frontend.py', 'intensity.py',
                    'track.py', 'localisation.py',
                    subdir: 'dpsym')

@@ -24,7 +24,8 @@ with a cell that is not a number, or whose frames are not 0, 1, 2, ... in
 order raises ``ValueError`` naming the line and the column. ``write_truth``
 writes floats by ``repr`` (so they read back exactly) and None as an empty
 cell; with ``columns`` None the columns are the union of the rows' keys in
-first-seen order.
+first-seen order. It writes the file whole or not at all (at a temporary name
+beside it, renamed into place: a failed write keeps the old file).
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ import csv
 import os
 from pathlib import Path
 from typing import Optional, Sequence, Union
+
+from ._files import atomic_path
 
 __all__ = ["read_truth", "write_truth"]
 
@@ -79,7 +82,7 @@ def write_truth(path: PathLike, rows: Sequence[dict], columns: Optional[Sequence
         for r in rows:
             seen.update(dict.fromkeys(r))
         columns = list(seen)
-    with open(path, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:  # whole or not at all
         wr = csv.writer(f)
         wr.writerow(columns)
         for row in rows:

@@ -3,6 +3,7 @@
 #define DPSYM_DETAIL_LOCALISATION_IMPL_HPP
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -41,6 +42,64 @@ inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* 
                 DPSYM_FAIL(cv::Error::StsBadArg, "%s has a NaN or infinite value at row %d, column %d", name, r, x);
     }
 }
+
+// A place label is what comes back from a map file in YAML, XML and JSON
+// alike (docs/localisation.md): valid UTF-8 of at most kMaxLabelBytes (OpenCV
+// refuses a string of more than 4096 bytes, escapes included), no control
+// characters (NUL, tab, line breaks), no space at either end (YAML drops a
+// trailing one) and not the same quote (" or ') as first and last character
+// (OpenCV's writers take such a string for one already quoted). Anything else
+// round-trips, quotes elsewhere, brackets, colons, '#', '&' and backslashes included.
+constexpr size_t kMaxLabelBytes = 1024;
+
+// The index of the first byte of `s` that is not part of valid UTF-8
+// (overlong forms, UTF-16 surrogates and code points above U+10FFFF are not), else npos.
+inline size_t invalidUtf8(const std::string& s) {
+    const size_t n = s.size();
+    for (size_t i = 0; i < n;) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c < 0x80) {
+            ++i;
+            continue;
+        }
+        const int len = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+        if (len == 0 || i + len > n) return i;
+        unsigned cp = c & (len == 2 ? 0x1f : len == 3 ? 0x0f : 0x07);
+        for (int k = 1; k < len; ++k) {
+            const unsigned char d = static_cast<unsigned char>(s[i + k]);
+            if ((d & 0xc0) != 0x80) return i;
+            cp = (cp << 6) | (d & 0x3f);
+        }
+        if ((len == 3 && (cp < 0x800 || (cp >= 0xd800 && cp <= 0xdfff))) || (len == 4 && (cp < 0x10000 || cp > 0x10ffff)))
+            return i;
+        i += len;
+    }
+    return std::string::npos;
+}
+
+inline void checkLabel(const std::string& label) {
+    const std::string shown = printable(label, 40);
+    if (label.size() > kMaxLabelBytes)
+        DPSYM_FAIL(cv::Error::StsBadArg, "label '%s' is %zu bytes long: a label is at most %zu bytes", shown.c_str(),
+                   label.size(), kMaxLabelBytes);
+    for (size_t i = 0; i < label.size(); ++i) {
+        const unsigned char c = static_cast<unsigned char>(label[i]);
+        if (c < 0x20 || c == 0x7f)
+            DPSYM_FAIL(cv::Error::StsBadArg, "label '%s' holds the control character 0x%02x at byte %zu: a label is "
+                       "one line of text", shown.c_str(), c, i);
+    }
+    const size_t bad = invalidUtf8(label);
+    if (bad != std::string::npos)
+        DPSYM_FAIL(cv::Error::StsBadArg, "label '%s' is not valid UTF-8 (at byte %zu)", shown.c_str(), bad);
+    if (!label.empty() && (label.front() == ' ' || label.back() == ' '))
+        DPSYM_FAIL(cv::Error::StsBadArg, "label '%s' must not start or end with a space (a map file would drop it)",
+                   shown.c_str());
+    if (!label.empty() && (label.front() == '"' || label.front() == '\'') && label.back() == label.front())
+        DPSYM_FAIL(cv::Error::StsBadArg, "label '%s' must not start and end with the same quote (%c): a map file "
+                   "would read it back changed", shown.c_str(), label.front());
+}
+
+inline double positiveZero(double v) { return v == 0 ? 0.0 : v; }
 
 // x wrapped into [-W/2, W/2).
 inline double wrapShift(double x, int W) {
@@ -125,18 +184,32 @@ class PlaceMapImpl final : public PlaceMap {
 public:
     explicit PlaceMapImpl(const LocalisationParams& p) : p_(p) { p_.validate(); }
 
-    int add(cv::InputArray descriptor, const std::string& label, const std::optional<PlacePose>& pose) override {
-        const cv::Mat d = descriptor.getMat();
+    int add(cv::InputArray descriptor, const std::string& label, const std::optional<PlacePose>& poseIn) override {
+        cv::Mat d = descriptor.getMat();
         checkDescriptor(d, p_.bands, W_, "descriptor");
         const int W = d.cols;
         if (p_.descriptor == PlaceDescriptor::Fourier && p_.fourierCoefficients > W / 2 + 1)
             DPSYM_FAIL(cv::Error::StsOutOfRange,
                        "fourier_coefficients must be <= W/2+1 = %d for descriptors of width %d, got %d", W / 2 + 1,
                        W, p_.fourierCoefficients);
+        checkLabel(label);
+        std::optional<PlacePose> pose = poseIn;
         if (pose) {
             checkFinite(pose->x, "pose x");
             checkFinite(pose->y, "pose y");
             checkFinite(pose->heading, "pose heading");
+        }
+        // -0 is kept as 0: a map file holds both as 0 (OpenCV writes an integral
+        // double as "%d."), so that a saved map loads back bit for bit
+        if (pose) pose = PlacePose{positiveZero(pose->x), positiveZero(pose->y), positiveZero(pose->heading)};
+        bool negativeZero = false;
+        for (int r = 0; r < d.rows && !negativeZero; ++r)
+            for (int x = 0; x < d.cols; ++x)
+                if (d.at<double>(r, x) == 0 && std::signbit(d.at<double>(r, x))) negativeZero = true;
+        if (negativeZero) {
+            d = d.clone();
+            for (int r = 0; r < d.rows; ++r)
+                for (int x = 0; x < d.cols; ++x) d.at<double>(r, x) = positiveZero(d.at<double>(r, x));
         }
         // everything checked: from here on nothing throws short of memory
         W_ = W;
@@ -246,7 +319,7 @@ public:
         p_.write(fs);
         fs << "}";
         fs << "places" << "{" << "count" << size() << "width" << W_ << "labels" << "[";
-        for (const std::string& l : labels_) fs << l;
+        for (const std::string& l : labels_) cv::write(fs, cv::String(), l);  // `fs << l` would open a node at '[' or '{'
         fs << "]";
         cv::Mat poses(size(), 4, CV_64F, cv::Scalar(0));
         for (int i = 0; i < size(); ++i)
@@ -388,48 +461,112 @@ inline cv::Ptr<PlaceMap> PlaceMap::create(const LocalisationParams& params) {
 }
 
 inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
+    // The checked reading of parameter files (detail/storage.hpp): the bytes
+    // before parsing, the format tags, the keys of every node, and every
+    // matrix's declared size against its data before anything is allocated.
     cv::FileStorage fs = detail::openForReading(path, detail::kMaxPlaceMapBytes);
+    const std::string name = detail::printable(path);
     const cv::FileNode root = fs.root();
-    const cv::FileNode what = root["dpsym_params"];
+    const cv::FileNode what = root.isMap() ? root["dpsym_params"] : cv::FileNode();
     if (!what.isString() || static_cast<std::string>(what) != "PlaceMap")
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s is not a dpsym place map (dpsym_params is %s)", path.c_str(),
-                   what.isString() ? ("'" + static_cast<std::string>(what) + "'").c_str() : "absent");
-    const cv::FileNode format = root["dpsym_map_format"];
-    if (!format.isInt() || static_cast<int>(format) != detail::kPlaceMapFormat)
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s has dpsym_map_format %s: this dpsym reads place maps of format %d",
-                   path.c_str(), format.isInt() ? std::to_string(static_cast<int>(format)).c_str() : "(absent)",
-                   detail::kPlaceMapFormat);
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s is not a dpsym place map (dpsym_params is %s)", name.c_str(),
+                   what.isString() ? ("'" + detail::printable(static_cast<std::string>(what)) + "'").c_str()
+                   : what.empty()  ? "absent"
+                                   : detail::nodeKind(what).c_str());
+    if (detail::readFormatTag(root, "dpsym_map_format", path, detail::kPlaceMapFormat) == 0)
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s has no dpsym_map_format (absent): this dpsym reads format 1 to %d",
+                   name.c_str(), detail::kPlaceMapFormat);
     LocalisationParams p;
+    int count = 0, width = 0;
+    cv::FileNode places;
     try {
-        detail::readParams(fs, path, p);
+        checkKeys(root, {"dpsym_format", "dpsym_params", "dpsym_map_format", LocalisationParams::kNodeName,
+                         "places"});
+        detail::readParams(fs, path, p);  // dpsym_format too
         p.validate();
+        places = root["places"];
+        if (!places.isMap())
+            DPSYM_FAIL(cv::Error::StsParseError, "'places' must be a map, got %s", detail::nodeKind(places).c_str());
+        try {
+            checkKeys(places, {"count", "width", "labels", "poses", "descriptors"});
+        } catch (const cv::Exception& e) {
+            DPSYM_FAIL(e.code, "places: %s", e.err.c_str());
+        }
+        if (places["count"].empty() || places["width"].empty() || places["labels"].empty())
+            DPSYM_FAIL(cv::Error::StsParseError, "'places' must hold count, width and labels");
+        detail::readValue(places["count"], "places.count", count);
+        detail::readValue(places["width"], "places.width", width);
     } catch (const cv::Exception& e) {  // say which file
-        DPSYM_FAIL(e.code, "%s: %s", path.c_str(), e.err.c_str());
+        if (e.err.compare(0, name.size(), name) == 0) throw;
+        DPSYM_FAIL(e.code, "%s: %s", name.c_str(), e.err.c_str());
     }
-    cv::Ptr<PlaceMap> map = create(p);
-    const cv::FileNode places = root["places"];
-    if (!places.isMap()) DPSYM_FAIL(cv::Error::StsParseError, "%s has no 'places' node", path.c_str());
-    const int count = places["count"].isInt() ? static_cast<int>(places["count"]) : -1;
+    // XML writes a sequence of one string as that string, and an empty one as nothing
     const cv::FileNode labels = places["labels"];
-    if (count < 0 || !labels.isSeq() || static_cast<int>(labels.size()) != count)
-        DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' must hold count and as many labels", path.c_str());
-    if (count == 0) return map;
+    std::vector<cv::FileNode> labelNodes;
+    if (labels.isSeq()) {
+        for (cv::FileNodeIterator it = labels.begin(); it != labels.end(); ++it) labelNodes.push_back(*it);
+    } else if (count == 1 && labels.isString()) {
+        labelNodes.push_back(labels);
+    } else if (!(count == 0 && labels.isNone())) {
+        DPSYM_FAIL(cv::Error::StsParseError, "%s: places.labels must be a sequence of %d strings, got %s",
+                   name.c_str(), count, detail::nodeKind(labels).c_str());
+    }
+    if (count < 0 || static_cast<int>(labelNodes.size()) != count)
+        DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' must hold count and as many labels (count %d, %zu labels)",
+                   name.c_str(), count, labelNodes.size());
+    cv::Ptr<PlaceMap> map = create(p);
+    if (count == 0) {
+        if (width != 0 || !places["poses"].empty() || !places["descriptors"].empty())
+            DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' has count 0 but width %d%s", name.c_str(), width,
+                       places["descriptors"].empty() ? "" : " and descriptors");
+        return map;
+    }
+    const long long rows = static_cast<long long>(count) * p.bands;
+    if (width < 3 || rows > INT_MAX)
+        DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' has count %d and width %d: expected width >= 3 and "
+                   "count x bands (%d) rows at most %d", name.c_str(), count, width, p.bands, INT_MAX);
     cv::Mat poses, desc;
-    places["poses"] >> poses;
-    places["descriptors"] >> desc;
-    if (poses.type() != CV_64F || poses.rows != count || poses.cols != 4 || desc.type() != CV_64F ||
-        desc.rows != count * p.bands)
-        DPSYM_FAIL(cv::Error::StsParseError,
-                   "%s: 'places' must hold a %d x 4 float64 matrix poses and a %d x W float64 matrix descriptors",
-                   path.c_str(), count, count * p.bands);
+    try {
+        for (const char* key : {"poses", "descriptors"}) {
+            const std::string full = std::string("places.") + key;
+            const cv::FileNode m = places[key];
+            if (m.empty()) DPSYM_FAIL(cv::Error::StsParseError, "%s is absent", full.c_str());
+            if (m.isMap() && m["dt"].isString() && static_cast<std::string>(m["dt"]) != "d")
+                DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has dt '%s': expected d (float64)", full.c_str(),
+                           detail::printable(static_cast<std::string>(m["dt"]), 20).c_str());
+        }
+        // rows and cols first (a message that names the cross-check), then the data against them
+        const auto shape = [](const cv::FileNode& m, const char* key, int r, int c, const char* what) {
+            if (m.isMap() && m["rows"].isInt() && m["cols"].isInt() &&
+                (static_cast<int>(m["rows"]) != r || static_cast<int>(m["cols"]) != c))
+                DPSYM_FAIL(cv::Error::StsBadSize, "%s is %dx%d: expected %dx%d (%s)", key, static_cast<int>(m["rows"]),
+                           static_cast<int>(m["cols"]), r, c, what);
+        };
+        shape(places["poses"], "places.poses", count, 4, cv::format("count %d x 4", count).c_str());
+        shape(places["descriptors"], "places.descriptors", static_cast<int>(rows), width,
+              cv::format("count %d x bands %d rows, width %d columns", count, p.bands, width).c_str());
+        detail::readValue(places["poses"], "places.poses", poses);
+        detail::readValue(places["descriptors"], "places.descriptors", desc);
+        if (poses.type() != CV_64F || desc.type() != CV_64F)
+            DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "places.poses and places.descriptors must be float64");
+    } catch (const cv::Exception& e) {
+        DPSYM_FAIL(e.code, "%s: %s", name.c_str(), e.err.c_str());
+    }
     for (int i = 0; i < count; ++i) {
         const double* q = poses.ptr<double>(i);
+        const cv::FileNode& label = labelNodes[i];
+        if (!label.isString())
+            DPSYM_FAIL(cv::Error::StsParseError, "%s, place %d: its label must be a string, got %s", name.c_str(), i,
+                       detail::nodeKind(label).c_str());
+        if (q[0] != 0 && q[0] != 1)
+            DPSYM_FAIL(cv::Error::StsParseError, "%s, place %d: its pose flag (places.poses column 0) must be 0 "
+                       "or 1, got %g", name.c_str(), i, q[0]);
         std::optional<PlacePose> pose;
         if (q[0] != 0) pose = PlacePose{q[1], q[2], q[3]};
         try {
-            map->add(desc.rowRange(i * p.bands, (i + 1) * p.bands), static_cast<std::string>(labels[i]), pose);
+            map->add(desc.rowRange(i * p.bands, (i + 1) * p.bands), static_cast<std::string>(label), pose);
         } catch (const cv::Exception& e) {
-            DPSYM_FAIL(e.code, "%s, place %d: %s", path.c_str(), i, e.err.c_str());
+            DPSYM_FAIL(e.code, "%s, place %d: %s", name.c_str(), i, e.err.c_str());
         }
     }
     return map;

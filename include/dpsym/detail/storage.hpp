@@ -21,12 +21,16 @@
 #ifndef DPSYM_DETAIL_STORAGE_HPP
 #define DPSYM_DETAIL_STORAGE_HPP
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -252,6 +256,13 @@ inline std::string readStorageFile(const std::string& path, size_t maxBytes = kM
         DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: the file is empty", name.c_str());
     if (text.find('\0') != std::string::npos)
         DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: it holds a NUL byte (not a text file)", name.c_str());
+    // OpenCV 4.6's XML parser dereferences a null pointer when the text ends
+    // with a tag's '=' (an attribute without its value; found by fuzz_map)
+    const size_t first = text.find_first_not_of(" \t\r\n"), last = text.find_last_not_of(" \t\r\n");
+    if (text[first] == '<' && text[last] == '=')
+        DPSYM_FAIL(cv::Error::StsParseError, "cannot read %s: line %d: the file ends after '=' inside a tag (an "
+                   "attribute without its value)", name.c_str(),
+                   1 + static_cast<int>(std::count(text.begin(), text.begin() + last, '\n')));
     size_t badInteger, badIndent;
     const int depth = nestingDepth(text, badInteger, badIndent);
     if (badIndent != std::string::npos)
@@ -312,16 +323,105 @@ inline cv::FileStorage openForReading(const std::string& path, size_t maxBytes =
     return fs;
 }
 
-// Writes `text` to `path`, reporting every failure (a full disk shows only at fflush or fclose).
+// Every file dpsym writes is written whole or not at all (docs/hardening.md,
+// "Files written"; Python's owner of the rule is dpsym/_files.py):
+// atomicWrite(path, write) has `write(tmp)` put the new file at a temporary
+// name beside it (the same folder, so the same file system; ".<name>.<pid>.<n>.tmp<ext>",
+// the extension kept for writers that choose the format by it), flushes it
+// to the disk (fsync) and renames it over `path`. A write that fails (a full
+// disk, a file size limit) removes the temporary file and leaves the old
+// file as it was. A symbolic link is followed (its target is replaced, the
+// link kept), an existing file's permission bits are kept; a device or a
+// pipe (/dev/stdout) is written directly.
+inline std::string temporaryPathBeside(const std::string& target) {
+    static std::atomic<unsigned> counter{0};
+    const size_t slash = target.rfind('/');
+    const std::string dir = slash == std::string::npos ? std::string() : target.substr(0, slash + 1);
+    const std::string base = slash == std::string::npos ? target : target.substr(slash + 1);
+    const size_t dot = base.rfind('.');
+    const std::string ext = dot == std::string::npos || dot == 0 ? std::string() : base.substr(dot);
+    return dir + "." + base + "." + std::to_string(static_cast<long>(::getpid())) + "." +
+           std::to_string(counter++) + ".tmp" + ext;
+}
+
+// Where a write of `path` lands: `target` (a symbolic link's target, the
+// link kept; a dangling link is replaced by the file) and `tmp`, the name to
+// write at; tmp == target for a device or a pipe (/dev/stdout), written as
+// it is since there is nothing to rename over.
+struct WriteTarget {
+    std::string target, tmp;
+    bool direct() const { return tmp == target; }
+};
+
+inline WriteTarget writeTargetFor(const std::string& path) {
+    if (path.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "path is empty");
+    if (path.find('\0') != std::string::npos)
+        DPSYM_FAIL(cv::Error::StsBadArg, "path must not contain a NUL byte, got '%s'", printable(path).c_str());
+    std::string target = path;
+    struct stat st{};
+    if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+        if (char* real = ::realpath(path.c_str(), nullptr)) {
+            target = real;
+            std::free(real);
+        }
+    }
+    if (::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) return {target, target};
+    return {target, temporaryPathBeside(target)};
+}
+
+// Flushes the written `t.tmp` to the disk and renames it over `t.target`
+// (keeping an existing file's permission bits): 0, else the errno of what
+// failed, `t.tmp` then removed and the target left as it was.
+inline int putInPlace(const WriteTarget& t) {
+    if (t.direct()) return 0;
+    struct stat st{};
+    if (::stat(t.target.c_str(), &st) == 0 && S_ISREG(st.st_mode)) ::chmod(t.tmp.c_str(), st.st_mode & 07777);
+    int err = 0;
+    const int fd = ::open(t.tmp.c_str(), O_RDONLY);
+    if (fd < 0) {
+        err = errno;
+    } else {
+        if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) err = errno;  // EINVAL: cannot be synced
+        ::close(fd);
+    }
+    if (err == 0 && std::rename(t.tmp.c_str(), t.target.c_str()) != 0) err = errno;
+    if (err != 0) std::remove(t.tmp.c_str());
+    return err;
+}
+
+template <class Write>
+void atomicWrite(const std::string& path, Write&& write) {
+    const WriteTarget t = writeTargetFor(path);
+    if (t.direct()) return write(t.target);
+    try {
+        write(t.tmp);
+    } catch (const cv::Exception& e) {
+        std::remove(t.tmp.c_str());
+        cv::error(e.code, e.err + " (any file there is left as it was)", e.func.c_str(), e.file.c_str(), e.line);
+    } catch (...) {
+        std::remove(t.tmp.c_str());
+        throw;
+    }
+    if (const int err = putInPlace(t))
+        DPSYM_FAIL(cv::Error::StsError, "cannot write %s: %s (any file there is left as it was)",
+                   printable(path).c_str(), std::strerror(err));
+}
+
+// Writes `text` to `path` (atomicWrite), reporting every failure (a full disk
+// shows only at fflush or fclose) and naming `path`.
 inline void writeStorageFile(const std::string& path, const std::string& text) {
-    const std::string name = printable(path);
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) DPSYM_FAIL(cv::Error::StsError, "cannot open %s for writing: %s", name.c_str(), std::strerror(errno));
-    const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
-    int err = errno;
-    const bool closed = std::fclose(f) == 0;
-    if (wrote && !closed) err = errno;
-    if (!wrote || !closed) DPSYM_FAIL(cv::Error::StsError, "cannot write %s: %s", name.c_str(), std::strerror(err));
+    atomicWrite(path, [&](const std::string& tmp) {
+        const std::string name = printable(path);
+        std::FILE* f = std::fopen(tmp.c_str(), "wb");
+        if (!f)
+            DPSYM_FAIL(cv::Error::StsError, "cannot open %s for writing: %s", name.c_str(), std::strerror(errno));
+        const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+        int err = errno;
+        const bool closed = std::fclose(f) == 0;
+        if (wrote && !closed) err = errno;
+        if (!wrote || !closed)
+            DPSYM_FAIL(cv::Error::StsError, "cannot write %s: %s", name.c_str(), std::strerror(err));
+    });
 }
 
 // A FileStorage writing to memory in the format of path's extension (.xml,
@@ -391,6 +491,28 @@ void readAt(const cv::FileNode& fn, P& p, bool checkRoot) {
     }
 }
 
+// The layout version `key` at the root of a file: 0 when absent, else an
+// integer (1.0 is 1, as readValue reads an int) from 1 to `newest`, or an
+// error naming the file, the key and what it holds.
+inline int readFormatTag(const cv::FileNode& root, const char* key, const std::string& path, int newest) {
+    const cv::FileNode n = root[key];
+    if (n.empty()) return 0;
+    int v = 0;
+    try {
+        readValue(n, key, v);
+    } catch (const cv::Exception&) {
+        v = 0;
+    }
+    if (v < 1 || v > newest) {
+        const std::string got = n.isInt()    ? std::to_string(static_cast<int>(n))
+                                : n.isReal() ? cv::format("%.17g", static_cast<double>(n))
+                                             : nodeKind(n);
+        DPSYM_FAIL(cv::Error::StsBadArg, "%s has %s %s: this dpsym reads format 1 to %d", printable(path).c_str(),
+                   key, got.c_str(), newest);
+    }
+    return v;
+}
+
 // Reads p from its node of `fs`, or fails naming the file.
 template <class P>
 void readParams(const cv::FileStorage& fs, const std::string& path, P& p) {
@@ -406,10 +528,7 @@ void readParams(const cv::FileStorage& fs, const std::string& path, P& p) {
                        P::kTypeName, P::kNodeName ? ("no '" + std::string(P::kNodeName) + "' node and ").c_str() : "");
         return readAt(root, p, false);
     }
-    if (!format.isInt() || static_cast<int>(format) < 1 || static_cast<int>(format) > kFormatVersion)
-        DPSYM_FAIL(cv::Error::StsBadArg, "%s has dpsym_format %s: this dpsym reads format 1 to %d", name.c_str(),
-                   format.isInt() ? std::to_string(static_cast<int>(format)).c_str() : "(not a number)",
-                   kFormatVersion);
+    readFormatTag(root, "dpsym_format", path, kFormatVersion);
     const cv::FileNode saved = root["dpsym_params"];
     const std::string what = saved.isString() ? printable(static_cast<std::string>(saved)) : std::string("(untagged)");
     if (P::kNodeName) {

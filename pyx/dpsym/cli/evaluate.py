@@ -17,7 +17,7 @@ import time
 
 from .. import evaluate, simulate
 from ..evaluate import illumination
-from ..frames import InputError, open_frames
+from ..frames import InputError, open_frames, write_text
 from ..truth import read_truth
 from .errors import Invocation, UsageError
 from .options import common, front_end_options, front_end_spec, imwrite, need_file, need_folder, read_file, stem
@@ -116,8 +116,7 @@ def run(a, inv: Invocation) -> int:
     load = f"load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end"
     text = evaluate.report(results, what, time.perf_counter() - t0, plot=link, heldout=heldout, load=load)
     if a.output:
-        with open(a.output, "w", encoding="utf-8") as f:
-            f.write(text)
+        write_text(a.output, text)
     if a.plot:
         imwrite(a.plot, evaluate.heatmaps(results))
     if not a.quiet:

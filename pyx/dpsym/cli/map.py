@@ -25,7 +25,7 @@ import numpy as np
 from .. import LocalisationParams, PlaceMap, bags
 from ..evaluate import localisation as loc_eval
 from ..bags import BagSink
-from ..frames import CsvSink, close_all
+from ..frames import CsvSink, close_all, write_text
 from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings, track_poses)
@@ -206,8 +206,7 @@ def evaluate(a, inv: Invocation) -> int:
     text = loc_eval.report(res, timing, time.perf_counter() - t0,
                   f"`{platform.machine()}` ({os.cpu_count()} cores, shared)")
     if a.output:
-        with open(a.output, "w", encoding="utf-8") as f:
-            f.write(text)
+        write_text(a.output, text)
     if not a.quiet:
         print(text)
     return 0

@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import SignaturePipeline, estimate_mirror_region
 from ..data import sample_path
+from ..frames import write_image
 from ..frontend import polar_front_end
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 9]
@@ -101,17 +102,17 @@ def main(argv=None):
         cv2.circle(small, c, int(round(r * 0.5)), (0, 200, 0), 1, cv2.LINE_AA)
     _bearing_ticks(small, fe.remapper, 0.5)
     paths.append(os.path.join(args.output, "omni_raw.png"))
-    cv2.imwrite(paths[-1], small, _PNG)
+    write_image(paths[-1], small, _PNG)
 
     pano = res.panorama
     paths.append(os.path.join(args.output, "omni_panorama.png"))
-    cv2.imwrite(paths[-1], pano, _PNG)
+    write_image(paths[-1], pano, _PNG)
 
     overlay = cv2.cvtColor(pano, cv2.COLOR_GRAY2BGR) if pano.ndim == 2 else pano.copy()
     overlay[res.hysteresis > 0] = (0, 0, 255)
     sheet = np.vstack([overlay, np.full((4, pano.shape[1], 3), 255, np.uint8), _signature_plot(res.signature)])
     paths.append(os.path.join(args.output, "omni_signature.png"))
-    cv2.imwrite(paths[-1], sheet, _PNG)
+    write_image(paths[-1], sheet, _PNG)
 
     h, w = raw.shape[:2]
     print(f"input      {args.input} ({w}x{h})")

@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
 from .. import bags, frames
-from ..frames import FrameSource, InputError
+from ..frames import FrameSource, InputError, write_image
 from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
@@ -265,5 +265,4 @@ def stem(path: str) -> str:
 
 
 def imwrite(path: str, img: np.ndarray) -> None:
-    if not cv2.imwrite(path, img, _PNG if path.lower().endswith(".png") else []):
-        raise OSError(f"cannot write {path}")
+    write_image(path, img, _PNG if path.lower().endswith(".png") else [])

@@ -26,7 +26,7 @@ from typing import Any
 
 from .. import BearingTracker, FusedMotionParams, MotionDetector, MotionParams
 from .. import track as track_mod
-from ..frames import StreamError
+from ..frames import StreamError, write_text
 from ..intensity import IntensityDetector
 from ..truth import read_truth
 from .errors import Invocation, UsageError, one_line
@@ -198,8 +198,7 @@ def run(a, inv: Invocation) -> int:
         prog.close()
     wall = time.perf_counter() - t0
     text = track_mod.summary_text(a.input, res, wall, csv_path, video_path, a.bag_out)
-    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as f:
-        f.write(text + "\n")
+    write_text(os.path.join(out, "summary.md"), text + "\n")
     if not a.quiet:
         print(text)
     return 0

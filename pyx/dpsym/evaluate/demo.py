@@ -43,6 +43,7 @@ from .. import MotionDetector, MotionParams, PipelineParams, SignaturePipeline
 from .. import figures, simulate
 from .. import track as track_mod
 from ..data import sample_path
+from ..frames import write_image, write_text
 from ..frontend import polar_front_end
 from ..truth import read_truth
 
@@ -140,7 +141,7 @@ def run_demo(output: str, scenario: str = "walk", seed: int = 0, frames: Optiona
     frame = sim.render(pick)
     pr = SignaturePipeline(pp, front_end=fe).compute(frame.image)
     title = f"simulated frame {pick}: person 0 at {rows[pick].get('truth_bearing') or 0:+.1f} deg"
-    cv2.imwrite(os.path.join(out, "fig9_panel.png"),
+    write_image(os.path.join(out, "fig9_panel.png"),
                 figures.fig9_panel(pr.panorama, pr.symmetry, pr.axes, pr.signature, pr.hysteresis, title=title))
 
     # the error plot of the same frame: reference and frame signatures, error, truth and ROI
@@ -159,13 +160,13 @@ def run_demo(output: str, scenario: str = "walk", seed: int = 0, frames: Optiona
                        title="signatures", markers=markers, plot_width=W)
     bottom = figures.plot([(err, "squared error", (0, 0, 220))], W + 68, 170, y_label="error",
                           title="error (reference - signature)^2", markers=markers, plot_width=W)
-    cv2.imwrite(os.path.join(out, "error_plot.png"), np.vstack([top, bottom]))
+    write_image(os.path.join(out, "error_plot.png"), np.vstack([top, bottom]))
 
     # contact sheet of eight Fig. 10 frames
     sheet = figures.contact_sheet([kept[i] for i in sorted(kept)], columns=2,
                                   title=f"dpsym demo, scenario {scenario}: green ROI, red error, "
                                         f"yellow truth, orange MOG2")
-    cv2.imwrite(os.path.join(out, "contact_sheet.png"), sheet)
+    write_image(os.path.join(out, "contact_sheet.png"), sheet)
 
     # Fig. 9 of the real sample image (no calibration: polar unwrap of the rim found)
     sample = cv2.imread(sample_path(), cv2.IMREAD_COLOR)
@@ -173,10 +174,10 @@ def run_demo(output: str, scenario: str = "walk", seed: int = 0, frames: Optiona
         raise OSError(f"cannot read the embedded sample {sample_path()}")
     sfe = polar_front_end(sample)
     sr = SignaturePipeline(pp, front_end=sfe).compute(sample)
-    cv2.imwrite(os.path.join(out, "fig9_sample.png"),
+    write_image(os.path.join(out, "fig9_sample.png"),
                 figures.fig9_panel(sr.panorama, sr.symmetry, sr.axes, sr.signature, sr.hysteresis,
                                    title="real catadioptric sample (OpenCV ccalib, Apache-2.0), polar unwrap"))
-    cv2.imwrite(os.path.join(out, "reference_panorama.png"), ref_pano)
+    write_image(os.path.join(out, "reference_panorama.png"), ref_pano)
 
     table = track_mod.summarise(res["summaries"])
     lines = [f"# dpsym demo: scenario {scenario} ({simulate.SCENARIOS[scenario]})", "",
@@ -186,8 +187,7 @@ def run_demo(output: str, scenario: str = "walk", seed: int = 0, frames: Optiona
              f"overlap the person's angular extent ({uname()}).", "", table, "",
              f"Time per frame: front end {res['ms_front_end']:.2f} ms, symmetry pipeline + ROI "
              f"{res['ms_dps']:.2f} ms, MOG2 {res['ms_mog2']:.2f} ms.", ""]
-    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as fh:
-        fh.write("\n".join(lines))
+    write_text(os.path.join(out, "summary.md"), "\n".join(lines))
     return DemoResult("\n".join(lines), [os.path.abspath(os.path.join(out, name)) for name in FILES])
 
 

@@ -30,6 +30,7 @@ import numpy as np
 
 import dpsym
 from .. import simulate
+from ..frames import write_text
 
 # the shared data folder beside a worktree, relative to the working directory (`make` runs in the worktree)
 DEFAULT_VIDEO = os.path.join("..", "shared", "data", "bloggie-catadioptric", "input.mp4")
@@ -563,6 +564,5 @@ def main(frames: int = 16, quick: bool = False, video: Optional[str] = None, out
             bar.close()
     text = report(outcome, time.perf_counter() - t0, quick=quick)
     if output:
-        with open(output, "w", encoding="utf-8") as f:
-            f.write(text)
+        write_text(output, text)
     return text

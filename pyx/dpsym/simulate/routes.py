@@ -44,6 +44,7 @@ import numpy as np
 
 from .. import OmniFrontEnd
 from ..angles import angle_difference
+from ..frames import atomic_path, write_image
 from .camera import Camera
 from .lighting import Dimming, Drift, ExposureJump, Lamp, Patch
 from .people import Person
@@ -222,12 +223,11 @@ class Route:
         out.mkdir(parents=True, exist_ok=True)
         rows = []
         for i, (v, img) in enumerate(self.run(condition, seed)):
-            if not cv2.imwrite(str(out / f"frame_{i:05d}.png"), img):
-                raise OSError(f"cannot write {out / f'frame_{i:05d}.png'}")
+            write_image(out / f"frame_{i:05d}.png", img)
             rows.append({"frame": i, "label": v.place.label, "x": v.place.x, "y": v.place.y,
                          "heading": v.heading, "condition": condition})
         path = out / "poses.csv"
-        with open(path, "w", newline="") as f:
+        with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
             w = csv.DictWriter(f, POSE_COLUMNS)
             w.writeheader()
             w.writerows(rows)

@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from ..angles import wrap_degrees
-from ..frames import InputError, VideoSink
+from ..frames import InputError, VideoSink, write_image
 from ..truth import write_truth
 from .camera import Camera, StillCamera, _merge_boxes, _Optics, _optics_for, _StillOptics
 from .lighting import Lighting, _LightModel
@@ -390,8 +390,7 @@ class Simulation:
         folder.mkdir(parents=True, exist_ok=True)
         for frame in self:
             p = folder / f"frame_{frame.index:05d}.png"
-            if not cv2.imwrite(str(p), frame.image, [cv2.IMWRITE_PNG_COMPRESSION, 1]):
-                raise OSError(f"cannot write {str(p)!r}")
+            write_image(p, frame.image, [cv2.IMWRITE_PNG_COMPRESSION, 1])
             if report is not None:
                 report(frame.index + 1, self.frames)
         self.write_truth(folder / "truth.csv")
