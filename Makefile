@@ -106,7 +106,7 @@ bench: python
 # FUZZ_SECONDS per harness, niced; the corpora grow in build/fuzz from the
 # seeds in fuzz/corpus; a crash stops the target and is kept in build/fuzz.
 FUZZ_SECONDS ?= 60
-FUZZ_HARNESSES := symmetry stages params
+FUZZ_HARNESSES := symmetry stages params map
 FUZZ_PY := py_api py_cli
 FUZZ_CXXFLAGS := -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
   -Iinclude -I$(BUILD)/cpp/include $(shell pkg-config --cflags opencv4 2>/dev/null)

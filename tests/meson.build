@@ -56,7 +56,7 @@ endif
 # AVX2 / AVX-512 ones included, which the clang builds of `make fuzz` lack;
 # in the sanitizer build too. fuzz_symmetry also checks each kernel against
 # the scalar reference, bit for bit.
-foreach h : ['symmetry', 'stages', 'params']
+foreach h : ['symmetry', 'stages', 'params', 'map']
   test('fuzz_corpus_' + h,
        executable('replay_' + h, '../fuzz/fuzz_' + h + '.cpp', '../fuzz/replay.cpp', dependencies: [dpsym_dep]),
        args: [meson.project_source_root() / 'fuzz' / 'corpus' / h], timeout: 300)

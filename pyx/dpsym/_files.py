@@ -52,8 +52,11 @@ def temporary_beside(path: str) -> Tuple[str, str]:
 
 
 def remove_quietly(path: str) -> None:
+    """Remove the temporary file ``path``: a regular file only (never a
+    device such as /dev/full, or a link)."""
     try:
-        os.remove(path)
+        if os.path.isfile(path) and not os.path.islink(path):
+            os.remove(path)
     except OSError:
         pass
 

@@ -282,7 +282,8 @@ class VideoSink:
             self._writer = cv2.VideoWriter(self._tmp, fourcc, self.fps, (w, h), frame.ndim == 3)
             if not self._writer.isOpened():
                 self._writer = None
-                _remove(self._tmp)
+                if self._tmp != self._target:  # never the target itself (a device: /dev/full)
+                    _remove(self._tmp)
                 raise StreamError(f"{self.path}: cannot open a video writer at frame {self.frames} (use .mp4 "
                                   f"or .avi in a writable folder)", self.frames)
         self._writer.write(np.ascontiguousarray(frame))

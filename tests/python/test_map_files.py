@@ -228,3 +228,23 @@ def test_a_format_version_written_as_a_real_is_read(tmp_path):
     path.write_text(text.replace("dpsym_map_format: 1\n", "dpsym_map_format: 2.5\n"))
     with pytest.raises(ValueError, match="dpsym_map_format 2.5: this dpsym reads format 1 to 1"):
         dpsym.PlaceMap.load(path)
+
+
+def test_writing_to_a_device_writes_it_and_never_replaces_it(tmp_path):
+    """/dev/full is written directly (there is nothing to rename over), and a
+    writer that fails on it leaves it a device: a VideoSink that could not
+    open removed its 'temporary file', which for a device is the device."""
+    import stat
+    from dpsym.frames import StreamError, VideoSink
+    from dpsym._files import write_text
+    if not stat.S_ISCHR(os.stat("/dev/full").st_mode):
+        pytest.skip("/dev/full is not a character device here")
+    v = VideoSink("/dev/full")
+    with pytest.raises(StreamError):
+        v.write(np.zeros((8, 16), np.uint8))
+    v.close()
+    with pytest.raises(OSError, match="/dev/full: cannot write: No space left on device$"):
+        write_text("/dev/full", "x" * 100000)
+    with pytest.raises(RuntimeError, match="cannot write /dev/full: No space left on device$"):
+        a_map(1).save("/dev/full")
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
