@@ -370,7 +370,7 @@ class CsvSink:
     def __init__(self, path: str, columns: Sequence[str]):
         import sys
         self.path, self.columns = os.fspath(path), list(columns)
-        self._tmp: Optional[str] = None
+        self._target = self._tmp = self.path  # stdout: nothing to rename
         if self.path == "-":
             self._file, self._own = sys.stdout, False
         else:
