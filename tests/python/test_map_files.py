@@ -248,3 +248,23 @@ def test_writing_to_a_device_writes_it_and_never_replaces_it(tmp_path):
     with pytest.raises(RuntimeError, match="cannot write /dev/full: No space left on device$"):
         a_map(1).save("/dev/full")
     assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+@pytest.mark.skipif(not os.environ.get("DPSYM_SYMMETRY_TOOL"), reason="set DPSYM_SYMMETRY_TOOL (make test does)")
+def test_the_cpp_symmetry_tool_under_a_file_size_limit_keeps_the_old_image(tmp_path):
+    rng = np.random.default_rng(2)
+    img = tmp_path / "in.png"
+    assert cv2.imwrite(str(img), rng.integers(0, 256, (64, 200), dtype=np.uint8))
+    out = tmp_path / "S.png"
+    out.write_bytes(b"the old image")
+    # restore_signals=False: SIGXFSZ stays ignored, so the write fails with EFBIG
+    p = subprocess.run([os.environ["DPSYM_SYMMETRY_TOOL"], str(img), str(out)], capture_output=True, text=True,
+                       timeout=300, restore_signals=False,
+                       preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (2000, resource.RLIM_INFINITY)))
+    assert p.returncode == 1, p.stderr
+    assert f"cannot write {out}: File too large (any file there is left as it was)" in p.stderr, p.stderr
+    assert out.read_bytes() == b"the old image" and leftovers(out) == []
+    p = subprocess.run([os.environ["DPSYM_SYMMETRY_TOOL"], str(img), str(out)], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert cv2.imread(str(out), cv2.IMREAD_UNCHANGED).shape == (64, 200)
