@@ -46,6 +46,9 @@ class StreamError(RuntimeError):
         super().__init__(message)
         self.frame = frame
 
+    def __reduce__(self):  # pickles (a worker's error, dpsym.jobs) with its frame
+        return (type(self), (str(self), self.frame), self.__dict__)
+
 
 class FrameSource:
     """Frames with their index and time (seconds, or None when unknown).

@@ -18,9 +18,9 @@ names); :func:`build_map` merges recordings in input order into a
 :class:`dpsym.PlaceMap`, labelled and posed by an annotation of
 :func:`read_poses` (else ``<name>:<frame>``). Recordings are described
 inline, in local worker processes (``jobs``) or as tasks on a Dask
-distributed cluster (``scheduler``) by :func:`run_recordings`: the same
-function on the same picklable :class:`RecordingSpec`, so the map is the
-same. :func:`locate_recording` gives one row per frame (``LOCATE_COLUMNS``,
+distributed cluster (``scheduler``) by :func:`run_recordings` (the task
+runner :func:`dpsym.jobs.run_tasks`): the same function on the same
+picklable :class:`RecordingSpec`, so the map is the same. :func:`locate_recording` gives one row per frame (``LOCATE_COLUMNS``,
 with a truth also ``TRUTH_COLUMNS``; :func:`locate_rows`) and calls its
 ``progress(1)`` after each. Bad input raises ``ValueError`` or
 :class:`dpsym.frames.InputError`; the evaluation on simulated routes is
@@ -31,9 +31,7 @@ from __future__ import annotations
 
 import csv
 import math
-import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
@@ -44,6 +42,7 @@ from . import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, p
 from .angles import angle_difference, wrap_degrees
 from .frames import open_frames
 from .frontend import FrontEndSpec
+from .jobs import run_tasks
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
            "run_recordings", "read_poses", "build_map", "locate_rows", "locate_recording", "LOCATE_COLUMNS",
@@ -121,44 +120,19 @@ def describe_recording(spec: RecordingSpec, progress: Optional[Callable[[int], N
     return Described(spec.path, np.stack(out), frames, times)
 
 
-def _describe_quietly(spec: RecordingSpec) -> Described:
-    return describe_recording(spec)
-
-
 def run_recordings(specs: Sequence[RecordingSpec], jobs: int = 1, scheduler: Optional[str] = None,
                    progress: Optional[Callable[[int], None]] = None) -> list[Described]:
-    """Every recording described, in input order: inline (one recording or
-    ``jobs`` 1), in ``jobs`` local worker processes, or on the Dask
-    distributed scheduler at ``scheduler`` (each recording a task).
-    ``progress(n)`` is told the frames done (per recording when parallel)."""
-    if scheduler is not None:
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise RuntimeError("--scheduler needs Dask distributed: pip install 'dpsym[dask]'") from None
-        with Client(scheduler) as client:
-            futures = client.map(_describe_quietly, list(specs), pure=False)
-            index = {f.key: k for k, f in enumerate(futures)}
-            out: list = [None] * len(futures)
-            from dask.distributed import as_completed as dask_completed
-            for fut in dask_completed(futures):
-                d = fut.result()
-                out[index[fut.key]] = d
-                if progress is not None:
-                    progress(len(d.frames) * specs[0].every)
-            return out
-    if jobs <= 1 or len(specs) <= 1:
-        return [describe_recording(s, progress) for s in specs]
-    ctx = multiprocessing.get_context("spawn")  # no fork of a process that may hold OpenCV's threads
-    with ProcessPoolExecutor(max_workers=min(jobs, len(specs)), mp_context=ctx) as pool:
-        futs = {pool.submit(_describe_quietly, s): k for k, s in enumerate(specs)}
-        res: list = [None] * len(specs)
-        for f in as_completed(futs):
-            d = f.result()
-            res[futs[f]] = d
-            if progress is not None:
-                progress(len(d.frames) * specs[0].every)
-        return res
+    """Every recording described, in input order, by :func:`dpsym.jobs.run_tasks`:
+    inline (one recording or ``jobs`` 1), in ``jobs`` local worker processes,
+    or on the Dask distributed scheduler at ``scheduler`` (each recording a
+    task). ``progress(n)`` is told the frames done (per recording when
+    parallel). The first recording that fails raises
+    :class:`dpsym.jobs.TaskError` naming its path (the others not started
+    are cancelled)."""
+    every = specs[0].every if specs else 1
+    outcomes = run_tasks(describe_recording, specs, jobs=jobs, scheduler=scheduler, progress=progress,
+                         size=lambda d: len(d.frames) * every, name=lambda s: s.path)
+    return [o.value() for o in outcomes]
 
 
 # ------------------------------------------------------------------ poses and labels

@@ -31,6 +31,13 @@ open, then with 1 after every frame. It returns the rows, the detector's
 label (``method``), the front end, the timings and, with a truth, the
 per-method :class:`Summary`.
 
+:func:`track_recording` is the whole job of one input of ``dpsym track``:
+a picklable :class:`TrackSpec` (the input, its source options, the method
+and its parameters, the output paths) opened, its detector built, run and
+its ``summary.md`` written; the same in this process, in a worker process
+or on Dask (:func:`dpsym.jobs.run_tasks`), so several inputs give the rows
+one input gives.
+
 The CSV columns (``COLUMNS``) are those of the C++ program ``dpsym-track``:
 frame (0-based), time (s, empty when unknown), reference (1: the frame went
 into the reference), roi_column, roi_start, roi_width, bearing (degrees,
@@ -47,6 +54,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Optional, Sequence
 
 import cv2
@@ -54,15 +62,17 @@ import numpy as np
 
 from . import figures
 from . import (BearingTracker, FusedMotionDetector, FusedMotionParams, MotionDetector, MotionParams, OmniFrontEnd,
-               PipelineParams, column_bearing, motion_roi)
-from .frames import CsvSink, StreamError, VideoSink, close_all, open_frames
-from .intensity import PlainPanorama, grey
+               PipelineParams, TrackerParams, column_bearing, motion_roi)
+from .bags import open_source
+from .frames import CsvSink, FrameSource, StreamError, VideoSink, close_all, open_frames
+from .frontend import FrontEndSpec
+from .intensity import IntensityDetector, PlainPanorama, grey
 from .angles import angle_difference
 
 __all__ = ["COLUMNS", "TRUTH_COLUMNS", "TRACK_COLUMNS", "row", "best_track", "track_columns",
            "truth_columns_at", "visible_people", "moving_people", "truth_columns", "roi_overlaps", "bearing_overlaps", "Mog2Columns",
            "Summary", "summarise", "SymmetryDetector", "FusedDetector", "run_track", "summary_text", "SYMMETRY_LABEL",
-           "FUSED_LABEL", "DECISION_COLUMNS"]
+           "FUSED_LABEL", "DECISION_COLUMNS", "METHODS", "TrackSpec", "track_recording"]
 
 COLUMNS = ["frame", "time", "reference", "roi_column", "roi_start", "roi_width", "bearing", "error"]
 TRUTH_COLUMNS = ["people", "truth_bearing", "truth_width", "hit", "hit_any", "bearing_error"]
@@ -474,3 +484,82 @@ def summary_text(name: str, res: dict, wall: float, csv_path: str, video_path: O
         lines += ["", "Against the ground truth (a hit: the ROI's columns overlap the person's angular extent):", "",
                   summarise(res["summaries"])]
     return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ one input, anywhere
+
+METHODS = ("fused", "symmetry", "mog2", "framediff", "framediff_lognorm")
+
+
+@dataclass
+class TrackSpec:
+    """What a worker needs to track one input (all picklable): the input
+    and its source options (:func:`dpsym.bags.open_source`), the method
+    (one of ``METHODS``) and its parameters (``fused``: the fused
+    detector's; ``tracker``: the bearing tracker's, used when
+    ``motion.tracker``), the truth rows (:func:`dpsym.truth.read_truth`)
+    and the outputs (``output``: the folder of ``summary.md``)."""
+    input: str
+    output: str
+    csv_path: str
+    video_path: Optional[str]
+    front_end: FrontEndSpec
+    pipeline: PipelineParams
+    motion: MotionParams
+    tracker: TrackerParams
+    method: str = "fused"
+    fused: Optional[FusedMotionParams] = None
+    truth: Optional[list] = None
+    baseline: bool = False
+    reference_clip: Optional[str] = None
+    topic: Optional[str] = None
+    start: Optional[float] = None
+    end: Optional[float] = None
+    limit: Optional[int] = None
+    grey: bool = True
+    fps: Optional[float] = None
+
+    def open(self) -> FrameSource:
+        """The input's frame source."""
+        return open_source(self.input, topic=self.topic, start=self.start, end=self.end, limit=self.limit,
+                           grey=self.grey, fps=self.fps)
+
+    def detector(self, motion: MotionParams) -> Any:
+        """The method's detector (``motion``: :attr:`motion` with the input's frame rate)."""
+        if self.method == "symmetry":
+            return MotionDetector(self.pipeline, motion, self.tracker)
+        if self.method == "fused":
+            return FusedDetector(self.pipeline, self.fused if self.fused is not None else FusedMotionParams(),
+                                 self.front_end, motion.frame_rate)
+        return IntensityDetector(self.method, motion, self.front_end)
+
+
+def track_recording(spec: TrackSpec, progress: Optional[Callable[[int], None]] = None,
+                    src: Optional[FrameSource] = None) -> dict:
+    """One input tracked (``src``: its source already open, else
+    :meth:`TrackSpec.open`): :func:`run_track` with the spec's detector and
+    tracker, ``summary.md`` written to ``spec.output``. Returns
+    :func:`run_track`'s result without the front end, with ``input``,
+    ``wall`` (s) and ``summary`` (the text of ``summary.md``)."""
+    motion = spec.motion.copy()
+    if src is None:
+        src = spec.open()
+    if src.fps:
+        motion.frame_rate = src.fps  # the tracker's time step
+    try:
+        tracker = BearingTracker(spec.tracker) if motion.tracker else None
+        det = spec.detector(motion)
+    except BaseException:
+        src.close()
+        raise
+    t0 = time.perf_counter()
+    res = run_track(src, det, spec.front_end.build, csv_path=spec.csv_path, video_path=spec.video_path,
+                    truth=spec.truth, baseline=spec.baseline, reference_clip=spec.reference_clip,
+                    progress=progress, tracker=tracker, dt=1.0 / motion.frame_rate)
+    wall = time.perf_counter() - t0
+    res.pop("front_end", None)  # a compiled object: it does not pickle
+    res.update(input=spec.input, wall=wall, summary=summary_text(spec.input, res, wall, spec.csv_path,
+                                                                  spec.video_path))
+    with open(os.path.join(spec.output, "summary.md"), "w", encoding="utf-8") as f:
+        f.write(res["summary"] + "\n")
+    return res

@@ -152,6 +152,21 @@ def test_dask_cluster_gives_the_same_map(route_dir, tmp_path):
 
 # --------------------------------------------------------------- errors
 
+@pytest.mark.parametrize("j", ["1", "2"])
+def test_a_recording_that_fails_is_named_and_no_map_is_written(route_dir, tmp_path, j):
+    d, _ = route_dir
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    for k in range(3):  # its third frame has another size: the stream fails at frame 2
+        img = cv2.imread(str(d / "map" / f"frame_{k:05d}.png"))
+        cv2.imwrite(str(bad / f"frame_{k:05d}.png"), img if k < 2 else cv2.resize(img, (64, 64)))
+    p = run("map", "build", d / "map", bad, "--front-end", d / "fe.yml", "-j", j, "-q", "-o", tmp_path / "m.yml")
+    assert p.returncode == 1, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"dpsym map: {bad}: ") and "frame 2" in lines[0], p.stderr
+    assert not (tmp_path / "m.yml").exists()
+
+
 def test_usage_errors(route_dir, tmp_path):
     d, _ = route_dir
     p = run("map")

@@ -23,23 +23,15 @@ import numpy as np
 from .. import LocalisationParams, PlaceMap
 from ..evaluate import localisation as loc_eval
 from ..frames import CsvSink, open_frames
-from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings)
 from ..simulate.routes import CONDITIONS
 from .errors import Invocation, UsageError
-from .options import common, front_end_fields, front_end_options, front_end_spec, need_file, need_folder, \
-    params_options, pipeline_params, read_file
+from .options import common, front_end_options, front_end_spec, need_file, need_folder, params_options, \
+    pipeline_params, read_file, worker_front_end, workers, workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
-
-
-def _worker_front_end(a) -> FrontEndSpec:
-    """The front end the workers build (no --write-front-end: the command line's own spec writes it)."""
-    kw = front_end_fields(a)
-    kw["write_front_end"] = None
-    return FrontEndSpec(**kw, default_polar=True)
 
 
 def _localisation_params(a, base: Optional[LocalisationParams] = None) -> LocalisationParams:
@@ -66,13 +58,7 @@ def build(a, inv: Invocation) -> int:
         raise UsageError("give --poses (which may have a label column) or --labels, not both")
     if a.every < 1:
         raise UsageError(f"--every must be at least 1, got {a.every}")
-    if a.jobs is not None and a.jobs < 1:
-        raise UsageError(f"-j must be at least 1, got {a.jobs}")
-    if a.scheduler is not None:
-        try:
-            import dask.distributed  # noqa: F401
-        except ImportError:
-            raise UsageError("--scheduler needs Dask distributed: pip install 'dpsym[dask]'") from None
+    jobs = workers(a, len(a.inputs))
     pp, _ = pipeline_params(a)
     lp = _localisation_params(a)
     front_end_spec(a, default_polar=True)  # the flags checked here, once
@@ -83,9 +69,8 @@ def build(a, inv: Invocation) -> int:
     for path in a.inputs:
         with open_frames(path, limit=a.limit) as src:  # every input opens before any work starts
             total = total + src.count if (src.count is not None and total is not None) else None
-    worker_fe = _worker_front_end(a)
+    worker_fe = worker_front_end(a)
     specs = [RecordingSpec(path, worker_fe, pp, lp, a.every, a.limit) for path in a.inputs]
-    jobs = a.jobs if a.jobs is not None else min(len(specs), os.cpu_count() or 1)
     prog = inv.progress(total, "map build", a.quiet)
     t0 = time.perf_counter()
     try:
@@ -202,10 +187,7 @@ def add_parser(sub) -> None:
                    help="per input (repeat in input order): frame,x,y,heading[,label]")
     q.add_argument("--labels", action="append", metavar="CSV", help="per input (repeat in input order): frame,label")
     q.add_argument("--every", type=int, default=1, metavar="N", help="every N-th frame is a place (default 1)")
-    q.add_argument("-j", "--jobs", type=int, help="local worker processes (default: one per input, at most the "
-                                                  "cores)")
-    q.add_argument("--scheduler", metavar="ADDRESS", help="run each input as a task on this Dask distributed "
-                                                          "scheduler (needs dpsym[dask])")
+    workers_options(q)
     desc_options(q, True)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)

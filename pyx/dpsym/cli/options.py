@@ -21,14 +21,14 @@ import cv2
 import numpy as np
 
 from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
-from .. import bags, frames
+from .. import bags, frames, jobs
 from ..frames import FrameSource, InputError
 from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
 __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_params", "tracker_params",
            "front_end_spec", "front_end_fields", "bag_options", "open_input", "load", "need_file", "need_folder",
-           "read_file", "stem", "imwrite"]
+           "read_file", "stem", "imwrite", "workers_options", "workers", "worker_front_end"]
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 6]
 
@@ -126,6 +126,28 @@ def bag_options(p: argparse.ArgumentParser) -> None:
                                                     "default: the bag's only image topic)")
     g.add_argument("--start", type=float, metavar="S", help="from S seconds after the bag's first message")
     g.add_argument("--end", type=float, metavar="S", help="up to S seconds after the bag's first message")
+
+
+def workers_options(p: argparse.ArgumentParser) -> None:
+    """-j and --scheduler: where the inputs run (:func:`dpsym.jobs.run_tasks`)."""
+    p.add_argument("-j", "--jobs", type=int, help="local worker processes (default: one per input, at most the "
+                                                  "cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run each input as a task on this Dask distributed "
+                                                          "scheduler (needs dpsym[dask]; the workers read and "
+                                                          "write the paths given)")
+
+
+def workers(a, inputs: int) -> int:
+    """The local worker processes of -j (checked; default one per input, at
+    most the cores); --scheduler needs Dask distributed."""
+    if a.jobs is not None and a.jobs < 1:
+        raise UsageError(f"-j must be at least 1, got {a.jobs}")
+    if a.scheduler is not None:
+        try:
+            jobs.need_dask()
+        except ImportError as e:
+            raise UsageError(f"--scheduler needs {e}") from None
+    return a.jobs if a.jobs is not None else min(inputs, os.cpu_count() or 1)
 
 
 def open_input(a, **kw) -> FrameSource:
@@ -240,6 +262,15 @@ def front_end_spec(a, default_polar: bool) -> FrontEndSpec:
         return FrontEndSpec(**front_end_fields(a), default_polar=default_polar)
     except ValueError as e:
         raise UsageError(str(e)) from None
+
+
+def worker_front_end(a) -> FrontEndSpec:
+    """The front end the workers of several inputs build (no
+    --write-front-end: each input has its own; the flags were checked by
+    :func:`front_end_spec`)."""
+    kw = front_end_fields(a)
+    kw["write_front_end"] = None
+    return FrontEndSpec(**kw, default_polar=True)
 
 
 def stem(path: str) -> str:

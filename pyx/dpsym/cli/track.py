@@ -3,6 +3,7 @@
     dpsym track my_video.mp4                     # raw catadioptric frames: moved or not, and where
     dpsym track panoramas/ --panorama --truth truth.csv --baseline   # hit rates, beside OpenCV MOG2
     dpsym track my_video.mp4 --method symmetry --error zscore        # the paper's symmetry ROI
+    dpsym track robot1.bag robot2.bag --topic /omni/image_raw -o fleet -j 2   # fleet/robot1.track/, ...
 
 The default method is ``fused`` (:class:`dpsym.FusedMotionDetector`,
 docs/decision.md), the best motion method of docs/EVALUATION.md's held-out
@@ -11,8 +12,13 @@ usage error without ``--method symmetry``.
 
 Writes OUT/track.csv (one row per frame, :mod:`dpsym.track`'s columns),
 OUT/track.mp4 (the paper's Fig. 10) and OUT/summary.md, and prints the
-summary. The job is :func:`dpsym.track.run_track`; this module reads the
-flags into its arguments and reports.
+summary. The job is :func:`dpsym.track.track_recording` (around
+:func:`dpsym.track.run_track`) of a :class:`dpsym.track.TrackSpec`; this
+module reads the flags into it and reports. Several inputs are one task
+each of :func:`dpsym.jobs.run_tasks` (inline, ``-j`` worker processes or
+``--scheduler`` Dask, as ``map build``), one folder ``OUT/<name>.track``
+each; the exit code is 1 when any input failed (one line each naming it,
+the others' outputs complete), docs/cli.md "Several inputs".
 """
 
 from __future__ import annotations
@@ -22,14 +28,15 @@ import sys
 import time
 from typing import Any
 
-from .. import BearingTracker, FusedMotionParams, MotionDetector, MotionParams
+from .. import FusedMotionParams, MotionParams
 from .. import track as track_mod
 from ..frames import StreamError
-from ..intensity import IntensityDetector
+from ..jobs import run_tasks
+from ..track import TrackSpec, track_recording
 from ..truth import read_truth
 from .errors import Invocation, UsageError, one_line
 from .options import bag_options, common, front_end_options, front_end_spec, need_folder, open_input, \
-    params_options, pipeline_params, read_file, stem, tracker_params
+    params_options, pipeline_params, read_file, stem, tracker_params, worker_front_end, workers, workers_options
 
 NAME = "track"
 SUMMARY = "where something moved: the motion ROI of every frame"
@@ -51,18 +58,26 @@ def add_parser(sub) -> None:
                                    "against a reference, the first N frames or --reference-clip). The column of "
                                    "the largest score is reported as a bearing. Writes OUT/track.csv (one row "
                                    "per frame), OUT/track.mp4 (the paper's Fig. 10: score bars in red, the ROI "
-                                   "in green, its bearing) and OUT/summary.md, and prints the summary.")
-    p.add_argument("input", metavar="IN", help="video, image folder, camera index or ROS bag (--topic)")
-    p.add_argument("-o", "--output", metavar="OUT", help="output folder (default: IN's name + .track)")
-    p.add_argument("--csv", help="the CSV path (default OUT/track.csv; - for stdout)")
-    p.add_argument("--video", help="the annotated video path (default OUT/track.mp4)")
+                                   "in green, its bearing) and OUT/summary.md, and prints the summary. Several "
+                                   "inputs run in local worker processes (-j) or on a Dask cluster (--scheduler), "
+                                   "as map build's, one folder OUT/<IN's name>.track each; the exit code is 1 when "
+                                   "any failed (one line each naming it; the others' outputs are complete).")
+    p.add_argument("inputs", metavar="IN", nargs="+",
+                   help="video, image folder, camera index or ROS bag (--topic); several (not cameras) run in "
+                        "worker processes (-j) or on Dask (--scheduler), each into its own folder")
+    p.add_argument("-o", "--output", metavar="OUT", help="output folder (default: IN's name + .track); with several "
+                                                         "inputs the folder of their OUT/<IN's name>.track "
+                                                         "(default: the current folder)")
+    p.add_argument("--csv", help="the CSV path (default OUT/track.csv; - for stdout; one input only)")
+    p.add_argument("--video", help="the annotated video path (default OUT/track.mp4; one input only)")
     p.add_argument("--no-video", action="store_true", help="no annotated video")
     p.add_argument("--reference-clip", metavar="CLIP", help="--method symmetry: a separate clip of the empty scene "
                                                              "as the reference")
-    p.add_argument("--truth", metavar="CSV", help="a ground truth (dpsym.simulate's CSV): adds hit columns and "
-                                                  "hit rates")
+    p.add_argument("--truth", metavar="CSV", action="append",
+                   help="a ground truth (dpsym.simulate's CSV): adds hit columns and hit rates; with several "
+                        "inputs, once per input in input order")
     p.add_argument("--baseline", action="store_true", help="also run OpenCV MOG2 on the same panoramas")
-    p.add_argument("--method", choices=["fused", "symmetry", "mog2", "framediff", "framediff_lognorm"],
+    p.add_argument("--method", choices=list(track_mod.METHODS),
                    help="fused (the default): the illumination-normalised change gated by the change of "
                         "symmetry, which decides whether something moved (columns detected and level; "
                         "docs/decision.md); the default because on docs/EVALUATION.md's held-out scenes it has no "
@@ -82,6 +97,8 @@ def add_parser(sub) -> None:
     params_options(p, motion=True)
     front_end_options(p, default_polar=True, panorama_flag=True)
     bag_options(p)
+    g = p.add_argument_group("several inputs")
+    workers_options(g)
     common(p)
     p.set_defaults(func=run)
 
@@ -132,19 +149,38 @@ def _fused_params(a, explicit: bool) -> FusedMotionParams:
     return fp
 
 
-def run(a, inv: Invocation) -> int:
+def _truths(a) -> list:
+    """The --truth rows per input (None where there is none): once, or once per input."""
+    got = a.truth or []
+    if got and len(got) != len(a.inputs):
+        raise UsageError(f"--truth is given {len(got)} time(s) for {len(a.inputs)} input(s): give it once per "
+                         f"input, in the same order")
+    rows = [read_file(read_truth, p, "--truth") for p in got]
+    return rows or [None] * len(a.inputs)
+
+
+def _setup(a) -> tuple:
+    """The flags read and checked: (method, front end, pipeline, motion, fused, tracker parameters, truths)."""
     method = _method(a)
     fes = front_end_spec(a, default_polar=True)
     pp, mp = pipeline_params(a)
     _check_params_file(a, mp)
-    truth = None
-    if a.truth:
-        truth = read_file(read_truth, a.truth, "--truth")
+    truths = _truths(a)
     if a.reference_clip:
         if not os.path.exists(a.reference_clip):
             raise UsageError(f"--reference-clip {a.reference_clip}: no such file or folder")
         if a.reference is None and not a.params:
             mp.reference_frames = 0  # the clip is the reference
+    fused = _fused_params(a, a.method is not None) if method == "fused" else None
+    tp = tracker_params(a, mp)
+    return method, fes, pp, mp, fused, tp, truths
+
+
+def run(a, inv: Invocation) -> int:
+    if len(a.inputs) > 1:
+        return run_several(a, inv)
+    a.input = a.inputs[0]
+    method, fes, pp, mp, fused, tp, truths = _setup(a)
     out = a.output or f"{stem(a.input)}.track"
     os.makedirs(out, exist_ok=True)
     csv_path = a.csv or os.path.join(out, "track.csv")
@@ -152,27 +188,18 @@ def run(a, inv: Invocation) -> int:
     for p, flag in ((csv_path, "--csv"), (video_path, "--video")):
         if p:
             need_folder(p, flag)
-    tp = tracker_params(a, mp)
-    src = open_input(a, grey=fes.kind is None and not a.color, fps=a.fps)
+    grey = fes.kind is None and not a.color
+    src = open_input(a, grey=grey, fps=a.fps)
     if src.fps:
         mp.frame_rate = src.fps  # the tracker's time step
     if a.write_params:
         need_folder(a.write_params, "--write-params")
         pp.save(a.write_params, motion=mp, tracker=tp)
-    tracker = BearingTracker(tp) if mp.tracker else None
-    det: Any
-    if method == "symmetry":
-        det = MotionDetector(pp, mp, tp)
-    elif method == "fused":
-        det = track_mod.FusedDetector(pp, _fused_params(a, a.method is not None), fes, mp.frame_rate)
-    else:
-        det = IntensityDetector(method, mp, fes)
+    spec = TrackSpec(a.input, out, csv_path, video_path, fes, pp, mp, tp, method, fused, truths[0], a.baseline,
+                     a.reference_clip, a.topic, a.start, a.end, a.limit, grey, a.fps)
     prog = inv.progress(src.count, "track", a.quiet, lazy=True)  # started by the job's progress(0)
-    t0 = time.perf_counter()
     try:
-        res = track_mod.run_track(src, det, fes.build, csv_path=csv_path, video_path=video_path, truth=truth,
-                                  baseline=a.baseline, reference_clip=a.reference_clip, progress=prog.update,
-                                  tracker=tracker, dt=1.0 / mp.frame_rate)
+        res = track_recording(spec, prog.update, src)
     except StreamError as e:
         prog.close()
         if (video_path and str(e).startswith(f"{video_path}: ")) or getattr(e, "__notes__", None):
@@ -183,10 +210,76 @@ def run(a, inv: Invocation) -> int:
         return 1
     finally:
         prog.close()
-    wall = time.perf_counter() - t0
-    text = track_mod.summary_text(a.input, res, wall, csv_path, video_path)
-    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as f:
-        f.write(text + "\n")
     if not a.quiet:
-        print(text)
+        print(res["summary"])
     return 0
+
+
+def _one(spec: TrackSpec, progress) -> dict:
+    """A task of several inputs: the rows stay in the input's CSV, not in the result."""
+    res = track_recording(spec, progress)
+    res.pop("rows", None)
+    return res
+
+
+def run_several(a, inv: Invocation) -> int:
+    """Several inputs: one output folder each, in worker processes or on Dask;
+    exit 1 when any failed (one line each, naming it), the others' outputs complete."""
+    for flag, v in (("--csv", a.csv), ("--video", a.video), ("--write-front-end", a.write_front_end)):
+        if v:
+            raise UsageError(f"dpsym track: {flag} names one file, which goes with one input, not "
+                             f"{len(a.inputs)}: the outputs go to OUT/<IN's name>.track/")
+    cameras = [x for x in a.inputs if x.isdigit() and not os.path.exists(x)]
+    if cameras:
+        raise UsageError(f"dpsym track: camera {cameras[0]} cannot be one of several inputs: track a camera alone")
+    folders: dict = {}
+    for x in a.inputs:
+        name = f"{stem(x)}.track"
+        if name in folders:
+            raise UsageError(f"dpsym track: {folders[name]} and {x} would both write {name}: rename one, or track "
+                             f"them in separate runs with -o")
+        folders[name] = x
+    jobs = workers(a, len(a.inputs))
+    method, fes, pp, mp, fused, tp, truths = _setup(a)
+    parent = a.output or "."
+    if os.path.exists(parent) and not os.path.isdir(parent):
+        raise UsageError(f"-o {parent}: not a folder (with several inputs OUT is the folder of their outputs)")
+    grey = fes.kind is None and not a.color
+    if a.fps:
+        mp.frame_rate = a.fps
+    if a.write_params:
+        need_folder(a.write_params, "--write-params")
+        pp.save(a.write_params, motion=mp, tracker=tp)
+    worker_fe = worker_front_end(a)
+    specs = []
+    total: Any = 0
+    for x, truth in zip(a.inputs, truths):  # every input opens before any work starts
+        a.input = x
+        with open_input(a, grey=grey, fps=a.fps) as src:
+            total = total + src.count if (src.count is not None and total is not None) else None
+        out = os.path.join(parent, f"{stem(x)}.track")
+        specs.append(TrackSpec(x, out, os.path.join(out, "track.csv"),
+                               None if a.no_video else os.path.join(out, "track.mp4"), worker_fe, pp, mp, tp,
+                               method, fused, truth, a.baseline, a.reference_clip, a.topic, a.start, a.end,
+                               a.limit, grey, a.fps))
+    for spec in specs:
+        os.makedirs(spec.output, exist_ok=True)
+    prog = inv.progress(total, "track", a.quiet)
+    t0 = time.perf_counter()
+    try:
+        outcomes = run_tasks(_one, specs, jobs=jobs, scheduler=a.scheduler, progress=prog.update,
+                             size=lambda r: r["frames"], name=lambda s: s.input, keep_going=True)
+    finally:
+        prog.close()
+    failed = [o for o in outcomes if not o.ok]
+    if not a.quiet:
+        print("\n\n".join(o.value()["summary"] for o in outcomes if o.ok))
+    for o in outcomes:
+        if o.error is not None:
+            kept = "its outputs keep the frames before it" if isinstance(o.error, StreamError) else ""
+            print(f"dpsym track: {o.name}: {one_line(o.error, kept)}", file=sys.stderr)
+    if not a.quiet:
+        how = f"Dask at {a.scheduler}" if a.scheduler else f"{min(jobs, len(specs))} process(es)"
+        print(f"dpsym track: {len(specs) - len(failed)} of {len(specs)} input(s) tracked ({how}, "
+              f"{time.perf_counter() - t0:.1f} s) -> {os.path.abspath(parent)}", file=sys.stderr)
+    return 1 if failed else 0
