@@ -6,6 +6,7 @@ others complete), and the worker processes ending with their parent on
 SIGTERM (and by themselves when it is killed)."""
 
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import numpy as np
 import pytest
 
 from dpsym import jobs
+from dpsym.frames import StreamError
 
 from synthetic_scene import panoramas
 
@@ -135,6 +137,7 @@ def test_one_failing_input_exits_1_naming_it_and_the_others_complete(inputs, one
     assert p.returncode == 1, p.stderr
     failed = [ln for ln in p.stderr.splitlines() if ln.startswith("dpsym track: ") and " of 2 " not in ln]
     assert len(failed) == 1 and failed[0].startswith(f"dpsym track: {b}: ") and "frame 5" in failed[0], p.stderr
+    assert "its outputs keep the frames before it" in failed[0]  # a StreamError still, back from its worker
     assert "Traceback" not in p.stderr and "1 of 2 input(s) tracked" in p.stderr
     assert_same_outputs(tmp_path / "many" / "a.track", want)
     rows = (tmp_path / "many" / "b.track" / "track.csv").read_text().splitlines()
@@ -197,6 +200,15 @@ def test_run_tasks_without_keep_going_raises_the_first_failure_by_name(j):
     with pytest.raises(jobs.TaskError, match="^in0: task 0 fails$") as e:
         jobs.run_tasks(half, [2, 0, 4], jobs=j, name=lambda t: f"in{t}")
     assert e.value.index == 1 and isinstance(e.value.__cause__, ZeroDivisionError)
+
+
+def test_an_error_that_does_not_pickle_comes_back_as_its_message():
+    class Local(Exception):  # a class pickle cannot find by name
+        pass
+    assert isinstance(jobs._picklable(Local("lost class")), RuntimeError)
+    assert str(jobs._picklable(Local("lost class"))) == "lost class"
+    e = pickle.loads(pickle.dumps(StreamError("cut at frame 7", 7)))
+    assert isinstance(e, StreamError) and e.frame == 7 and str(e) == "cut at frame 7"
 
 
 def children(pid):
