@@ -157,6 +157,7 @@ def test_usage_errors_of_several_inputs(inputs, tmp_path):
                  "--truth is given 2 time(s) for 1 input(s)")
     assert_usage(run("track", a, "0", "--panorama"), "camera 0")
     assert_usage(run("track", a, b, "--panorama", "-j", 0), "-j must be at least 1")
+    assert_usage(run("track", a, "--panorama", "-j", 0), "-j must be at least 1")
     # every input is opened before any work: the missing one is named, nothing is written
     p = run("track", a, tmp_path / "missing", "--panorama", "-o", tmp_path / "none")
     assert_usage(p, "missing")

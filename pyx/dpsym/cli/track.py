@@ -180,6 +180,7 @@ def run(a, inv: Invocation) -> int:
     if len(a.inputs) > 1:
         return run_several(a, inv)
     a.input = a.inputs[0]
+    workers(a, 1)  # checked; one input runs in this process
     method, fes, pp, mp, fused, tp, truths = _setup(a)
     out = a.output or f"{stem(a.input)}.track"
     os.makedirs(out, exist_ok=True)
