@@ -122,9 +122,16 @@ def test_a_dask_cluster_gives_the_files_of_one_at_a_time(inputs, one_at_a_time, 
                                   host="127.0.0.1", dashboard_address=None) as cluster:
         code = main(["track", str(a), str(b), *map(str, FLAGS), "-o", str(tmp_path / "dask"),
                      "--scheduler", cluster.scheduler_address])
+        # a failing input on the cluster: the other complete, exit 1
+        short = write_truth(tmp_path / "short.csv", 5)
+        failing = main(["track", str(a), str(b), *map(str, FLAGS), "--truth", str(write_truth(tmp_path / "t.csv", 12)),
+                        "--truth", str(short), "-o", str(tmp_path / "fail"), "--scheduler", cluster.scheduler_address])
     assert code == 0
     for x in (a, b):
         assert_same_outputs(tmp_path / "dask" / f"{x.name}.track", one_at_a_time[x.name])
+    assert failing == 1
+    assert (tmp_path / "fail" / "a.track" / "summary.md").exists()
+    assert len((tmp_path / "fail" / "b.track" / "track.csv").read_text().splitlines()) == 1 + 5
 
 
 def test_one_failing_input_exits_1_naming_it_and_the_others_complete(inputs, one_at_a_time, tmp_path):
