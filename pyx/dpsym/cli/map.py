@@ -26,23 +26,16 @@ from .. import LocalisationParams, PlaceMap, bags
 from ..evaluate import localisation as loc_eval
 from ..bags import BagSink
 from ..frames import CsvSink, close_all
-from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings, track_poses)
 from ..simulate.routes import CONDITIONS
 from .errors import Invocation, UsageError
-from .options import bag_options, bag_out_option, check_bag_out, common, front_end_fields, front_end_options, \
-    front_end_spec, need_file, need_folder, open_input, params_options, pipeline_params, read_file
+from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
+    need_file, need_folder, open_input, params_options, pipeline_params, read_file, worker_front_end, workers, \
+    workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
-
-
-def _worker_front_end(a) -> FrontEndSpec:
-    """The front end the workers build (no --write-front-end: the command line's own spec writes it)."""
-    kw = front_end_fields(a)
-    kw["write_front_end"] = None
-    return FrontEndSpec(**kw, default_polar=True)
 
 
 def _localisation_params(a, base: Optional[LocalisationParams] = None) -> LocalisationParams:
@@ -77,13 +70,7 @@ def build(a, inv: Invocation) -> int:
                                  f"input must be a bag")
     if a.every < 1:
         raise UsageError(f"--every must be at least 1, got {a.every}")
-    if a.jobs is not None and a.jobs < 1:
-        raise UsageError(f"-j must be at least 1, got {a.jobs}")
-    if a.scheduler is not None:
-        try:
-            import dask.distributed  # noqa: F401
-        except ImportError:
-            raise UsageError("--scheduler needs Dask distributed: pip install 'dpsym[dask]'") from None
+    jobs = workers(a, len(a.inputs))
     pp, _ = pipeline_params(a)
     lp = _localisation_params(a)
     front_end_spec(a, default_polar=True)  # the flags checked here, once
@@ -97,10 +84,9 @@ def build(a, inv: Invocation) -> int:
             total = total + src.count if (src.count is not None and total is not None) else None
             topics.append(getattr(src, "topic", None))
     tracks = [bags.read_pose_topic(path, a.pose_topic) for path in a.inputs] if a.pose_topic is not None else []
-    worker_fe = _worker_front_end(a)
+    worker_fe = worker_front_end(a)
     specs = [RecordingSpec(path, worker_fe, pp, lp, a.every, a.limit, topic, a.start, a.end)
              for path, topic in zip(a.inputs, topics)]
-    jobs = a.jobs if a.jobs is not None else min(len(specs), os.cpu_count() or 1)
     prog = inv.progress(total, "map build", a.quiet)
     t0 = time.perf_counter()
     try:
@@ -249,10 +235,7 @@ def add_parser(sub) -> None:
                         "geometry_msgs/msg/PoseStamped or PoseWithCovarianceStamped): x, y and the yaw in degrees "
                         "interpolated at each image's stamp; an image outside the topic's time span has no pose")
     q.add_argument("--every", type=int, default=1, metavar="N", help="every N-th frame is a place (default 1)")
-    q.add_argument("-j", "--jobs", type=int, help="local worker processes (default: one per input, at most the "
-                                                  "cores)")
-    q.add_argument("--scheduler", metavar="ADDRESS", help="run each input as a task on this Dask distributed "
-                                                          "scheduler (needs dpsym[dask])")
+    workers_options(q)
     desc_options(q, True)
     bag_options(q)
     params_options(q, motion=False)
