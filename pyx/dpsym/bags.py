@@ -106,7 +106,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Iterator, NamedTuple, Optional, Sequence
+from typing import Callable, Iterator, NamedTuple, Optional, Sequence
 
 import cv2
 import numpy as np
@@ -240,6 +240,25 @@ def _frame(msg, msgtype: str, grey: bool, color: Optional[bool]) -> np.ndarray:
     return img
 
 
+def _raw_messages(reader, connections: list, name: str, topic: str, fail: Callable[[str, int], Exception],
+                  **window) -> Iterator[tuple]:
+    """(index, connection, raw bytes) of the messages of ``connections`` in
+    log-time order (``window``: start / stop in ns); a message that cannot be
+    read (a truncated or corrupt bag) raises ``fail(message, index)``."""
+    messages = reader.messages(connections=connections, **window)
+    i = 0
+    while True:
+        try:
+            c, _, raw = next(messages)
+        except StopIteration:
+            return
+        except Exception as e:
+            raise fail(f"{name}: cannot read message {i} of {topic} (a truncated or corrupt bag): "
+                       f"{' '.join(str(e).split())}", i) from None
+        yield i, c, raw
+        i += 1
+
+
 class BagSource(FrameSource):
     """The frames of one image topic of a bag (``kind`` "bag", ``topic``,
     ``msgtype``); ``count`` is the topic's message count without ``start`` /
@@ -261,16 +280,8 @@ class BagSource(FrameSource):
     def __iter__(self) -> Iterator[tuple]:
         if self._reader is None:
             raise RuntimeError(f"{self.name}: the source is closed")
-        i = 0
-        messages = self._reader.messages(connections=self._connections, start=self._start, stop=self._stop)
-        while self._limit is None or i < self._limit:
-            try:
-                c, _, raw = next(messages)
-            except StopIteration:
-                return
-            except Exception as e:  # a truncated or corrupt bag
-                raise StreamError(f"{self.name}: cannot read message {i} of {self.topic} (a truncated or corrupt "
-                                  f"bag): {' '.join(str(e).split())}", i) from None
+        for i, c, raw in _raw_messages(self._reader, self._connections, self.name, self.topic, StreamError,
+                                       start=self._start, stop=self._stop):
             try:
                 msg = self._reader.deserialize(raw, c.msgtype)
                 t = Stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
@@ -282,7 +293,8 @@ class BagSource(FrameSource):
             except StreamError as e:  # the size changed: FrameSource's words, and the topic's
                 raise StreamError(f"{e} (message {i} of {self.topic})", i) from None
             yield i, t, frame
-            i += 1
+            if self._limit is not None and i + 1 >= self._limit:
+                return
 
 
 def _open_reader(spec: str):
@@ -570,16 +582,7 @@ def read_pose_topic(spec: str, topic: str) -> PoseTrack:
                            f"pose topics: {_listing(poses)}", spec, topic, topics)
         conns = [c for c in reader.connections if c.topic == topic and c.msgtype in POSE_TYPES]
         rows = []
-        messages = reader.messages(connections=conns)
-        i = 0
-        while True:
-            try:
-                c, _, raw = next(messages)
-            except StopIteration:
-                break
-            except Exception as e:  # a truncated or corrupt bag
-                raise InputError(f"{spec}: cannot read message {i} of {topic} (a truncated or corrupt bag): "
-                                 f"{' '.join(str(e).split())}") from None
+        for i, c, raw in _raw_messages(reader, conns, spec, topic, lambda text, _: InputError(text)):
             try:
                 msg = reader.deserialize(raw, c.msgtype)
                 p, st = _pose_of(msg, c.msgtype), msg.header.stamp
@@ -589,7 +592,6 @@ def read_pose_topic(spec: str, topic: str) -> PoseTrack:
             except Exception as e:
                 raise InputError(f"{spec}: message {i} of {topic} ({c.msgtype}): {' '.join(str(e).split())}") \
                     from None
-            i += 1
     finally:
         reader.close()
     if not rows:

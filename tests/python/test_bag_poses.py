@@ -21,6 +21,7 @@ from dpsym import bags  # noqa: E402
 from dpsym.frames import InputError  # noqa: E402
 
 from synthetic_scene import panoramas  # noqa: E402
+from test_bag_out import assert_one_line  # noqa: E402
 from test_bags import (IMAGE, KINDS, STRING, T0, image_msg, read_csv, run, seconds, stamp,  # noqa: E402
                        string_msg, write_bag)
 
@@ -220,11 +221,7 @@ def test_map_build_and_locate_bags_with_start_end_workers_and_truth_topic(tmp_pa
 
 
 def assert_usage(p, *words):
-    assert p.returncode == 2, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
-    for w in words:
-        assert w in lines[0], lines[0]
+    assert_one_line(p, 2, *words)
 
 
 def test_map_pose_topic_usage_errors(tmp_path):
