@@ -217,7 +217,7 @@ def test_evaluation_report_on_a_tiny_route():
     text = loc_eval.report(res, timing, 1.0, "test")
     for section in ("## Recall@1", "## Recall@5", "## Median heading error", "## Query time", "## Targets"):
         assert section in text
-    assert text.count("| dimmed |") == 4
+    assert text.count("| dimmed |") == 4  # the four tables
 
 
 @pytest.mark.parametrize("cmd", ["build", "locate", "evaluate"])

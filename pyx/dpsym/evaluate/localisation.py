@@ -15,6 +15,15 @@ the best k) and the heading error over the recall@1 hits, per condition and
 descriptor. Places render in ``jobs`` worker processes; ``progress(1)``
 follows each place. :func:`time_queries` times ``locate`` against maps of
 synthetic descriptors; :func:`report` writes the Markdown with the targets.
+
+Beside the descriptors runs the field's standard of insect-inspired route
+navigation, the perfect-memory rotational image difference
+(:data:`PERFECT_MEMORY`, :func:`rotational_image_difference`): every
+mapping panorama is kept whole as a snapshot, and a query's place is the
+snapshot, and its heading the column rotation, of least RMS grey-level
+difference over all snapshots and all W rotations (by FFT along the
+columns). It keeps W x H values per place where the descriptors keep W per
+band, and compares raw grey levels (no normalisation).
 """
 
 from __future__ import annotations
@@ -24,14 +33,15 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Optional, Sequence
 
+import cv2
 import numpy as np
 
 from .. import LocalisationParams, PlaceMap, SignaturePipeline
-from ..angles import angle_difference
+from ..angles import angle_difference, wrap_degrees
 from ..localisation import describe_panorama
 from ..simulate.routes import CONDITIONS, Route
 
-__all__ = ["EVAL_DESCRIPTORS", "evaluate", "time_queries", "report"]
+__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "rotational_image_difference", "evaluate", "time_queries", "report"]
 
 # (name, parameters): the descriptors run side by side
 EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
@@ -46,16 +56,51 @@ EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
 ]
 
 
+# the peer beside the descriptors: the snapshot and rotation of least pixel difference
+PERFECT_MEMORY = "rotational image difference (perfect memory)"
+
+
+def rotational_image_difference(query: np.ndarray, snapshots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The perfect-memory comparison of the panorama ``query`` (H x W) with
+    every one of ``snapshots`` (N x H x W, the same size): per snapshot the
+    least RMS difference over the W column rotations,
+    ``min_k sqrt(mean((query - roll(snapshot, k, axis=1))**2))``, and its
+    rotation k in [0, W) (the first of equal ones), as two arrays of N. The
+    query's place is the snapshot of least RMS; its heading relative to it
+    ``-k * 360 / W`` wrapped to [-180, 180), the convention of
+    :meth:`dpsym.PlaceMap.locate` (``query(x) ~ place((x - k) mod W)``).
+    All N x W differences at once from the cross-correlation along the
+    columns (numpy's real FFT), in float64."""
+    q = np.asarray(query, dtype=np.float64)
+    s = np.asarray(snapshots, dtype=np.float64)
+    if q.ndim != 2 or s.ndim != 3 or s.shape[1:] != q.shape or s.shape[0] == 0:
+        raise ValueError(f"query must be H x W and snapshots N x H x W of the same H, W (N >= 1); got {q.shape} "
+                         f"and {s.shape}")
+    H, W = q.shape
+    # sum_x q[x] s[x - k] for every k: the inverse transform of Q conj(S), summed over the rows
+    corr = np.fft.irfft((np.fft.rfft(q, axis=1)[None] * np.conj(np.fft.rfft(s, axis=2))).sum(axis=1), n=W, axis=1)
+    d2 = (q * q).sum() + (s * s).sum(axis=(1, 2))[:, None] - 2.0 * corr
+    shift = np.argmin(d2, axis=1)
+    least = d2[np.arange(len(d2)), shift]
+    return np.sqrt(np.maximum(least, 0.0) / (H * W)), shift
+
+
+def _grey(pano: np.ndarray) -> np.ndarray:
+    return cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY) if pano.ndim == 3 else pano
+
+
 def _eval_place(args) -> list:
     """A worker's share of the evaluation: place `index`'s descriptors
-    (every configuration) in every run, with the visits' truth."""
+    (every configuration) and grey panorama in every run, with the visits'
+    truth."""
     route, index, runs, width = args
     fe = route.front_end(width)
     pipe = SignaturePipeline()
     params = [LocalisationParams(**kw) for _, kw in EVAL_DESCRIPTORS]
     out = []
     for v, frame in route.place_visits(index, runs):
-        out.append((v.condition, v.heading, describe_panorama(pipe, fe(frame), params)))
+        pano = fe(frame)
+        out.append((v.condition, v.heading, describe_panorama(pipe, pano, params), _grey(pano)))
     return out
 
 
@@ -94,7 +139,7 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
             hits1 = hits5 = 0
             herr, ms = [], []
             for i, visits in enumerate(per_place):
-                _, heading, descs = visits[1 + c_i]
+                _, heading, descs, _ = visits[1 + c_i]
                 t1 = time.perf_counter()
                 got = m.locate(descs[j], 5)
                 ms.append((time.perf_counter() - t1) * 1e3)
@@ -108,6 +153,27 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
                 "heading_median": float(np.median(herr)) if herr else float("nan"),
                 "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
                 "ms": float(np.median(ms))}
+    snapshots = np.stack([visits[0][3] for visits in per_place])
+    W = snapshots.shape[2]
+    for c_i, c in enumerate(conds):
+        hits1 = hits5 = 0
+        herr, ms = [], []
+        for i, visits in enumerate(per_place):
+            _, heading, _, pano = visits[1 + c_i]
+            t1 = time.perf_counter()
+            rms, shift = rotational_image_difference(pano, snapshots)
+            ranked = np.argsort(rms, kind="stable")[:5]
+            ms.append((time.perf_counter() - t1) * 1e3)
+            hits1 += int(ranked[0]) == i
+            hits5 += i in ranked
+            if int(ranked[0]) == i:
+                herr.append(angle_difference(float(wrap_degrees(-shift[i] * 360.0 / W)), heading))
+        n = len(per_place)
+        results["metrics"][(c, PERFECT_MEMORY)] = {
+            "recall1": hits1 / n, "recall5": hits5 / n,
+            "heading_median": float(np.median(herr)) if herr else float("nan"),
+            "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
+            "ms": float(np.median(ms))}
     return results
 
 
@@ -158,7 +224,7 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
 def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
     """docs/LOCALISATION.md: the tables and what they say."""
     conds = results["conditions"]
-    names = [n for n, _ in EVAL_DESCRIPTORS]
+    names = [n for n, _ in EVAL_DESCRIPTORS] + [PERFECT_MEMORY]
     W = results["width"]
     M = results["metrics"]
     L = ["# Localisation evaluation", "",
@@ -169,7 +235,10 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
          f"uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per column) from the "
          f"simulator's calibrated front end; default pipeline parameters. Recall@k: the true place among the "
          f"k best (a neighbouring place 1 m away counts as a miss); heading error: |estimated - true| of the "
-         f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions.", ""]
+         f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions. "
+         f"The last column is the field's standard baseline, the perfect-memory rotational image difference: "
+         f"every mapping panorama kept whole ({W} x H grey levels a place), a query placed at the snapshot and "
+         f"column rotation of least RMS difference.", ""]
     for title, key, fmt in (("Recall@1", "recall1", "{:.0%}"), ("Recall@5", "recall5", "{:.0%}"),
                             ("Median heading error (degrees)", "heading_median", "{:.2f}"),
                             ("90th-percentile heading error (degrees)", "heading_p90", "{:.2f}")):
@@ -193,7 +262,8 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
           "|---|---:|" + "---:|" * len({k[1] for k in timing})]
     for n in names:
         route_ms = float(np.median([M[(c, n)]["ms"] for c in conds]))
-        cells = [f"{timing[(n, s)]['ms']:.2f} ({timing[(n, s)]['found']:.0%})" for s in sorted({k[1] for k in timing})]
+        cells = [f"{timing[(n, s)]['ms']:.2f} ({timing[(n, s)]['found']:.0%})" if (n, s) in timing else "n/a"
+                 for s in sorted({k[1] for k in timing})]
         L.append(f"| {n} | {route_ms:.2f} | " + " | ".join(cells) + " |")
     L += ["", f"Rendering and describing the route ({results['places']} places x {len(conds) + 1} runs): "
           f"{results['render_s']:.0f} s.", ""]
@@ -227,6 +297,15 @@ def _targets(results: dict, timing: dict) -> list[str]:
             gaps = [r1(c, n) - r1(c, means[bands[n]]) for c in strongest]
             L.append(f"  {n}: {'met' if min(gaps) >= 0.2 else 'not met'} ("
                      + ", ".join(f"{c} {pct(r1(c, n))} vs {pct(r1(c, means[bands[n]]))}" for c in strongest) + ").")
+    peers = [means[b] for b in sorted(means)] + [fourier[b] for b in sorted(fourier)] + [PERFECT_MEMORY]
+    best = lambda c: max(sym, key=lambda n: r1(c, n))
+    behind = [c for c in conds if r1(c, best(c)) <= max(r1(c, p) for p in peers)]
+    L.append("- The best symmetry descriptor ahead of every peer (column means, Fourier, perfect memory) in "
+             f"recall@1 under every condition: {'met' if not behind else 'not met'}"
+             + (" (tied or behind under " + "; ".join(
+                 f"{c}: {best(c)} {pct(r1(c, best(c)))}, best peer "
+                 f"{max(peers, key=lambda p: r1(c, p))} {pct(max(r1(c, p) for p in peers))}" for c in behind) + ")"
+                if behind else "") + ".")
     hm = lambda n: [M[(c, n)]["heading_median"] for c in conds if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
     worst_h = {n: max(hm(n), default=float("nan")) for n in sym}
     L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition: "
