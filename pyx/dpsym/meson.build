@@ -11,7 +11,7 @@ py.install_sources('simulate/__init__.py', 'simulate/maps.py', 'simulate/camera.
                    'simulate/routes.py',
                    subdir: 'dpsym/simulate')
 py.install_sources('evaluate/__init__.py', 'evaluate/motion.py', 'evaluate/illumination.py',
-                   'evaluate/localisation.py', 'evaluate/demo.py',
+                   'evaluate/localisation.py', 'evaluate/recorded.py', 'evaluate/demo.py',
                    subdir: 'dpsym/evaluate')
 py.install_sources('cli/__init__.py', 'cli/errors.py', 'cli/progress.py', 'cli/options.py', 'cli/panorama.py',
                    'cli/symmetry.py', 'cli/signature.py', 'cli/track.py', 'cli/evaluate.py', 'cli/demo.py',

@@ -20,10 +20,12 @@ import sys
 import time
 from typing import Optional
 
+import cv2
 import numpy as np
 
 from .. import LocalisationParams, PlaceMap, bags
 from ..evaluate import localisation as loc_eval
+from ..evaluate import recorded
 from ..bags import BagSink
 from ..frames import CsvSink, close_all
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
@@ -31,8 +33,8 @@ from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_
 from ..simulate.routes import CONDITIONS
 from .errors import Invocation, UsageError
 from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
-    need_file, need_folder, open_input, params_options, pipeline_params, read_file, worker_front_end, workers, \
-    workers_options
+    imwrite, need_file, need_folder, open_input, params_options, pipeline_params, read_file, worker_front_end, \
+    workers, workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -107,7 +109,8 @@ def build(a, inv: Invocation) -> int:
     return 0
 
 
-def locate(a, inv: Invocation) -> int:
+def _open_map(a) -> PlaceMap:
+    """--map loaded and checked against the descriptor flags."""
     need_file(a.map, "--map")
     try:
         m = PlaceMap.load(a.map)
@@ -120,41 +123,59 @@ def locate(a, inv: Invocation) -> int:
                          f"'{asked.descriptor}' of {asked.bands}: build the map with the descriptor to locate with")
     if len(m) == 0:
         raise UsageError(f"--map {a.map} has no places")
-    if a.k < 1:
-        raise UsageError(f"-k must be at least 1, got {a.k}")
+    return m
+
+
+def _truth_of(a) -> tuple:
+    """(--truth rows, --truth-topic PoseTrack), at most one of them."""
     truth, track = None, None
     if a.truth and a.truth_topic:
         raise UsageError("give --truth or --truth-topic, not both")
     if a.truth:
         truth = read_file(read_poses, a.truth, "--truth")
-    if a.fps is not None and not a.fps > 0:
-        raise UsageError(f"--fps must be > 0, got {a.fps}")
     if a.truth_topic is not None:
         if not bags.is_bag(a.input):
             raise UsageError(f"--truth-topic {a.truth_topic}: {a.input} is not a ROS bag (a .bag or .mcap file, "
                              f"or a folder with metadata.yaml)")
         track = bags.read_pose_topic(a.input, a.truth_topic)
+    return truth, track
+
+
+def _locate_all(a, inv: Invocation, m: PlaceMap, truth, track, csv_path: Optional[str], what: str) -> list:
+    """Every frame of IN (a.input) located in ``m``: the rows, also written to
+    ``csv_path`` (when given) and to --bag-out (when given)."""
+    if a.fps is not None and not a.fps > 0:
+        raise UsageError(f"--fps must be > 0, got {a.fps}")
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
     check_bag_out(a)
     src = open_input(a, grey=fes.kind is None, fps=a.fps)
     cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None or track is not None else [])
-    sink = CsvSink(a.output, cols)
     try:
-        bag = BagSink(a.bag_out, ["pose", "place"]) if a.bag_out else None
+        sink = CsvSink(csv_path, cols) if csv_path else None
+        bag = BagSink(a.bag_out, ["pose", "place"]) if getattr(a, "bag_out", None) else None
     except BaseException as e:
-        close_all([sink], e)
+        close_all([src], e)
         raise
-    prog = inv.progress(src.count, "map locate", a.quiet)
+    prog = inv.progress(src.count, what, a.quiet)
     try:
         rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, truth_track=track, sink=sink,
                                 progress=prog.update, bag=bag)
     except BaseException as e:
         prog.close()
-        close_all([sink, bag], e)
+        close_all([s for s in (sink, bag) if s is not None], e)
         raise
     prog.close()
-    close_all([sink, bag])
+    close_all([s for s in (sink, bag) if s is not None])
+    return rows
+
+
+def locate(a, inv: Invocation) -> int:
+    m = _open_map(a)
+    if a.k < 1:
+        raise UsageError(f"-k must be at least 1, got {a.k}")
+    truth, track = _truth_of(a)
+    rows = _locate_all(a, inv, m, truth, track, a.output, "map locate")
     n = len(rows)
     scored = [r for r in rows if truth is not None and r.get("hit") is not None]
     hits = sum(r["hit"] for r in scored)
@@ -173,7 +194,73 @@ def locate(a, inv: Invocation) -> int:
     return 0
 
 
+def _distances(text: str) -> list:
+    try:
+        ds = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"--within {text}: expected distances in metres separated by commas, e.g. 0.25,0.5,1") \
+            from None
+    if not ds or not all(d > 0 and np.isfinite(d) for d in ds):
+        raise UsageError(f"--within {text}: every distance must be a finite number > 0")
+    return ds
+
+
+def evaluate_recorded(a, inv: Invocation) -> int:
+    """map evaluate --map M --queries REC: a recorded route against its truth."""
+    simulated = [f for f, v in (("--places", a.places), ("--seed", a.seed), ("--conditions", a.conditions),
+                                ("--timing-places", a.timing_places), ("-j", a.jobs)) if v is not None]
+    if simulated:
+        raise UsageError(f"{', '.join(simulated)} go{'es' if len(simulated) == 1 else ''} with the simulated route, "
+                         f"not with --map (a recorded route)")
+    if not a.queries:
+        raise UsageError("--map needs --queries REC: the recording to locate")
+    if not a.truth and not a.truth_topic:
+        raise UsageError("--map needs the queries' true poses: --truth POSES.csv (frame,x,y,heading) or, for a "
+                         "bag, --truth-topic TOPIC")
+    within = _distances(a.within)
+    if not (a.tolerance > 0 and np.isfinite(a.tolerance)):
+        raise UsageError(f"--tolerance must be a finite number of metres > 0, got {a.tolerance}")
+    for path, flag in ((a.output, "-o"), (a.plot, "--plot"), (a.csv, "--csv")):
+        if path:
+            need_folder(path, flag)
+    if a.plot and not cv2.haveImageWriter(a.plot):
+        raise UsageError(f"--plot {a.plot}: OpenCV cannot write that image format (give .png or .jpg)")
+    a.input, a.k = a.queries, 1
+    m = _open_map(a)
+    places = recorded.map_positions(m)
+    if not np.isfinite(places).all(axis=1).any():
+        raise UsageError(f"--map {a.map}: no place has a pose; a recorded route is measured in metres against "
+                         f"the places' poses (build the map with --poses or --pose-topic)")
+    truth, track = _truth_of(a)
+    if truth is not None and not any("pose" in e for e in truth.values()):
+        raise UsageError(f"--truth {a.truth}: no row has a pose (columns frame,x,y,heading)")
+    rows = _locate_all(a, inv, m, truth, track, a.csv, "map evaluate")
+    try:
+        res = recorded.route_metrics(rows, places, within, a.tolerance)
+    except ValueError as e:
+        raise RuntimeError(f"{a.queries}: {e}") from None
+    text = recorded.report(res, a.queries, a.map)
+    if a.output:
+        with open(a.output, "w", encoding="utf-8") as f:
+            f.write(text + "\n")
+    if a.plot:
+        imwrite(a.plot, recorded.route_figure(rows, places, a.tolerance))
+    if not a.quiet:
+        print(text)
+    return 0
+
+
 def evaluate(a, inv: Invocation) -> int:
+    if a.map is not None:
+        return evaluate_recorded(a, inv)
+    recorded_only = [f for f, v in (("--queries", a.queries), ("--truth", a.truth), ("--truth-topic", a.truth_topic),
+                                    ("--plot", a.plot), ("--csv", a.csv)) if v is not None]
+    if recorded_only:
+        raise UsageError(f"{', '.join(recorded_only)} go{'es' if len(recorded_only) == 1 else ''} with --map (a "
+                         f"recorded route), not with the simulated one")
+    a.places = 40 if a.places is None else a.places
+    a.seed = 0 if a.seed is None else a.seed
+    a.timing_places = 10000 if a.timing_places is None else a.timing_places
     conds = a.conditions.split(",") if a.conditions else None
     bad = [c for c in (conds or []) if c not in CONDITIONS]
     if bad:
@@ -268,16 +355,40 @@ def add_parser(sub) -> None:
     common(q)
     q.set_defaults(func=locate)
 
-    q = msub.add_parser("evaluate", help="the localisation evaluation on a simulated route",
-                        description="Renders a route through rooms and corridors (dpsym.simulate.routes), builds a map of "
-                                    "every descriptor from the mapping run and locates the revisits of every "
-                                    "lighting condition; times queries against maps of synthetic descriptors. "
-                                    "Writes the report (docs/LOCALISATION.md).")
+    q = msub.add_parser("evaluate", help="the localisation evaluation: a simulated route, or a recorded one (--map)",
+                        description="Without --map: renders a route through rooms and corridors "
+                                    "(dpsym.simulate.routes), builds a map of every descriptor (and the "
+                                    "perfect-memory baseline) from the mapping run and locates the revisits of every "
+                                    "lighting condition; times queries against maps of synthetic descriptors; "
+                                    "writes the report (docs/LOCALISATION.md). With --map M --queries REC and the "
+                                    "queries' truth (--truth or --truth-topic): a recorded route located in M, "
+                                    "reported as recall within each --within distance, the heading error and "
+                                    "precision-recall over the score (dpsym.evaluate.recorded); give the "
+                                    "front-end and parameter flags the map was built with.")
     q.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
-    q.add_argument("--places", type=int, default=40, help="places of the route (default 40)")
-    q.add_argument("--seed", type=int, default=0, help="route seed (default 0)")
-    q.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
-    q.add_argument("--timing-places", type=int, default=10000, help="the large synthetic map (default 10000)")
-    q.add_argument("-j", "--jobs", type=int, help="worker processes rendering places (default 2)")
+    g = q.add_argument_group("the simulated route (without --map)")
+    g.add_argument("--places", type=int, help="places of the route (default 40)")
+    g.add_argument("--seed", type=int, help="route seed (default 0)")
+    g.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
+    g.add_argument("--timing-places", type=int, help="the large synthetic map (default 10000)")
+    g.add_argument("-j", "--jobs", type=int, help="worker processes rendering places (default 2)")
+    g = q.add_argument_group("a recorded route (--map)")
+    g.add_argument("--map", metavar="MAP", help="a map file with poses (dpsym map build --poses / --pose-topic)")
+    g.add_argument("--queries", metavar="REC", help="the recording to locate: video, image folder or ROS bag")
+    g.add_argument("--truth", metavar="CSV", help="the queries' true poses (frame,x,y,heading[,label])")
+    g.add_argument("--truth-topic", metavar="TOPIC", help="REC a bag: the true poses from this pose topic of it")
+    g.add_argument("--within", default="0.25,0.5,1,2", metavar="D,D,...",
+                   help="distances (m) for the recall (default 0.25,0.5,1,2)")
+    g.add_argument("--tolerance", type=float, default=recorded.DEFAULT_TOLERANCE, metavar="D",
+                   help=f"a frame is placed correctly within D m: the heading error and precision-recall "
+                        f"(default {recorded.DEFAULT_TOLERANCE:g})")
+    g.add_argument("--plot", metavar="PNG", help="the route from above with each frame's match")
+    g.add_argument("--csv", metavar="CSV", help="also the per-frame rows (map locate's columns with the truth)")
+    g.add_argument("--fps", type=float, help="frame rate for the time column of a folder")
+    g.add_argument("--limit", type=int, metavar="N", help="locate the first N frames only")
+    desc_options(g, False)
+    bag_options(q)
+    params_options(q, motion=False)
+    front_end_options(q, default_polar=True, panorama_flag=True)
     q.add_argument("--quiet", "-q", action="store_true", help="no progress and no report on stdout")
     q.set_defaults(func=evaluate)

@@ -10,8 +10,10 @@
   ``evaluate.METHODS``, ...);
 - :mod:`dpsym.evaluate.illumination`: signature stability and ROI under
   lighting changes (``dpsym evaluate --illumination``);
-- :mod:`dpsym.evaluate.localisation`: place descriptors on simulated routes
-  (``dpsym map evaluate``);
+- :mod:`dpsym.evaluate.localisation`: place descriptors (and the
+  perfect-memory baseline) on simulated routes (``dpsym map evaluate``);
+- :mod:`dpsym.evaluate.recorded`: a recorded route against its true poses
+  (``dpsym map evaluate --map M --queries REC``);
 - :mod:`dpsym.evaluate.demo`: the demo job (``dpsym demo``).
 
 This layer uses the library and the simulator and is used only by the

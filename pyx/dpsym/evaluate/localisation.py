@@ -299,9 +299,11 @@ def _targets(results: dict, timing: dict) -> list[str]:
                      + ", ".join(f"{c} {pct(r1(c, n))} vs {pct(r1(c, means[bands[n]]))}" for c in strongest) + ").")
     peers = [means[b] for b in sorted(means)] + [fourier[b] for b in sorted(fourier)] + [PERFECT_MEMORY]
     best = lambda c: max(sym, key=lambda n: r1(c, n))
-    behind = [c for c in conds if r1(c, best(c)) <= max(r1(c, p) for p in peers)]
+    top = lambda c: max(r1(c, p) for p in peers)
+    behind = [c for c in conds if r1(c, best(c)) < top(c) or (top(c) < 1 and r1(c, best(c)) == top(c))]
     L.append("- The best symmetry descriptor ahead of every peer (column means, Fourier, perfect memory) in "
-             f"recall@1 under every condition: {'met' if not behind else 'not met'}"
+             "recall@1 under every condition (strictly wherever a peer is below 100 %): "
+             f"{'met' if not behind else 'not met'}"
              + (" (tied or behind under " + "; ".join(
                  f"{c}: {best(c)} {pct(r1(c, best(c)))}, best peer "
                  f"{max(peers, key=lambda p: r1(c, p))} {pct(max(r1(c, p) for p in peers))}" for c in behind) + ")"
