@@ -104,6 +104,28 @@ def _eval_place(args) -> list:
     return out
 
 
+def _scored(per_place: list, c_i: int, match: Callable) -> dict:
+    """Recall@1, @5, the heading error over the recall@1 hits and the median
+    query time of revisit run ``c_i``: ``match(descriptors, panorama)`` gives
+    a visit's five best places (best first) and the heading of the best."""
+    hits1 = hits5 = 0
+    herr, ms = [], []
+    for i, visits in enumerate(per_place):
+        _, heading, descs, pano = visits[1 + c_i]
+        t1 = time.perf_counter()
+        ranked, best_heading = match(descs, pano)
+        ms.append((time.perf_counter() - t1) * 1e3)
+        hits1 += ranked[0] == i
+        hits5 += i in ranked
+        if ranked[0] == i:
+            herr.append(angle_difference(best_heading, heading))
+    n = len(per_place)
+    return {"recall1": hits1 / n, "recall5": hits5 / n,
+            "heading_median": float(np.median(herr)) if herr else float("nan"),
+            "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
+            "ms": float(np.median(ms))}
+
+
 def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]] = None, jobs: int = 2,
              width: int = 720, progress: Optional[Callable[[int], None]] = None) -> dict:
     """The route experiment: a map of ``places`` places, every revisit
@@ -135,45 +157,20 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
         m = PlaceMap(LocalisationParams(**kw))
         for i, visits in enumerate(per_place):
             m.add(visits[0][2][j], route.places[i].label, (route.places[i].x, route.places[i].y, 0.0))
+
+        def by_descriptor(descs, pano, m=m, j=j):
+            got = m.locate(descs[j], 5)
+            return [g.index for g in got], got[0].heading
         for c_i, c in enumerate(conds):
-            hits1 = hits5 = 0
-            herr, ms = [], []
-            for i, visits in enumerate(per_place):
-                _, heading, descs, _ = visits[1 + c_i]
-                t1 = time.perf_counter()
-                got = m.locate(descs[j], 5)
-                ms.append((time.perf_counter() - t1) * 1e3)
-                hits1 += got[0].index == i
-                hits5 += any(g.index == i for g in got)
-                if got[0].index == i:
-                    herr.append(angle_difference(got[0].heading, heading))
-            n = len(per_place)
-            results["metrics"][(c, name)] = {
-                "recall1": hits1 / n, "recall5": hits5 / n,
-                "heading_median": float(np.median(herr)) if herr else float("nan"),
-                "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
-                "ms": float(np.median(ms))}
+            results["metrics"][(c, name)] = _scored(per_place, c_i, by_descriptor)
     snapshots = np.stack([visits[0][3] for visits in per_place])
-    W = snapshots.shape[2]
+
+    def by_snapshot(descs, pano):
+        rms, shift = rotational_image_difference(pano, snapshots)
+        ranked = [int(k) for k in np.argsort(rms, kind="stable")[:5]]
+        return ranked, float(wrap_degrees(-shift[ranked[0]] * 360.0 / snapshots.shape[2]))
     for c_i, c in enumerate(conds):
-        hits1 = hits5 = 0
-        herr, ms = [], []
-        for i, visits in enumerate(per_place):
-            _, heading, _, pano = visits[1 + c_i]
-            t1 = time.perf_counter()
-            rms, shift = rotational_image_difference(pano, snapshots)
-            ranked = np.argsort(rms, kind="stable")[:5]
-            ms.append((time.perf_counter() - t1) * 1e3)
-            hits1 += int(ranked[0]) == i
-            hits5 += i in ranked
-            if int(ranked[0]) == i:
-                herr.append(angle_difference(float(wrap_degrees(-shift[i] * 360.0 / W)), heading))
-        n = len(per_place)
-        results["metrics"][(c, PERFECT_MEMORY)] = {
-            "recall1": hits1 / n, "recall5": hits5 / n,
-            "heading_median": float(np.median(herr)) if herr else float("nan"),
-            "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
-            "ms": float(np.median(ms))}
+        results["metrics"][(c, PERFECT_MEMORY)] = _scored(per_place, c_i, by_snapshot)
     return results
 
 
