@@ -40,15 +40,16 @@ from typing import Callable, Optional, Sequence
 import cv2
 import numpy as np
 
-from . import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, place_descriptor
+from . import LocalisationParams, PipelineParams, PlaceMap, PlaceMatch, SignaturePipeline, place_descriptor
 from .angles import angle_difference, wrap_degrees
 from .bags import PoseTrack, interpolate_poses, open_source
+from .sequence import SequenceMatcher
 from .frontend import FrontEndSpec
 from .jobs import run_tasks
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
-           "run_recordings", "read_poses", "track_poses", "build_map", "locate_rows", "locate_recording",
-           "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
+           "run_recordings", "read_poses", "track_poses", "build_map", "locate_rows", "sequence_matches",
+           "locate_recording", "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
 
 LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
                   "place_heading", "heading_estimate"]
@@ -194,11 +195,32 @@ def build_map(described: Sequence[Described], params: LocalisationParams,
 
 # ------------------------------------------------------------------ locate
 
+def sequence_matches(m: PlaceMap, descriptor: np.ndarray, matcher: SequenceMatcher, k: int) -> list[PlaceMatch]:
+    """The k best places of a frame by ``matcher`` (a
+    :class:`dpsym.sequence.SequenceMatcher` over ``m``'s places, fed this
+    frame's :meth:`dpsym.PlaceMap.scores`), best first (ties: the smaller
+    index), each with this frame's own score, shift and heading at that
+    place (``heading = -shift * 360 / W``)."""
+    score, shift = m.scores(descriptor)
+    value = matcher.push(score)
+    ranked = np.lexsort((np.arange(len(value)), -value))[:k]
+    W = m.width
+    out = []
+    for i in ranked:
+        i = int(i)
+        out.append(PlaceMatch(i, m.label(i), float(score[i]), float(shift[i]),
+                              float(wrap_degrees(-shift[i] * 360.0 / W)), m.pose(i)))
+    return out
+
+
 def locate_rows(m: PlaceMap, descriptor: np.ndarray, frame: int, t, k: int,
-                truth: Optional[dict]) -> dict:
+                truth: Optional[dict], matches: Optional[list] = None) -> dict:
     """One CSV row of ``map locate``: the best place, and the truth columns
-    when ``truth`` (this frame's row of the truth CSV, possibly empty) is given."""
-    matches = m.locate(descriptor, k)
+    when ``truth`` (this frame's row of the truth CSV, possibly empty) is
+    given; ``matches``: the k best places when they come from elsewhere
+    (:func:`sequence_matches`), else ``m.locate``'s."""
+    if matches is None:
+        matches = m.locate(descriptor, k)
     b = matches[0]
     est = wrap_degrees(b.pose.heading + b.heading) if b.pose is not None else None
     row = {"frame": frame, "time": t, "place": b.index, "label": b.label, "score": round(b.score, 6),
@@ -221,7 +243,8 @@ def locate_rows(m: PlaceMap, descriptor: np.ndarray, frame: int, t, k: int,
 
 def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: PipelineParams, *, k: int = 5,
                      truth: Optional[dict] = None, truth_track: Optional[PoseTrack] = None, sink=None,
-                     progress: Optional[Callable[[int], None]] = None, bag=None) -> list[dict]:
+                     progress: Optional[Callable[[int], None]] = None, bag=None,
+                     sequence: Optional[SequenceMatcher] = None) -> list[dict]:
     """Every frame of a frame source (:func:`dpsym.bags.open_source`, grey
     when ``front_end.kind`` is None) located in ``m``: one
     :func:`locate_rows` row per frame (``truth``: :func:`read_poses` of the
@@ -231,7 +254,9 @@ def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: Pipeli
     as it is made, and to ``bag`` (a :class:`dpsym.bags.BagSink` with the
     streams ``place`` and ``pose``): the row's label, and when the place has
     a pose, the pose (place_x, place_y, heading_estimate), stamped with the
-    frame's time. The caller closes the sinks."""
+    frame's time. With ``sequence`` (a :class:`dpsym.sequence.SequenceMatcher`
+    over the map's places) each frame's places are ranked by the sequence
+    (:func:`sequence_matches`). The caller closes the sinks."""
     if truth is not None and truth_track is not None:
         raise ValueError("give truth or truth_track, not both")
     pipe, fe = None, None
@@ -249,7 +274,8 @@ def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: Pipeli
                     else {}
             else:
                 this = truth.get(i, {}) if truth is not None else None
-            row = locate_rows(m, d, i, t, k, this)
+            row = locate_rows(m, d, i, t, k, this,
+                              sequence_matches(m, d, sequence, k) if sequence is not None else None)
             if sink is not None:
                 sink.write(row)
             if bag is not None:

@@ -4,7 +4,7 @@
 # the simulation, evaluation and command-line layers as subpackages (docs/architecture.md).
 py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '__main__.py', '_convert.py', '_stub.py',
                    'angles.py', 'data.py', 'truth.py', 'frames.py', 'bags.py', 'figures.py', 'frontend.py', 'intensity.py',
-                   'jobs.py', 'track.py', 'localisation.py',
+                   'jobs.py', 'sequence.py', 'track.py', 'localisation.py',
                    subdir: 'dpsym')
 py.install_sources('simulate/__init__.py', 'simulate/maps.py', 'simulate/camera.py', 'simulate/room.py',
                    'simulate/people.py', 'simulate/lighting.py', 'simulate/simulation.py', 'simulate/scenarios.py',

@@ -30,6 +30,7 @@ from ..bags import BagSink
 from ..frames import CsvSink, close_all
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings, track_poses)
+from ..sequence import METHODS as SEQUENCE_METHODS, SequenceMatcher
 from ..simulate.routes import CONDITIONS
 from .errors import Invocation, UsageError
 from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
@@ -146,6 +147,11 @@ def _locate_all(a, inv: Invocation, m: PlaceMap, truth, track, csv_path: Optiona
     ``csv_path`` (when given) and to --bag-out (when given)."""
     if a.fps is not None and not a.fps > 0:
         raise UsageError(f"--fps must be > 0, got {a.fps}")
+    matcher = None
+    if a.sequence is not None:
+        if not 1 <= a.sequence <= 10000:
+            raise UsageError(f"--sequence must be a number of frames in [1, 10000], got {a.sequence}")
+        matcher = SequenceMatcher(len(m), a.sequence_method, length=a.sequence)
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
     check_bag_out(a)
@@ -160,7 +166,7 @@ def _locate_all(a, inv: Invocation, m: PlaceMap, truth, track, csv_path: Optiona
     prog = inv.progress(src.count, what, a.quiet)
     try:
         rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, truth_track=track, sink=sink,
-                                progress=prog.update, bag=bag)
+                                progress=prog.update, bag=bag, sequence=matcher)
     except BaseException as e:
         prog.close()
         close_all([s for s in (sink, bag) if s is not None], e)
@@ -239,7 +245,8 @@ def evaluate_recorded(a, inv: Invocation) -> int:
         res = recorded.route_metrics(rows, places, within, a.tolerance)
     except ValueError as e:
         raise RuntimeError(f"{a.queries}: {e}") from None
-    text = recorded.report(res, a.queries, a.map)
+    text = recorded.report(res, a.queries, a.map, f"sequence matching over {a.sequence} frames ({a.sequence_method})"
+                           if a.sequence else "one frame at a time")
     if a.output:
         with open(a.output, "w", encoding="utf-8") as f:
             f.write(text + "\n")
@@ -254,7 +261,7 @@ def evaluate(a, inv: Invocation) -> int:
     if a.map is not None:
         return evaluate_recorded(a, inv)
     recorded_only = [f for f, v in (("--queries", a.queries), ("--truth", a.truth), ("--truth-topic", a.truth_topic),
-                                    ("--plot", a.plot), ("--csv", a.csv)) if v is not None]
+                                    ("--plot", a.plot), ("--csv", a.csv), ("--sequence", a.sequence)) if v is not None]
     if recorded_only:
         raise UsageError(f"{', '.join(recorded_only)} go{'es' if len(recorded_only) == 1 else ''} with --map (a "
                          f"recorded route), not with the simulated one")
@@ -295,6 +302,14 @@ def add_parser(sub) -> None:
         p.print_help(sys.stderr)
         return 2
     p.set_defaults(func=usage)
+
+    def sequence_options(q):
+        q.add_argument("--sequence", type=int, metavar="N",
+                       help="rank each frame's places by sequence matching over its last N frames (the map's places "
+                            "in route order; dpsym.sequence)")
+        q.add_argument("--sequence-method", choices=list(SEQUENCE_METHODS), default="seqslam",
+                       help="seqslam (default): the best straight line through the scores at 0.5 to 2 places a "
+                            "frame; viterbi: the most likely path over the places (advancing 0 to 2 a frame)")
 
     def desc_options(q, defaults: bool):
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))
@@ -348,6 +363,7 @@ def add_parser(sub) -> None:
     q.add_argument("--truth", metavar="CSV", help="the true poses and labels (frame,x,y,heading,label)")
     q.add_argument("--truth-topic", metavar="TOPIC", help="IN a bag: the true poses from this pose topic of it, as "
                                                           "--pose-topic of build (no labels: no hit, hit_k)")
+    sequence_options(q)
     desc_options(q, False)
     bag_options(q)
     params_options(q, motion=False)
@@ -386,6 +402,7 @@ def add_parser(sub) -> None:
     g.add_argument("--csv", metavar="CSV", help="also the per-frame rows (map locate's columns with the truth)")
     g.add_argument("--fps", type=float, help="frame rate for the time column of a folder")
     g.add_argument("--limit", type=int, metavar="N", help="locate the first N frames only")
+    sequence_options(g)
     desc_options(g, False)
     bag_options(q)
     params_options(q, motion=False)

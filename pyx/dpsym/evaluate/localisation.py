@@ -38,10 +38,12 @@ import numpy as np
 
 from .. import LocalisationParams, PlaceMap, SignaturePipeline
 from ..angles import angle_difference, wrap_degrees
-from ..localisation import describe_panorama
+from ..localisation import describe_panorama, sequence_matches
+from ..sequence import SequenceMatcher
 from ..simulate.routes import CONDITIONS, Route
 
-__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "rotational_image_difference", "evaluate", "time_queries", "report"]
+__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "rotational_image_difference",
+           "evaluate", "time_queries", "report"]
 
 # (name, parameters): the descriptors run side by side
 EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
@@ -58,6 +60,15 @@ EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
 
 # the peer beside the descriptors: the snapshot and rotation of least pixel difference
 PERFECT_MEMORY = "rotational image difference (perfect memory)"
+
+# (descriptor of EVAL_DESCRIPTORS, method of dpsym.sequence): sequence matching over the revisit, in route order,
+# with SequenceMatcher's defaults (not tuned on the route)
+SEQUENCE_RUNS: list[tuple[str, str]] = [("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"),
+                                        ("column means, 4 bands", "seqslam")]
+
+
+def sequence_name(descriptor: str, method: str) -> str:
+    return f"{descriptor} + {'SeqSLAM' if method == 'seqslam' else 'Viterbi'}"
 
 
 def rotational_image_difference(query: np.ndarray, snapshots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -163,6 +174,14 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
             return [g.index for g in got], got[0].heading
         for c_i, c in enumerate(conds):
             results["metrics"][(c, name)] = _scored(per_place, c_i, by_descriptor)
+        for method in [meth for d, meth in SEQUENCE_RUNS if d == name]:
+            for c_i, c in enumerate(conds):
+                matcher = SequenceMatcher(len(m), method)  # one route: the revisit's frames in route order
+
+                def by_sequence(descs, pano, m=m, j=j, matcher=matcher):
+                    got = sequence_matches(m, descs[j], matcher, 5)
+                    return [g.index for g in got], got[0].heading
+                results["metrics"][(c, sequence_name(name, method))] = _scored(per_place, c_i, by_sequence)
     snapshots = np.stack([visits[0][3] for visits in per_place])
 
     def by_snapshot(descs, pano):
@@ -221,7 +240,7 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
 def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
     """docs/LOCALISATION.md: the tables and what they say."""
     conds = results["conditions"]
-    names = [n for n, _ in EVAL_DESCRIPTORS] + [PERFECT_MEMORY]
+    names = [n for n, _ in EVAL_DESCRIPTORS] + [PERFECT_MEMORY] + [sequence_name(d, m) for d, m in SEQUENCE_RUNS]
     W = results["width"]
     M = results["metrics"]
     L = ["# Localisation evaluation", "",
@@ -235,7 +254,9 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
          f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions. "
          f"The last column is the field's standard baseline, the perfect-memory rotational image difference: "
          f"every mapping panorama kept whole ({W} x H grey levels a place), a query placed at the snapshot and "
-         f"column rotation of least RMS difference.", ""]
+         f"column rotation of least RMS difference. The columns '+ SeqSLAM' and '+ Viterbi' rank the places of each "
+         f"frame by sequence matching over the revisit in route order (`dpsym.sequence.SequenceMatcher`, its "
+         f"defaults: 10 frames, 0.5 to 2 places a frame), the rest one frame at a time.", ""]
     for title, key, fmt in (("Recall@1", "recall1", "{:.0%}"), ("Recall@5", "recall5", "{:.0%}"),
                             ("Median heading error (degrees)", "heading_median", "{:.2f}"),
                             ("90th-percentile heading error (degrees)", "heading_p90", "{:.2f}")):
@@ -305,6 +326,22 @@ def _targets(results: dict, timing: dict) -> list[str]:
                  f"{c}: {best(c)} {pct(r1(c, best(c)))}, best peer "
                  f"{max(peers, key=lambda p: r1(c, p))} {pct(max(r1(c, p) for p in peers))}" for c in behind) + ")"
                 if behind else "") + ".")
+    seq_ours = [sequence_name(d, m) for d, m in SEQUENCE_RUNS if d in sym]
+    seq_peers = [sequence_name(d, m) for d, m in SEQUENCE_RUNS if d not in sym]
+    if seq_ours:
+        low = {n: min(conds, key=lambda c: r1(c, n)) for n in seq_ours}
+        L.append("- With sequence matching, recall@1 >= 99 % under every condition: "
+                 + "; ".join(f"{n} {'met' if r1(low[n], n) >= 0.99 else 'not met'} (lowest {pct(r1(low[n], n))}, "
+                             f"{low[n]})" for n in seq_ours) + ".")
+        if lighting:
+            strongest = sorted(lighting, key=lambda c: r1(c, means[1]))[:2]
+            every = peers + seq_peers
+            L.append(f"- With sequence matching, at least 10 points above the best peer (one frame or with "
+                     f"sequence matching) under the strongest changes ({', '.join(strongest)}): "
+                     + "; ".join(f"{n} {'met' if all(r1(c, n) - max(r1(c, p) for p in every) >= 0.1 for c in strongest) else 'not met'} ("
+                                 + ", ".join(f"{c} {pct(r1(c, n))} vs {max(every, key=lambda p: r1(c, p))} "
+                                             f"{pct(max(r1(c, p) for p in every))}" for c in strongest) + ")"
+                                 for n in seq_ours) + ".")
     hm = lambda n: [M[(c, n)]["heading_median"] for c in conds if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
     worst_h = {n: max(hm(n), default=float("nan")) for n in sym}
     L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition: "

@@ -122,13 +122,14 @@ def route_metrics(rows: Sequence[dict], places: np.ndarray, within: Sequence[flo
     return res
 
 
-def report(res: dict, queries: str, map_path: str) -> str:
-    """The Markdown report of :func:`route_metrics`' result."""
+def report(res: dict, queries: str, map_path: str, how: str = "one frame at a time") -> str:
+    """The Markdown report of :func:`route_metrics`' result (``how``: the
+    matching, e.g. "sequence matching over 10 frames (seqslam)")."""
     pct = lambda v: f"{v:.1%}"
     L = ["# Localisation on a recorded route", "",
          f"Queries `{queries}` against the map `{map_path}` ({res['places']} places, {res['posed_places']} with a "
          f"pose): {res['counted']} frame(s) with a true position"
-         + (f" ({res['skipped']} without one, not counted)" if res["skipped"] else "") + ".", "",
+         + (f" ({res['skipped']} without one, not counted)" if res["skipped"] else "") + f"; places ranked {how}.", "",
          "| within | placed | reachable |", "|---:|---:|---:|"]
     for d in res["within"]:
         L.append(f"| {d:g} m | {pct(res['recall'][d])} | {pct(res['reachable'][d])} |")
