@@ -63,8 +63,8 @@ class StreamError(RuntimeError):
         super().__init__(message)
         self.frame = frame
 
-    def __reduce__(self):  # picklable, so a worker process's error reaches the caller whole
-        return type(self), (str(self), self.frame)
+    def __reduce__(self):  # pickles (a worker's error, dpsym.jobs) with its frame
+        return (type(self), (str(self), self.frame), self.__dict__)
 
 
 class FrameSource:

@@ -285,3 +285,52 @@ def test_without_rosbags_a_bag_out_says_how_to_install(tmp_path, monkeypatch):
     with pytest.raises(InputError, match=r"pip install dpsym\[ros\]"):
         bags.check_bag_out(str(tmp_path / "b"), "--bag-out")
     assert not (tmp_path / "b").exists()
+
+
+# ------------------------------------------------------------------ several inputs
+
+def bag_contents(path):
+    """Every message of a bag as (topic, log time, header stamp, the message's bytes) in log-time order: two
+    bags with equal contents give equal lists."""
+    out = []
+    with AnyReader([Path(path)]) as r:
+        for c, t, raw in r.messages():
+            msg = r.deserialize(raw, c.msgtype)
+            out.append((c.topic, t, ns(msg.header) if hasattr(msg, "header") else None, bytes(raw)))
+    return sorted(out, key=lambda m: (m[1], m[0]))
+
+
+@pytest.mark.parametrize("j", [1, 2])
+def test_track_several_bags_with_bag_out_gives_each_the_bag_of_one_input(tmp_path, j):
+    for d in ("x", "y"):
+        (tmp_path / d).mkdir()
+    a, _ = panorama_bag(tmp_path / "x")
+    b = write_bag(tmp_path / "y" / "walk2", "ros1", {
+        "/pano": (IMAGE, [lambda s, i, f=f: image_msg(s, i, f, "mono8") for f in panoramas(7, start=150)])})
+    want = {}
+    for x in (a, b):
+        out = tmp_path / f"alone-{x.name}"
+        p = run("track", x, "--tracker", "-o", out, "--bag-out", out / "res", *TRACK)
+        assert p.returncode == 0, p.stderr
+        want[x.stem] = bag_contents(out / "res")
+    p = run("track", a, b, "--tracker", "-o", tmp_path / "many", "--bag-out", "res", "-j", j, *TRACK)
+    assert p.returncode == 0, p.stderr
+    for x in (a, b):
+        got = bag_contents(tmp_path / "many" / f"{x.stem}.track" / "res")
+        assert len(got) > 14 and got == want[x.stem]
+        assert "res" in (tmp_path / "many" / f"{x.stem}.track" / "summary.md").read_text()
+    assert len(want[b.stem]) != len(want[a.stem])  # two bags, not one written twice
+
+
+def test_track_several_inputs_bag_out_is_a_name_and_never_over_a_bag(tmp_path):
+    for d in ("x", "y"):
+        (tmp_path / d).mkdir()
+    a, _ = panorama_bag(tmp_path / "x")
+    b, _ = panorama_bag(tmp_path / "y")
+    b = b.rename(tmp_path / "y" / "other")
+    assert_one_line(run("track", a, b, "-o", tmp_path / "many", "--bag-out", tmp_path / "res", *TRACK), 2,
+                    "--bag-out", "a name (no folder)")
+    (tmp_path / "many" / "other.track" / "res").mkdir(parents=True)
+    p = run("track", a, b, "-o", tmp_path / "many", "--bag-out", "res", *TRACK)
+    assert_one_line(p, 2, "other.track", "exists already")
+    assert not (tmp_path / "many" / "walk.track").exists()  # checked before any folder or file is written

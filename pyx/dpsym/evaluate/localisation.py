@@ -15,6 +15,15 @@ the best k) and the heading error over the recall@1 hits, per condition and
 descriptor. Places render in ``jobs`` worker processes; ``progress(1)``
 follows each place. :func:`time_queries` times ``locate`` against maps of
 synthetic descriptors; :func:`report` writes the Markdown with the targets.
+
+Beside the descriptors runs the field's standard of insect-inspired route
+navigation, the perfect-memory rotational image difference
+(:data:`PERFECT_MEMORY`, :func:`rotational_image_difference`): every
+mapping panorama is kept whole as a snapshot, and a query's place is the
+snapshot, and its heading the column rotation, of least RMS grey-level
+difference over all snapshots and all W rotations (by FFT along the
+columns). It keeps W x H values per place where the descriptors keep W per
+band, and compares raw grey levels (no normalisation).
 """
 
 from __future__ import annotations
@@ -24,14 +33,17 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Optional, Sequence
 
+import cv2
 import numpy as np
 
 from .. import LocalisationParams, PlaceMap, SignaturePipeline
-from ..angles import angle_difference
-from ..localisation import describe_panorama
+from ..angles import angle_difference, wrap_degrees
+from ..localisation import describe_panorama, sequence_matches
+from ..sequence import SequenceMatcher
 from ..simulate.routes import CONDITIONS, Route
 
-__all__ = ["EVAL_DESCRIPTORS", "evaluate", "time_queries", "report"]
+__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "rotational_image_difference",
+           "evaluate", "time_queries", "report"]
 
 # (name, parameters): the descriptors run side by side
 EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
@@ -46,17 +58,83 @@ EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
 ]
 
 
+# the peer beside the descriptors: the snapshot and rotation of least pixel difference
+PERFECT_MEMORY = "rotational image difference (perfect memory)"
+
+# (descriptor of EVAL_DESCRIPTORS, method of dpsym.sequence): sequence matching over the revisit, in route order,
+# with SequenceMatcher's defaults (not tuned on the route)
+SEQUENCE_RUNS: list[tuple[str, str]] = [("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"),
+                                        ("column means, 4 bands", "seqslam")]
+
+
+def sequence_name(descriptor: str, method: str) -> str:
+    return f"{descriptor} + {'SeqSLAM' if method == 'seqslam' else 'Viterbi'}"
+
+
+def rotational_image_difference(query: np.ndarray, snapshots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The perfect-memory comparison of the panorama ``query`` (H x W) with
+    every one of ``snapshots`` (N x H x W, the same size): per snapshot the
+    least RMS difference over the W column rotations,
+    ``min_k sqrt(mean((query - roll(snapshot, k, axis=1))**2))``, and its
+    rotation k in [0, W) (the first of equal ones), as two arrays of N. The
+    query's place is the snapshot of least RMS; its heading relative to it
+    ``-k * 360 / W`` wrapped to [-180, 180), the convention of
+    :meth:`dpsym.PlaceMap.locate` (``query(x) ~ place((x - k) mod W)``).
+    All N x W differences at once from the cross-correlation along the
+    columns (numpy's real FFT), in float64."""
+    q = np.asarray(query, dtype=np.float64)
+    s = np.asarray(snapshots, dtype=np.float64)
+    if q.ndim != 2 or s.ndim != 3 or s.shape[1:] != q.shape or s.shape[0] == 0:
+        raise ValueError(f"query must be H x W and snapshots N x H x W of the same H, W (N >= 1); got {q.shape} "
+                         f"and {s.shape}")
+    H, W = q.shape
+    # sum_x q[x] s[x - k] for every k: the inverse transform of Q conj(S), summed over the rows
+    corr = np.fft.irfft((np.fft.rfft(q, axis=1)[None] * np.conj(np.fft.rfft(s, axis=2))).sum(axis=1), n=W, axis=1)
+    d2 = (q * q).sum() + (s * s).sum(axis=(1, 2))[:, None] - 2.0 * corr
+    shift = np.argmin(d2, axis=1)
+    least = d2[np.arange(len(d2)), shift]
+    return np.sqrt(np.maximum(least, 0.0) / (H * W)), shift
+
+
+def _grey(pano: np.ndarray) -> np.ndarray:
+    return cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY) if pano.ndim == 3 else pano
+
+
 def _eval_place(args) -> list:
     """A worker's share of the evaluation: place `index`'s descriptors
-    (every configuration) in every run, with the visits' truth."""
+    (every configuration) and grey panorama in every run, with the visits'
+    truth."""
     route, index, runs, width = args
     fe = route.front_end(width)
     pipe = SignaturePipeline()
     params = [LocalisationParams(**kw) for _, kw in EVAL_DESCRIPTORS]
     out = []
     for v, frame in route.place_visits(index, runs):
-        out.append((v.condition, v.heading, describe_panorama(pipe, fe(frame), params)))
+        pano = fe(frame)
+        out.append((v.condition, v.heading, describe_panorama(pipe, pano, params), _grey(pano)))
     return out
+
+
+def _scored(per_place: list, c_i: int, match: Callable) -> dict:
+    """Recall@1, @5, the heading error over the recall@1 hits and the median
+    query time of revisit run ``c_i``: ``match(descriptors, panorama)`` gives
+    a visit's five best places (best first) and the heading of the best."""
+    hits1 = hits5 = 0
+    herr, ms = [], []
+    for i, visits in enumerate(per_place):
+        _, heading, descs, pano = visits[1 + c_i]
+        t1 = time.perf_counter()
+        ranked, best_heading = match(descs, pano)
+        ms.append((time.perf_counter() - t1) * 1e3)
+        hits1 += ranked[0] == i
+        hits5 += i in ranked
+        if ranked[0] == i:
+            herr.append(angle_difference(best_heading, heading))
+    n = len(per_place)
+    return {"recall1": hits1 / n, "recall5": hits5 / n,
+            "heading_median": float(np.median(herr)) if herr else float("nan"),
+            "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
+            "ms": float(np.median(ms))}
 
 
 def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]] = None, jobs: int = 2,
@@ -90,24 +168,28 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
         m = PlaceMap(LocalisationParams(**kw))
         for i, visits in enumerate(per_place):
             m.add(visits[0][2][j], route.places[i].label, (route.places[i].x, route.places[i].y, 0.0))
+
+        def by_descriptor(descs, pano, m=m, j=j):
+            got = m.locate(descs[j], 5)
+            return [g.index for g in got], got[0].heading
         for c_i, c in enumerate(conds):
-            hits1 = hits5 = 0
-            herr, ms = [], []
-            for i, visits in enumerate(per_place):
-                _, heading, descs = visits[1 + c_i]
-                t1 = time.perf_counter()
-                got = m.locate(descs[j], 5)
-                ms.append((time.perf_counter() - t1) * 1e3)
-                hits1 += got[0].index == i
-                hits5 += any(g.index == i for g in got)
-                if got[0].index == i:
-                    herr.append(angle_difference(got[0].heading, heading))
-            n = len(per_place)
-            results["metrics"][(c, name)] = {
-                "recall1": hits1 / n, "recall5": hits5 / n,
-                "heading_median": float(np.median(herr)) if herr else float("nan"),
-                "heading_p90": float(np.percentile(herr, 90)) if herr else float("nan"),
-                "ms": float(np.median(ms))}
+            results["metrics"][(c, name)] = _scored(per_place, c_i, by_descriptor)
+        for method in [meth for d, meth in SEQUENCE_RUNS if d == name]:
+            for c_i, c in enumerate(conds):
+                matcher = SequenceMatcher(len(m), method)  # one route: the revisit's frames in route order
+
+                def by_sequence(descs, pano, m=m, j=j, matcher=matcher):
+                    got = sequence_matches(m, descs[j], matcher, 5)
+                    return [g.index for g in got], got[0].heading
+                results["metrics"][(c, sequence_name(name, method))] = _scored(per_place, c_i, by_sequence)
+    snapshots = np.stack([visits[0][3] for visits in per_place])
+
+    def by_snapshot(descs, pano):
+        rms, shift = rotational_image_difference(pano, snapshots)
+        ranked = [int(k) for k in np.argsort(rms, kind="stable")[:5]]
+        return ranked, float(wrap_degrees(-shift[ranked[0]] * 360.0 / snapshots.shape[2]))
+    for c_i, c in enumerate(conds):
+        results["metrics"][(c, PERFECT_MEMORY)] = _scored(per_place, c_i, by_snapshot)
     return results
 
 
@@ -158,7 +240,7 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
 def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
     """docs/LOCALISATION.md: the tables and what they say."""
     conds = results["conditions"]
-    names = [n for n, _ in EVAL_DESCRIPTORS]
+    names = [n for n, _ in EVAL_DESCRIPTORS] + [PERFECT_MEMORY] + [sequence_name(d, m) for d, m in SEQUENCE_RUNS]
     W = results["width"]
     M = results["metrics"]
     L = ["# Localisation evaluation", "",
@@ -169,7 +251,12 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
          f"uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per column) from the "
          f"simulator's calibrated front end; default pipeline parameters. Recall@k: the true place among the "
          f"k best (a neighbouring place 1 m away counts as a miss); heading error: |estimated - true| of the "
-         f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions.", ""]
+         f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions. "
+         f"The last column is the field's standard baseline, the perfect-memory rotational image difference: "
+         f"every mapping panorama kept whole ({W} x H grey levels a place), a query placed at the snapshot and "
+         f"column rotation of least RMS difference. The columns '+ SeqSLAM' and '+ Viterbi' rank the places of each "
+         f"frame by sequence matching over the revisit in route order (`dpsym.sequence.SequenceMatcher`, its "
+         f"defaults: 10 frames, 0.5 to 2 places a frame), the rest one frame at a time.", ""]
     for title, key, fmt in (("Recall@1", "recall1", "{:.0%}"), ("Recall@5", "recall5", "{:.0%}"),
                             ("Median heading error (degrees)", "heading_median", "{:.2f}"),
                             ("90th-percentile heading error (degrees)", "heading_p90", "{:.2f}")):
@@ -193,7 +280,8 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
           "|---|---:|" + "---:|" * len({k[1] for k in timing})]
     for n in names:
         route_ms = float(np.median([M[(c, n)]["ms"] for c in conds]))
-        cells = [f"{timing[(n, s)]['ms']:.2f} ({timing[(n, s)]['found']:.0%})" for s in sorted({k[1] for k in timing})]
+        cells = [f"{timing[(n, s)]['ms']:.2f} ({timing[(n, s)]['found']:.0%})" if (n, s) in timing else "n/a"
+                 for s in sorted({k[1] for k in timing})]
         L.append(f"| {n} | {route_ms:.2f} | " + " | ".join(cells) + " |")
     L += ["", f"Rendering and describing the route ({results['places']} places x {len(conds) + 1} runs): "
           f"{results['render_s']:.0f} s.", ""]
@@ -227,6 +315,33 @@ def _targets(results: dict, timing: dict) -> list[str]:
             gaps = [r1(c, n) - r1(c, means[bands[n]]) for c in strongest]
             L.append(f"  {n}: {'met' if min(gaps) >= 0.2 else 'not met'} ("
                      + ", ".join(f"{c} {pct(r1(c, n))} vs {pct(r1(c, means[bands[n]]))}" for c in strongest) + ").")
+    peers = [means[b] for b in sorted(means)] + [fourier[b] for b in sorted(fourier)] + [PERFECT_MEMORY]
+    best = lambda c: max(sym, key=lambda n: r1(c, n))
+    top = lambda c: max(r1(c, p) for p in peers)
+    behind = [c for c in conds if r1(c, best(c)) < top(c) or (top(c) < 1 and r1(c, best(c)) == top(c))]
+    L.append("- The best symmetry descriptor ahead of every peer (column means, Fourier, perfect memory) in "
+             "recall@1 under every condition (strictly wherever a peer is below 100 %): "
+             f"{'met' if not behind else 'not met'}"
+             + (" (tied or behind under " + "; ".join(
+                 f"{c}: {best(c)} {pct(r1(c, best(c)))}, best peer "
+                 f"{max(peers, key=lambda p: r1(c, p))} {pct(max(r1(c, p) for p in peers))}" for c in behind) + ")"
+                if behind else "") + ".")
+    seq_ours = [sequence_name(d, m) for d, m in SEQUENCE_RUNS if d in sym]
+    seq_peers = [sequence_name(d, m) for d, m in SEQUENCE_RUNS if d not in sym]
+    if seq_ours:
+        low = {n: min(conds, key=lambda c: r1(c, n)) for n in seq_ours}
+        L.append("- With sequence matching, recall@1 >= 99 % under every condition: "
+                 + "; ".join(f"{n} {'met' if r1(low[n], n) >= 0.99 else 'not met'} (lowest {pct(r1(low[n], n))}, "
+                             f"{low[n]})" for n in seq_ours) + ".")
+        if lighting:
+            strongest = sorted(lighting, key=lambda c: r1(c, means[1]))[:2]
+            every = peers + seq_peers
+            L.append(f"- With sequence matching, at least 10 points above the best peer (one frame or with "
+                     f"sequence matching) under the strongest changes ({', '.join(strongest)}): "
+                     + "; ".join(f"{n} {'met' if all(r1(c, n) - max(r1(c, p) for p in every) >= 0.1 for c in strongest) else 'not met'} ("
+                                 + ", ".join(f"{c} {pct(r1(c, n))} vs {max(every, key=lambda p: r1(c, p))} "
+                                             f"{pct(max(r1(c, p) for p in every))}" for c in strongest) + ")"
+                                 for n in seq_ours) + ".")
     hm = lambda n: [M[(c, n)]["heading_median"] for c in conds if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
     worst_h = {n: max(hm(n), default=float("nan")) for n in sym}
     L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition: "
