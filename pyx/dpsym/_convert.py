@@ -1,6 +1,8 @@
 """Argument conversions shared by the extension modules: numpy arrays to
 cv::Mat conventions, Python numbers to C fields."""
 
+import sys
+
 import numpy as np
 
 # OpenCV depth codes (CV_8U ... CV_64F) of the numpy dtypes that have one.
@@ -49,24 +51,43 @@ def new_cv_array(shape, dtype):
     return arr, _CV_DEPTH[arr.dtype]
 
 
-def as_int(value, name):
-    """A 32-bit int field: ints, numpy integers and integral floats; bools are refused."""
+def as_int(value, name, accepts=""):
+    """A 32-bit int field: ints, numpy integers and integral floats; bools are
+    refused. One outside 32 bits is a ValueError naming the field and
+    ``accepts`` (what it takes)."""
     if isinstance(value, float) and value.is_integer():
         value = int(value)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name} must be an integer, got {value!r}")
     value = int(value)
     if not -2**31 <= value < 2**31:
-        raise ValueError(f"{name} must fit in 32 bits, got {value}")
+        shown = str(value) if abs(value) < 10**20 else \
+            f"{'a negative' if value < 0 else 'an'} integer of {value.bit_length()} bits"
+        raise ValueError(f"{name} must {'be ' + accepts + ' and ' if accepts else ''}fit in 32 bits "
+                         f"([-2147483648, 2147483647]), got {shown}")
     return value
 
 
-def as_float(value, name):
-    """A double field: any real number; bools are refused."""
+def too_large(value, name, accepts=""):
+    """The ValueError for an integer ``value`` too large for a double: it names
+    the field, what it accepts and the range of a double."""
+    bits = int(value).bit_length()
+    return ValueError(f"{name} must be {accepts or 'a number'}, within the range of a double (magnitude at most "
+                      f"{sys.float_info.max:.4g}), got {'a negative' if value < 0 else 'an'} integer of {bits} "
+                      f"bits")
+
+
+def as_float(value, name, accepts=""):
+    """A double field: any real number; bools are refused. An integer too
+    large for a double is a ValueError naming the field and ``accepts``
+    (what the field takes, e.g. "a number >= 0")."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer,
                                                                      np.floating)):
         raise TypeError(f"{name} must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise too_large(value, name, accepts) from None
 
 
 def as_bool(value, name):

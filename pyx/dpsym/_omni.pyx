@@ -14,7 +14,7 @@ import numpy as np
 from ._cv cimport View, image_arg, new_array, raise_py_error, to_name
 from ._params cimport params_copy, params_struct
 from ._params import Params
-from ._convert import as_float, as_int
+from ._convert import as_float, as_int, too_large
 
 cnp.import_array()
 
@@ -153,7 +153,12 @@ cdef extern from "glue/py_omni.hpp" namespace "dpsym_py" nogil:
 cdef tuple _pair(value, name):
     try:
         x, y = value
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be two numbers (x, y), got {value!r}") from None
+    try:
         return float(x), float(y)
+    except OverflowError:  # an integer too large for a double
+        raise too_large(x if abs(x) > abs(y) else y, name, "two numbers (x, y)") from None
     except (TypeError, ValueError):
         raise TypeError(f"{name} must be two numbers (x, y), got {value!r}") from None
 

@@ -20,7 +20,7 @@ import os
 import numpy as np
 
 from ._cv cimport CV_8U, View, to_name, view_of
-from ._convert import as_bool, as_float, as_int
+from ._convert import as_bool, as_float, as_int, too_large
 
 cnp.import_array()
 
@@ -57,6 +57,11 @@ def _numbers(value, name, shape):
         raise TypeError(f"{name} must be {what}, got {value!r}")
     try:
         arr = np.array(value, dtype=np.float64, order="C")
+    except OverflowError as e:  # an integer too large for a double
+        ints = [v for v in np.asarray(value, dtype=object).reshape(-1) if isinstance(v, int)]
+        if not ints:
+            raise TypeError(f"{name} must be {what}, got {value!r} ({e})") from None
+        raise too_large(max(ints, key=abs), name, f"{what} of finite numbers") from None
     except (TypeError, ValueError) as e:
         raise TypeError(f"{name} must be {what}, got {value!r} ({e})") from None
     if shape == (4,):
@@ -72,15 +77,15 @@ cdef FieldValue _to_c(dict info, value) except *:
     cdef str kind = info["kind"], name = info["name"]
     v.kind = kind.encode()
     if kind == "float":
-        v.number = as_float(value, name)
+        v.number = as_float(value, name, info["accepts"])
     elif kind == "int":
-        v.integer = as_int(value, name)
+        v.integer = as_int(value, name, info["accepts"])
     elif kind == "bool":
         v.flag = as_bool(value, name)
     elif kind == "enum":
         v.text = to_name(value, name)
     elif kind == "point":
-        v.numbers = list(_pair(value, name, as_float))
+        v.numbers = list(_pair(value, name, lambda x, n: as_float(x, n, info["accepts"])))
     elif kind == "size":
         v.numbers = list(_pair(value, name, as_int))
     elif kind == "matrix":

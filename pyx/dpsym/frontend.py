@@ -34,8 +34,10 @@ geometry of a model (only width and height for the polar kinds); ``inner``
 radius; ``write_front_end`` saves the front end in effect when it is built.
 More than one kind, a ``centre`` without ``hyperbolic``, geometry for a
 front-end file or for panoramas, elevations for a polar unwrap, an ``inner``
-outside [0, 1), a missing file or a file that does not parse raise
-``ValueError`` at construction, before any frame is read; the messages name
+outside [0, 1), a geometry or an annulus their classes refuse
+(:class:`dpsym.PanoramaParams`, :class:`dpsym.PolarUnwrap`), a missing
+file or a file that does not parse raise ``ValueError`` at construction,
+before any frame is read; the messages name
 the parameters as the command line spells them (``--min-elevation`` for
 ``min_elevation``), since most of them reach a user through it.
 
@@ -171,6 +173,28 @@ class FrontEndSpec:
             raise ValueError("--write-front-end needs a front end")
         if self.write_front_end:
             need_folder(self.write_front_end, "--write-front-end")
+        self._check_geometry(kind)
+
+    def _check_geometry(self, kind: Optional[str]) -> None:
+        """The panorama geometry and the annulus, built once here so that a
+        value they refuse is an error before any frame is read."""
+        flags = {"width": "--width", "height": "--height", "min_elevation": "--min-elevation",
+                 "max_elevation": "--max-elevation"}
+        try:
+            if kind in ("hyperbolic", "omnidir"):
+                self._geometry()
+            elif kind in ("polar", "annulus"):
+                PanoramaParams(width=720 if self.width is None else self.width,
+                               height=1 if self.height is None else self.height)
+            if kind == "annulus":
+                assert self.annulus is not None
+                cx, cy, r0, r1 = self.annulus
+                PolarUnwrap((cx, cy), r0, r1)
+        except (ValueError, TypeError) as e:
+            given = [f"{flag} {getattr(self, f)}" for f, flag in flags.items() if getattr(self, f) is not None]
+            if self.annulus is not None:
+                given.append("--annulus " + ",".join(f"{v:g}" for v in self.annulus))
+            raise ValueError(f"{', '.join(given)}: {' '.join(str(e).split())}" if given else str(e)) from None
 
     # pickling: the loaded models are rebuilt from the spec's own fields
     def __getstate__(self) -> dict:

@@ -24,7 +24,8 @@ distributed cluster (``scheduler``) by :func:`run_recordings` (the task
 runner :func:`dpsym.jobs.run_tasks`): the same function on the same
 picklable :class:`RecordingSpec`, so the map is the same. :func:`locate_recording` gives one row per frame (``LOCATE_COLUMNS``,
 with a truth also ``TRUTH_COLUMNS``; :func:`locate_rows`) and calls its
-``progress(1)`` after each. Bad input raises ``ValueError`` or
+``progress(1)`` after each (a source without frames raises
+:class:`dpsym.frames.InputError`). Bad input raises ``ValueError`` or
 :class:`dpsym.frames.InputError`; the evaluation on simulated routes is
 :mod:`dpsym.evaluate.localisation` (docs/localisation.md).
 """
@@ -43,11 +44,13 @@ import numpy as np
 from . import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, place_descriptor
 from .angles import angle_difference, wrap_degrees
 from .bags import PoseTrack, interpolate_poses, open_source
+from .frames import InputError
 from .frontend import FrontEndSpec
 from .jobs import run_tasks
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
-           "run_recordings", "read_poses", "track_poses", "build_map", "locate_rows", "locate_recording",
+           "run_recordings", "read_poses", "POSE_COLUMNS",
+           "track_poses", "build_map", "locate_rows", "locate_recording",
            "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
 
 LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
@@ -143,29 +146,84 @@ def run_recordings(specs: Sequence[RecordingSpec], jobs: int = 1, scheduler: Opt
 
 # ------------------------------------------------------------------ poses and labels
 
-def read_poses(path: str) -> dict[int, dict]:
+POSE_COLUMNS = ("x", "y", "heading")
+
+
+def read_poses(path: str, frames: Optional[int] = None) -> dict[int, dict]:
     """A poses or labels CSV by frame: columns ``frame`` and any of
-    ``label``, ``x``, ``y``, ``heading`` (a pose needs all three)."""
+    ``label``, ``x``, ``y``, ``heading`` (a pose needs all three), read whole
+    and checked before it is used. Every row has the header's cells;
+    ``frame`` is an integer >= 0, given once, and below ``frames`` (the
+    input's frame count, when known: a frame it does not have is a mistake,
+    such as frames numbered from 1); a row's x, y and heading are all
+    finite numbers, or all empty (no pose). Blank lines are skipped. A
+    problem raises ValueError naming the file, the line and the column
+    (``poses.csv: line 4, column x: 'nan' is not a finite number``)."""
     rows: dict[int, dict] = {}
-    with open(path, newline="", encoding="utf-8") as f:
-        r = csv.DictReader(f)
-        if r.fieldnames is None or "frame" not in r.fieldnames:
-            raise ValueError(f"{path}: expected a CSV with a 'frame' column")
-        has_pose = all(c in r.fieldnames for c in ("x", "y", "heading"))
-        if not has_pose and "label" not in r.fieldnames:
-            raise ValueError(f"{path}: expected the columns label, or x, y and heading")
-        for n, row in enumerate(r, start=2):
+    first_line: dict[int, int] = {}
+    with open(path, newline="", encoding="utf-8-sig") as f:
+        r = csv.reader(f)
+        header = [c.strip() for c in next(r, [])]
+        if "frame" not in header:
+            raise ValueError(f"{path}: line 1: expected a CSV header with a 'frame' column, got "
+                             f"{', '.join(header) or 'nothing'}")
+        twice = sorted({c for c in header if header.count(c) > 1})
+        if twice:
+            raise ValueError(f"{path}: line 1: the column {twice[0]} is given twice")
+        named = [c for c in POSE_COLUMNS if c in header]
+        if named and len(named) < 3:
+            raise ValueError(f"{path}: line 1: a pose needs the columns x, y and heading; "
+                             f"{', '.join(c for c in POSE_COLUMNS if c not in header)} missing")
+        has_pose = bool(named)
+        if not has_pose and "label" not in header:
+            raise ValueError(f"{path}: line 1: expected the columns label, or x, y and heading")
+        n = r.line_num
+        for row in r:
+            n, line = r.line_num, n + 1  # line: where the row starts
+            if not row:
+                continue
+            if len(row) != len(header):
+                raise ValueError(f"{path}: line {line}: {len(row)} cells, the header has {len(header)} "
+                                 f"({', '.join(header)})")
+            cell = dict(zip(header, row))
+            text = cell["frame"].strip()
             try:
-                i = int(row["frame"])
-                e: dict = {}
-                if has_pose and row.get("x") not in (None, ""):
-                    e["pose"] = (float(row["x"]), float(row["y"]), float(row["heading"]))
-                if row.get("label"):
-                    e["label"] = row["label"]
-            except ValueError as ex:
-                raise ValueError(f"{path} line {n}: {ex}") from None
+                i = int(text)
+            except ValueError:
+                raise ValueError(f"{path}: line {line}, column frame: {text!r} is not a frame number (an integer "
+                                 f">= 0)") from None
+            if i < 0:
+                raise ValueError(f"{path}: line {line}, column frame: {i} is not a frame number (an integer >= 0)")
+            if frames is not None and i >= frames:
+                raise ValueError(f"{path}: line {line}, column frame: frame {i} matches no frame of the input "
+                                 f"({frames} frames, numbered 0..{frames - 1})")
+            if i in rows:
+                raise ValueError(f"{path}: line {line}, column frame: frame {i} is given again (first on line "
+                                 f"{first_line[i]})")
+            e: dict = {}
+            if has_pose:
+                given = [c for c in POSE_COLUMNS if cell[c].strip()]
+                if given and len(given) < 3:
+                    empty = next(c for c in POSE_COLUMNS if c not in given)
+                    raise ValueError(f"{path}: line {line}, column {empty}: empty, but {' and '.join(given)} "
+                                     f"{'is' if len(given) == 1 else 'are'} given (a pose needs x, y and heading)")
+                if given:
+                    e["pose"] = tuple(_finite(path, line, c, cell[c]) for c in POSE_COLUMNS)
+            if cell.get("label"):
+                e["label"] = cell["label"]
             rows[i] = e
+            first_line[i] = line
     return rows
+
+
+def _finite(path: str, line: int, column: str, text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise ValueError(f"{path}: line {line}, column {column}: {text.strip()!r} is not a finite number")
+    return v
 
 
 def track_poses(described: Described, track: PoseTrack) -> dict[int, dict]:
@@ -259,4 +317,6 @@ def locate_recording(m: PlaceMap, src, front_end: FrontEndSpec, pipeline: Pipeli
             rows.append(row)
             if progress is not None:
                 progress(1)
+    if not rows:
+        raise InputError(f"{getattr(src, 'name', 'the input')}: no frames")
     return rows

@@ -29,7 +29,9 @@ header stamps, a video's frame times), else ``dt`` (a detector with its
 own tracker, ``own_tracker``, steps by its ``motion.frame_rate``).
 Rows go to the CSV as they are made and frames to the video, both flushed or
 finalised when a frame fails (the error is raised, the outputs keep the
-frames before it). With ``bag_path``, a ROS 2 bag too
+frames before it); a source that gives no frame at all raises
+:class:`dpsym.frames.InputError` (the command line reads the first frame
+before it starts). With ``bag_path``, a ROS 2 bag too
 (:class:`dpsym.bags.BagSink`, finished the same way): every frame's
 annotated image on ``/dpsym/annotated``, the ROI's bearing on
 ``/dpsym/roi`` on every frame with a bearing that is not ``detected`` 0
@@ -74,7 +76,7 @@ from . import figures
 from . import (BearingTracker, FusedMotionDetector, FusedMotionParams, MotionDetector, MotionParams, OmniFrontEnd,
                PipelineParams, TrackerParams, column_bearing, motion_roi)
 from .bags import BagSink, open_source
-from .frames import CsvSink, FrameSource, StreamError, VideoSink, close_all, open_frames
+from .frames import CsvSink, FrameSource, InputError, StreamError, VideoSink, close_all, open_frames
 from .frontend import FrontEndSpec
 from .intensity import IntensityDetector, PlainPanorama, grey
 from .angles import angle_difference
@@ -458,6 +460,8 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                         on_frame(i, frame, pano, res, img)
                 if progress is not None:
                     progress(1)
+        if not rows:  # an input without frames is no result (the caller may check it first)
+            raise InputError(f"{getattr(src, 'name', 'the input')}: no frames")
     except BaseException as e:  # a failure of a sink's own does not replace e
         close_all([csv, video, bag], e)
         raise

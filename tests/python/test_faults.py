@@ -143,7 +143,9 @@ def test_a_video_that_cannot_be_written_exits_1_keeping_the_csv(tmp_path):
     folder.mkdir()
     for i, f in enumerate(panoramas(3)):
         assert cv2.imwrite(str(folder / f"f{i:03d}.png"), f)
-    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--video", "/dev/full", "--method", "symmetry",
+    video = tmp_path / "full.mp4"  # a video file name (checked before the work) on a device that takes nothing
+    video.symlink_to("/dev/full")
+    p = run("track", folder, "--panorama", "-o", tmp_path / "out", "--video", video, "--method", "symmetry",
             "--reference", 1, "-q")
     assert p.returncode == 1, p.stderr
     assert "cannot open a video writer at frame 0" in p.stderr and "Traceback" not in p.stderr, p.stderr

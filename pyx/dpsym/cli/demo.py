@@ -14,6 +14,7 @@ import time
 
 from ..evaluate import demo
 from .errors import Invocation, UsageError
+from .options import integer, output_folder, seed
 
 NAME = "demo"
 SUMMARY = "simulated walk around the robot: the paper's figures and accuracy"
@@ -27,8 +28,8 @@ def add_parser(sub) -> None:
                                    "rate against the ground truth beside OpenCV MOG2 on the same frames.")
     p.add_argument("-o", "--output", default="dpsym-demo", metavar="DIR", help="output folder (default dpsym-demo)")
     p.add_argument("--scenario", default="walk", help="a dpsym.simulate scenario (default walk)")
-    p.add_argument("--frames", type=int, help="number of frames (default: the scenario's)")
-    p.add_argument("--seed", type=int, default=0, help="simulator seed (default 0)")
+    p.add_argument("--frames", type=integer, help="number of frames (default: the scenario's; at least 4)")
+    p.add_argument("--seed", type=seed, default=0, help="simulator seed (default 0)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bars")
     p.set_defaults(func=run)
 
@@ -38,6 +39,7 @@ def run(a, inv: Invocation) -> int:
         demo.check_options(a.scenario, a.frames)
     except ValueError as e:
         raise UsageError(f"dpsym demo: {e}") from None
+    output_folder(a.output, "-o")
     t_start = time.perf_counter()
     result = demo.run_demo(a.output, a.scenario, a.seed, a.frames,
                            progress_factory=lambda total, desc: inv.progress(total, desc, a.quiet))

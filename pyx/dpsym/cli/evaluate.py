@@ -20,7 +20,8 @@ from ..evaluate import illumination
 from ..frames import InputError, open_frames
 from ..truth import read_truth
 from .errors import Invocation, UsageError
-from .options import common, front_end_options, front_end_spec, imwrite, need_file, need_folder, read_file, stem
+from .options import Primed, common, front_end_options, front_end_spec, imwrite, known_frames, need_file, \
+    output_file, read_file, seed, stem, whole
 
 NAME = "evaluate"
 SUMMARY = "motion methods against a ground truth: symmetry options, tracker, MOG2, frame differencing"
@@ -37,9 +38,9 @@ def add_parser(sub) -> None:
     p.add_argument("--truth", metavar="CSV", help="the truth of IN (dpsym.simulate's format)")
     p.add_argument("--scenarios", help="comma-separated simulator scenarios (default: all)")
     p.add_argument("--methods", help="comma-separated methods (default: all; see dpsym.evaluate.METHODS)")
-    p.add_argument("--frames", type=int, help="frames per scenario (default: the scenario's)")
-    p.add_argument("--seed", type=int, default=0, help="simulator seed (default 0)")
-    p.add_argument("--heldout-seed", type=int, metavar="SEED",
+    p.add_argument("--frames", type=whole(1), help="frames per scenario (default: the scenario's)")
+    p.add_argument("--seed", type=seed, default=0, help="simulator seed (default 0)")
+    p.add_argument("--heldout-seed", type=seed, metavar="SEED",
                    help="also run every scenario rendered from SEED and report it as a held-out section")
     p.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
     p.add_argument("--plot", metavar="PNG", help="write scenario x method heat maps of 'ROI on person 0' and of "
@@ -65,9 +66,10 @@ def run(a, inv: Invocation) -> int:
     bad = [m for m in methods if m not in evaluate.METHODS]
     if bad:
         raise UsageError(f"dpsym evaluate: unknown method(s) {', '.join(bad)}; one of {', '.join(evaluate.METHODS)}")
-    for p, flag in ((a.output, "-o"), (a.plot, "--plot")):
-        if p:
-            need_folder(p, flag)
+    if a.output:
+        output_file(a.output, "-o")
+    if a.plot:
+        output_file(a.plot, "--plot", "image")
     if a.heldout_seed is not None and (a.input or a.heldout_seed == a.seed):
         raise UsageError("--heldout-seed goes with the simulated scenarios and a seed other than --seed")
     t0 = time.perf_counter()
@@ -76,14 +78,18 @@ def run(a, inv: Invocation) -> int:
     if a.input:  # a user's sequence with its truth
         if not a.truth:
             raise UsageError("dpsym evaluate IN needs --truth CSV")
-        truth = read_file(read_truth, a.truth, "--truth")
         fes = front_end_spec(a, default_polar=True)
-        src = open_frames(a.input, limit=a.limit)
+        try:
+            src = Primed(open_frames(a.input, limit=a.limit))
+        except InputError as e:
+            raise UsageError(f"dpsym evaluate: {e}") from None
         with src:
+            truth = read_file(read_truth, a.truth, "--truth", frames=known_frames(src, a))
+            if src.count is not None and len(truth) < src.count:  # the first --limit frames
+                raise UsageError(f"--truth {a.truth}: its {len(truth)} rows end before the {src.count} frames "
+                                 f"of {a.input} evaluated: no row for frame {len(truth)}")
             it = iter(src)
-            first = next(it, None)
-            if first is None:
-                raise InputError(f"{a.input}: no frames")
+            first = next(it)
             fe = fes.required(first[2])
 
             def frames():
@@ -130,11 +136,11 @@ def _illumination(a, inv: Invocation) -> int:
     if a.input or a.truth or a.methods or a.scenarios or a.plot:
         raise UsageError("--illumination takes -o, --frames, --video and --quick only")
     if a.output:
-        need_folder(a.output, "-o")
+        output_file(a.output, "-o")
     if a.video:
         need_file(a.video, "--video")
     if a.frames is not None and a.frames < 2:
-        raise UsageError(f"--frames must be at least 2, got {a.frames}")
+        raise UsageError(f"--frames must be at least 2 with --illumination, got {a.frames}")
     inv.start()
     text = illumination.main(frames=a.frames or 16, quick=a.quick, video=a.video, output=a.output,
                              progress_factory=lambda total, desc: inv.progress(total, desc, a.quiet))

@@ -29,10 +29,11 @@ from ..frames import CsvSink, close_all
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings, track_poses)
 from ..simulate.routes import CONDITIONS
-from .errors import Invocation, UsageError
-from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
-    need_file, need_folder, open_input, params_options, pipeline_params, read_file, worker_front_end, workers, \
-    workers_options
+from . import options
+from .errors import Invocation, UsageError, one_line
+from .options import bag_options, bag_out_option, check_bag_out, common, culprit, front_end_options, front_end_spec, \
+    integer, known_frames, need_file, open_input, output_file, params_options, pipeline_params, read_file, set_flag, \
+    whole, worker_front_end, workers, workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -40,17 +41,29 @@ SUMMARY = "place maps: build from recordings, locate frames (place and heading),
 
 def _localisation_params(a, base: Optional[LocalisationParams] = None) -> LocalisationParams:
     p = base.copy() if base is not None else LocalisationParams()
-    for flag, name in (("descriptor", "descriptor"), ("bands", "bands"), ("coefficients", "fourier_coefficients"),
-                       ("candidates", "candidates")):
-        v = getattr(a, flag, None)
-        if v is not None:
-            setattr(p, name, v)
-    p.validate()
+    given = [(flag, name) for flag, name in (("descriptor", "descriptor"), ("bands", "bands"),
+                                             ("coefficients", "fourier_coefficients"), ("candidates", "candidates"))
+             if set_flag(a, flag, p, name)]
+    try:
+        p.validate()
+    except (ValueError, TypeError) as e:
+        raise UsageError(culprit(a, e, given) + one_line(e)) from None
     return p
 
 
+def _unmatched(flag: str, path: str, ann: dict, d) -> None:
+    """ValueError when none of the frames of the CSV ``path`` is one of the
+    frames ``d`` (a :class:`dpsym.localisation.Described` or the located
+    rows) has: numbered from another origin, or for another recording."""
+    frames = d.frames if hasattr(d, "frames") else [r["frame"] for r in d]
+    if ann and frames and not any(i in ann for i in frames):
+        raise ValueError(f"{flag} {path}: none of its frames ({min(ann)}..{max(ann)}) is a frame of "
+                         f"{getattr(d, 'name', 'the input')} read ({frames[0]}..{frames[-1]}, numbered from 0): "
+                         f"number its frames from 0, as the input's")
+
+
 def build(a, inv: Invocation) -> int:
-    need_folder(a.output, "-o")
+    output_file(a.output, "-o", "params")
     for flag in ("poses", "labels"):
         got = getattr(a, flag) or []
         if got and len(got) != len(a.inputs):
@@ -68,21 +81,20 @@ def build(a, inv: Invocation) -> int:
                 raise UsageError(f"--pose-topic {a.pose_topic}: {path} is not a ROS bag (a .bag or .mcap file, "
                                  f"or a folder with metadata.yaml); --pose-topic poses every input, so every "
                                  f"input must be a bag")
-    if a.every < 1:
-        raise UsageError(f"--every must be at least 1, got {a.every}")
     jobs = workers(a, len(a.inputs))
     pp, _ = pipeline_params(a)
     lp = _localisation_params(a)
     front_end_spec(a, default_polar=True)  # the flags checked here, once
-    annotations = []
-    for p in (a.poses or a.labels or []):
-        annotations.append(read_file(read_poses, p, f"--{'poses' if a.poses else 'labels'}"))
     total: Optional[int] = 0
-    topics = []
-    for path in a.inputs:  # every input opens (a bag's topic chosen) before any work starts
-        with bags.open_source(path, topic=a.topic, start=a.start, end=a.end, limit=a.limit) as src:
+    topics, counts = [], []
+    for path in a.inputs:  # every input opens (its first frame read, a bag's topic chosen) before any work starts
+        with open_input(a, path) as src:
             total = total + src.count if (src.count is not None and total is not None) else None
             topics.append(getattr(src, "topic", None))
+            counts.append(known_frames(src, a))
+    flag = "--poses" if a.poses else "--labels"
+    csvs = a.poses or a.labels or []
+    annotations = [read_file(read_poses, p, flag, frames=n) for p, n in zip(csvs, counts)]
     tracks = [bags.read_pose_topic(path, a.pose_topic) for path in a.inputs] if a.pose_topic is not None else []
     worker_fe = worker_front_end(a)
     specs = [RecordingSpec(path, worker_fe, pp, lp, a.every, a.limit, topic, a.start, a.end)
@@ -93,6 +105,8 @@ def build(a, inv: Invocation) -> int:
         described = run_recordings(specs, jobs=jobs, scheduler=a.scheduler, progress=prog.update)
     finally:
         prog.close()
+    for p, ann, d in zip(csvs, annotations, described):
+        _unmatched(flag, p, ann, d)
     if tracks:
         annotations = [track_poses(d, tr) for d, tr in zip(described, tracks)]
     m = build_map(described, lp, annotations)
@@ -120,15 +134,11 @@ def locate(a, inv: Invocation) -> int:
                          f"'{asked.descriptor}' of {asked.bands}: build the map with the descriptor to locate with")
     if len(m) == 0:
         raise UsageError(f"--map {a.map} has no places")
-    if a.k < 1:
-        raise UsageError(f"-k must be at least 1, got {a.k}")
     truth, track = None, None
     if a.truth and a.truth_topic:
         raise UsageError("give --truth or --truth-topic, not both")
     if a.truth:
-        truth = read_file(read_poses, a.truth, "--truth")
-    if a.fps is not None and not a.fps > 0:
-        raise UsageError(f"--fps must be > 0, got {a.fps}")
+        need_file(a.truth, "--truth")
     if a.truth_topic is not None:
         if not bags.is_bag(a.input):
             raise UsageError(f"--truth-topic {a.truth_topic}: {a.input} is not a ROS bag (a .bag or .mcap file, "
@@ -136,8 +146,11 @@ def locate(a, inv: Invocation) -> int:
         track = bags.read_pose_topic(a.input, a.truth_topic)
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
+    output_file(a.output, "-o", "csv")
     check_bag_out(a)
     src = open_input(a, grey=fes.kind is None, fps=a.fps)
+    if a.truth:
+        truth = read_file(read_poses, a.truth, "--truth", frames=known_frames(src, a))
     cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None or track is not None else [])
     sink = CsvSink(a.output, cols)
     try:
@@ -155,6 +168,8 @@ def locate(a, inv: Invocation) -> int:
         raise
     prog.close()
     close_all([sink, bag])
+    if truth is not None:
+        _unmatched("--truth", a.truth, truth, rows)
     n = len(rows)
     scored = [r for r in rows if truth is not None and r.get("hit") is not None]
     hits = sum(r["hit"] for r in scored)
@@ -178,10 +193,8 @@ def evaluate(a, inv: Invocation) -> int:
     bad = [c for c in (conds or []) if c not in CONDITIONS]
     if bad:
         raise UsageError(f"dpsym map evaluate: unknown condition(s) {', '.join(bad)}; one of {', '.join(CONDITIONS)}")
-    if a.places < 2:
-        raise UsageError(f"--places must be at least 2, got {a.places}")
     if a.output:
-        need_folder(a.output, "-o")
+        output_file(a.output, "-o")
     t0 = time.perf_counter()
     prog = inv.progress(a.places, "map evaluate (places)", a.quiet)
     try:
@@ -213,10 +226,10 @@ def add_parser(sub) -> None:
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))
         g.add_argument("--descriptor", choices=["axes", "symmetry", "column_means", "fourier"],
                        help="axes: column sums of H (default); symmetry: of S; column_means, fourier: the baselines")
-        g.add_argument("--bands", type=int, help="horizontal bands of the panorama (default 1)")
+        g.add_argument("--bands", type=integer, help="horizontal bands of the panorama (default 1)")
         if defaults:
-            g.add_argument("--coefficients", type=int, help="fourier: DFT coefficients per band (default 16)")
-            g.add_argument("--candidates", type=int, help="places verified by the full correlation (default 64; "
+            g.add_argument("--coefficients", type=integer, help="fourier: DFT coefficients per band (default 16)")
+            g.add_argument("--candidates", type=integer, help="places verified by the full correlation (default 64; "
                                                           "0: all)")
 
     q = msub.add_parser("build", help="a place map from recordings",
@@ -234,7 +247,7 @@ def add_parser(sub) -> None:
                    help="the poses from this topic of every input (all bags; nav_msgs/msg/Odometry, "
                         "geometry_msgs/msg/PoseStamped or PoseWithCovarianceStamped): x, y and the yaw in degrees "
                         "interpolated at each image's stamp; an image outside the topic's time span has no pose")
-    q.add_argument("--every", type=int, default=1, metavar="N", help="every N-th frame is a place (default 1)")
+    q.add_argument("--every", type=whole(1), default=1, metavar="N", help="every N-th frame is a place (default 1)")
     workers_options(q)
     desc_options(q, True)
     bag_options(q)
@@ -252,12 +265,12 @@ def add_parser(sub) -> None:
     q.add_argument("input", metavar="IN", help="video, image folder, image or ROS bag (--topic)")
     q.add_argument("--map", required=True, metavar="MAP", help="a map file (dpsym map build)")
     q.add_argument("-o", "--output", required=True, metavar="CSV", help="CSV file, or - for stdout")
-    q.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's; a bag's time "
+    q.add_argument("--fps", type=options.fps, help="frame rate for the time column (default: the video's; a bag's time "
                                              "column is its messages' stamps)")
     bag_out_option(q, "/dpsym/place (the best place's label, std_msgs/msg/String, every frame) and, when the "
                       "place has a pose, /dpsym/pose (geometry_msgs/msg/PoseStamped in frame map: place_x, "
                       "place_y and heading_estimate)")
-    q.add_argument("-k", type=int, default=5, help="places ranked per frame (hit_k; default 5)")
+    q.add_argument("-k", type=whole(1), default=5, help="places ranked per frame (hit_k; default 5)")
     q.add_argument("--truth", metavar="CSV", help="the true poses and labels (frame,x,y,heading,label)")
     q.add_argument("--truth-topic", metavar="TOPIC", help="IN a bag: the true poses from this pose topic of it, as "
                                                           "--pose-topic of build (no labels: no hit, hit_k)")
@@ -274,10 +287,10 @@ def add_parser(sub) -> None:
                                     "lighting condition; times queries against maps of synthetic descriptors. "
                                     "Writes the report (docs/LOCALISATION.md).")
     q.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
-    q.add_argument("--places", type=int, default=40, help="places of the route (default 40)")
-    q.add_argument("--seed", type=int, default=0, help="route seed (default 0)")
+    q.add_argument("--places", type=whole(2), default=40, help="places of the route (default 40)")
+    q.add_argument("--seed", type=options.seed, default=0, help="route seed (default 0)")
     q.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
-    q.add_argument("--timing-places", type=int, default=10000, help="the large synthetic map (default 10000)")
-    q.add_argument("-j", "--jobs", type=int, help="worker processes rendering places (default 2)")
+    q.add_argument("--timing-places", type=whole(1), default=10000, help="the large synthetic map (default 10000)")
+    q.add_argument("-j", "--jobs", type=whole(1), help="worker processes rendering places (default 2)")
     q.add_argument("--quiet", "-q", action="store_true", help="no progress and no report on stdout")
     q.set_defaults(func=evaluate)

@@ -25,9 +25,11 @@ import time
 import cv2
 import numpy as np
 
-from .. import SignaturePipeline, estimate_mirror_region
+from .. import PanoramaParams, SignaturePipeline, estimate_mirror_region
 from ..data import sample_path
 from ..frontend import polar_front_end
+from .errors import UsageError
+from .options import finite, integer, output_folder
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 9]
 
@@ -75,10 +77,20 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m dpsym.cli.omni_demo", description=__doc__.splitlines()[0])
     ap.add_argument("--input", default=sample_path(), help="raw catadioptric image (default: embedded sample)")
     ap.add_argument("--output", default="dpsym-omni-demo", help="output folder")
-    ap.add_argument("--inner", type=float, default=0.2,
+    ap.add_argument("--inner", type=finite, default=0.2,
                     help="inner radius of the unwrap as a fraction of the rim radius (default 0.2)")
-    ap.add_argument("--width", type=int, default=720, help="panorama width (default 720)")
+    ap.add_argument("--width", type=integer, default=720, help="panorama width (default 720)")
     args = ap.parse_args(argv)
+    if not 0 <= args.inner < 1:
+        ap.error(f"argument --inner: expected a number in [0, 1), got {args.inner:g}")
+    try:
+        PanoramaParams(width=args.width)
+    except ValueError as e:
+        ap.error(f"argument --width: {e}")
+    try:
+        output_folder(args.output, "--output")
+    except UsageError as e:
+        ap.error(str(e))
 
     raw = cv2.imread(args.input, cv2.IMREAD_COLOR)
     if raw is None:

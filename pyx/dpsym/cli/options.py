@@ -16,20 +16,25 @@ the flag.
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import re
+from typing import Callable, Optional
+
 import cv2
 import numpy as np
 
 from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
 from .. import bags, frames, jobs
-from ..frames import FrameSource, InputError
+from ..frames import IMAGE_EXTENSIONS, FrameSource, InputError
 from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
 __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_params", "tracker_params",
            "front_end_spec", "front_end_fields", "bag_options", "bag_out_option", "check_bag_out", "open_input",
-           "load", "need_file", "need_folder", "read_file", "stem", "imwrite", "workers_options", "workers",
-           "worker_front_end"]
+           "load", "need_file", "read_file", "Primed", "known_frames", "output_file", "output_name",
+           "output_folder", "image_outputs", "VIDEO_OUTPUTS", "set_flag", "culprit", "real", "whole", "finite",
+           "integer", "fps", "seed", "stem", "imwrite", "workers_options", "workers", "worker_front_end"]
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 6]
 
@@ -39,13 +44,82 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
 
 
+# ------------------------------------------------------------------ numbers
+#
+# The argparse types of every number flag: checked as the flags are parsed,
+# before any work, so a bad value is a usage error (exit 2) naming the flag.
+# A number is finite (no nan, inf); the range of a flag whose parameter the
+# library validates (--threshold, --width, ...) is the library's to check,
+# the others' (--fps, seeds, counts) is given here.
+
+INT32_MAX = 2**31 - 1
+SEED_MAX = 2**63 - 1
+
+
+def _bound(low, above, high) -> str:
+    parts = ([f">= {low:g}"] if low is not None else []) + ([f"> {above:g}"] if above is not None else []) \
+        + ([f"<= {high:g}"] if high is not None else [])
+    return " and ".join(parts)
+
+
+def real(low: Optional[float] = None, *, above: Optional[float] = None,
+         high: Optional[float] = None) -> Callable[[str], float]:
+    """An argparse type: a finite number, at least ``low``, more than
+    ``above``, at most ``high`` (each when given)."""
+    bound = _bound(low, above, high)
+    what = "a finite number" + (f" {bound}" if bound else "")
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            v = math.nan
+        if not math.isfinite(v) or (low is not None and v < low) or (above is not None and v <= above) \
+                or (high is not None and v > high):
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return v
+    parse.__name__ = "number"
+    return parse
+
+
+def whole(low: Optional[int] = None, high: int = INT32_MAX) -> Callable[[str], int]:
+    """An argparse type: an integer in [``low``, ``high``] (default: what a
+    32-bit int holds)."""
+    lo = -INT32_MAX - 1 if low is None else low
+    if high != INT32_MAX:
+        what = f"an integer in [{lo}, {high}]"
+    else:
+        what = "a 32-bit integer" + (f" >= {lo}" if low is not None else "")
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text.strip(), 10)
+        except ValueError:
+            v = None
+        if v is None or not lo <= v <= high:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return v
+    parse.__name__ = "integer"
+    return parse
+
+
+#: a finite number (the library checks the parameter's range)
+finite = real()
+#: a 32-bit integer (the library checks the parameter's range)
+integer = whole()
+#: a frame rate, frames per second
+fps = real(above=0)
+#: a simulator or route seed
+seed = whole(0, SEED_MAX)
+
+
 def _numbers(text: str, n: int, what: str):
     try:
         v = tuple(float(x) for x in text.split(","))
     except ValueError:
         v = ()
-    if len(v) != n:
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+    if len(v) != n or not all(math.isfinite(x) for x in v):
+        raise argparse.ArgumentTypeError(f"expected {what} (finite), got {text!r}")
     return v
 
 
@@ -65,25 +139,25 @@ def params_options(p: argparse.ArgumentParser, motion: bool) -> None:
     g = p.add_argument_group("parameters (a file, then flags that override it)")
     g.add_argument("--params", metavar="FILE", help="parameter file (YAML/XML/JSON, as PipelineParams.save writes)")
     g.add_argument("--write-params", metavar="FILE", help="write the parameters in effect to FILE")
-    g.add_argument("--threshold", type=float, help="DPS threshold T")
+    g.add_argument("--threshold", type=finite, help="DPS threshold T")
     g.add_argument("--weights", type=_triple, metavar="W1,W2,W3", help="DPS weights")
     g.add_argument("--mask", choices=["none", "band", "sector"], help="DPS search mask")
-    g.add_argument("--band", type=int, help="band half-width of the band mask")
-    g.add_argument("--sector", type=float, help="sector slope of the sector mask")
-    g.add_argument("--max-radius", type=int, help="largest search radius of DPS")
+    g.add_argument("--band", type=integer, help="band half-width of the band mask")
+    g.add_argument("--sector", type=finite, help="sector slope of the sector mask")
+    g.add_argument("--max-radius", type=integer, help="largest search radius of DPS")
     g.add_argument("--border", choices=["clip", "wrap"], help="DPS border (wrap: a 360-degree panorama)")
-    g.add_argument("--axes-radius", type=int, help="non-maxima suppression radius along rows")
-    g.add_argument("--low", type=float, help="hysteresis low threshold")
-    g.add_argument("--high", type=float, help="hysteresis high threshold")
+    g.add_argument("--axes-radius", type=integer, help="non-maxima suppression radius along rows")
+    g.add_argument("--low", type=finite, help="hysteresis low threshold")
+    g.add_argument("--high", type=finite, help="hysteresis high threshold")
     if motion:
-        g.add_argument("--reference", type=int, metavar="N", help="the first N frames form the reference (fused: "
+        g.add_argument("--reference", type=integer, metavar="N", help="the first N frames form the reference (fused: "
                                                                    "default 8, at least 3; symmetry: default 1)")
         g.add_argument("--update", choices=["fixed", "running"], help="--method symmetry: reference update")
-        g.add_argument("--update-rate", type=float, help="--method symmetry: weight of the newest signature under "
+        g.add_argument("--update-rate", type=finite, help="--method symmetry: weight of the newest signature under "
                                                          "running")
-        g.add_argument("--smoothing", type=int, help="circular smoothing of the error (columns each side)")
-        g.add_argument("--roi-width", type=int, help="ROI width in columns")
-        g.add_argument("--peaks", type=int, help="how many peaks of the score become ROIs (default 1; 3 with "
+        g.add_argument("--smoothing", type=integer, help="circular smoothing of the error (columns each side)")
+        g.add_argument("--roi-width", type=integer, help="ROI width in columns")
+        g.add_argument("--peaks", type=integer, help="how many peaks of the score become ROIs (default 1; 3 with "
                                                  "--tracker)")
         g.add_argument("--error", choices=["paper", "zscore", "signature_difference", "symmetry_difference"],
                        help="--method symmetry: the error compared per column (default: the paper's; "
@@ -107,26 +181,26 @@ def front_end_options(p: argparse.ArgumentParser, default_polar: bool, panorama_
     if panorama_flag:
         how.add_argument("--panorama", action="store_true", help="the frames are panoramas already (no front end)")
     g.add_argument("--centre", type=_pair, metavar="CX,CY", help="image centre of the mirror axis (--hyperbolic)")
-    g.add_argument("--width", type=int, help="panorama width (default 720)")
-    g.add_argument("--height", type=int, help="panorama height (default: 120, or the annulus's radius for --polar)")
-    g.add_argument("--min-elevation", type=float, help="lowest elevation (deg) of a calibrated panorama")
-    g.add_argument("--max-elevation", type=float, help="highest elevation (deg) of a calibrated panorama")
-    g.add_argument("--inner", type=float, default=0.2,
+    g.add_argument("--width", type=integer, help="panorama width (default 720)")
+    g.add_argument("--height", type=integer, help="panorama height (default: 120, or the annulus's radius for --polar)")
+    g.add_argument("--min-elevation", type=finite, help="lowest elevation (deg) of a calibrated panorama")
+    g.add_argument("--max-elevation", type=finite, help="highest elevation (deg) of a calibrated panorama")
+    g.add_argument("--inner", type=finite, default=0.2,
                    help="--polar: inner radius as a fraction of the rim radius (default 0.2)")
     g.add_argument("--write-front-end", metavar="FILE", help="write the front end in effect to FILE")
 
 
 def common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress and no summary")
-    p.add_argument("--limit", type=int, metavar="N", help="stop after N frames")
+    p.add_argument("--limit", type=whole(1), metavar="N", help="stop after N frames")
 
 
 def bag_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("ROS bags (IN a .bag or .mcap file or a ROS 2 bag folder; needs pip install dpsym[ros])")
     g.add_argument("--topic", metavar="TOPIC", help="the image topic (sensor_msgs/msg/Image or CompressedImage; "
                                                     "default: the bag's only image topic)")
-    g.add_argument("--start", type=float, metavar="S", help="from S seconds after the bag's first message")
-    g.add_argument("--end", type=float, metavar="S", help="up to S seconds after the bag's first message")
+    g.add_argument("--start", type=real(0), metavar="S", help="from S seconds after the bag's first message")
+    g.add_argument("--end", type=real(0), metavar="S", help="up to S seconds after the bag's first message")
 
 
 def bag_out_option(p: argparse.ArgumentParser, what: str) -> None:
@@ -146,7 +220,7 @@ def check_bag_out(a) -> None:
             raise UsageError(str(e)) from None
 def workers_options(p: argparse.ArgumentParser) -> None:
     """-j and --scheduler: where the inputs run (:func:`dpsym.jobs.run_tasks`)."""
-    p.add_argument("-j", "--jobs", type=int, help="local worker processes (default: one per input, at most the "
+    p.add_argument("-j", "--jobs", type=whole(1), help="local worker processes (default: one per input, at most the "
                                                   "cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run each input as a task on this Dask distributed "
                                                           "scheduler (needs dpsym[dask]; the workers read and "
@@ -156,8 +230,6 @@ def workers_options(p: argparse.ArgumentParser) -> None:
 def workers(a, inputs: int) -> int:
     """The local worker processes of -j (checked; default one per input, at
     most the cores); --scheduler needs Dask distributed."""
-    if a.jobs is not None and a.jobs < 1:
-        raise UsageError(f"-j must be at least 1, got {a.jobs}")
     if a.scheduler is not None:
         try:
             jobs.need_dask()
@@ -166,12 +238,142 @@ def workers(a, inputs: int) -> int:
     return a.jobs if a.jobs is not None else min(inputs, os.cpu_count() or 1)
 
 
-def open_input(a, **kw) -> FrameSource:
-    """The frame source of IN (``a.input``): a ROS bag with --topic, --start
-    and --end (:func:`dpsym.bags.open_source`), else a video, image, folder
-    or camera; ``kw`` as :func:`dpsym.frames.open_frames` takes them."""
-    return bags.open_source(a.input, topic=getattr(a, "topic", None), start=getattr(a, "start", None),
-                            end=getattr(a, "end", None), limit=a.limit, **kw)
+class Primed(FrameSource):
+    """A frame source whose first frame was read before the work (so an
+    input without frames is a usage error, not a run with empty outputs):
+    iterating it gives that frame, then the rest; everything else is the
+    source's (``kind``, ``count``, ``fps``, ``topic``, ...). Read once."""
+
+    def __init__(self, src: FrameSource):  # not FrameSource's: the attributes are the source's
+        self.source = src
+        self._it = iter(src)
+        self._first: Optional[tuple] = None
+        try:
+            self._first = next(self._it)
+        except StopIteration:
+            src.close()
+            raise UsageError(f"{src.name}: no frames{_why_empty(src)}") from None
+        except BaseException:
+            src.close()
+            raise
+
+    def __getattr__(self, name):  # what is not the wrapper's is the source's
+        if name == "source":
+            raise AttributeError(name)
+        return getattr(self.source, name)
+
+    def __len__(self) -> int:
+        return len(self.source)
+
+    def __iter__(self):
+        if self._first is None:
+            raise RuntimeError(f"{self.source.name}: a primed source is read once")
+        first, self._first = self._first, None
+        yield first
+        yield from self._it
+
+    def close(self) -> None:
+        self.source.close()
+
+    def __enter__(self) -> "Primed":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _why_empty(src) -> str:
+    if src.kind == "bag":
+        return f" (its topic {getattr(src, 'topic', '?')} has no message" + \
+            (" from --start to --end)" if src.count is None else ")")
+    if src.kind == "video":
+        return " (OpenCV opens the video but reads no frame from it)"
+    return ""
+
+
+def open_input(a, path: Optional[str] = None, **kw) -> Primed:
+    """The frame source of IN (``path``, default ``a.input``): a ROS bag with
+    --topic, --start and --end (:func:`dpsym.bags.open_source`), else a
+    video, image, folder or camera; ``kw`` as
+    :func:`dpsym.frames.open_frames` takes them. Its first frame is read
+    here (:class:`Primed`): an input without frames is a usage error."""
+    src = bags.open_source(a.input if path is None else path, topic=getattr(a, "topic", None),
+                           start=getattr(a, "start", None), end=getattr(a, "end", None), limit=a.limit, **kw)
+    return Primed(src)
+
+
+def known_frames(src, a) -> Optional[int]:
+    """How many frames the input ``src`` has, when that is known before the
+    work (a video's declared count, a folder's images, a whole bag topic's
+    messages); None when not (a camera, a bag between --start and --end) or
+    when --limit may have cut it short."""
+    n = src.count
+    if n is None or (getattr(a, "limit", None) is not None and n >= a.limit):
+        return None
+    return n
+
+
+# ------------------------------------------------------------------ outputs
+
+#: The video file names written (dpsym.frames.VideoSink: MJPG in .avi, mp4v
+#: in the others; each tested to read back).
+VIDEO_OUTPUTS = (".mp4", ".avi", ".mov", ".mkv", ".m4v")
+
+
+def image_outputs() -> tuple:
+    """The image file extensions OpenCV writes (of those dpsym reads)."""
+    return tuple(e for e in IMAGE_EXTENSIONS if cv2.haveImageWriter("x" + e))
+
+
+def output_file(path: str, flag: str, kind: str = "file") -> None:
+    """UsageError, before any work, unless the file ``path`` (given with
+    ``flag``) can be written as ``kind``: "image" (an extension OpenCV
+    writes, :func:`image_outputs`), "video" (:data:`VIDEO_OUTPUTS`),
+    "params" (an OpenCV FileStorage file: .yml, .xml, .json, any other name
+    YAML; not compressed), "csv" ("-" is stdout) or "file" (any name). Its
+    folder must exist and be writable (or the file exist and be writable),
+    and the path must not be a folder."""
+    if kind == "csv" and path == "-":
+        return
+    output_name(path, flag, kind)
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"{flag} {path}: the folder {folder} does not exist")
+    if os.path.isdir(path):
+        raise UsageError(f"{flag} {path}: is a folder, not a file name")
+    if not (os.access(path, os.W_OK) if os.path.exists(path) else os.access(folder, os.W_OK | os.X_OK)):
+        raise UsageError(f"{flag} {path}: cannot be written here (permission denied)")
+
+
+def output_name(path: str, flag: str, kind: str = "file") -> None:
+    """UsageError unless the name of ``path`` says a format written as
+    ``kind`` (see :func:`output_file`, which checks its folder too)."""
+    if "\0" in path:
+        raise UsageError(f"{flag}: the path contains a NUL byte")
+    ext = os.path.splitext(path)[1].lower()
+    if kind == "image" and ext not in image_outputs():
+        raise UsageError(f"{flag} {path}: not an image file name OpenCV writes ({', '.join(image_outputs())})")
+    if kind == "video" and ext not in VIDEO_OUTPUTS:
+        raise UsageError(f"{flag} {path}: not a video file name ({', '.join(VIDEO_OUTPUTS)})")
+    if kind == "params" and ext == ".gz":
+        raise UsageError(f"{flag} {path}: compressed (.gz) files are not written; give a .yml, .xml or .json name")
+
+
+def output_folder(path: str, flag: str) -> None:
+    """UsageError, before any work, unless ``path`` is a folder to write in,
+    or one that can be created (its nearest existing parent a writable
+    folder)."""
+    if "\0" in path:
+        raise UsageError(f"{flag}: the path contains a NUL byte")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UsageError(f"{flag} {path}: not a folder")
+    where = os.path.abspath(path)
+    while not os.path.exists(where):
+        where = os.path.dirname(where)
+    if not os.path.isdir(where):
+        raise UsageError(f"{flag} {path}: {where} is not a folder")
+    if not os.access(where, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {path}: cannot be written here (permission denied in {where})")
 
 
 def load(cls, path: str, flag: str):
@@ -190,22 +392,18 @@ def need_file(path: str, flag: str) -> None:
         raise UsageError(str(e)) from None
 
 
-def need_folder(path: str, flag: str) -> None:
-    """UsageError unless the folder of ``path`` (given with ``flag``) exists."""
-    try:
-        frames.need_folder(path, flag)
-    except InputError as e:
-        raise UsageError(str(e)) from None
-
-
-def read_file(reader, path: str, flag: str):
-    """``reader(path)`` of the file given with ``flag``; a missing file or one
-    the reader refuses (ValueError, KeyError, OSError) is a usage error."""
+def read_file(reader, path: str, flag: str, **kw):
+    """``reader(path, **kw)`` of the file given with ``flag``; a missing file
+    or one the reader refuses (ValueError, KeyError, OSError, UnicodeError) is
+    a usage error naming the flag (the reader's message names the file, its
+    line and column)."""
     need_file(path, flag)
     try:
-        return reader(path)
+        return reader(path, **kw)
+    except UnicodeError as e:
+        raise UsageError(f"{flag} {path}: not a UTF-8 text file ({e})") from None
     except (OSError, ValueError, KeyError) as e:
-        raise UsageError(f"{flag} {path}: {e}") from None
+        raise UsageError(f"{flag} {e}" if str(e).startswith(path) else f"{flag} {path}: {e}") from None
 
 
 def pipeline_params(a) -> tuple:
@@ -216,29 +414,64 @@ def pipeline_params(a) -> tuple:
         pp, mp = det.params, det.motion
     else:
         pp, mp = PipelineParams(), MotionParams()
-    s = pp.symmetry
-    for flag, field in (("threshold", "threshold"), ("weights", "weights"), ("mask", "mask"), ("band", "band"),
-                        ("sector", "sector"), ("max_radius", "max_radius"), ("border", "border")):
-        v = getattr(a, flag, None)
-        if v is not None:
-            setattr(s, field, v)
-    if getattr(a, "axes_radius", None) is not None:
-        pp.axes.radius = a.axes_radius
-    for flag in ("low", "high"):
-        if getattr(a, flag, None) is not None:
-            setattr(pp.hysteresis, flag, getattr(a, flag))
-    for flag, field in (("reference", "reference_frames"), ("update", "update"), ("update_rate", "update_rate"),
-                        ("smoothing", "smoothing"), ("roi_width", "roi_width"), ("peaks", "peaks"),
-                        ("error", "error")):
-        v = getattr(a, flag, None)
-        if v is not None:
-            setattr(mp, field, v)
-    pp.validate()
-    mp.validate()
-    if getattr(a, "write_params", None) and not hasattr(a, "tracker"):  # track writes its own, with the tracker
-        need_folder(a.write_params, "--write-params")
-        pp.save(a.write_params, motion=mp)
+    pairs = [(pp.symmetry, flag, field) for flag, field in (
+        ("threshold", "threshold"), ("weights", ("weights", "w1", "w2", "w3")), ("mask", "mask"), ("band", "band"),
+        ("sector", "sector"), ("max_radius", "max_radius"), ("border", "border"))]
+    pairs += [(pp.axes, "axes_radius", "radius"), (pp.hysteresis, "low", "low"), (pp.hysteresis, "high", "high")]
+    pairs += [(mp, flag, field) for flag, field in (
+        ("reference", "reference_frames"), ("update", "update"), ("update_rate", "update_rate"),
+        ("smoothing", "smoothing"), ("roi_width", "roi_width"), ("peaks", "peaks"), ("error", "error"))]
+    given = []
+    for params, flag, field in pairs:
+        if set_flag(a, flag, params, field if isinstance(field, str) else field[0]):
+            given.append((flag, field))
+    try:
+        pp.validate()
+        mp.validate()
+    except (ValueError, TypeError) as e:
+        raise UsageError(culprit(a, e, given) + one_line(e)) from None
+    if getattr(a, "write_params", None):
+        output_file(a.write_params, "--write-params", "params")
+        if not hasattr(a, "tracker"):  # track writes its own, with the tracker
+            pp.save(a.write_params, motion=mp)
     return pp, mp
+
+
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def _shown(v) -> str:
+    if isinstance(v, tuple):
+        return ",".join(_shown(x) for x in v)
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def set_flag(a, flag: str, params, field: str) -> bool:
+    """``params.field`` = the value of the flag ``flag`` (its argparse dest)
+    when given; a value the field cannot hold is a usage error naming the
+    flag. Returns whether it was given. Validate ``params`` after, and name
+    the flag of a value out of range with :func:`culprit`."""
+    v = getattr(a, flag, None)
+    if v is None:
+        return False
+    try:
+        setattr(params, field, v)
+    except (ValueError, TypeError) as e:
+        raise UsageError(f"{_flag(flag)} {_shown(v)}: {one_line(e)}") from None
+    return True
+
+
+def culprit(a, e: BaseException, given) -> str:
+    """"--flag VALUE: " for the flag of ``given`` ((dest, field or fields)
+    pairs) whose field the validation error ``e`` names first (as
+    "field ..." or "struct.field ..."), else ""."""
+    text = str(e)
+    for flag, field in given:
+        for name in ((field,) if isinstance(field, str) else field):
+            if re.match(rf"([A-Za-z_]+\.)*{re.escape(name)}\b", text):
+                return f"{_flag(flag)} {_shown(getattr(a, flag))}: "
+    return ""
 
 
 def tracker_params(a, mp: MotionParams) -> TrackerParams:
@@ -274,10 +507,12 @@ def front_end_fields(a) -> dict:
 def front_end_spec(a, default_polar: bool) -> FrontEndSpec:
     """The :class:`dpsym.frontend.FrontEndSpec` the flags ask for; its
     problems are usage errors."""
+    if getattr(a, "write_front_end", None):
+        output_file(a.write_front_end, "--write-front-end", "params")
     try:
         return FrontEndSpec(**front_end_fields(a), default_polar=default_polar)
     except ValueError as e:
-        raise UsageError(str(e)) from None
+        raise UsageError(one_line(e)) from None
 
 
 def worker_front_end(a) -> FrontEndSpec:

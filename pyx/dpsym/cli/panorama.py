@@ -19,7 +19,8 @@ import cv2
 from .. import OmniFrontEnd
 from ..frames import IMAGE_EXTENSIONS, VIDEO_EXTENSIONS, VideoSink, close_all
 from .errors import Invocation, UsageError
-from .options import bag_options, common, front_end_options, front_end_spec, imwrite, need_folder, open_input
+from .options import VIDEO_OUTPUTS, bag_options, common, front_end_options, front_end_spec, imwrite, open_input, \
+    output_file, output_folder
 
 NAME = "panorama"
 SUMMARY = "raw catadioptric image, video or folder -> panorama(s)"
@@ -40,18 +41,19 @@ def add_parser(sub) -> None:
 
 def run(a, inv: Invocation) -> int:
     fes = front_end_spec(a, default_polar=True)
-    src = open_input(a)
     out = a.output
+    ext = os.path.splitext(out)[1].lower()
+    src = open_input(a)
     if src.kind == "image":
-        if not out.lower().endswith(IMAGE_EXTENSIONS):
-            raise UsageError(f"-o {out}: an image input needs an image file name ({', '.join(IMAGE_EXTENSIONS)})")
-        need_folder(out, "-o")
-    elif out.lower().endswith(VIDEO_EXTENSIONS):
-        need_folder(out, "-o")
-    elif not os.path.isdir(out):
-        os.makedirs(out, exist_ok=True) if os.path.isdir(os.path.dirname(os.path.abspath(out))) else None
-        if not os.path.isdir(out):
-            raise UsageError(f"-o {out}: not a video file name ({', '.join(VIDEO_EXTENSIONS)}) and no folder")
+        output_file(out, "-o", "image")  # an image for an image
+    elif ext in VIDEO_EXTENSIONS or ext in VIDEO_OUTPUTS:
+        output_file(out, "-o", "video")
+    elif ext in IMAGE_EXTENSIONS or (os.path.exists(out) and not os.path.isdir(out)):
+        raise UsageError(f"-o {out}: {src.name} is a sequence: give a video file name ({', '.join(VIDEO_OUTPUTS)}) "
+                         f"or a folder")
+    else:  # a folder of PNGs
+        output_folder(out, "-o")
+        os.makedirs(out, exist_ok=True)
     fe: Optional[OmniFrontEnd] = None
     sink = VideoSink(out, src.fps) if src.kind != "image" and out.lower().endswith(VIDEO_EXTENSIONS) else None
     prog = inv.progress(src.count if src.kind != "image" else None, "panorama", a.quiet or src.kind == "image")

@@ -17,7 +17,7 @@ import numpy as np
 from .. import SignaturePipeline, figures
 from ..frames import CsvSink
 from .errors import Invocation
-from .options import bag_options, common, front_end_options, front_end_spec, imwrite, need_folder, open_input, \
+from .options import bag_options, common, front_end_options, front_end_spec, imwrite, open_input, output_file, \
     params_options, pipeline_params
 
 NAME = "signature"
@@ -43,8 +43,9 @@ def add_parser(sub) -> None:
 def run(a, inv: Invocation) -> int:
     fes = front_end_spec(a, default_polar=False)
     pp, _ = pipeline_params(a)
+    output_file(a.output, "-o", "csv")
     if a.plot:
-        need_folder(a.plot, "--plot")
+        output_file(a.plot, "--plot", "image")
     src = open_input(a, grey=fes.kind is None)
     sink = None
     fe, pipe = None, None

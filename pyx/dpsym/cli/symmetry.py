@@ -17,9 +17,9 @@ import cv2
 
 from .. import SignaturePipeline, row_maxima
 from .. import symmetry as dps_symmetry
-from ..frames import IMAGE_EXTENSIONS, open_frames
+from ..frames import open_frames
 from .errors import Invocation, UsageError
-from .options import common, front_end_options, front_end_spec, imwrite, need_folder, params_options, \
+from .options import common, front_end_options, front_end_spec, imwrite, output_file, params_options, \
     pipeline_params
 
 NAME = "symmetry"
@@ -45,11 +45,9 @@ def add_parser(sub) -> None:
 def run(a, inv: Invocation) -> int:
     fes = front_end_spec(a, default_polar=False)
     pp, _ = pipeline_params(a)
-    if not a.output.lower().endswith(IMAGE_EXTENSIONS):
-        raise UsageError(f"-o {a.output}: an image file name ({', '.join(IMAGE_EXTENSIONS)})")
-    need_folder(a.output, "-o")
+    output_file(a.output, "-o", "image")
     axes_out = a.axes or "{0}_axes{1}".format(*os.path.splitext(a.output))
-    need_folder(axes_out, "--axes")
+    output_file(axes_out, "--axes" if a.axes else "-o (its axes image)", "image")
     src = open_frames(a.input, limit=1, color=None)  # as it is: grey stays grey, colour stays colour
     if src.kind != "image":
         raise UsageError(f"{a.input}: symmetry takes one image (use signature or track for sequences)")

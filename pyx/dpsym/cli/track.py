@@ -29,19 +29,20 @@ from __future__ import annotations
 import os
 import sys
 import time
-from typing import Any
+from typing import Any, Sequence
 
 from .. import FusedMotionParams, MotionParams
 from .. import bags
 from .. import track as track_mod
-from ..frames import InputError, StreamError
+from ..frames import InputError, StreamError, open_frames
 from ..jobs import run_tasks
 from ..track import TrackSpec, track_recording
 from ..truth import read_truth
 from .errors import Invocation, UsageError, one_line
-from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
-    need_folder, open_input, params_options, pipeline_params, read_file, stem, tracker_params, worker_front_end, \
-    workers, workers_options
+from . import options
+from .options import Primed, bag_options, bag_out_option, check_bag_out, common, culprit, front_end_options, \
+    front_end_spec, known_frames, open_input, output_file, output_folder, output_name, params_options, \
+    pipeline_params, read_file, set_flag, stem, tracker_params, worker_front_end, workers, workers_options
 
 NAME = "track"
 SUMMARY = "where something moved: the motion ROI of every frame"
@@ -101,11 +102,11 @@ def add_parser(sub) -> None:
                    help="follow the ROIs with the bearing tracker (Kalman, several targets; docs/tracking.md): "
                         "track columns in the CSV, tracks drawn in the video")
     p.add_argument("--tracker-params", metavar="FILE", help="TrackerParams file (implies --tracker)")
-    p.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's) and the annotated "
-                                             "video; a bag's time column is its messages' stamps, its rate "
-                                             "(default) the topic's messages over the bag's duration, and the "
-                                             "tracker steps by the stamps' differences (--method symmetry's by "
-                                             "1/fps)")
+    p.add_argument("--fps", type=options.fps,
+                   help="frame rate, > 0, for the time column (default: the video's) and the annotated video; a "
+                        "bag's time column is its messages' stamps, its rate (default) the topic's messages over "
+                        "the bag's duration, and the tracker steps by the stamps' differences (--method "
+                        "symmetry's by 1/fps)")
     p.add_argument("--color", action="store_true", help="--panorama: keep colour panoramas (default: grey)")
     params_options(p, motion=True)
     front_end_options(p, default_polar=True, panorama_flag=True)
@@ -149,44 +150,60 @@ def _fused_params(a, explicit: bool) -> FusedMotionParams:
     """The fused detector's parameters: its defaults, with --reference, --roi-width,
     --smoothing and --peaks when given."""
     fp = FusedMotionParams()
-    for flag, field in (("reference", "reference_frames"), ("roi_width", "roi_width"), ("smoothing", "smoothing"),
-                        ("peaks", "peaks")):
-        v = getattr(a, flag, None)
-        if v is not None:
-            setattr(fp, field, v)
+    given = [(flag, field) for flag, field in (("reference", "reference_frames"), ("roi_width", "roi_width"),
+                                               ("smoothing", "smoothing"), ("peaks", "peaks"))
+             if set_flag(a, flag, fp, field)]
     try:
         fp.validate()
     except ValueError as e:
         which = "--method fused" if explicit else "(the default method, fused)"
-        raise UsageError(f"dpsym track {which}: {e}") from None
+        raise UsageError(f"dpsym track {which}: {culprit(a, e, given)}{e}") from None
     return fp
 
 
-def _truths(a) -> list:
-    """The --truth rows per input (None where there is none): once, or once per input."""
+def _truths(a, srcs: Sequence) -> list:
+    """The --truth rows per input (None where there is none): once, or once
+    per input, each read whole and checked against its input's frames
+    (``srcs``, open) before the work: a row for every frame, when the
+    input's frame count is known, and none for a frame it does not have."""
     got = a.truth or []
     if got and len(got) != len(a.inputs):
         raise UsageError(f"--truth is given {len(got)} time(s) for {len(a.inputs)} input(s): give it once per "
                          f"input, in the same order")
-    rows = [read_file(read_truth, p, "--truth") for p in got]
+    rows = []
+    for path, src in zip(got, srcs):
+        n = known_frames(src, a)
+        r = read_file(read_truth, path, "--truth", frames=n)
+        if n is None and src.count is not None and len(r) < src.count:  # the first --limit frames
+            raise UsageError(f"--truth {path}: its {len(r)} rows (frames 0..{len(r) - 1}) end before the "
+                             f"{src.count} frames of {src.name} tracked (--limit {a.limit}): no row for frame "
+                             f"{len(r)}")
+        rows.append(r)
     return rows or [None] * len(a.inputs)
 
 
+def _reference_clip(a, grey: bool) -> None:
+    """--reference-clip, opened and its first frame read before the work."""
+    if a.reference_clip:
+        if not os.path.exists(a.reference_clip):
+            raise UsageError(f"--reference-clip {a.reference_clip}: no such file or folder")
+        try:
+            Primed(open_frames(a.reference_clip, grey=grey)).close()
+        except (InputError, UsageError) as e:
+            raise UsageError(f"--reference-clip {e}") from None
+
+
 def _setup(a) -> tuple:
-    """The flags read and checked: (method, front end, pipeline, motion, fused, tracker parameters, truths)."""
+    """The flags read and checked: (method, front end, pipeline, motion, fused, tracker parameters)."""
     method = _method(a)
     fes = front_end_spec(a, default_polar=True)
     pp, mp = pipeline_params(a)
     _check_params_file(a, mp)
-    truths = _truths(a)
-    if a.reference_clip:
-        if not os.path.exists(a.reference_clip):
-            raise UsageError(f"--reference-clip {a.reference_clip}: no such file or folder")
-        if a.reference is None and not a.params:
-            mp.reference_frames = 0  # the clip is the reference
+    if a.reference_clip and a.reference is None and not a.params:
+        mp.reference_frames = 0  # the clip is the reference
     fused = _fused_params(a, a.method is not None) if method == "fused" else None
     tp = tracker_params(a, mp)
-    return method, fes, pp, mp, fused, tp, truths
+    return method, fes, pp, mp, fused, tp
 
 
 def run(a, inv: Invocation) -> int:
@@ -194,21 +211,27 @@ def run(a, inv: Invocation) -> int:
         return run_several(a, inv)
     a.input = a.inputs[0]
     workers(a, 1)  # checked; one input runs in this process
-    method, fes, pp, mp, fused, tp, truths = _setup(a)
+    method, fes, pp, mp, fused, tp = _setup(a)
     out = a.output or f"{stem(a.input)}.track"
-    os.makedirs(out, exist_ok=True)
-    csv_path = a.csv or os.path.join(out, "track.csv")
-    video_path = None if a.no_video else (a.video or os.path.join(out, "track.mp4"))
-    for p, flag in ((csv_path, "--csv"), (video_path, "--video")):
-        if p:
-            need_folder(p, flag)
+    output_folder(out, "-o")
     check_bag_out(a)
     grey = fes.kind is None and not a.color
+    _reference_clip(a, grey)
     src = open_input(a, grey=grey, fps=a.fps)
+    truths = _truths(a, [src])
+    if a.csv and a.csv != "-":
+        output_name(a.csv, "--csv", "csv")
+    if a.video and not a.no_video:
+        output_name(a.video, "--video", "video")
+    os.makedirs(out, exist_ok=True)  # then the folders of the outputs exist (OUT's, or given)
+    csv_path = a.csv or os.path.join(out, "track.csv")
+    video_path = None if a.no_video else (a.video or os.path.join(out, "track.mp4"))
+    output_file(csv_path, "--csv", "csv")
+    if video_path:
+        output_file(video_path, "--video", "video")
     if src.fps:
         mp.frame_rate = src.fps  # the tracker's time step
     if a.write_params:
-        need_folder(a.write_params, "--write-params")
         pp.save(a.write_params, motion=mp, tracker=tp)
     spec = TrackSpec(a.input, out, csv_path, video_path, fes, pp, mp, tp, method, fused, truths[0], a.baseline,
                      a.reference_clip, a.topic, a.start, a.end, a.limit, grey, a.fps, a.bag_out)
@@ -261,32 +284,42 @@ def run_several(a, inv: Invocation) -> int:
         raise UsageError(f"--bag-out {a.bag_out}: with several inputs, a name (no folder): each input's bag is "
                          f"OUT/<IN's name>.track/{os.path.basename(os.path.normpath(a.bag_out)) or 'bag'}")
     jobs = workers(a, len(a.inputs))
-    method, fes, pp, mp, fused, tp, truths = _setup(a)
+    method, fes, pp, mp, fused, tp = _setup(a)
     parent = a.output or "."
-    if os.path.exists(parent) and not os.path.isdir(parent):
-        raise UsageError(f"-o {parent}: not a folder (with several inputs OUT is the folder of their outputs)")
+    output_folder(parent, "-o")
     grey = fes.kind is None and not a.color
+    _reference_clip(a, grey)
     if a.fps:
         mp.frame_rate = a.fps
-    if a.write_params:
-        need_folder(a.write_params, "--write-params")
-        pp.save(a.write_params, motion=mp, tracker=tp)
     worker_fe = worker_front_end(a)
-    specs = []
+    srcs = []
+    try:
+        for x in a.inputs:  # every input opens (its first frame read) before any work starts
+            srcs.append(open_input(a, x, grey=grey, fps=a.fps))
+        truths = _truths(a, srcs)
+    finally:
+        for src in srcs:
+            src.close()
     total: Any = 0
-    for x, truth in zip(a.inputs, truths):  # every input opens before any work starts
-        a.input = x
-        with open_input(a, grey=grey, fps=a.fps) as src:
-            total = total + src.count if (src.count is not None and total is not None) else None
-            topic = getattr(src, "topic", None)  # a bag's, chosen here: the worker reads that one
+    specs = []
+    for x, src, truth in zip(a.inputs, srcs, truths):
+        total = total + src.count if (src.count is not None and total is not None) else None
+        topic = getattr(src, "topic", None)  # a bag's, chosen here: the worker reads that one
         out = os.path.join(parent, f"{stem(x)}.track")
         bag = os.path.join(out, a.bag_out) if a.bag_out else None
         if bag and os.path.lexists(bag):
             raise UsageError(f"--bag-out: {bag} exists already (a bag is written to a new path, never over one)")
+        for path, kind in ((out, None), (os.path.join(out, "track.csv"), "csv"),
+                           (None if a.no_video else os.path.join(out, "track.mp4"), "video")):
+            if path and os.path.lexists(path) and (kind is None) != os.path.isdir(path):
+                raise UsageError(f"-o {parent}: {path} exists already and is {'not ' if kind is None else ''}a "
+                                 f"folder")
         specs.append(TrackSpec(x, out, os.path.join(out, "track.csv"),
                                None if a.no_video else os.path.join(out, "track.mp4"), worker_fe, pp, mp, tp,
                                method, fused, truth, a.baseline, a.reference_clip, topic, a.start, a.end,
                                a.limit, grey, a.fps, bag))
+    if a.write_params:
+        pp.save(a.write_params, motion=mp, tracker=tp)
     for spec in specs:
         os.makedirs(spec.output, exist_ok=True)
         if spec.bag_path:
