@@ -188,7 +188,9 @@ def test_track_failing_mid_way_keeps_the_frames_before_in_a_readable_bag(tmp_pat
         for i in range(5):
             f.write(f"{i},1,10.0,20.0\n")
     out = tmp_path / "result"
-    p = run("track", src, "--truth", truth, "-o", tmp_path / "o", "--bag-out", out, *TRACK)
+    # --start: the frames to read are not known before the work, so the truth's end is found at frame 5
+    # (a whole topic's count is: then a short truth is a usage error before the work)
+    p = run("track", src, "--truth", truth, "-o", tmp_path / "o", "--bag-out", out, "--start", 0, *TRACK)
     assert_one_line(p, 1, "no row for frame 5", "bag")
     assert len(read_csv(tmp_path / "o" / "track.csv")) == 5
     bag = read_bag(out)

@@ -435,11 +435,14 @@ def test_a_bag_damaged_mid_way_exits_1_naming_the_message_and_keeps_the_rows_bef
     data[k:k + 30000] = b"\xff" * 30000  # messages 7 or 8 on (MCAP: its one chunk, so from message 0)
     f.write_bytes(bytes(data))
     p, line, rows = track_bag(tmp_path, path)
-    assert p.returncode == 1, p.stderr
     m = re.search(r"cannot read message (\d+) of /pano \(a truncated or corrupt bag\)", line)
     assert m and line.startswith(f"dpsym track: {path}: "), line
     n = int(m.group(1))
     assert n > 5 or kind == "mcap", line
+    if n == 0:  # the first message (MCAP: its one chunk): read before the work, so exit 2 and nothing written
+        assert p.returncode == 2 and rows is None, p.stderr
+        return
+    assert p.returncode == 1, p.stderr
     assert [int(r["frame"]) for r in rows] == list(range(n))
     assert [float(r["time"]) for r in rows] == [seconds(i) for i in range(n)]
     assert f"{tmp_path / 'out' / 'track.csv'} keeps the frames before it" in line, line

@@ -94,7 +94,8 @@ def poses_csv(path, frames, extra=""):
     (["track", "x", "--start", "nan"], "--start"),
     (["evaluate", "--heldout-seed", "-1"], "--heldout-seed"),
     (["evaluate", "--seed", "-3"], "--seed"),
-    (["evaluate", "--frames", "0"], "--frames"),
+    (["evaluate", "--frames", "1"], "--frames"),
+    (["evaluate", "--illumination", "--frames", "-1"], "--frames"),
     (["demo", "--seed", "-1"], "--seed"),
     (["map", "evaluate", "--seed", "-1"], "--seed"),
     (["map", "evaluate", "-j", "0"], "-j"),
@@ -121,6 +122,12 @@ def test_track_refuses_bad_numbers_before_it_writes_anything(data, tmp_path, arg
     out = tmp_path / "out"
     assert_usage(run("track", data / "p", "-o", out, *args), *words)
     assert not out.exists()
+
+
+def test_evaluate_frames_too_few_to_score_is_refused_before_the_run(tmp_path):
+    p = run("evaluate", "--scenarios", "walk", "--methods", "symmetry", "--frames", "3", "-o", tmp_path / "E.md")
+    assert_usage(p, "--frames must be at least 4", "got 3")
+    assert not (tmp_path / "E.md").exists()
 
 
 def test_parameter_flags_name_the_flag_and_the_parameters_range(data, tmp_path):

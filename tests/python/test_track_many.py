@@ -52,6 +52,14 @@ def write_truth(path, n):
     return path
 
 
+def failing_copy(folder, parent):
+    """``folder``'s frames in ``parent/<its name>``, frame 5 of another size:
+    the input fails at frame 5, once the work has started."""
+    frames = [cv2.imread(str(p), cv2.IMREAD_UNCHANGED) for p in sorted(folder.iterdir())]
+    frames[5] = frames[5][: frames[5].shape[0] // 2]
+    return write_folder(parent / folder.name, frames)
+
+
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory):
     d = tmp_path_factory.mktemp("many")
@@ -123,9 +131,9 @@ def test_a_dask_cluster_gives_the_files_of_one_at_a_time(inputs, one_at_a_time, 
         code = main(["track", str(a), str(b), *map(str, FLAGS), "-o", str(tmp_path / "dask"),
                      "--scheduler", cluster.scheduler_address])
         # a failing input on the cluster: the other complete, exit 1
-        short = write_truth(tmp_path / "short.csv", 5)
-        failing = main(["track", str(a), str(b), *map(str, FLAGS), "--truth", str(write_truth(tmp_path / "t.csv", 12)),
-                        "--truth", str(short), "-o", str(tmp_path / "fail"), "--scheduler", cluster.scheduler_address])
+        bad = failing_copy(b, tmp_path / "bad")
+        failing = main(["track", str(a), str(bad), *map(str, FLAGS), "-o", str(tmp_path / "fail"),
+                        "--scheduler", cluster.scheduler_address])
     assert code == 0
     for x in (a, b):
         assert_same_outputs(tmp_path / "dask" / f"{x.name}.track", one_at_a_time[x.name])
@@ -137,13 +145,14 @@ def test_a_dask_cluster_gives_the_files_of_one_at_a_time(inputs, one_at_a_time, 
 def test_one_failing_input_exits_1_naming_it_and_the_others_complete(inputs, one_at_a_time, tmp_path):
     d, a, b = inputs
     good = write_truth(tmp_path / "good.csv", 12)
-    short = write_truth(tmp_path / "short.csv", 5)  # b has 11 frames: frame 5 has no truth row
+    b_truth = write_truth(tmp_path / "b.csv", 11)
+    bad = failing_copy(b, tmp_path / "bad")  # b's 11 frames, frame 5 of another size
     want = tmp_path / "alone" / "a.track"
     assert run("track", a, *FLAGS, "--truth", good, "-o", want).returncode == 0
-    p = run("track", a, b, *FLAGS[:-1], "--truth", good, "--truth", short, "-o", tmp_path / "many", "-j", 2)
+    p = run("track", a, bad, *FLAGS[:-1], "--truth", good, "--truth", b_truth, "-o", tmp_path / "many", "-j", 2)
     assert p.returncode == 1, p.stderr
     failed = [ln for ln in p.stderr.splitlines() if ln.startswith("dpsym track: ") and " of 2 " not in ln]
-    assert len(failed) == 1 and failed[0].startswith(f"dpsym track: {b}: ") and "frame 5" in failed[0], p.stderr
+    assert len(failed) == 1 and failed[0].startswith(f"dpsym track: {bad}: ") and "frame 5" in failed[0], p.stderr
     assert "its outputs keep the frames before it" in failed[0]  # a StreamError still, back from its worker
     assert "Traceback" not in p.stderr and "1 of 2 input(s) tracked" in p.stderr
     assert_same_outputs(tmp_path / "many" / "a.track", want)
@@ -163,8 +172,8 @@ def test_usage_errors_of_several_inputs(inputs, tmp_path):
     assert_usage(run("track", a, "--panorama", "--truth", truth, "--truth", truth),
                  "--truth is given 2 time(s) for 1 input(s)")
     assert_usage(run("track", a, "0", "--panorama"), "camera 0")
-    assert_usage(run("track", a, b, "--panorama", "-j", 0), "-j must be at least 1")
-    assert_usage(run("track", a, "--panorama", "-j", 0), "-j must be at least 1")
+    assert_usage(run("track", a, b, "--panorama", "-j", 0), "-j", ">= 1, got '0'")
+    assert_usage(run("track", a, "--panorama", "-j", 0), "-j", ">= 1, got '0'")
     # every input is opened before any work: the missing one is named, nothing is written
     p = run("track", a, tmp_path / "missing", "--panorama", "-o", tmp_path / "none")
     assert_usage(p, "missing")

@@ -35,7 +35,7 @@ from typing import Optional, Sequence
 
 from .. import __version__
 from . import demo, evaluate, map, panorama, signature, symmetry, track
-from .errors import Invocation, UsageError, exit_code
+from .errors import Invocation, exit_code
 from .options import Parser
 
 __all__ = ["main", "build_parser", "COMMANDS"]
@@ -66,8 +66,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if a.command is None:
             ap.print_help(sys.stderr)
             return 2
-        if getattr(a, "limit", None) is not None and a.limit < 1:
-            raise UsageError(f"dpsym {a.command}: --limit must be at least 1, got {a.limit}")
         return a.func(a, inv)
     except BaseException as e:  # noqa: B036 (exit_code re-raises what is not ours to map)
         return exit_code(e, inv)

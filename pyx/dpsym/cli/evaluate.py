@@ -38,7 +38,9 @@ def add_parser(sub) -> None:
     p.add_argument("--truth", metavar="CSV", help="the truth of IN (dpsym.simulate's format)")
     p.add_argument("--scenarios", help="comma-separated simulator scenarios (default: all)")
     p.add_argument("--methods", help="comma-separated methods (default: all; see dpsym.evaluate.METHODS)")
-    p.add_argument("--frames", type=whole(1), help="frames per scenario (default: the scenario's)")
+    p.add_argument("--frames", type=whole(2), help="frames per scenario (default: the scenario's; at least 4: "
+                                                   "the first 3 train every method; with --illumination per "
+                                                   "source, at least 2)")
     p.add_argument("--seed", type=seed, default=0, help="simulator seed (default 0)")
     p.add_argument("--heldout-seed", type=seed, metavar="SEED",
                    help="also run every scenario rendered from SEED and report it as a held-out section")
@@ -62,6 +64,8 @@ def run(a, inv: Invocation) -> int:
         return _illumination(a, inv)
     if a.quick or a.video:
         raise UsageError("--quick and --video go with --illumination")
+    if a.frames is not None and a.frames < 4:
+        raise UsageError(f"--frames must be at least 4 (the first 3 frames train every method), got {a.frames}")
     methods = a.methods.split(",") if a.methods else list(evaluate.METHODS)
     bad = [m for m in methods if m not in evaluate.METHODS]
     if bad:
@@ -139,8 +143,7 @@ def _illumination(a, inv: Invocation) -> int:
         output_file(a.output, "-o")
     if a.video:
         need_file(a.video, "--video")
-    if a.frames is not None and a.frames < 2:
-        raise UsageError(f"--frames must be at least 2 with --illumination, got {a.frames}")
+
     inv.start()
     text = illumination.main(frames=a.frames or 16, quick=a.quick, video=a.video, output=a.output,
                              progress_factory=lambda total, desc: inv.progress(total, desc, a.quiet))

@@ -11,6 +11,18 @@ writes, which C++ reads too), then the flags override it; the front-end
 flags become one :class:`dpsym.frontend.FrontEndSpec`. Every problem found
 here is a :class:`dpsym.cli.errors.UsageError` (exit 2) whose message names
 the flag.
+
+The checks the commands share before any work, one helper each: the
+argparse types of the number flags (:func:`real`, :func:`whole` and
+:data:`finite`, :data:`integer`, :data:`fps`, :data:`seed`: finite, in
+range, as the flags are parsed); the parameter flags set and validated
+naming the flag (:func:`set_flag`, :func:`culprit`); output files and
+folders (:func:`output_file`, :func:`output_name`, :func:`output_folder`:
+folder, extension, writable); inputs opened with their first frame read
+(:func:`open_input`, :class:`Primed`: no frames is a usage error) and
+their frame count when known (:func:`known_frames`, which the CSV readers
+check frame numbers against); CSV and parameter files read as usage errors
+(:func:`read_file`, :func:`load`).
 """
 
 from __future__ import annotations
@@ -26,7 +38,7 @@ import numpy as np
 
 from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
 from .. import bags, frames, jobs
-from ..frames import IMAGE_EXTENSIONS, FrameSource, InputError
+from ..frames import IMAGE_EXTENSIONS, FrameSource, InputError, StreamError
 from ..frontend import FrontEndSpec
 from .errors import UsageError, one_line
 
@@ -240,7 +252,8 @@ def workers(a, inputs: int) -> int:
 
 class Primed(FrameSource):
     """A frame source whose first frame was read before the work (so an
-    input without frames is a usage error, not a run with empty outputs):
+    input without frames, or whose first frame cannot be read, is a usage
+    error, not a run with empty outputs):
     iterating it gives that frame, then the rest; everything else is the
     source's (``kind``, ``count``, ``fps``, ``topic``, ...). Read once."""
 
@@ -253,6 +266,9 @@ class Primed(FrameSource):
         except StopIteration:
             src.close()
             raise UsageError(f"{src.name}: no frames{_why_empty(src)}") from None
+        except StreamError as e:  # not one frame can be read: the input is unusable, before any work
+            src.close()
+            raise InputError(str(e)) from None
         except BaseException:
             src.close()
             raise

@@ -214,7 +214,6 @@ def run(a, inv: Invocation) -> int:
     method, fes, pp, mp, fused, tp = _setup(a)
     out = a.output or f"{stem(a.input)}.track"
     output_folder(out, "-o")
-    check_bag_out(a)
     grey = fes.kind is None and not a.color
     _reference_clip(a, grey)
     src = open_input(a, grey=grey, fps=a.fps)
@@ -229,6 +228,7 @@ def run(a, inv: Invocation) -> int:
     output_file(csv_path, "--csv", "csv")
     if video_path:
         output_file(video_path, "--video", "video")
+    check_bag_out(a)  # after OUT is made: the bag may go into it
     if src.fps:
         mp.frame_rate = src.fps  # the tracker's time step
     if a.write_params:
