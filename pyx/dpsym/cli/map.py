@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import LocalisationParams, PlaceMap, bags
 from ..evaluate import localisation as loc_eval
+from ..evaluate import recorded
 from ..bags import BagSink
 from ..frames import CsvSink, close_all
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
@@ -32,8 +33,8 @@ from ..simulate.routes import CONDITIONS
 from . import options
 from .errors import Invocation, UsageError, one_line
 from .options import bag_options, bag_out_option, check_bag_out, common, culprit, front_end_options, front_end_spec, \
-    integer, known_frames, need_file, open_input, output_file, params_options, pipeline_params, read_file, set_flag, \
-    whole, worker_front_end, workers, workers_options
+    imwrite, integer, known_frames, need_file, open_input, output_file, params_options, pipeline_params, read_file, \
+    set_flag, whole, worker_front_end, workers, workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -121,7 +122,8 @@ def build(a, inv: Invocation) -> int:
     return 0
 
 
-def locate(a, inv: Invocation) -> int:
+def _open_map(a) -> PlaceMap:
+    """--map loaded and checked against the descriptor flags."""
     need_file(a.map, "--map")
     try:
         m = PlaceMap.load(a.map)
@@ -134,42 +136,74 @@ def locate(a, inv: Invocation) -> int:
                          f"'{asked.descriptor}' of {asked.bands}: build the map with the descriptor to locate with")
     if len(m) == 0:
         raise UsageError(f"--map {a.map} has no places")
+    return m
+
+
+def _truth_of(a) -> tuple:
+    """(None, --truth-topic PoseTrack), checked: at most one of --truth and
+    --truth-topic (the --truth rows are read by :func:`_locate_all`, with the
+    input's frames)."""
     truth, track = None, None
     if a.truth and a.truth_topic:
         raise UsageError("give --truth or --truth-topic, not both")
     if a.truth:
-        need_file(a.truth, "--truth")
+        need_file(a.truth, "--truth")  # read with the input's frames (_locate_all)
     if a.truth_topic is not None:
         if not bags.is_bag(a.input):
             raise UsageError(f"--truth-topic {a.truth_topic}: {a.input} is not a ROS bag (a .bag or .mcap file, "
                              f"or a folder with metadata.yaml)")
         track = bags.read_pose_topic(a.input, a.truth_topic)
+    return truth, track
+
+
+def _locate_all(a, inv: Invocation, m: PlaceMap, track, csv_path: Optional[str], csv_flag: str, what: str,
+                poses: bool = False) -> tuple:
+    """Every frame of IN (a.input) located in ``m``: (the rows, the --truth
+    rows or None), the rows also written to ``csv_path`` (when given, with
+    ``csv_flag``) and to --bag-out (when given). --truth is read whole
+    against IN's frames before the work (``poses``: it must give poses);
+    when none of its frames was a frame of IN, ValueError after it."""
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
-    output_file(a.output, "-o", "csv")
+    if csv_path:
+        output_file(csv_path, csv_flag, "csv")
     check_bag_out(a)
     src = open_input(a, grey=fes.kind is None, fps=a.fps)
-    if a.truth:
-        truth = read_file(read_poses, a.truth, "--truth", frames=known_frames(src, a))
-    cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None or track is not None else [])
-    sink = CsvSink(a.output, cols)
+    truth = None
     try:
-        bag = BagSink(a.bag_out, ["pose", "place"]) if a.bag_out else None
-    except BaseException as e:
-        close_all([sink], e)
+        if a.truth:
+            truth = read_file(read_poses, a.truth, "--truth", frames=known_frames(src, a))
+            if poses and not any("pose" in e for e in truth.values()):
+                raise UsageError(f"--truth {a.truth}: no row has a pose (columns frame,x,y,heading)")
+    except BaseException:
+        src.close()
         raise
-    prog = inv.progress(src.count, "map locate", a.quiet)
+    cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None or track is not None else [])
+    try:
+        sink = CsvSink(csv_path, cols) if csv_path else None
+        bag = BagSink(a.bag_out, ["pose", "place"]) if getattr(a, "bag_out", None) else None
+    except BaseException as e:
+        close_all([src], e)
+        raise
+    prog = inv.progress(src.count, what, a.quiet)
     try:
         rows = locate_recording(m, src, fes, pp, k=a.k, truth=truth, truth_track=track, sink=sink,
                                 progress=prog.update, bag=bag)
     except BaseException as e:
         prog.close()
-        close_all([sink, bag], e)
+        close_all([s for s in (sink, bag) if s is not None], e)
         raise
     prog.close()
-    close_all([sink, bag])
+    close_all([s for s in (sink, bag) if s is not None])
     if truth is not None:
         _unmatched("--truth", a.truth, truth, rows)
+    return rows, truth
+
+
+def locate(a, inv: Invocation) -> int:
+    m = _open_map(a)
+    _, track = _truth_of(a)
+    rows, truth = _locate_all(a, inv, m, track, a.output, "-o", "map locate")
     n = len(rows)
     scored = [r for r in rows if truth is not None and r.get("hit") is not None]
     hits = sum(r["hit"] for r in scored)
@@ -188,7 +222,68 @@ def locate(a, inv: Invocation) -> int:
     return 0
 
 
+def _distances(text: str) -> list:
+    try:
+        ds = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"--within {text}: expected distances in metres separated by commas, e.g. 0.25,0.5,1") \
+            from None
+    if not ds or not all(d > 0 and np.isfinite(d) for d in ds):
+        raise UsageError(f"--within {text}: every distance must be a finite number > 0")
+    return ds
+
+
+def evaluate_recorded(a, inv: Invocation) -> int:
+    """map evaluate --map M --queries REC: a recorded route against its truth."""
+    simulated = [f for f, v in (("--places", a.places), ("--seed", a.seed), ("--conditions", a.conditions),
+                                ("--timing-places", a.timing_places), ("-j", a.jobs)) if v is not None]
+    if simulated:
+        raise UsageError(f"{', '.join(simulated)} go{'es' if len(simulated) == 1 else ''} with the simulated route, "
+                         f"not with --map (a recorded route)")
+    if not a.queries:
+        raise UsageError("--map needs --queries REC: the recording to locate")
+    if not a.truth and not a.truth_topic:
+        raise UsageError("--map needs the queries' true poses: --truth POSES.csv (frame,x,y,heading) or, for a "
+                         "bag, --truth-topic TOPIC")
+    within = _distances(a.within)
+    if a.output:
+        output_file(a.output, "-o")
+    if a.plot:
+        output_file(a.plot, "--plot", "image")
+    a.input, a.k = a.queries, 1
+    m = _open_map(a)
+    places = recorded.map_positions(m)
+    if not np.isfinite(places).all(axis=1).any():
+        raise UsageError(f"--map {a.map}: no place has a pose; a recorded route is measured in metres against "
+                         f"the places' poses (build the map with --poses or --pose-topic)")
+    _, track = _truth_of(a)
+    rows, _ = _locate_all(a, inv, m, track, a.csv, "--csv", "map evaluate", poses=True)
+    try:
+        res = recorded.route_metrics(rows, places, within, a.tolerance)
+    except ValueError as e:
+        raise RuntimeError(f"{a.queries}: {e}") from None
+    text = recorded.report(res, a.queries, a.map)
+    if a.output:
+        with open(a.output, "w", encoding="utf-8") as f:
+            f.write(text + "\n")
+    if a.plot:
+        imwrite(a.plot, recorded.route_figure(rows, places, a.tolerance))
+    if not a.quiet:
+        print(text)
+    return 0
+
+
 def evaluate(a, inv: Invocation) -> int:
+    if a.map is not None:
+        return evaluate_recorded(a, inv)
+    recorded_only = [f for f, v in (("--queries", a.queries), ("--truth", a.truth), ("--truth-topic", a.truth_topic),
+                                    ("--plot", a.plot), ("--csv", a.csv)) if v is not None]
+    if recorded_only:
+        raise UsageError(f"{', '.join(recorded_only)} go{'es' if len(recorded_only) == 1 else ''} with --map (a "
+                         f"recorded route), not with the simulated one")
+    a.places = 40 if a.places is None else a.places
+    a.seed = 0 if a.seed is None else a.seed
+    a.timing_places = 10000 if a.timing_places is None else a.timing_places
     conds = a.conditions.split(",") if a.conditions else None
     bad = [c for c in (conds or []) if c not in CONDITIONS]
     if bad:
@@ -265,8 +360,8 @@ def add_parser(sub) -> None:
     q.add_argument("input", metavar="IN", help="video, image folder, image or ROS bag (--topic)")
     q.add_argument("--map", required=True, metavar="MAP", help="a map file (dpsym map build)")
     q.add_argument("-o", "--output", required=True, metavar="CSV", help="CSV file, or - for stdout")
-    q.add_argument("--fps", type=options.fps, help="frame rate for the time column (default: the video's; a bag's time "
-                                             "column is its messages' stamps)")
+    q.add_argument("--fps", type=options.fps, help="frame rate, > 0, for the time column (default: the video's; a "
+                                                   "bag's time column is its messages' stamps)")
     bag_out_option(q, "/dpsym/place (the best place's label, std_msgs/msg/String, every frame) and, when the "
                       "place has a pose, /dpsym/pose (geometry_msgs/msg/PoseStamped in frame map: place_x, "
                       "place_y and heading_estimate)")
@@ -281,16 +376,40 @@ def add_parser(sub) -> None:
     common(q)
     q.set_defaults(func=locate)
 
-    q = msub.add_parser("evaluate", help="the localisation evaluation on a simulated route",
-                        description="Renders a route through rooms and corridors (dpsym.simulate.routes), builds a map of "
-                                    "every descriptor from the mapping run and locates the revisits of every "
-                                    "lighting condition; times queries against maps of synthetic descriptors. "
-                                    "Writes the report (docs/LOCALISATION.md).")
+    q = msub.add_parser("evaluate", help="the localisation evaluation: a simulated route, or a recorded one (--map)",
+                        description="Without --map: renders a route through rooms and corridors "
+                                    "(dpsym.simulate.routes), builds a map of every descriptor (and the "
+                                    "perfect-memory baseline) from the mapping run and locates the revisits of every "
+                                    "lighting condition; times queries against maps of synthetic descriptors; "
+                                    "writes the report (docs/LOCALISATION.md). With --map M --queries REC and the "
+                                    "queries' truth (--truth or --truth-topic): a recorded route located in M, "
+                                    "reported as recall within each --within distance, the heading error and "
+                                    "precision-recall over the score (dpsym.evaluate.recorded); give the "
+                                    "front-end and parameter flags the map was built with.")
     q.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
-    q.add_argument("--places", type=whole(2), default=40, help="places of the route (default 40)")
-    q.add_argument("--seed", type=options.seed, default=0, help="route seed (default 0)")
-    q.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
-    q.add_argument("--timing-places", type=whole(1), default=10000, help="the large synthetic map (default 10000)")
-    q.add_argument("-j", "--jobs", type=whole(1), help="worker processes rendering places (default 2)")
+    g = q.add_argument_group("the simulated route (without --map)")
+    g.add_argument("--places", type=whole(2), help="places of the route (default 40)")
+    g.add_argument("--seed", type=options.seed, help="route seed (default 0)")
+    g.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
+    g.add_argument("--timing-places", type=whole(1), help="the large synthetic map (default 10000)")
+    g.add_argument("-j", "--jobs", type=whole(1), help="worker processes rendering places (default 2)")
+    g = q.add_argument_group("a recorded route (--map)")
+    g.add_argument("--map", metavar="MAP", help="a map file with poses (dpsym map build --poses / --pose-topic)")
+    g.add_argument("--queries", metavar="REC", help="the recording to locate: video, image folder or ROS bag")
+    g.add_argument("--truth", metavar="CSV", help="the queries' true poses (frame,x,y,heading[,label])")
+    g.add_argument("--truth-topic", metavar="TOPIC", help="REC a bag: the true poses from this pose topic of it")
+    g.add_argument("--within", default="0.25,0.5,1,2", metavar="D,D,...",
+                   help="distances (m) for the recall (default 0.25,0.5,1,2)")
+    g.add_argument("--tolerance", type=options.real(above=0), default=recorded.DEFAULT_TOLERANCE, metavar="D",
+                   help=f"a frame is placed correctly within D m: the heading error and precision-recall "
+                        f"(default {recorded.DEFAULT_TOLERANCE:g})")
+    g.add_argument("--plot", metavar="PNG", help="the route from above with each frame's match")
+    g.add_argument("--csv", metavar="CSV", help="also the per-frame rows (map locate's columns with the truth)")
+    g.add_argument("--fps", type=options.fps, help="frame rate for the time column of a folder")
+    g.add_argument("--limit", type=whole(1), metavar="N", help="locate the first N frames only")
+    desc_options(g, False)
+    bag_options(q)
+    params_options(q, motion=False)
+    front_end_options(q, default_polar=True, panorama_flag=True)
     q.add_argument("--quiet", "-q", action="store_true", help="no progress and no report on stdout")
     q.set_defaults(func=evaluate)
