@@ -138,6 +138,18 @@ def test_parameter_flags_name_the_flag_and_the_parameters_range(data, tmp_path):
     assert not (tmp_path / "s.csv").exists() and not (tmp_path / "m.yml").exists()
 
 
+@pytest.mark.parametrize("args, says", [
+    (["--width", "0"], "argument --width: width must be in [1, 32766], got 0"),
+    (["--inner", "nan"], "argument --inner: expected a finite number, got 'nan'"),
+    (["--inner", "1.5"], "argument --inner: expected a number in [0, 1), got 1.5"),
+])
+def test_the_omni_demo_checks_its_numbers_before_the_work(tmp_path, args, says):
+    p = subprocess.run([sys.executable, "-m", "dpsym.cli.omni_demo", *args, "--output", str(tmp_path / "o")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and says in p.stderr and "Traceback" not in p.stderr, p.stderr
+    assert not (tmp_path / "o").exists()
+
+
 # ------------------------------------------------------------------ outputs
 
 def test_a_plot_that_cannot_be_written_is_refused_before_the_work(data, tmp_path):
