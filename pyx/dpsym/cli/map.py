@@ -422,7 +422,7 @@ def add_parser(sub) -> None:
     g.add_argument("--fps", type=options.fps, help="frame rate for the time column of a folder")
     g.add_argument("--limit", type=whole(1), metavar="N", help="locate the first N frames only")
     sequence_options(g)
-    desc_options(g, False)
+    desc_options(q, False)
     bag_options(q)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)
