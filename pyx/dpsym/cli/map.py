@@ -20,7 +20,6 @@ import sys
 import time
 from typing import Optional
 
-import cv2
 import numpy as np
 
 from .. import LocalisationParams, PlaceMap, bags
@@ -32,10 +31,11 @@ from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_
                             run_recordings, track_poses)
 from ..sequence import METHODS as SEQUENCE_METHODS, SequenceMatcher
 from ..simulate.routes import CONDITIONS
-from .errors import Invocation, UsageError
-from .options import bag_options, bag_out_option, check_bag_out, common, front_end_options, front_end_spec, \
-    imwrite, need_file, need_folder, open_input, params_options, pipeline_params, read_file, worker_front_end, \
-    workers, workers_options
+from . import options
+from .errors import Invocation, UsageError, one_line
+from .options import bag_options, bag_out_option, check_bag_out, common, culprit, front_end_options, front_end_spec, \
+    imwrite, integer, known_frames, need_file, open_input, output_file, params_options, pipeline_params, read_file, \
+    set_flag, whole, worker_front_end, workers, workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
@@ -43,17 +43,29 @@ SUMMARY = "place maps: build from recordings, locate frames (place and heading),
 
 def _localisation_params(a, base: Optional[LocalisationParams] = None) -> LocalisationParams:
     p = base.copy() if base is not None else LocalisationParams()
-    for flag, name in (("descriptor", "descriptor"), ("bands", "bands"), ("coefficients", "fourier_coefficients"),
-                       ("candidates", "candidates")):
-        v = getattr(a, flag, None)
-        if v is not None:
-            setattr(p, name, v)
-    p.validate()
+    given = [(flag, name) for flag, name in (("descriptor", "descriptor"), ("bands", "bands"),
+                                             ("coefficients", "fourier_coefficients"), ("candidates", "candidates"))
+             if set_flag(a, flag, p, name)]
+    try:
+        p.validate()
+    except (ValueError, TypeError) as e:
+        raise UsageError(culprit(a, e, given) + one_line(e)) from None
     return p
 
 
+def _unmatched(flag: str, path: str, ann: dict, d) -> None:
+    """ValueError when none of the frames of the CSV ``path`` is one of the
+    frames ``d`` (a :class:`dpsym.localisation.Described` or the located
+    rows) has: numbered from another origin, or for another recording."""
+    frames = d.frames if hasattr(d, "frames") else [r["frame"] for r in d]
+    if ann and frames and not any(i in ann for i in frames):
+        raise ValueError(f"{flag} {path}: none of its frames ({min(ann)}..{max(ann)}) is a frame of "
+                         f"{getattr(d, 'name', 'the input')} read ({frames[0]}..{frames[-1]}, numbered from 0): "
+                         f"number its frames from 0, as the input's")
+
+
 def build(a, inv: Invocation) -> int:
-    need_folder(a.output, "-o")
+    output_file(a.output, "-o", "params")
     for flag in ("poses", "labels"):
         got = getattr(a, flag) or []
         if got and len(got) != len(a.inputs):
@@ -71,21 +83,20 @@ def build(a, inv: Invocation) -> int:
                 raise UsageError(f"--pose-topic {a.pose_topic}: {path} is not a ROS bag (a .bag or .mcap file, "
                                  f"or a folder with metadata.yaml); --pose-topic poses every input, so every "
                                  f"input must be a bag")
-    if a.every < 1:
-        raise UsageError(f"--every must be at least 1, got {a.every}")
     jobs = workers(a, len(a.inputs))
     pp, _ = pipeline_params(a)
     lp = _localisation_params(a)
     front_end_spec(a, default_polar=True)  # the flags checked here, once
-    annotations = []
-    for p in (a.poses or a.labels or []):
-        annotations.append(read_file(read_poses, p, f"--{'poses' if a.poses else 'labels'}"))
     total: Optional[int] = 0
-    topics = []
-    for path in a.inputs:  # every input opens (a bag's topic chosen) before any work starts
-        with bags.open_source(path, topic=a.topic, start=a.start, end=a.end, limit=a.limit) as src:
+    topics, counts = [], []
+    for path in a.inputs:  # every input opens (its first frame read, a bag's topic chosen) before any work starts
+        with open_input(a, path) as src:
             total = total + src.count if (src.count is not None and total is not None) else None
             topics.append(getattr(src, "topic", None))
+            counts.append(known_frames(src, a))
+    flag = "--poses" if a.poses else "--labels"
+    csvs = a.poses or a.labels or []
+    annotations = [read_file(read_poses, p, flag, frames=n) for p, n in zip(csvs, counts)]
     tracks = [bags.read_pose_topic(path, a.pose_topic) for path in a.inputs] if a.pose_topic is not None else []
     worker_fe = worker_front_end(a)
     specs = [RecordingSpec(path, worker_fe, pp, lp, a.every, a.limit, topic, a.start, a.end)
@@ -96,6 +107,8 @@ def build(a, inv: Invocation) -> int:
         described = run_recordings(specs, jobs=jobs, scheduler=a.scheduler, progress=prog.update)
     finally:
         prog.close()
+    for p, ann, d in zip(csvs, annotations, described):
+        _unmatched(flag, p, ann, d)
     if tracks:
         annotations = [track_poses(d, tr) for d, tr in zip(described, tracks)]
     m = build_map(described, lp, annotations)
@@ -128,12 +141,14 @@ def _open_map(a) -> PlaceMap:
 
 
 def _truth_of(a) -> tuple:
-    """(--truth rows, --truth-topic PoseTrack), at most one of them."""
+    """(None, --truth-topic PoseTrack), checked: at most one of --truth and
+    --truth-topic (the --truth rows are read by :func:`_locate_all`, with the
+    input's frames)."""
     truth, track = None, None
     if a.truth and a.truth_topic:
         raise UsageError("give --truth or --truth-topic, not both")
     if a.truth:
-        truth = read_file(read_poses, a.truth, "--truth")
+        need_file(a.truth, "--truth")  # read with the input's frames (_locate_all)
     if a.truth_topic is not None:
         if not bags.is_bag(a.input):
             raise UsageError(f"--truth-topic {a.truth_topic}: {a.input} is not a ROS bag (a .bag or .mcap file, "
@@ -142,20 +157,31 @@ def _truth_of(a) -> tuple:
     return truth, track
 
 
-def _locate_all(a, inv: Invocation, m: PlaceMap, truth, track, csv_path: Optional[str], what: str) -> list:
-    """Every frame of IN (a.input) located in ``m``: the rows, also written to
-    ``csv_path`` (when given) and to --bag-out (when given)."""
-    if a.fps is not None and not a.fps > 0:
-        raise UsageError(f"--fps must be > 0, got {a.fps}")
+def _locate_all(a, inv: Invocation, m: PlaceMap, track, csv_path: Optional[str], csv_flag: str, what: str,
+                poses: bool = False) -> tuple:
+    """Every frame of IN (a.input) located in ``m``: (the rows, the --truth
+    rows or None), the rows also written to ``csv_path`` (when given, with
+    ``csv_flag``) and to --bag-out (when given). --truth is read whole
+    against IN's frames before the work (``poses``: it must give poses);
+    when none of its frames was a frame of IN, ValueError after it."""
     matcher = None
     if a.sequence is not None:
-        if not 1 <= a.sequence <= 10000:
-            raise UsageError(f"--sequence must be a number of frames in [1, 10000], got {a.sequence}")
         matcher = SequenceMatcher(len(m), a.sequence_method, length=a.sequence)
     pp, _ = pipeline_params(a)
     fes = front_end_spec(a, default_polar=True)
+    if csv_path:
+        output_file(csv_path, csv_flag, "csv")
     check_bag_out(a)
     src = open_input(a, grey=fes.kind is None, fps=a.fps)
+    truth = None
+    try:
+        if a.truth:
+            truth = read_file(read_poses, a.truth, "--truth", frames=known_frames(src, a))
+            if poses and not any("pose" in e for e in truth.values()):
+                raise UsageError(f"--truth {a.truth}: no row has a pose (columns frame,x,y,heading)")
+    except BaseException:
+        src.close()
+        raise
     cols = LOCATE_COLUMNS + (TRUTH_COLUMNS if truth is not None or track is not None else [])
     try:
         sink = CsvSink(csv_path, cols) if csv_path else None
@@ -173,15 +199,15 @@ def _locate_all(a, inv: Invocation, m: PlaceMap, truth, track, csv_path: Optiona
         raise
     prog.close()
     close_all([s for s in (sink, bag) if s is not None])
-    return rows
+    if truth is not None:
+        _unmatched("--truth", a.truth, truth, rows)
+    return rows, truth
 
 
 def locate(a, inv: Invocation) -> int:
     m = _open_map(a)
-    if a.k < 1:
-        raise UsageError(f"-k must be at least 1, got {a.k}")
-    truth, track = _truth_of(a)
-    rows = _locate_all(a, inv, m, truth, track, a.output, "map locate")
+    _, track = _truth_of(a)
+    rows, truth = _locate_all(a, inv, m, track, a.output, "-o", "map locate")
     n = len(rows)
     scored = [r for r in rows if truth is not None and r.get("hit") is not None]
     hits = sum(r["hit"] for r in scored)
@@ -224,23 +250,18 @@ def evaluate_recorded(a, inv: Invocation) -> int:
         raise UsageError("--map needs the queries' true poses: --truth POSES.csv (frame,x,y,heading) or, for a "
                          "bag, --truth-topic TOPIC")
     within = _distances(a.within)
-    if not (a.tolerance > 0 and np.isfinite(a.tolerance)):
-        raise UsageError(f"--tolerance must be a finite number of metres > 0, got {a.tolerance}")
-    for path, flag in ((a.output, "-o"), (a.plot, "--plot"), (a.csv, "--csv")):
-        if path:
-            need_folder(path, flag)
-    if a.plot and not cv2.haveImageWriter(a.plot):
-        raise UsageError(f"--plot {a.plot}: OpenCV cannot write that image format (give .png or .jpg)")
+    if a.output:
+        output_file(a.output, "-o")
+    if a.plot:
+        output_file(a.plot, "--plot", "image")
     a.input, a.k = a.queries, 1
     m = _open_map(a)
     places = recorded.map_positions(m)
     if not np.isfinite(places).all(axis=1).any():
         raise UsageError(f"--map {a.map}: no place has a pose; a recorded route is measured in metres against "
                          f"the places' poses (build the map with --poses or --pose-topic)")
-    truth, track = _truth_of(a)
-    if truth is not None and not any("pose" in e for e in truth.values()):
-        raise UsageError(f"--truth {a.truth}: no row has a pose (columns frame,x,y,heading)")
-    rows = _locate_all(a, inv, m, truth, track, a.csv, "map evaluate")
+    _, track = _truth_of(a)
+    rows, _ = _locate_all(a, inv, m, track, a.csv, "--csv", "map evaluate", poses=True)
     try:
         res = recorded.route_metrics(rows, places, within, a.tolerance)
     except ValueError as e:
@@ -271,10 +292,8 @@ def evaluate(a, inv: Invocation) -> int:
     bad = [c for c in (conds or []) if c not in CONDITIONS]
     if bad:
         raise UsageError(f"dpsym map evaluate: unknown condition(s) {', '.join(bad)}; one of {', '.join(CONDITIONS)}")
-    if a.places < 2:
-        raise UsageError(f"--places must be at least 2, got {a.places}")
     if a.output:
-        need_folder(a.output, "-o")
+        output_file(a.output, "-o")
     t0 = time.perf_counter()
     prog = inv.progress(a.places, "map evaluate (places)", a.quiet)
     try:
@@ -302,7 +321,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=usage)
 
     def sequence_options(q):
-        q.add_argument("--sequence", type=int, metavar="N",
+        q.add_argument("--sequence", type=whole(1, 10000), metavar="N",
                        help="rank each frame's places by sequence matching over its last N frames (the map's places "
                             "in route order; dpsym.sequence)")
         q.add_argument("--sequence-method", choices=list(SEQUENCE_METHODS), default="seqslam",
@@ -313,10 +332,10 @@ def add_parser(sub) -> None:
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))
         g.add_argument("--descriptor", choices=["axes", "symmetry", "column_means", "fourier"],
                        help="axes: column sums of H (default); symmetry: of S; column_means, fourier: the baselines")
-        g.add_argument("--bands", type=int, help="horizontal bands of the panorama (default 1)")
+        g.add_argument("--bands", type=integer, help="horizontal bands of the panorama (default 1)")
         if defaults:
-            g.add_argument("--coefficients", type=int, help="fourier: DFT coefficients per band (default 16)")
-            g.add_argument("--candidates", type=int, help="places verified by the full correlation (default 64; "
+            g.add_argument("--coefficients", type=integer, help="fourier: DFT coefficients per band (default 16)")
+            g.add_argument("--candidates", type=integer, help="places verified by the full correlation (default 64; "
                                                           "0: all)")
 
     q = msub.add_parser("build", help="a place map from recordings",
@@ -334,7 +353,7 @@ def add_parser(sub) -> None:
                    help="the poses from this topic of every input (all bags; nav_msgs/msg/Odometry, "
                         "geometry_msgs/msg/PoseStamped or PoseWithCovarianceStamped): x, y and the yaw in degrees "
                         "interpolated at each image's stamp; an image outside the topic's time span has no pose")
-    q.add_argument("--every", type=int, default=1, metavar="N", help="every N-th frame is a place (default 1)")
+    q.add_argument("--every", type=whole(1), default=1, metavar="N", help="every N-th frame is a place (default 1)")
     workers_options(q)
     desc_options(q, True)
     bag_options(q)
@@ -352,12 +371,12 @@ def add_parser(sub) -> None:
     q.add_argument("input", metavar="IN", help="video, image folder, image or ROS bag (--topic)")
     q.add_argument("--map", required=True, metavar="MAP", help="a map file (dpsym map build)")
     q.add_argument("-o", "--output", required=True, metavar="CSV", help="CSV file, or - for stdout")
-    q.add_argument("--fps", type=float, help="frame rate for the time column (default: the video's; a bag's time "
-                                             "column is its messages' stamps)")
+    q.add_argument("--fps", type=options.fps, help="frame rate, > 0, for the time column (default: the video's; a "
+                                                   "bag's time column is its messages' stamps)")
     bag_out_option(q, "/dpsym/place (the best place's label, std_msgs/msg/String, every frame) and, when the "
                       "place has a pose, /dpsym/pose (geometry_msgs/msg/PoseStamped in frame map: place_x, "
                       "place_y and heading_estimate)")
-    q.add_argument("-k", type=int, default=5, help="places ranked per frame (hit_k; default 5)")
+    q.add_argument("-k", type=whole(1), default=5, help="places ranked per frame (hit_k; default 5)")
     q.add_argument("--truth", metavar="CSV", help="the true poses and labels (frame,x,y,heading,label)")
     q.add_argument("--truth-topic", metavar="TOPIC", help="IN a bag: the true poses from this pose topic of it, as "
                                                           "--pose-topic of build (no labels: no hit, hit_k)")
@@ -381,11 +400,11 @@ def add_parser(sub) -> None:
                                     "front-end and parameter flags the map was built with.")
     q.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
     g = q.add_argument_group("the simulated route (without --map)")
-    g.add_argument("--places", type=int, help="places of the route (default 40)")
-    g.add_argument("--seed", type=int, help="route seed (default 0)")
+    g.add_argument("--places", type=whole(2), help="places of the route (default 40)")
+    g.add_argument("--seed", type=options.seed, help="route seed (default 0)")
     g.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
-    g.add_argument("--timing-places", type=int, help="the large synthetic map (default 10000)")
-    g.add_argument("-j", "--jobs", type=int, help="worker processes rendering places (default 2)")
+    g.add_argument("--timing-places", type=whole(1), help="the large synthetic map (default 10000)")
+    g.add_argument("-j", "--jobs", type=whole(1), help="worker processes rendering places (default 2)")
     g = q.add_argument_group("a recorded route (--map)")
     g.add_argument("--map", metavar="MAP", help="a map file with poses (dpsym map build --poses / --pose-topic)")
     g.add_argument("--queries", metavar="REC", help="the recording to locate: video, image folder or ROS bag")
@@ -393,15 +412,15 @@ def add_parser(sub) -> None:
     g.add_argument("--truth-topic", metavar="TOPIC", help="REC a bag: the true poses from this pose topic of it")
     g.add_argument("--within", default="0.25,0.5,1,2", metavar="D,D,...",
                    help="distances (m) for the recall (default 0.25,0.5,1,2)")
-    g.add_argument("--tolerance", type=float, default=recorded.DEFAULT_TOLERANCE, metavar="D",
+    g.add_argument("--tolerance", type=options.real(above=0), default=recorded.DEFAULT_TOLERANCE, metavar="D",
                    help=f"a frame is placed correctly within D m: the heading error and precision-recall "
                         f"(default {recorded.DEFAULT_TOLERANCE:g})")
     g.add_argument("--plot", metavar="PNG", help="the route from above with each frame's match")
     g.add_argument("--csv", metavar="CSV", help="also the per-frame rows (map locate's columns with the truth)")
-    g.add_argument("--fps", type=float, help="frame rate for the time column of a folder")
-    g.add_argument("--limit", type=int, metavar="N", help="locate the first N frames only")
+    g.add_argument("--fps", type=options.fps, help="frame rate for the time column of a folder")
+    g.add_argument("--limit", type=whole(1), metavar="N", help="locate the first N frames only")
     sequence_options(g)
-    desc_options(g, False)
+    desc_options(q, False)
     bag_options(q)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)
