@@ -39,13 +39,14 @@ _counter = itertools.count()
 def temporary_beside(path: str) -> Tuple[str, str]:
     """(target, temporary): where ``path`` lands (a symbolic link's target:
     the link is kept) and a fresh name beside it, ``.<name>.<pid>.<n>.tmp<ext>``.
-    A device or a pipe has no temporary: both are the path itself."""
+    A device or a pipe has no temporary: both are the path itself. An
+    existing file that is not writable (read-only) is a PermissionError: the
+    rename would replace it without asking its permission."""
     target = os.path.realpath(path) if os.path.islink(path) else path
-    try:
-        if os.path.exists(target) and not os.path.isfile(target) and not os.path.isdir(target):
-            return target, target
-    except OSError:
-        pass
+    if os.path.exists(target) and not os.path.isfile(target) and not os.path.isdir(target):
+        return target, target
+    if os.path.isfile(target) and not os.access(target, os.W_OK):  # read-only: not replaced behind its back
+        raise PermissionError(errno.EACCES, "Permission denied", path)
     folder, base = os.path.split(target)
     ext = os.path.splitext(base)[1]
     return target, os.path.join(folder, f".{base}.{os.getpid()}.{next(_counter)}.tmp{ext}")

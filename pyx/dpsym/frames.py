@@ -375,8 +375,8 @@ class CsvSink:
             self._file, self._own = sys.stdout, False
         else:
             _check_writable(self.path)
-            self._target, self._tmp = _temporary_beside(self.path)
             try:
+                self._target, self._tmp = _temporary_beside(self.path)
                 self._file, self._own = open(self._tmp, "w", newline="", encoding="utf-8"), True
             except OSError as e:
                 raise InputError(f"{self.path}: cannot write: {e.strerror or e}") from None

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -159,6 +160,39 @@ TEST(MapFiles, SaveReplacesTheTargetOfASymlinkAndKeepsItsMode) {
     EXPECT_EQ(st.st_mode & 0777, 0640u);
     std::remove(linkPath.c_str());
     std::remove(target.c_str());
+}
+
+// A rename asks only the folder's permission: a file its owner made
+// read-only would be replaced behind its back. It is refused, as writing into
+// it was. Root writes anything, so the save runs in a child as nobody.
+TEST(MapFiles, AReadOnlyFileIsNotReplaced) {
+    if (geteuid() != 0) GTEST_SKIP() << "needs root to run the save as another user";
+    char folderTemplate[] = "/tmp/dpsym_read_only_XXXXXX";
+    ASSERT_TRUE(mkdtemp(folderTemplate));
+    const std::string folder = folderTemplate, path = folder + "/map.yml";
+    ASSERT_EQ(chmod(folder.c_str(), 0777), 0);
+    writeText(path, "the old map");
+    ASSERT_EQ(chown(path.c_str(), 65534, 65534), 0);
+    ASSERT_EQ(chmod(path.c_str(), 0444), 0);
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        if (setgid(65534) != 0 || setuid(65534) != 0) _exit(3);
+        try {
+            mapOf(2)->save(path);
+        } catch (const cv::Exception& e) {
+            _exit(e.err.find("cannot write " + path + ": Permission denied") != std::string::npos ? 0 : 2);
+        }
+        _exit(1);  // saved over it
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "1: the read-only file was replaced; 2: another message; 3: no setuid";
+    EXPECT_EQ(readText(path), "the old map");
+    EXPECT_EQ(leftovers(path), 0);
+    std::remove(path.c_str());
+    rmdir(folder.c_str());
 }
 
 TEST(MapFiles, SavingIntoAMissingFolderNamesThePath) {

@@ -268,3 +268,53 @@ def test_the_cpp_symmetry_tool_under_a_file_size_limit_keeps_the_old_image(tmp_p
                        timeout=300)
     assert p.returncode == 0, p.stderr
     assert cv2.imread(str(out), cv2.IMREAD_UNCHANGED).shape == (64, 200)
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to write as another user")
+def test_a_read_only_file_is_not_replaced():
+    """A rename asks only the folder's permission: a file its owner made
+    read-only would be replaced behind its back. As nobody (root writes
+    anything), in a folder nobody may write."""
+    import shutil
+    import tempfile
+    folder = tempfile.mkdtemp(prefix="dpsym_read_only_")
+    try:
+        os.chmod(folder, 0o777)
+        paths = [os.path.join(folder, n) for n in ("summary.md", "track.csv")]
+        for p in paths:
+            with open(p, "w") as f:
+                f.write("old\n")
+            os.chown(p, 65534, 65534)
+            os.chmod(p, 0o444)
+        from dpsym.frames import InputError, write_text
+        read, write = os.pipe()
+        pid = os.fork()  # the child drops to nobody (the interpreter under /root is not nobody's to start)
+        if pid == 0:
+            out = []
+            try:
+                os.setgid(65534)
+                os.setuid(65534)
+                try:
+                    write_text(paths[0], "new")
+                    out.append("replaced")
+                except PermissionError as e:
+                    out.append(f"refused {e}")
+                try:
+                    CsvSink(paths[1], ["frame"]).close()
+                    out.append("replaced")
+                except InputError as e:
+                    out.append(f"refused {e}")
+            except BaseException as e:  # noqa: BLE001 - reported to the parent
+                out.append(f"error {e!r}")
+            os.write(write, "\n".join(out).encode())
+            os._exit(0)
+        os.close(write)
+        with os.fdopen(read) as f:
+            lines = f.read().splitlines()
+        os.waitpid(pid, 0)
+        assert len(lines) == 2 and all(line.startswith("refused") and "Permission denied" in line for line in lines), \
+            lines
+        for path in paths:
+            assert open(path).read() == "old\n" and leftovers(path) == []
+    finally:
+        shutil.rmtree(folder)

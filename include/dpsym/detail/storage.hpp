@@ -365,7 +365,12 @@ inline WriteTarget writeTargetFor(const std::string& path) {
             std::free(real);
         }
     }
-    if (::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) return {target, target};
+    if (::stat(target.c_str(), &st) == 0) {
+        if (!S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) return {target, target};
+        // a file its owner made read-only is not replaced (the rename would not ask its permission)
+        if (S_ISREG(st.st_mode) && ::access(target.c_str(), W_OK) != 0)
+            DPSYM_FAIL(cv::Error::StsError, "cannot write %s: %s", printable(path).c_str(), std::strerror(errno));
+    }
     return {target, temporaryPathBeside(target)};
 }
 

@@ -347,8 +347,9 @@ def output_file(path: str, flag: str, kind: str = "file") -> None:
     writes, :func:`image_outputs`), "video" (:data:`VIDEO_OUTPUTS`),
     "params" (an OpenCV FileStorage file: .yml, .xml, .json, any other name
     YAML; not compressed), "csv" ("-" is stdout) or "file" (any name). Its
-    folder must exist and be writable (or the file exist and be writable),
-    and the path must not be a folder."""
+    folder must exist and be writable (a file is written beside itself and
+    renamed into place), an existing file writable too (a device, such as
+    /dev/stdout, only that), and the path must not be a folder."""
     if kind == "csv" and path == "-":
         return
     output_name(path, flag, kind)
@@ -357,7 +358,11 @@ def output_file(path: str, flag: str, kind: str = "file") -> None:
         raise UsageError(f"{flag} {path}: the folder {folder} does not exist")
     if os.path.isdir(path):
         raise UsageError(f"{flag} {path}: is a folder, not a file name")
-    if not (os.access(path, os.W_OK) if os.path.exists(path) else os.access(folder, os.W_OK | os.X_OK)):
+    # a file is written beside itself and renamed into place (dpsym._files): its folder must be writable
+    # too; a device (/dev/stdout) is written directly
+    device = os.path.exists(path) and not os.path.isfile(path)
+    if not (os.access(path, os.W_OK) if os.path.exists(path) else True) or \
+            (not device and not os.access(os.path.dirname(os.path.realpath(path)), os.W_OK | os.X_OK)):
         raise UsageError(f"{flag} {path}: cannot be written here (permission denied)")
 
 
