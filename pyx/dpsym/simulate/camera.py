@@ -111,10 +111,13 @@ class Camera:
                 bool(self.flip), self.vignetting, self.rim_margin)
 
 
-class _Optics:
-    """Per-pixel tables of a camera, computed once: raw pixel -> environment map
-    (fixed-point tables), -> lighting grid, bearing and elevation, the masks
-    of the static layers, the vignetting."""
+class _Geometry:
+    """The tables of a camera that do not depend on its heading
+    (``azimuth_offset``), computed once per geometry: the model's azimuth
+    ``theta`` and elevation of every raw pixel (and of the half-resolution
+    lighting grid), the environment map's row table, the masks of the static
+    layers, the vignetting. Read-only: every :class:`_Optics` of the same
+    geometry shares them."""
 
     def __init__(self, cam: Camera):
         w, h = cam.image_size
@@ -122,9 +125,8 @@ class _Optics:
         region = cam.mirror_region()
         xs, ys = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
         d = np.asarray(model.unproject(np.stack([xs, ys], -1).reshape(-1, 2)), dtype=np.float64).reshape(h, w, 3)
-        theta = np.degrees(np.arctan2(d[..., 1], d[..., 0]))
+        self.theta = np.degrees(np.arctan2(d[..., 1], d[..., 0]))
         phi = np.degrees(np.arcsin(np.clip(-d[..., 2], -1.0, 1.0)))
-        bearing = wrap_degrees(cam.azimuth_offset - theta) if cam.flip else wrap_degrees(theta - cam.azimuth_offset)
         cx, cy = region.centre
         rho = np.hypot(xs - cx, ys - cy)
         rim = region.outer_radius + cam.rim_margin
@@ -132,30 +134,91 @@ class _Optics:
         self.housing = ~ok                                   # outside the mirror
         self.inner = ok & (phi < E_MIN + RES)                # the robot and camera below the map
         env = ok & ~self.inner
-        bearing = np.where(np.isfinite(bearing), bearing, 0.0)
         phi = np.where(np.isfinite(phi), phi, E_MIN)
-        self.bearing, self.elevation, self.rho, self.rim = bearing, phi, rho, rim
-        mx = ((bearing + 180.0) / RES - 0.5 + PAD).astype(np.float32)
-        my = ((E_MAX - np.clip(phi, E_MIN, E_MAX)) / RES - 0.5).astype(np.float32)
-        self.map1, self.map2 = cv2.convertMaps(mx, my, cv2.CV_16SC2)
+        self.elevation, self.rho, self.rim = phi, rho, rim
         self.static = ~env
+        # the pixels that see the map lie in a box (x0, y0, x1, y1), exclusive ends; outside it
+        # every pixel is a static layer
+        ys_, xs_ = np.nonzero(env)
+        self.box = ((int(xs_.min()), int(ys_.min()), int(xs_.max()) + 1, int(ys_.max()) + 1) if xs_.size
+                    else (0, 0, 1, 1))
+        x0, y0, x1, y1 = self.box
+        self.theta_box = np.ascontiguousarray(self.theta[y0:y1, x0:x1])
+        self.theta_box_bad = ~np.isfinite(self.theta_box)
+        self.my = ((E_MAX - np.clip(phi[y0:y1, x0:x1], E_MIN, E_MAX)) / RES - 0.5).astype(np.float32)
         # the lighting is smooth: its grid is remapped at half resolution, then resized
         hw, hh = (w + 1) // 2, (h + 1) // 2
         hx, hy = np.meshgrid(2.0 * np.arange(hw) + 0.5, 2.0 * np.arange(hh) + 0.5)
         dh = np.asarray(model.unproject(np.stack([hx, hy], -1).reshape(-1, 2)), dtype=np.float64).reshape(hh, hw, 3)
-        th = np.degrees(np.arctan2(dh[..., 1], dh[..., 0]))
+        self.theta_half = np.degrees(np.arctan2(dh[..., 1], dh[..., 0]))
+        self.theta_half_bad = ~np.isfinite(self.theta_half)
         ph = np.degrees(np.arcsin(np.clip(-dh[..., 2], -1.0, 1.0)))
-        bh = wrap_degrees(cam.azimuth_offset - th) if cam.flip else wrap_degrees(th - cam.azimuth_offset)
-        bh = np.where(np.isfinite(bh), bh, 0.0)
         ph = np.where(np.isfinite(ph), ph, E_MIN)
-        lmx = ((bh + 180.0) / LRES - 0.5 + LPAD).astype(np.float32)
-        lmy = ((E_MAX - np.clip(ph, E_MIN, E_MAX)) / LRES - 0.5).astype(np.float32)
-        self.lmap1, self.lmap2 = cv2.convertMaps(lmx, lmy, cv2.CV_16SC2)
+        self.lmy = ((E_MAX - np.clip(ph, E_MIN, E_MAX)) / LRES - 0.5).astype(np.float32)
         self.static_mask = self.static.astype(np.uint8)
         v = 1.0 - cam.vignetting * np.clip(rho / rim, 0.0, 1.0) ** 2
         self.vignette = np.repeat(v[..., None], 3, axis=2).astype(np.float32)
         self.size = (w, h)
         self.centre = (cx, cy)
+        self.key = _geometry_key(cam)
+        for a in (self.theta, self.theta_box, self.theta_box_bad, self.theta_half_bad, self.housing, self.inner, self.elevation, self.rho, self.my, self.static,
+                  self.theta_half, self.lmy, self.static_mask, self.vignette):
+            a.setflags(write=False)
+
+
+def _column_table(theta: np.ndarray, bad: np.ndarray, offset: float, flip: bool, res: float,
+                  pad: int) -> np.ndarray:
+    """The map column (float32) of every pixel of model azimuth ``theta``
+    (degrees) for the heading ``offset``: its bearing ``wrap_degrees(offset -
+    theta)`` (``flip``; else ``theta - offset``), 0 where it is not finite
+    (``bad``), at ``res`` degrees per column with ``pad`` wrapped columns;
+    the float64 operations of :func:`dpsym.angles.wrap_degrees` and of the
+    table in that order, in place."""
+    b = np.subtract(offset, theta) if flip else np.subtract(theta, offset)
+    b += 180.0
+    if -180.0 <= offset <= 180.0:
+        # b is in [-180, 540] (theta is an atan2 in [-180, 180]): b % 360 is b + 360 below 0
+        # (rounded, as numpy's remainder adds the divisor to fmod's negative remainder), b - 360
+        # from 360 on (exact) and b itself between; NaN stays NaN
+        np.add(b, 360.0, out=b, where=b < 0.0)
+        np.subtract(b, 360.0, out=b, where=b >= 360.0)
+    else:
+        np.remainder(b, 360.0, out=b)
+    b -= 180.0                                   # the bearing, wrapped into [-180, 180)
+    b[bad] = 0.0
+    b += 180.0
+    b /= res
+    b -= 0.5
+    b += pad
+    return b.astype(np.float32)
+
+
+class _Optics:
+    """Per-pixel tables of a camera: raw pixel -> environment map
+    (fixed-point tables ``map1``, ``map2`` over the ``box`` (x0, y0, x1, y1)
+    that holds every pixel seeing the map; the rest of the image is static
+    layers), -> lighting grid, the elevation, the masks of the static
+    layers, the vignetting. Only the map columns depend on the
+    heading (``azimuth_offset``): the rest is the shared :class:`_Geometry`
+    of the camera (``geometry``, cached by :func:`_geometry_for`), and the
+    columns are the same float64 arithmetic on its azimuths as when each
+    camera computed everything (the same tables bit for bit,
+    :func:`_column_table`)."""
+
+    def __init__(self, cam: Camera, geometry: "_Geometry | None" = None):
+        g = geometry if geometry is not None else _Geometry(cam)
+        self.geometry = g
+        a = float(cam.azimuth_offset)
+        self.housing, self.inner, self.static, self.static_mask = g.housing, g.inner, g.static, g.static_mask
+        self.elevation, self.rho, self.rim = g.elevation, g.rho, g.rim
+        self.box = g.box
+        mx = _column_table(g.theta_box, g.theta_box_bad, a, cam.flip, RES, PAD)
+        self.map1, self.map2 = cv2.convertMaps(mx, g.my, cv2.CV_16SC2)
+        lmx = _column_table(g.theta_half, g.theta_half_bad, a, cam.flip, LRES, LPAD)
+        self.lmap1, self.lmap2 = cv2.convertMaps(lmx, g.lmy, cv2.CV_16SC2)
+        self.vignette = g.vignette
+        self.size = g.size
+        self.centre = g.centre
 
 
 # ----------------------------------------------------------------------------- a real still as the background
@@ -436,14 +499,36 @@ def _merge_boxes(boxes: list[tuple[int, int, int, int]]) -> list[tuple[int, int,
 # ----------------------------------------------------------------------------- the cache
 
 _OPTICS: dict = {}
+_GEOMETRY: dict = {}
+
+
+def _geometry_key(cam: Camera) -> tuple:
+    """The key of a camera's :class:`_Geometry`: its optics key without the heading."""
+    k = cam._key()
+    return k[:7] + k[8:]
+
+
+def _geometry_for(cam: Camera) -> _Geometry:
+    """The heading-independent tables of ``cam``, computed once per geometry (a few are kept)."""
+    key = _geometry_key(cam)
+    g = _GEOMETRY.get(key)
+    if g is None:
+        if len(_GEOMETRY) > 4:
+            _GEOMETRY.clear()
+        g = _GEOMETRY[key] = _Geometry(cam)
+    return g
 
 
 def _optics_for(cam: Camera) -> _Optics | _StillOptics:
-    """The optics of ``cam``, computed once per camera geometry (a few are kept)."""
+    """The optics of ``cam``, computed once per camera geometry and heading
+    (the 10 used last are kept: a route's mapping heading stays while its
+    revisits come and go; a new heading of a known geometry only recomputes
+    the map columns)."""
     key = cam._key()
-    o = _OPTICS.get(key)
+    o = _OPTICS.pop(key, None)
     if o is None:
-        if len(_OPTICS) > 8:
-            _OPTICS.clear()
-        o = _OPTICS[key] = _StillOptics(cam) if isinstance(cam, StillCamera) else _Optics(cam)
+        while len(_OPTICS) >= 10:                           # the least recently used goes
+            del _OPTICS[next(iter(_OPTICS))]
+        o = _StillOptics(cam) if isinstance(cam, StillCamera) else _Optics(cam, _geometry_for(cam))
+    _OPTICS[key] = o
     return o

@@ -91,8 +91,30 @@ def _finish_sprite(labels: np.ndarray, palette: dict, textures: dict, top: float
     return _Sprite(np.ascontiguousarray(small, dtype=np.float32), top)
 
 
-def _person_sprites(rng, height: float, width: float) -> list[_Sprite]:
-    """N_PHASES sprites of one person (walking phases); the look is drawn from rng."""
+class _Phases(Sequence[_Sprite]):
+    """The N_PHASES walking phases of a person, each drawn the first time it
+    is asked for (a frame needs one; the look was drawn before)."""
+
+    def __init__(self, draw) -> None:
+        self._draw = draw
+        self._done: dict[int, _Sprite] = {}
+
+    def __len__(self) -> int:
+        return N_PHASES
+
+    def __getitem__(self, k):  # type: ignore[override]
+        if isinstance(k, slice):
+            return [self[j] for j in range(N_PHASES)[k]]
+        k = range(N_PHASES)[k]
+        sp = self._done.get(k)
+        if sp is None:
+            sp = self._done[k] = self._draw(k)
+        return sp
+
+
+def _person_sprites(rng, height: float, width: float) -> _Phases:
+    """N_PHASES sprites of one person (walking phases, each drawn when first
+    used); the look is drawn from rng (all of it, now)."""
     ss = 2
     scale = ss / SPRITE_RES                                  # pixels per metre, supersampled
     SW = max(1.0, width + 0.4)
@@ -121,8 +143,8 @@ def _person_sprites(rng, height: float, width: float) -> list[_Sprite]:
     zs = height - 0.26                                       # shoulders
     zh = 0.52 * height                                       # hips
     zhand = 0.43 * height
-    sprites = []
-    for k in range(N_PHASES):
+
+    def draw(k: int) -> _Sprite:
         ph = 2 * math.pi * k / N_PHASES
         lab = np.zeros((H, W), np.uint8)
         poly = lambda pts, v: cv2.fillPoly(lab, [np.array([(X(x), Z(z)) for x, z in pts], np.int32)], int(v))
@@ -150,8 +172,9 @@ def _person_sprites(rng, height: float, width: float) -> list[_Sprite]:
             bx = bag_side * (ws + arm * 0.3)
             poly([(bx - 0.09, zh + 0.12), (bx + 0.09, zh + 0.12), (bx + 0.09, zh - 0.12), (bx - 0.09, zh - 0.12)], 6)
             cv2.line(lab, (X(bx), Z(zh + 0.12)), (X(-bag_side * ws * 0.6), Z(zs + 0.02)), 6, max(1, int(0.02 * scale)))
-        sprites.append(_finish_sprite(lab, palette, tex, top, width))
-    return sprites
+        return _finish_sprite(lab, palette, tex, top, width)
+
+    return _Phases(draw)
 
 
 def _prop_sprite(kind: str, rng, height: float, width: float) -> _Sprite:

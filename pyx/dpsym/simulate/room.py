@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from ..angles import wrap_degrees
-from .maps import E_MAX, ENV_H, ENV_W, RES, SPRITE_RES
+from .maps import E_MAX, ENV_H, ENV_W, RES, SPRITE_RES, _pad
 
 
 # ----------------------------------------------------------------------------- textures
@@ -276,8 +276,27 @@ class Room:
         return np.minimum(tx, ty)
 
 
-def _build_room(room: Room, cam_height: float, rng) -> tuple[np.ndarray, list[dict]]:
-    """The room's environment map (float32 ENV_H x ENV_W x 3) and its item list."""
+@dataclass
+class _Furnishing:
+    """What a room's seed draws, independent of where the camera stands in it:
+    the wall strip (the four wall canvases side by side, clockwise from
+    above, blurred), the wall starts along it, the floor and ceiling
+    canvases, the wall items (``kind``, ``wall``, ``s`` along their wall,
+    ``width``) and the robot's top plate texture (``plate``, ENV_H x ENV_W).
+    Read-only once built; every camera position in a room of the same size
+    and seed shares it (:func:`_furnishing`)."""
+
+    strip: np.ndarray
+    starts: np.ndarray
+    floor: np.ndarray
+    ceil: np.ndarray
+    items: list
+    plate: np.ndarray
+
+
+def _furnish(room: Room, rng) -> _Furnishing:
+    """The room's furnishing drawn from rng (what :func:`_build_room` draws
+    before it projects the room around the camera, in the same order)."""
     xb, xf, yl, yr = room.bounds()
     Wy, Wx = yr - yl, xf - xb
     lengths = [Wy, Wx, Wy, Wx]                 # front, right, back, left (clockwise from above)
@@ -351,43 +370,83 @@ def _build_room(room: Room, cam_height: float, rng) -> tuple[np.ndarray, list[di
         ceil[pr:pr + 60, pc:pc + 120] = 200.0
         ceil[pr + 4:pr + 56, pc + 4:pc + 116] = 250.0
 
-    # per pixel of the map: which surface, where on it
-    bcol = (np.arange(ENV_W) + 0.5) * RES - 180.0
-    erow = E_MAX - (np.arange(ENV_H) + 0.5) * RES
-    B, E = np.meshgrid(np.radians(bcol), np.radians(erow))
-    cb, sb = np.cos(B), np.sin(B)
-    D = room.wall_distance(np.degrees(B))
-    Z = cam_height + D * np.tan(E)
+    # the robot's top plate (the last draw)
+    plate = np.float32(70.0) * (1.0 + 0.05 * _noise(rng, (ENV_H, ENV_W), 3.0))
+    for arr in (strip, floor, ceil, plate):
+        arr.setflags(write=False)
+    return _Furnishing(strip, starts, floor, ceil, items, plate)
+
+
+# the rows of the environment map (elevations) and its columns (bearings), in radians
+_EROW = np.radians(E_MAX - (np.arange(ENV_H) + 0.5) * RES)
+_BCOL = np.radians((np.arange(ENV_W) + 0.5) * RES - 180.0)
+# the robot's top plate: the rows below -50 degrees (the bottom of the map), and its bolts
+_ROBOT_ROW = int(np.count_nonzero(~(_EROW < math.radians(-50.0))))
+_BOLT = ((np.abs(((np.degrees(_BCOL) + 180) % 45) - 22.5) < 0.6)[None, :]
+         & (np.abs(np.degrees(_EROW) + 56) < 0.8)[:, None])
+assert bool(np.all(_EROW[_ROBOT_ROW:] < math.radians(-50.0))) and not _BOLT[:_ROBOT_ROW].any()
+
+
+def _project(room: Room, cam_height: float, f: _Furnishing) -> tuple[np.ndarray, list[dict]]:
+    """The environment map (float32 ENV_H x ENV_W x 3) of the furnished room
+    seen from the camera at ``room.offset`` and ``cam_height``, and its item
+    list (with each item's bearing and distance from the camera).
+
+    Per pixel the same float64 arithmetic as over the full (bearing,
+    elevation) grid, but what depends only on the bearing (the wall
+    distance, the wall coordinate) is computed per column, what depends only
+    on the elevation per row, the floor and the ceiling only on the rows
+    that see them, and nothing above the robot's plate rows (which cover
+    them): the same map bit for bit."""
+    xb, xf, yl, yr = room.bounds()
+    Hc = room.ceiling
+    starts = f.starts
+    R = _ROBOT_ROW
+    cb, sb = np.cos(_BCOL), np.sin(_BCOL)                    # per column
+    D = room.wall_distance(np.degrees(_BCOL))
+    tE = np.tan(_EROW[:R])                                   # per row, above the plate
+    Z = cam_height + D[None, :] * tE[:, None]
     px, py = D * cb, D * sb
     # wall coordinate s (clockwise from above)
     s = np.where(np.isclose(px, xf), (py - yl),
         np.where(np.isclose(py, yr), starts[1] + (xf - px),
         np.where(np.isclose(px, xb), starts[2] + (yr - py), starts[3] + (px - xb))))
-    wx = (s / SPRITE_RES - 0.5).astype(np.float32)
-    wy = ((Hc - Z) / SPRITE_RES - 0.5).astype(np.float32)
-    env = cv2.remap(strip, wx, wy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    below, above = Z < 0, Z > Hc
+    env = np.empty((ENV_H, ENV_W, 3), np.float32)
+    top = env[:R]
+    # the walls: on the rows where some column sees a wall (every other row is all floor or all
+    # ceiling, drawn below)
+    wall_rows = np.flatnonzero((~(below | above)).any(axis=1))
+    if wall_rows.size:
+        w0, w1 = int(wall_rows[0]), int(wall_rows[-1]) + 1
+        wx = np.ascontiguousarray(np.broadcast_to((s / SPRITE_RES - 0.5).astype(np.float32)[None, :],
+                                                  (w1 - w0, ENV_W)))
+        wy = ((Hc - Z[w0:w1]) / SPRITE_RES - 0.5).astype(np.float32)
+        top[w0:w1] = cv2.remap(f.strip, wx, wy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     with np.errstate(divide="ignore", invalid="ignore"):
-        tE = np.tan(E)
-        Df = np.where(tE < 0, cam_height / -tE, np.inf)
-        Dc = np.where(tE > 0, (Hc - cam_height) / tE, np.inf)
-    fx, fy = Df * cb, Df * sb
-    fmx = np.nan_to_num((fy - yl) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
-    fmy = np.nan_to_num((xf - fx) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
-    f_img = cv2.remap(floor, fmx, fmy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    cx_, cy_ = Dc * cb, Dc * sb
-    cmx = np.nan_to_num((cy_ - yl) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
-    cmy = np.nan_to_num((xf - cx_) / SPRITE_RES - 0.5, nan=-10, posinf=-10, neginf=-10).astype(np.float32)
-    c_img = cv2.remap(ceil, cmx, cmy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    env = np.where((Z < 0)[..., None], f_img, env)
-    env = np.where((Z > Hc)[..., None], c_img, env)
-    # soft shading: darker low on the walls and towards the far corners
-    env *= (0.92 + 0.08 * np.clip((Z / Hc), 0, 1))[..., None].astype(np.float32)
+        for mask, canvas, dist in ((below, f.floor, lambda t: np.where(t < 0, cam_height / -t, np.inf)),
+                                   (above, f.ceil, lambda t: np.where(t > 0, (Hc - cam_height) / t, np.inf))):
+            rows = np.flatnonzero(mask.any(axis=1))
+            if rows.size == 0:
+                continue
+            r0, r1 = int(rows[0]), int(rows[-1]) + 1
+            Dr = dist(tE[r0:r1])[:, None]
+            fx, fy = Dr * cb[None, :], Dr * sb[None, :]
+            fmx = _finite_or((fy - yl) / SPRITE_RES - 0.5, -10.0).astype(np.float32)
+            fmy = _finite_or((xf - fx) / SPRITE_RES - 0.5, -10.0).astype(np.float32)
+            img = cv2.remap(canvas, fmx, fmy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            part = top[r0:r1]
+            np.copyto(part, img, where=mask[r0:r1, :, None])
+    # soft shading: darker low on the walls and towards the far corners (0.92 + 0.08 clip(Z / Hc, 0, 1))
+    shade = np.divide(Z, Hc)
+    np.clip(shade, 0, 1, out=shade)
+    shade *= 0.08
+    shade += 0.92
+    top *= shade.astype(np.float32)[..., None]
     # the robot's top plate below about -50 degrees
-    robot = E < math.radians(-50.0)
-    plate = np.float32(70.0) * (1.0 + 0.05 * _noise(rng, env.shape[:2], 3.0))
-    env = np.where(robot[..., None], plate[..., None] * np.array([1.0, 1.0, 1.05], np.float32), env)
-    bolt = (np.abs(((np.degrees(B) + 180) % 45) - 22.5) < 0.6) & (np.abs(np.degrees(E) + 56) < 0.8)
-    env[bolt] = 170.0
+    env[R:] = f.plate[R:, :, None] * np.array([1.0, 1.0, 1.05], np.float32)
+    env[_BOLT] = 170.0
+    items = [dict(it) for it in f.items]
     for it in items:                                                 # item bearings, for reference
         s_mid = it["s"] + it["width"] / 2
         k = it["wall"]
@@ -403,22 +462,65 @@ def _build_room(room: Room, cam_height: float, rng) -> tuple[np.ndarray, list[di
         it["bearing"] = float(wrap_degrees(math.degrees(math.atan2(p[1], p[0]))))
         it["distance"] = float(math.hypot(*p))
         it["s"] += starts[k]
-    return np.clip(env, 0, 255).astype(np.float32), items
+    return np.clip(env, 0, 255, out=env), items
+
+
+def _finite_or(a: np.ndarray, value: float) -> np.ndarray:
+    """``a`` with every NaN and infinity set to ``value``, in place (``np.nan_to_num(a, nan=value,
+    posinf=value, neginf=value)``)."""
+    a[~np.isfinite(a)] = value
+    return a
+
+
+def _build_room(room: Room, cam_height: float, rng) -> tuple[np.ndarray, list[dict]]:
+    """The room's environment map (float32 ENV_H x ENV_W x 3) and its item list."""
+    return _project(room, cam_height, _furnish(room, rng))
 
 
 # ----------------------------------------------------------------------------- the cache
 
 _ROOMS: dict = {}
+_FURNISHED: dict = {}
+
+
+def _furnishing(room: Room, seed: int) -> _Furnishing:
+    """The furnishing of a room of this size built from ``seed`` (a few are
+    kept: every place of a route's area shares one)."""
+    xb, xf, yl, yr = room.bounds()
+    key = (yr - yl, xf - xb, room.ceiling, seed)
+    f = _FURNISHED.get(key)
+    if f is None:
+        if len(_FURNISHED) > 3:
+            _FURNISHED.clear()
+        f = _FURNISHED[key] = _furnish(room, np.random.default_rng([seed, 0]))
+    return f
 
 
 def _room_env(room: Room, cam_height: float, seed: int):
     """(environment map, a copy of the item list) of the room built from ``seed`` (a few are kept; the map is read-only)."""
+    r = _room_entry(room, cam_height, seed)
+    return r[0], [dict(it) for it in r[1]]
+
+
+def _room_entry(room: Room, cam_height: float, seed: int) -> list:
+    """The cache entry of a room: [map, items, its padded uint8 map or None]."""
     key = (room.depth, room.width, tuple(room.offset), room.ceiling, cam_height, seed)
     r = _ROOMS.get(key)
     if r is None:
         if len(_ROOMS) > 8:
             _ROOMS.clear()
-        env, items = _build_room(room, cam_height, np.random.default_rng([seed, 0]))
+        env, items = _project(room, cam_height, _furnishing(room, seed))
         env.setflags(write=False)
-        r = _ROOMS[key] = (env, items)
-    return r[0], [dict(it) for it in r[1]]
+        r = _ROOMS[key] = [env, items, None]
+    return r
+
+
+def _room_env_u8(room: Room, cam_height: float, seed: int) -> np.ndarray:
+    """The room's map rounded to uint8 and padded (:func:`dpsym.simulate.maps._pad`),
+    what a simulation without props renders from (kept with the room; read-only)."""
+    r = _room_entry(room, cam_height, seed)
+    if r[2] is None:
+        u8 = _pad(np.clip(r[0] + 0.5, 0, 255).astype(np.uint8))
+        u8.setflags(write=False)
+        r[2] = u8
+    return r[2]

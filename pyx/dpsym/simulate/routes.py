@@ -189,15 +189,17 @@ class Route:
         """Every place's visit under ``condition`` (``map``: heading 0,
         constant light; otherwise a heading drawn uniformly in [-180, 180) per
         place) with its (lighting, people), drawn from ``seed``."""
+        return [self._visit(p, condition, seed) for p in self.places]
+
+    def _visit(self, p: Place, condition: str, seed: int) -> tuple[Visit, list, list]:
+        """Place p's visit in the run (condition, seed), with its (lighting,
+        people): drawn from the place's own stream of the run."""
         if condition != "map" and condition not in CONDITIONS:
             raise ValueError(f"unknown condition {condition!r}; choose 'map' or one of {', '.join(CONDITIONS)}")
-        out = []
-        for p in self.places:
-            rng = np.random.default_rng([self.seed, int(seed), p.index, 5])
-            heading = 0.0 if condition == "map" else round(float(rng.uniform(-180.0, 180.0)), 3)
-            lighting, people = _lighting(condition, rng)
-            out.append((Visit(p, heading, condition), lighting, people))
-        return out
+        rng = np.random.default_rng([self.seed, int(seed), p.index, 5])
+        heading = 0.0 if condition == "map" else round(float(rng.uniform(-180.0, 180.0)), 3)
+        lighting, people = _lighting(condition, rng)
+        return Visit(p, heading, condition), lighting, people
 
     def run(self, condition: str = "map", seed: int = 0) -> Iterator[tuple[Visit, np.ndarray]]:
         """(visit, raw frame) of every place under ``condition``, in route order."""
@@ -209,9 +211,10 @@ class Route:
         """(visit, raw frame) of place ``index`` in each run (condition,
         seed): the same frames as :meth:`run`, but the place's room is built
         once for all of them (the simulator keeps a few rooms only)."""
+        p = self.places[index]
         out = []
         for condition, seed in runs:
-            v, lighting, people = self.visits(condition, seed)[index]
+            v, lighting, people = self._visit(p, condition, seed)
             out.append((v, self.render(v, _noise_frame(condition, seed), people, lighting)))
         return out
 

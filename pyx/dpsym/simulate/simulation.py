@@ -22,11 +22,11 @@ import numpy as np
 from ..angles import wrap_degrees
 from ..frames import InputError, VideoSink
 from ..truth import write_truth
-from .camera import Camera, StillCamera, _merge_boxes, _Optics, _optics_for, _StillOptics
+from .camera import Camera, StillCamera, _geometry_key, _merge_boxes, _Optics, _optics_for, _StillOptics
 from .lighting import Lighting, _LightModel
 from .maps import ENV_H, ENV_W, PAD, _pad
 from .people import N_PHASES, STRIDE, Person, Prop, _composite, _person_sprites, _prop_sprite
-from .room import Room, _noise, _room_env
+from .room import Room, _noise, _room_env, _room_env_u8
 
 
 def _progress(progress: Callable[[int, int], None] | bool | None) -> Optional[Callable[[int, int], None]]:
@@ -100,6 +100,34 @@ def _interval_cover(lo: float, hi: float, others: list[tuple[float, float]]) -> 
     return total
 
 
+# ----------------------------------------------------------------------------- what simulations share
+
+# Kept across simulations (a route renders each place under many runs, each a
+# simulation of its own): the static layers per (seed, camera geometry), the
+# noise bank per (seed, image size), the constant light field (vignetting x
+# global gain) per (camera geometry, gain). Read-only, a few of each.
+_STATIC: dict = {}
+_BANKS: dict = {}
+_FIELDS: dict = {}
+
+
+def _cached(cache: dict, key, make: Callable[[], np.ndarray], keep: int = 4) -> np.ndarray:
+    """cache[key], made by ``make()`` (then read-only) when missing; at most ``keep`` kept."""
+    a = cache.get(key)
+    if a is None:
+        if len(cache) >= keep:
+            cache.clear()
+        a = make()
+        a.setflags(write=False)
+        cache[key] = a
+    return a
+
+
+def _noise_bank(seed: int, w: int, h: int) -> np.ndarray:
+    """The sensor noise bank of a simulation: 1.5 frames of standard normal samples (float32)."""
+    return np.random.default_rng([seed, 3]).standard_normal((h * w * 3 * 3) // 2, dtype=np.float32)
+
+
 # ----------------------------------------------------------------------------- simulation
 
 class Simulation:
@@ -134,14 +162,17 @@ class Simulation:
             self._env = self._static = np.zeros((1, 1, 3), np.uint8)
         else:
             env, self.items = _room_env(self.room, cam.height, self.seed)
-            env = env.copy()
-            for k, prop in enumerate(self.props):
-                sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
-                padded = _pad(env)
-                _composite(padded, sp, float(wrap_degrees(prop.bearing)), prop.distance, cam.height)
-                env = padded[:, PAD:-PAD]
-            self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
-            self._static = self._static_layers()
+            if self.props:
+                env = env.copy()
+                for k, prop in enumerate(self.props):
+                    sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
+                    padded = _pad(env)
+                    _composite(padded, sp, float(wrap_degrees(prop.bearing)), prop.distance, cam.height)
+                    env = padded[:, PAD:-PAD]
+                self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
+            else:                                            # the room's own map, kept with the room (read-only)
+                self._env = _room_env_u8(self.room, cam.height, self.seed)
+            self._static = _cached(_STATIC, (self.seed, _geometry_key(cam)), self._static_layers)
         self._sprites = []
         for k, p in enumerate(self.people):
             look = p.look if p.look is not None else None
@@ -151,10 +182,10 @@ class Simulation:
         # the lighting grid, the static parts of the lighting, the events
         self._lights = _LightModel(self.lighting, self.frames, self.fps)
         w, h = cam.image_size
-        bank_rng = np.random.default_rng([self.seed, 3])
         # sensor noise: a bank of independent Gaussian samples; frame i takes the
-        # h x w x 3 block starting at a random pixel (contiguous, no copy)
-        self._bank = bank_rng.standard_normal((h * w * 3 * 3) // 2, dtype=np.float32)
+        # h x w x 3 block starting at a random pixel (contiguous, no copy); the
+        # same for every simulation of this seed and image size (kept, read-only)
+        self._bank = _cached(_BANKS, (self.seed, w, h), lambda: _noise_bank(self.seed, w, h))
         self._bank_offsets = (self._bank.size - h * w * 3) // 3
         self._field_cache: tuple = (None, None)
 
@@ -298,14 +329,20 @@ class Simulation:
                     _composite(env, self._sprites[k][phase], b, d, cam.height)
                 env[:, :PAD] = env[:, ENV_W:ENV_W + PAD]
                 env[:, ENV_W + PAD:] = env[:, PAD:2 * PAD]
-            raw = cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            # the map is seen inside the optics' box only: outside it every pixel is static
+            x0, y0, x1, y1 = o.box
+            raw = np.empty((h, w, 3), np.uint8)
+            raw[y0:y1, x0:x1] = cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
             cv2.copyTo(self._static, o.static_mask, raw)
         grid, base, gain = self._lights.at(i, np.random.default_rng([self.seed, 6, i]))
         if grid is None:
             key = tuple(base.tolist())
-            if self._field_cache[0] != key:
-                self._field_cache = (key, o.vignette * base)
-            field_ = self._field_cache[1]
+            if isinstance(o, _Optics):                     # shared by the simulations of a camera geometry
+                field_ = _cached(_FIELDS, (o.geometry.key, key), lambda: o.vignette * base, keep=12)
+            else:
+                if self._field_cache[0] != key:
+                    self._field_cache = (key, o.vignette * base)
+                field_ = self._field_cache[1]
         else:
             half = cv2.remap(grid, o.lmap1, o.lmap2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
             field_ = cv2.multiply(cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR), o.vignette)
