@@ -128,6 +128,13 @@ def _bump(grid_b, grid_e, bearing, elevation, sb, se):
     return ev[:, None] * out
 
 
+# the bearing and elevation of every cell of the lighting grid (read-only, shared)
+_GRID_B, _GRID_E = np.meshgrid((np.arange(-LPAD, L_W + LPAD) + 0.5) * LRES - 180.0,
+                               E_MAX - (np.arange(L_H) + 0.5) * LRES)
+_GRID_B.setflags(write=False)
+_GRID_E.setflags(write=False)
+
+
 class _LightModel:
     """The lighting of a run of ``frames`` frames at ``fps``: the lighting
     grid (``_lb``, ``_le``: bearing and elevation of each cell), the static
@@ -139,9 +146,7 @@ class _LightModel:
         self.lighting = lighting
         self.frames = frames
         self.fps = fps
-        lb = (np.arange(-LPAD, L_W + LPAD) + 0.5) * LRES - 180.0
-        le = E_MAX - (np.arange(L_H) + 0.5) * LRES
-        self._lb, self._le = np.meshgrid(lb, le)
+        self._lb, self._le = _GRID_B, _GRID_E
         self.static = []
         for L in self.lighting:
             if isinstance(L, Lamp):

@@ -76,12 +76,27 @@ def _composite(env: np.ndarray, sprite: _Sprite, bearing: float, distance: float
 def _finish_sprite(labels: np.ndarray, palette: dict, textures: dict, top: float, shade_w: float) -> _Sprite:
     """Supersampled label image -> premultiplied BGRA sprite at 1 cm."""
     h, w = labels.shape
-    col = np.zeros((h, w, 3), np.float32)
-    for lab, rgb in palette.items():
-        m = labels == lab
-        if m.any():
+    if labels.dtype == np.uint8 and all(np.asarray(c).dtype == np.float32 and np.shape(c) == (3,)
+                                        for c in palette.values()) \
+            and all(t.dtype == np.float32 and t.shape == (h, w) for t in textures.values()):
+        # each label's colour times (1 + its texture) (1 for none), by table: the same float32
+        # products per pixel as painting label by label
+        lut = np.zeros((256, 3), np.float32)
+        tex = np.zeros((h, w), np.float32)
+        for lab, rgb in palette.items():
+            lut[lab] = rgb
             t = textures.get(lab)
-            col[m] = rgb * (1.0 + t[m][:, None]) if t is not None else rgb
+            if t is not None:
+                np.copyto(tex, t, where=labels == lab)
+        col = lut[labels]
+        col *= (1.0 + tex)[..., None]
+    else:
+        col = np.zeros((h, w, 3), np.float32)
+        for lab, rgb in palette.items():
+            m = labels == lab
+            if m.any():
+                t = textures.get(lab)
+                col[m] = rgb * (1.0 + t[m][:, None]) if t is not None else rgb
     xs = (np.arange(w) + 0.5) / w * 2 - 1                    # -1..1 over the sprite
     xm = np.clip(np.abs(xs) * (w * SPRITE_RES / 4) / max(shade_w / 2, 1e-3), 0, 1)
     col *= (1.0 - 0.22 * xm ** 2)[None, :, None].astype(np.float32)   # round body: darker sides

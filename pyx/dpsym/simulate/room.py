@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from ..angles import wrap_degrees
-from .maps import E_MAX, ENV_H, ENV_W, RES, SPRITE_RES, _pad
+from .maps import E_MAX, ENV_H, ENV_W, PAD, RES, SPRITE_RES
 
 
 # ----------------------------------------------------------------------------- textures
@@ -520,7 +520,13 @@ def _room_env_u8(room: Room, cam_height: float, seed: int) -> np.ndarray:
     what a simulation without props renders from (kept with the room; read-only)."""
     r = _room_entry(room, cam_height, seed)
     if r[2] is None:
-        u8 = _pad(np.clip(r[0] + 0.5, 0, 255).astype(np.uint8))
+        # _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8)), in fewer passes
+        t = r[0] + np.float32(0.5)
+        np.clip(t, 0, 255, out=t)
+        u8 = np.empty((ENV_H, ENV_W + 2 * PAD, 3), np.uint8)
+        u8[:, PAD:-PAD] = t
+        u8[:, :PAD] = u8[:, ENV_W:ENV_W + PAD]
+        u8[:, ENV_W + PAD:] = u8[:, PAD:2 * PAD]
         u8.setflags(write=False)
         r[2] = u8
     return r[2]
