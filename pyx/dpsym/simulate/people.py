@@ -231,6 +231,19 @@ def _prop_sprite(kind: str, rng, height: float, width: float) -> _Sprite:
     return _finish_sprite(lab, palette, tex, top, width)
 
 
+def _sorted_path(path) -> np.ndarray:
+    """Keyframes (time, bearing, distance) as an N x 3 float64 array in time order (stable)."""
+    p = np.asarray(path, np.float64).reshape(-1, 3)
+    return p if len(p) == 1 else p[np.argsort(p[:, 0], kind="stable")]
+
+
+def _state_of(p: np.ndarray, t: float) -> tuple[float, float]:
+    """(bearing wrapped into [-180, 180), distance) at time t on the sorted keyframes p."""
+    if len(p) == 1:
+        return float(wrap_degrees(p[0, 1])), float(p[0, 2])
+    return float(wrap_degrees(np.interp(t, p[:, 0], p[:, 1]))), float(np.interp(t, p[:, 0], p[:, 2]))
+
+
 @dataclass
 class Person:
     """A person walking through the room.
@@ -280,12 +293,7 @@ class Person:
 
     def state(self, t: float) -> tuple[float, float]:
         """(bearing wrapped into [-180, 180), distance) at time t."""
-        p = np.asarray(self.path, np.float64).reshape(-1, 3)
-        if len(p) == 1:
-            return float(wrap_degrees(p[0, 1])), float(p[0, 2])
-        order = np.argsort(p[:, 0], kind="stable")
-        p = p[order]
-        return float(wrap_degrees(np.interp(t, p[:, 0], p[:, 1]))), float(np.interp(t, p[:, 0], p[:, 2]))
+        return _state_of(_sorted_path(self.path), t)
 
     def present(self, t: float) -> bool:
         return (self.enter is None or t >= self.enter - _EPS) and (self.leave is None or t < self.leave - _EPS)

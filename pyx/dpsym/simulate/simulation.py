@@ -22,10 +22,10 @@ import numpy as np
 from ..angles import wrap_degrees
 from ..frames import InputError, VideoSink
 from ..truth import write_truth
-from .camera import Camera, StillCamera, _geometry_key, _merge_boxes, _Optics, _optics_for, _StillOptics
+from .camera import Camera, StillCamera, _merge_boxes, _Optics, _optics_for, _StillOptics
 from .lighting import Lighting, _LightModel
 from .maps import ENV_H, ENV_W, PAD, _pad
-from .people import N_PHASES, STRIDE, Person, Prop, _composite, _person_sprites, _prop_sprite
+from .people import N_PHASES, STRIDE, Person, Prop, _composite, _person_sprites, _prop_sprite, _sorted_path, _state_of
 from .room import Room, _noise, _room_env, _room_env_u8
 
 
@@ -172,7 +172,8 @@ class Simulation:
                 self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
             else:                                            # the room's own map, kept with the room (read-only)
                 self._env = _room_env_u8(self.room, cam.height, self.seed)
-            self._static = _cached(_STATIC, (self.seed, _geometry_key(cam)), self._static_layers)
+            assert isinstance(self._optics, _Optics)
+            self._static = _cached(_STATIC, (self.seed, self._optics.geometry.key), self._static_layers)
         self._sprites = []
         for k, p in enumerate(self.people):
             look = p.look if p.look is not None else None
@@ -261,9 +262,13 @@ class Simulation:
             rows = []
             walked = 0.0
             prev = None
+            state = p.state
+            if type(p) is Person:                            # its keyframes sorted once, not per frame
+                path = _sorted_path(p.path)
+                state = lambda t, path=path: _state_of(path, t)
             for i in range(self.frames):
                 t = i / self.fps
-                b, d = p.state(t)
+                b, d = state(t)
                 if prev is not None:
                     pb, pd = prev
                     db = math.radians(float(wrap_degrees(b - pb)))
