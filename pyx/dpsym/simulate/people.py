@@ -101,7 +101,9 @@ def _finish_sprite(labels: np.ndarray, palette: dict, textures: dict, top: float
     xm = np.clip(np.abs(xs) * (w * SPRITE_RES / 4) / max(shade_w / 2, 1e-3), 0, 1)
     col *= (1.0 - 0.22 * xm ** 2)[None, :, None].astype(np.float32)   # round body: darker sides
     a = (labels > 0).astype(np.float32)
-    pm = np.concatenate([col * a[..., None], a[..., None]], axis=-1)
+    pm = np.empty((h, w, 4), np.float32)                     # premultiplied colour and alpha
+    np.multiply(col, a[..., None], out=pm[..., :3])
+    pm[..., 3] = a
     small = cv2.resize(pm, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
     return _Sprite(np.ascontiguousarray(small, dtype=np.float32), top)
 

@@ -421,8 +421,11 @@ def _project(room: Room, cam_height: float, f: _Furnishing) -> tuple[np.ndarray,
         w0, w1 = int(wall_rows[0]), int(wall_rows[-1]) + 1
         wx = np.ascontiguousarray(np.broadcast_to((s / SPRITE_RES - 0.5).astype(np.float32)[None, :],
                                                   (w1 - w0, ENV_W)))
-        wy = ((Hc - Z[w0:w1]) / SPRITE_RES - 0.5).astype(np.float32)
-        top[w0:w1] = cv2.remap(f.strip, wx, wy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        wy = np.subtract(Hc, Z[w0:w1])                  # (Hc - Z) / SPRITE_RES - 0.5, in place
+        wy /= SPRITE_RES
+        wy -= 0.5
+        cv2.remap(f.strip, wx, wy.astype(np.float32), cv2.INTER_LINEAR, dst=top[w0:w1],
+                  borderMode=cv2.BORDER_REPLICATE)
     with np.errstate(divide="ignore", invalid="ignore"):
         for mask, canvas, dist in ((below, f.floor, lambda t: np.where(t < 0, cam_height / -t, np.inf)),
                                    (above, f.ceil, lambda t: np.where(t > 0, (Hc - cam_height) / t, np.inf))):
@@ -431,9 +434,16 @@ def _project(room: Room, cam_height: float, f: _Furnishing) -> tuple[np.ndarray,
                 continue
             r0, r1 = int(rows[0]), int(rows[-1]) + 1
             Dr = dist(tE[r0:r1])[:, None]
-            fx, fy = Dr * cb[None, :], Dr * sb[None, :]
-            fmx = _finite_or((fy - yl) / SPRITE_RES - 0.5, -10.0).astype(np.float32)
-            fmy = _finite_or((xf - fx) / SPRITE_RES - 0.5, -10.0).astype(np.float32)
+            fy = Dr * sb[None, :]                         # (fy - yl) / SPRITE_RES - 0.5, in place
+            fy -= yl
+            fy /= SPRITE_RES
+            fy -= 0.5
+            fmx = _finite_or(fy, -10.0).astype(np.float32)
+            fx = Dr * cb[None, :]                         # (xf - fx) / SPRITE_RES - 0.5
+            np.subtract(xf, fx, out=fx)
+            fx /= SPRITE_RES
+            fx -= 0.5
+            fmy = _finite_or(fx, -10.0).astype(np.float32)
             img = cv2.remap(canvas, fmx, fmy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
             part = top[r0:r1]
             np.copyto(part, img, where=mask[r0:r1, :, None])

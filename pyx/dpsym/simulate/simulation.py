@@ -337,7 +337,7 @@ class Simulation:
             # the map is seen inside the optics' box only: outside it every pixel is static
             x0, y0, x1, y1 = o.box
             raw = np.empty((h, w, 3), np.uint8)
-            raw[y0:y1, x0:x1] = cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, dst=raw[y0:y1, x0:x1], borderMode=cv2.BORDER_REPLICATE)
             cv2.copyTo(self._static, o.static_mask, raw)
         grid, base, gain = self._lights.at(i, np.random.default_rng([self.seed, 6, i]))
         if grid is None:
@@ -350,14 +350,17 @@ class Simulation:
                 field_ = self._field_cache[1]
         else:
             half = cv2.remap(grid, o.lmap1, o.lmap2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            field_ = cv2.multiply(cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR), o.vignette)
+            field_ = cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR)
+            cv2.multiply(field_, o.vignette, dst=field_)
         out = cv2.multiply(raw, field_, dtype=cv2.CV_32F)
         for (x0, y0, x1, y1), px in patches:               # the people over a still, lit the same way
             out[y0:y1, x0:x1] = cv2.multiply(px, field_[y0:y1, x0:x1], dtype=cv2.CV_32F)
+        # in place from here on (each fresh 640x480x3 float image costs more than the arithmetic)
         if cam.noise > 0:
             noise = self._bank[start:start + h * w * 3].reshape(h, w, 3)
-            out = cv2.scaleAdd(noise, float(cam.noise), out)
-        out = cv2.convertScaleAbs(cv2.max(out, 0.0))
+            cv2.scaleAdd(noise, float(cam.noise), out, dst=out)
+        cv2.max(out, 0.0, dst=out)
+        out = cv2.convertScaleAbs(out)
         return Frame(index=i, time=round(i / self.fps, 6), image=out, people=truth, gain=round(float(gain), 5),
                      events=list(self._lights.events.get(i, [])))
 
