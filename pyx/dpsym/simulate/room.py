@@ -76,6 +76,26 @@ class _Canvas:
         self.rect(x1 - t, z0, x1, z1, colour)
 
 
+class _Measure:
+    """A canvas that draws nothing: an item drawn on it returns its width (what
+    it draws from its own rng does not depend on the canvas, and every box is
+    empty, so nothing is textured)."""
+
+    h = w = 0
+
+    def _box(self, x0, z0, x1, z1):
+        return 0, 0, 0, 0
+
+    def rect(self, *args, **kwargs):
+        pass
+
+    def circle(self, *args):
+        pass
+
+    def frame(self, *args):
+        pass
+
+
 # Wall items: each draws itself at position x (left edge) on a wall canvas.
 
 def _door(c, x, rng, wall):
@@ -316,8 +336,7 @@ def _furnish(room: Room, rng) -> _Furnishing:
             kind = forced.pop(0) if forced else str(rng.choice(kinds, p=weights))
             fn = _ITEMS[kind]
             seed_item = int(rng.integers(1 << 62))
-            probe = _Canvas(3.0, Hc, paint, np.random.default_rng(0))    # measure the width first
-            w = fn(probe, 0.5, np.random.default_rng(seed_item), k)
+            w = fn(_Measure(), 0.5, np.random.default_rng(seed_item), k)   # measure the width first
             if x + w + 0.45 > L:
                 if kind in ("door", "window") and w < L - 0.9:
                     x = max(0.45, L - 0.45 - w)
