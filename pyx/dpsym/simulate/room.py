@@ -29,7 +29,9 @@ def _noise(rng, shape, sigma, amp=1.0):
         n = cv2.GaussianBlur(n, (0, 0), sigma)
         s = float(n.std()) or 1.0
         n *= 1.0 / s
-    return n * amp
+    if amp != 1.0:
+        n *= amp
+    return n
 
 
 def _colour(rng, base, spread=20.0):
