@@ -5,8 +5,11 @@ mirror region of the front end, its pose and sensor) whose raw pixels look
 into the rendered environment map; :class:`StillCamera` puts the people and
 the lighting over a real raw still in the polar geometry of
 ``dpsym.frontend.polar_front_end``. ``_Optics`` / ``_StillOptics`` are their
-per-pixel tables (raw pixel -> environment map and lighting grid), computed
-once per camera and kept in a small cache (:func:`_optics_for`).
+per-pixel tables (raw pixel -> environment map and lighting grid), kept in a
+small cache (:func:`_optics_for`); what of a Camera's tables does not depend
+on its heading (the unprojection of every pixel, the masks, the vignetting)
+is its ``_Geometry``, computed once per geometry (:func:`_geometry_for`), so
+a new ``azimuth_offset`` only recomputes the map columns.
 """
 
 from __future__ import annotations

@@ -1,10 +1,14 @@
 """The rooms of the simulator: ``dpsym.simulate.room``.
 
 :class:`Room` is a rectangular room around the camera; :func:`_build_room`
-furnishes it from the seed (walls with doors, windows, shelves, cabinets,
-desks, sofas, pictures and whiteboards drawn on metric canvases; a floor and
-a ceiling) and renders it once as the equirectangular environment map
-(:mod:`dpsym.simulate.maps`), kept in a small cache (:func:`_room_env`).
+furnishes it from the seed (:func:`_furnish`: walls with doors, windows,
+shelves, cabinets, desks, sofas, pictures and whiteboards drawn on metric
+canvases; a floor and a ceiling) and projects it around the camera
+(:func:`_project`) as the equirectangular environment map
+(:mod:`dpsym.simulate.maps`). Both are kept in small caches: the
+furnishing per room size and seed (:func:`_furnishing`: every camera
+position of a route's area shares it), the map per room, camera position
+and seed (:func:`_room_env`, with its padded uint8 copy :func:`_room_env_u8`).
 ``_noise`` and ``_colour`` are the texture helpers the people use too.
 """
 

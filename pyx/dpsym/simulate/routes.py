@@ -26,9 +26,14 @@ Example::
         print(visit.place.label, visit.heading, visit.condition)
     r.write_run("lamps", "lamps_run", seed=2)    # PNG folder + lamps_run/poses.csv
 
-Cost: the room's environment map is built once per place (about a second);
-each visit then renders in a few tens of milliseconds, plus the mirror tables
-of its heading (about 0.15 s).
+Cost: what does not change between visits is computed once and kept (the
+frames are the same bytes as computing everything per visit, tested against
+a frozen reference): the camera's geometry once per process (about 50 ms;
+a visit's heading only recomputes the map columns, about 2 ms), an area's
+furnishing once per area (about 0.15 s), a place's environment map once per
+place (about 25 ms), the noise bank and static layers once per area. A
+visit then costs about 10 ms; :meth:`place_visits` of the evaluation's nine
+runs about 0.1 s per place (docs/localisation.md has the measurement).
 """
 
 from __future__ import annotations
