@@ -4,14 +4,14 @@
 # the simulation, evaluation and command-line layers as subpackages (docs/architecture.md).
 py.install_sources('__init__.py', '__init__.pyi', 'py.typed', '__main__.py', '_convert.py', '_stub.py',
                    'angles.py', 'data.py', 'truth.py', 'frames.py', 'bags.py', 'figures.py', 'frontend.py', 'intensity.py',
-                   'jobs.py', 'track.py', 'localisation.py',
+                   'jobs.py', 'sequence.py', 'track.py', 'localisation.py',
                    subdir: 'dpsym')
 py.install_sources('simulate/__init__.py', 'simulate/maps.py', 'simulate/camera.py', 'simulate/room.py',
                    'simulate/people.py', 'simulate/lighting.py', 'simulate/simulation.py', 'simulate/scenarios.py',
                    'simulate/routes.py',
                    subdir: 'dpsym/simulate')
 py.install_sources('evaluate/__init__.py', 'evaluate/motion.py', 'evaluate/illumination.py',
-                   'evaluate/localisation.py', 'evaluate/demo.py',
+                   'evaluate/localisation.py', 'evaluate/recorded.py', 'evaluate/demo.py',
                    subdir: 'dpsym/evaluate')
 py.install_sources('cli/__init__.py', 'cli/errors.py', 'cli/progress.py', 'cli/options.py', 'cli/panorama.py',
                    'cli/symmetry.py', 'cli/signature.py', 'cli/track.py', 'cli/evaluate.py', 'cli/demo.py',
