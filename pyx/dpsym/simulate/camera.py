@@ -217,11 +217,29 @@ class _Optics:
         self.box = g.box
         mx = _column_table(g.theta_box, g.theta_box_bad, a, cam.flip, RES, PAD)
         self.map1, self.map2 = cv2.convertMaps(mx, g.my, cv2.CV_16SC2)
-        lmx = _column_table(g.theta_half, g.theta_half_bad, a, cam.flip, LRES, LPAD)
-        self.lmap1, self.lmap2 = cv2.convertMaps(lmx, g.lmy, cv2.CV_16SC2)
+        self._offset, self._flip = a, bool(cam.flip)
+        self._lmaps: tuple | None = None
         self.vignette = g.vignette
         self.size = g.size
         self.centre = g.centre
+
+    def _lighting_maps(self) -> tuple:
+        """(lmap1, lmap2), computed the first time a frame's lighting varies over the grid."""
+        if self._lmaps is None:
+            g = self.geometry
+            lmx = _column_table(g.theta_half, g.theta_half_bad, self._offset, self._flip, LRES, LPAD)
+            self._lmaps = cv2.convertMaps(lmx, g.lmy, cv2.CV_16SC2)
+        return self._lmaps
+
+    @property
+    def lmap1(self) -> np.ndarray:
+        """Raw pixel (half resolution) -> lighting grid: the fixed-point table's integer part."""
+        return self._lighting_maps()[0]
+
+    @property
+    def lmap2(self) -> np.ndarray:
+        """The fixed-point table's interpolation part."""
+        return self._lighting_maps()[1]
 
 
 # ----------------------------------------------------------------------------- a real still as the background

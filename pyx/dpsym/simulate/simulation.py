@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Callable, Iterator, Optional, Sequence
 
@@ -262,10 +263,9 @@ class Simulation:
             rows = []
             walked = 0.0
             prev = None
-            state = p.state
+            state: Callable[[float], tuple[float, float]] = p.state
             if type(p) is Person:                            # its keyframes sorted once, not per frame
-                path = _sorted_path(p.path)
-                state = lambda t, path=path: _state_of(path, t)
+                state = partial(_state_of, _sorted_path(p.path))
             for i in range(self.frames):
                 t = i / self.fps
                 b, d = state(t)
