@@ -32,8 +32,9 @@ a frozen reference): the camera's geometry once per process (about 50 ms;
 a visit's heading only recomputes the map columns, about 2 ms), an area's
 furnishing once per area (about 0.15 s), a place's environment map once per
 place (about 25 ms), the noise bank and static layers once per area. A
-visit then costs about 10 ms; :meth:`place_visits` of the evaluation's nine
-runs about 0.1 s per place (docs/localisation.md has the measurement).
+visit then costs about 10 to 20 ms; :meth:`place_visits` of the evaluation's
+nine runs 0.1 to 0.2 s per place, about 8x less than before the caches
+(docs/localisation.md has the measurement).
 """
 
 from __future__ import annotations
