@@ -519,13 +519,13 @@ _FURNISHED: dict = {}
 
 
 def _furnishing(room: Room, seed: int) -> _Furnishing:
-    """The furnishing of a room of this size built from ``seed`` (a few are
-    kept: every place of a route's area shares one)."""
+    """The furnishing of a room of this size built from ``seed`` (the last two
+    are kept, some 30 MB each: every place of a route's area shares one)."""
     xb, xf, yl, yr = room.bounds()
     key = (yr - yl, xf - xb, room.ceiling, seed)
     f = _FURNISHED.get(key)
     if f is None:
-        if len(_FURNISHED) > 3:
+        if len(_FURNISHED) > 1:
             _FURNISHED.clear()
         f = _FURNISHED[key] = _furnish(room, np.random.default_rng([seed, 0]))
     return f

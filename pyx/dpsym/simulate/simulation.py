@@ -343,7 +343,7 @@ class Simulation:
         if grid is None:
             key = tuple(base.tolist())
             if isinstance(o, _Optics):                     # shared by the simulations of a camera geometry
-                field_ = _cached(_FIELDS, (o.geometry.key, key), lambda: o.vignette * base, keep=12)
+                field_ = _cached(_FIELDS, (o.geometry.key, key), lambda: o.vignette * base, keep=8)
             else:
                 if self._field_cache[0] != key:
                     self._field_cache = (key, o.vignette * base)
