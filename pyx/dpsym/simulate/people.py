@@ -76,23 +76,62 @@ def _composite(env: np.ndarray, sprite: _Sprite, bearing: float, distance: float
 def _finish_sprite(labels: np.ndarray, palette: dict, textures: dict, top: float, shade_w: float) -> _Sprite:
     """Supersampled label image -> premultiplied BGRA sprite at 1 cm."""
     h, w = labels.shape
-    col = np.zeros((h, w, 3), np.float32)
-    for lab, rgb in palette.items():
-        m = labels == lab
-        if m.any():
+    if labels.dtype == np.uint8 and all(np.asarray(c).dtype == np.float32 and np.shape(c) == (3,)
+                                        for c in palette.values()) \
+            and all(t.dtype == np.float32 and t.shape == (h, w) for t in textures.values()):
+        # each label's colour times (1 + its texture) (1 for none), by table: the same float32
+        # products per pixel as painting label by label
+        lut = np.zeros((256, 3), np.float32)
+        tex = np.zeros((h, w), np.float32)
+        for lab, rgb in palette.items():
+            lut[lab] = rgb
             t = textures.get(lab)
-            col[m] = rgb * (1.0 + t[m][:, None]) if t is not None else rgb
+            if t is not None:
+                np.copyto(tex, t, where=labels == lab)
+        col = lut[labels]
+        col *= (1.0 + tex)[..., None]
+    else:
+        col = np.zeros((h, w, 3), np.float32)
+        for lab, rgb in palette.items():
+            m = labels == lab
+            if m.any():
+                t = textures.get(lab)
+                col[m] = rgb * (1.0 + t[m][:, None]) if t is not None else rgb
     xs = (np.arange(w) + 0.5) / w * 2 - 1                    # -1..1 over the sprite
     xm = np.clip(np.abs(xs) * (w * SPRITE_RES / 4) / max(shade_w / 2, 1e-3), 0, 1)
     col *= (1.0 - 0.22 * xm ** 2)[None, :, None].astype(np.float32)   # round body: darker sides
     a = (labels > 0).astype(np.float32)
-    pm = np.concatenate([col * a[..., None], a[..., None]], axis=-1)
+    pm = np.empty((h, w, 4), np.float32)                     # premultiplied colour and alpha
+    np.multiply(col, a[..., None], out=pm[..., :3])
+    pm[..., 3] = a
     small = cv2.resize(pm, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
     return _Sprite(np.ascontiguousarray(small, dtype=np.float32), top)
 
 
-def _person_sprites(rng, height: float, width: float) -> list[_Sprite]:
-    """N_PHASES sprites of one person (walking phases); the look is drawn from rng."""
+class _Phases(Sequence[_Sprite]):
+    """The N_PHASES walking phases of a person, each drawn the first time it
+    is asked for (a frame needs one; the look was drawn before)."""
+
+    def __init__(self, draw) -> None:
+        self._draw = draw
+        self._done: dict[int, _Sprite] = {}
+
+    def __len__(self) -> int:
+        return N_PHASES
+
+    def __getitem__(self, k):  # type: ignore[override]
+        if isinstance(k, slice):
+            return [self[j] for j in range(N_PHASES)[k]]
+        k = range(N_PHASES)[k]
+        sp = self._done.get(k)
+        if sp is None:
+            sp = self._done[k] = self._draw(k)
+        return sp
+
+
+def _person_sprites(rng, height: float, width: float) -> _Phases:
+    """N_PHASES sprites of one person (walking phases, each drawn when first
+    used); the look is drawn from rng (all of it, now)."""
     ss = 2
     scale = ss / SPRITE_RES                                  # pixels per metre, supersampled
     SW = max(1.0, width + 0.4)
@@ -121,8 +160,8 @@ def _person_sprites(rng, height: float, width: float) -> list[_Sprite]:
     zs = height - 0.26                                       # shoulders
     zh = 0.52 * height                                       # hips
     zhand = 0.43 * height
-    sprites = []
-    for k in range(N_PHASES):
+
+    def draw(k: int) -> _Sprite:
         ph = 2 * math.pi * k / N_PHASES
         lab = np.zeros((H, W), np.uint8)
         poly = lambda pts, v: cv2.fillPoly(lab, [np.array([(X(x), Z(z)) for x, z in pts], np.int32)], int(v))
@@ -150,8 +189,9 @@ def _person_sprites(rng, height: float, width: float) -> list[_Sprite]:
             bx = bag_side * (ws + arm * 0.3)
             poly([(bx - 0.09, zh + 0.12), (bx + 0.09, zh + 0.12), (bx + 0.09, zh - 0.12), (bx - 0.09, zh - 0.12)], 6)
             cv2.line(lab, (X(bx), Z(zh + 0.12)), (X(-bag_side * ws * 0.6), Z(zs + 0.02)), 6, max(1, int(0.02 * scale)))
-        sprites.append(_finish_sprite(lab, palette, tex, top, width))
-    return sprites
+        return _finish_sprite(lab, palette, tex, top, width)
+
+    return _Phases(draw)
 
 
 def _prop_sprite(kind: str, rng, height: float, width: float) -> _Sprite:
@@ -191,6 +231,19 @@ def _prop_sprite(kind: str, rng, height: float, width: float) -> _Sprite:
     palette = {1: c1, 2: c2, 3: c3}
     tex = {1: 0.04 * _noise(rng, (H, W), 2.0), 3: 0.04 * _noise(rng, (H, W), 1.0)}
     return _finish_sprite(lab, palette, tex, top, width)
+
+
+def _sorted_path(path) -> np.ndarray:
+    """Keyframes (time, bearing, distance) as an N x 3 float64 array in time order (stable)."""
+    p = np.asarray(path, np.float64).reshape(-1, 3)
+    return p if len(p) == 1 else p[np.argsort(p[:, 0], kind="stable")]
+
+
+def _state_of(p: np.ndarray, t: float) -> tuple[float, float]:
+    """(bearing wrapped into [-180, 180), distance) at time t on the sorted keyframes p."""
+    if len(p) == 1:
+        return float(wrap_degrees(p[0, 1])), float(p[0, 2])
+    return float(wrap_degrees(np.interp(t, p[:, 0], p[:, 1]))), float(np.interp(t, p[:, 0], p[:, 2]))
 
 
 @dataclass
@@ -242,12 +295,7 @@ class Person:
 
     def state(self, t: float) -> tuple[float, float]:
         """(bearing wrapped into [-180, 180), distance) at time t."""
-        p = np.asarray(self.path, np.float64).reshape(-1, 3)
-        if len(p) == 1:
-            return float(wrap_degrees(p[0, 1])), float(p[0, 2])
-        order = np.argsort(p[:, 0], kind="stable")
-        p = p[order]
-        return float(wrap_degrees(np.interp(t, p[:, 0], p[:, 1]))), float(np.interp(t, p[:, 0], p[:, 2]))
+        return _state_of(_sorted_path(self.path), t)
 
     def present(self, t: float) -> bool:
         return (self.enter is None or t >= self.enter - _EPS) and (self.leave is None or t < self.leave - _EPS)

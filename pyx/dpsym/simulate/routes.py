@@ -26,9 +26,15 @@ Example::
         print(visit.place.label, visit.heading, visit.condition)
     r.write_run("lamps", "lamps_run", seed=2)    # PNG folder + lamps_run/poses.csv
 
-Cost: the room's environment map is built once per place (about a second);
-each visit then renders in a few tens of milliseconds, plus the mirror tables
-of its heading (about 0.15 s).
+Cost: what does not change between visits is computed once and kept (the
+frames are the same bytes as computing everything per visit, tested against
+a frozen reference): the camera's geometry once per process (about 50 ms;
+a visit's heading only recomputes the map columns, about 2 ms), an area's
+furnishing once per area (about 0.15 s), a place's environment map once per
+place (about 25 ms), the noise bank and static layers once per area. A
+visit then costs about 10 to 20 ms; :meth:`place_visits` of the evaluation's
+nine runs 0.1 to 0.2 s per place, about 8x less than before the caches
+(docs/localisation.md has the measurement).
 """
 
 from __future__ import annotations
@@ -189,15 +195,17 @@ class Route:
         """Every place's visit under ``condition`` (``map``: heading 0,
         constant light; otherwise a heading drawn uniformly in [-180, 180) per
         place) with its (lighting, people), drawn from ``seed``."""
+        return [self._visit(p, condition, seed) for p in self.places]
+
+    def _visit(self, p: Place, condition: str, seed: int) -> tuple[Visit, list, list]:
+        """Place p's visit in the run (condition, seed), with its (lighting,
+        people): drawn from the place's own stream of the run."""
         if condition != "map" and condition not in CONDITIONS:
             raise ValueError(f"unknown condition {condition!r}; choose 'map' or one of {', '.join(CONDITIONS)}")
-        out = []
-        for p in self.places:
-            rng = np.random.default_rng([self.seed, int(seed), p.index, 5])
-            heading = 0.0 if condition == "map" else round(float(rng.uniform(-180.0, 180.0)), 3)
-            lighting, people = _lighting(condition, rng)
-            out.append((Visit(p, heading, condition), lighting, people))
-        return out
+        rng = np.random.default_rng([self.seed, int(seed), p.index, 5])
+        heading = 0.0 if condition == "map" else round(float(rng.uniform(-180.0, 180.0)), 3)
+        lighting, people = _lighting(condition, rng)
+        return Visit(p, heading, condition), lighting, people
 
     def run(self, condition: str = "map", seed: int = 0) -> Iterator[tuple[Visit, np.ndarray]]:
         """(visit, raw frame) of every place under ``condition``, in route order."""
@@ -209,9 +217,10 @@ class Route:
         """(visit, raw frame) of place ``index`` in each run (condition,
         seed): the same frames as :meth:`run`, but the place's room is built
         once for all of them (the simulator keeps a few rooms only)."""
+        p = self.places[index]
         out = []
         for condition, seed in runs:
-            v, lighting, people = self.visits(condition, seed)[index]
+            v, lighting, people = self._visit(p, condition, seed)
             out.append((v, self.render(v, _noise_frame(condition, seed), people, lighting)))
         return out
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Callable, Iterator, Optional, Sequence
 
@@ -25,8 +26,8 @@ from ..truth import write_truth
 from .camera import Camera, StillCamera, _merge_boxes, _Optics, _optics_for, _StillOptics
 from .lighting import Lighting, _LightModel
 from .maps import ENV_H, ENV_W, PAD, _pad
-from .people import N_PHASES, STRIDE, Person, Prop, _composite, _person_sprites, _prop_sprite
-from .room import Room, _noise, _room_env
+from .people import N_PHASES, STRIDE, Person, Prop, _composite, _person_sprites, _prop_sprite, _sorted_path, _state_of
+from .room import Room, _noise, _room_env, _room_env_u8
 
 
 def _progress(progress: Callable[[int, int], None] | bool | None) -> Optional[Callable[[int, int], None]]:
@@ -100,6 +101,34 @@ def _interval_cover(lo: float, hi: float, others: list[tuple[float, float]]) -> 
     return total
 
 
+# ----------------------------------------------------------------------------- what simulations share
+
+# Kept across simulations (a route renders each place under many runs, each a
+# simulation of its own): the static layers per (seed, camera geometry), the
+# noise bank per (seed, image size), the constant light field (vignetting x
+# global gain) per (camera geometry, gain). Read-only, a few of each.
+_STATIC: dict = {}
+_BANKS: dict = {}
+_FIELDS: dict = {}
+
+
+def _cached(cache: dict, key, make: Callable[[], np.ndarray], keep: int = 4) -> np.ndarray:
+    """cache[key], made by ``make()`` (then read-only) when missing; at most ``keep`` kept."""
+    a = cache.get(key)
+    if a is None:
+        if len(cache) >= keep:
+            cache.clear()
+        a = make()
+        a.setflags(write=False)
+        cache[key] = a
+    return a
+
+
+def _noise_bank(seed: int, w: int, h: int) -> np.ndarray:
+    """The sensor noise bank of a simulation: 1.5 frames of standard normal samples (float32)."""
+    return np.random.default_rng([seed, 3]).standard_normal((h * w * 3 * 3) // 2, dtype=np.float32)
+
+
 # ----------------------------------------------------------------------------- simulation
 
 class Simulation:
@@ -134,14 +163,18 @@ class Simulation:
             self._env = self._static = np.zeros((1, 1, 3), np.uint8)
         else:
             env, self.items = _room_env(self.room, cam.height, self.seed)
-            env = env.copy()
-            for k, prop in enumerate(self.props):
-                sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
-                padded = _pad(env)
-                _composite(padded, sp, float(wrap_degrees(prop.bearing)), prop.distance, cam.height)
-                env = padded[:, PAD:-PAD]
-            self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
-            self._static = self._static_layers()
+            if self.props:
+                env = env.copy()
+                for k, prop in enumerate(self.props):
+                    sp = _prop_sprite(prop.kind, np.random.default_rng([self.seed, 4, k]), prop.height, prop.width)
+                    padded = _pad(env)
+                    _composite(padded, sp, float(wrap_degrees(prop.bearing)), prop.distance, cam.height)
+                    env = padded[:, PAD:-PAD]
+                self._env = _pad(np.clip(env + 0.5, 0, 255).astype(np.uint8))
+            else:                                            # the room's own map, kept with the room (read-only)
+                self._env = _room_env_u8(self.room, cam.height, self.seed)
+            assert isinstance(self._optics, _Optics)
+            self._static = _cached(_STATIC, (self.seed, self._optics.geometry.key), self._static_layers)
         self._sprites = []
         for k, p in enumerate(self.people):
             look = p.look if p.look is not None else None
@@ -151,10 +184,10 @@ class Simulation:
         # the lighting grid, the static parts of the lighting, the events
         self._lights = _LightModel(self.lighting, self.frames, self.fps)
         w, h = cam.image_size
-        bank_rng = np.random.default_rng([self.seed, 3])
         # sensor noise: a bank of independent Gaussian samples; frame i takes the
-        # h x w x 3 block starting at a random pixel (contiguous, no copy)
-        self._bank = bank_rng.standard_normal((h * w * 3 * 3) // 2, dtype=np.float32)
+        # h x w x 3 block starting at a random pixel (contiguous, no copy); the
+        # same for every simulation of this seed and image size (kept, read-only)
+        self._bank = _cached(_BANKS, (self.seed, w, h), lambda: _noise_bank(self.seed, w, h))
         self._bank_offsets = (self._bank.size - h * w * 3) // 3
         self._field_cache: tuple = (None, None)
 
@@ -230,9 +263,12 @@ class Simulation:
             rows = []
             walked = 0.0
             prev = None
+            state: Callable[[float], tuple[float, float]] = p.state
+            if type(p) is Person:                            # its keyframes sorted once, not per frame
+                state = partial(_state_of, _sorted_path(p.path))
             for i in range(self.frames):
                 t = i / self.fps
-                b, d = p.state(t)
+                b, d = state(t)
                 if prev is not None:
                     pb, pd = prev
                     db = math.radians(float(wrap_degrees(b - pb)))
@@ -298,24 +334,33 @@ class Simulation:
                     _composite(env, self._sprites[k][phase], b, d, cam.height)
                 env[:, :PAD] = env[:, ENV_W:ENV_W + PAD]
                 env[:, ENV_W + PAD:] = env[:, PAD:2 * PAD]
-            raw = cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            # the map is seen inside the optics' box only: outside it every pixel is static
+            x0, y0, x1, y1 = o.box
+            raw = np.empty((h, w, 3), np.uint8)
+            cv2.remap(env, o.map1, o.map2, cv2.INTER_LINEAR, dst=raw[y0:y1, x0:x1], borderMode=cv2.BORDER_REPLICATE)
             cv2.copyTo(self._static, o.static_mask, raw)
         grid, base, gain = self._lights.at(i, np.random.default_rng([self.seed, 6, i]))
         if grid is None:
             key = tuple(base.tolist())
-            if self._field_cache[0] != key:
-                self._field_cache = (key, o.vignette * base)
-            field_ = self._field_cache[1]
+            if isinstance(o, _Optics):                     # shared by the simulations of a camera geometry
+                field_ = _cached(_FIELDS, (o.geometry.key, key), lambda: o.vignette * base, keep=8)
+            else:
+                if self._field_cache[0] != key:
+                    self._field_cache = (key, o.vignette * base)
+                field_ = self._field_cache[1]
         else:
             half = cv2.remap(grid, o.lmap1, o.lmap2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            field_ = cv2.multiply(cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR), o.vignette)
+            field_ = cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR)
+            cv2.multiply(field_, o.vignette, dst=field_)
         out = cv2.multiply(raw, field_, dtype=cv2.CV_32F)
         for (x0, y0, x1, y1), px in patches:               # the people over a still, lit the same way
             out[y0:y1, x0:x1] = cv2.multiply(px, field_[y0:y1, x0:x1], dtype=cv2.CV_32F)
+        # in place from here on (each fresh 640x480x3 float image costs more than the arithmetic)
         if cam.noise > 0:
             noise = self._bank[start:start + h * w * 3].reshape(h, w, 3)
-            out = cv2.scaleAdd(noise, float(cam.noise), out)
-        out = cv2.convertScaleAbs(cv2.max(out, 0.0))
+            cv2.scaleAdd(noise, float(cam.noise), out, dst=out)
+        cv2.max(out, 0.0, dst=out)
+        out = cv2.convertScaleAbs(out)
         return Frame(index=i, time=round(i / self.fps, 6), image=out, people=truth, gain=round(float(gain), 5),
                      events=list(self._lights.events.get(i, [])))
 
