@@ -45,6 +45,7 @@ from . import LocalisationParams, PipelineParams, PlaceMap, PlaceMatch, Signatur
 from .angles import angle_difference, wrap_degrees
 from .bags import PoseTrack, interpolate_poses, open_source
 from .frames import InputError
+from .truth import csv_rows
 from .sequence import SequenceMatcher
 from .frontend import FrontEndSpec
 from .jobs import run_tasks
@@ -177,14 +178,7 @@ def read_poses(path: str, frames: Optional[int] = None) -> dict[int, dict]:
         has_pose = bool(named)
         if not has_pose and "label" not in header:
             raise ValueError(f"{path}: line 1: expected the columns label, or x, y and heading")
-        n = r.line_num
-        for row in r:
-            n, line = r.line_num, n + 1  # line: where the row starts
-            if not row:
-                continue
-            if len(row) != len(header):
-                raise ValueError(f"{path}: line {line}: {len(row)} cells, the header has {len(header)} "
-                                 f"({', '.join(header)})")
+        for line, row in csv_rows(r, path, header):
             cell = dict(zip(header, row))
             text = cell["frame"].strip()
             try:

@@ -41,11 +41,26 @@ import csv
 import math
 import os
 from pathlib import Path
-from typing import Optional, Sequence, Union
+from typing import Iterator, Optional, Sequence, Union
 
 from ._files import atomic_path
 
-__all__ = ["read_truth", "write_truth"]
+__all__ = ["read_truth", "write_truth", "csv_rows"]
+
+
+def csv_rows(reader, name: str, header: Sequence[str]) -> Iterator[tuple[int, list]]:
+    """(line, cells) of every row after the header of a ``csv.reader``
+    (``line``: where the row starts; blank lines skipped); a row of another
+    length than ``header`` is a ``ValueError`` naming ``name`` and the line."""
+    n = reader.line_num
+    for cells in reader:
+        n, line = reader.line_num, n + 1
+        if not cells:
+            continue
+        if len(cells) != len(header):
+            raise ValueError(f"{name}: line {line}: {len(cells)} cells, the header has {len(header)} "
+                             f"({', '.join(header)})")
+        yield line, cells
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -67,15 +82,9 @@ def read_truth(path: PathLike, frames: Optional[int] = None) -> list:
             if c.endswith("_bearing") and c.replace("_bearing", "_width") not in cols:
                 raise ValueError(f"{name}: line 1: a truth CSV with {c} needs {c.replace('_bearing', '_width')}")
         rows: list = []
-        n = reader.line_num
-        for cells in reader:
-            n, line = reader.line_num, n + 1  # line: where the row starts
-            if not cells:
-                continue
-            if len(cells) != len(cols):
-                raise ValueError(f"{name}: line {line}: {len(cells)} cells, the header has {len(cols)} "
-                                 f"({', '.join(cols)})")
+        for line, cells in csv_rows(reader, name, cols):
             rows.append(_row(name, line, cols, cells, len(rows), frames))
+        n = reader.line_num
         if frames is not None and len(rows) < frames:
             raise ValueError(f"{name}: line {n}: the file ends after frame {len(rows) - 1}, the input has {frames} "
                              f"frames: no row for frame {len(rows)}")
