@@ -224,3 +224,29 @@ def test_evaluation_report_on_a_tiny_route():
 def test_map_subcommands_have_help(cmd):
     p = run("map", cmd, "--help")
     assert p.returncode == 0 and p.stdout.startswith("usage: dpsym map " + cmd), p.stdout + p.stderr
+
+
+def test_locate_summary_recall_is_over_the_labelled_frames(route_dir, tmp_path):
+    """A truth whose last frames have no label: their hit is empty, and the printed recall counts only the
+    frames that have one (it once divided by every frame)."""
+    d, r = route_dir
+    m_path = tmp_path / "m.yml"
+    assert run("map", "build", d / "map", "--poses", d / "map" / "poses.csv", "--front-end", d / "fe.yml", "-o",
+               m_path, "-q").returncode == 0
+    rows = read_csv(d / "lamps" / "poses.csv")
+    for x in rows[2:]:
+        x["label"] = ""
+    truth = tmp_path / "truth.csv"
+    with open(truth, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    out = tmp_path / "out.csv"
+    p = run("map", "locate", d / "lamps", "--map", m_path, "--front-end", d / "fe.yml", "--truth", truth, "-o",
+            out, "-k", "2")
+    assert p.returncode == 0, p.stderr
+    got = read_csv(out)
+    assert [x["hit"] != "" for x in got] == [True, True, False, False]
+    hits = sum(int(x["hit"]) for x in got[:2])
+    hits_k = sum(int(x["hit_k"]) for x in got[:2])
+    assert f"recall@1 {hits / 2:.0%}, recall@2 {hits_k / 2:.0%} of the 2 labelled frame(s)" in p.stderr, p.stderr

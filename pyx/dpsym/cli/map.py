@@ -215,8 +215,10 @@ def locate(a, inv: Invocation) -> int:
     herr = [r["heading_error"] for r in scored if r["hit"] and r["heading_error"] is not None]
     if not a.quiet:
         s = f"map locate: {n} frame(s) against {len(m)} places -> {a.output}"
-        if truth is not None and n:
-            s += f"; recall@1 {hits / n:.0%}, recall@{a.k} {hits_k / n:.0%}"
+        if scored:  # over the frames whose truth has a label (the others cannot be scored)
+            s += f"; recall@1 {hits / len(scored):.0%}, recall@{a.k} {hits_k / len(scored):.0%}"
+            if len(scored) < n:
+                s += f" of the {len(scored)} labelled frame(s)"
             if herr:
                 s += f", median heading error {float(np.median(herr)):.2f} deg"
         perr = [r["position_error"] for r in rows if r.get("position_error") is not None]
