@@ -102,6 +102,13 @@ struct PlaceMatch {
     std::optional<PlacePose> pose;  // the place's pose, when it was given
 };
 
+// The heading in degrees of a query relative to a place it matches at the
+// circular shift `shift` (query(x) ~ place((x - shift) mod W), as
+// PlaceMatch::shift): -shift * 360 / width wrapped to [-180, 180). The one
+// definition PlaceMap::locate and the Python sequence matcher use. Errors:
+// width < 1, shift not finite.
+inline double shiftHeading(double shift, int width);
+
 // The descriptor of a panorama (B x W CV_64F, B = params.bands, W its width):
 // axes: `image` is H; symmetry: S; column_means and fourier: the grey
 // panorama. Row b holds the column sums (axes, symmetry) or column means

@@ -21,7 +21,7 @@ from ._convert import as_float, as_int
 
 cnp.import_array()
 
-__all__ = ["LocalisationParams", "PlacePose", "PlaceMatch", "PlaceMap", "place_descriptor"]
+__all__ = ["LocalisationParams", "PlacePose", "PlaceMatch", "PlaceMap", "place_descriptor", "shift_heading"]
 
 cdef extern from "dpsym/localisation.hpp" namespace "dpsym" nogil:
     cdef cppclass CLocalisationParams "dpsym::LocalisationParams":
@@ -35,6 +35,7 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
         double score, shift, heading
         cbool hasPose
         double x, y, poseHeading
+    void cppShiftHeadings "dpsym_py::shiftHeadings"(const double*, long long, int, double*) except +raise_py_error
     void cppPlaceDescriptor "dpsym_py::placeDescriptor"(const View&, const CLocalisationParams&, View&) \
         except +raise_py_error
     cdef cppclass PlaceMapHandle:
@@ -50,6 +51,27 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
         void descriptor(int, View&) except +raise_py_error
         CLocalisationParams params() except +raise_py_error
         void save(const string&) except +raise_py_error
+
+
+def shift_heading(shift, width):
+    """The heading in degrees of a query relative to a place it matches at
+    the circular shift ``shift`` (:attr:`PlaceMatch.shift`: ``query(x) ~
+    place((x - shift) mod width)``): ``-shift * 360 / width`` wrapped to
+    [-180, 180), the heading :meth:`PlaceMap.locate` reports. ``shift`` is a
+    number (returns a float) or an array (returns float64 of its shape);
+    ValueError for a width < 1 or a shift that is not finite."""
+    cdef int W = as_int(width, "width")
+    flat = np.asarray(shift, dtype=np.float64).reshape(-1)
+    u = np.ascontiguousarray(flat if flat.size else np.zeros(1))  # an empty input still checks width
+    out = np.empty(u.shape[0], np.float64)
+    cdef long long n = u.shape[0]
+    cdef const double* pu = <const double*>cnp.PyArray_DATA(u)
+    cdef double* po = <double*>cnp.PyArray_DATA(out)
+    with nogil:
+        cppShiftHeadings(pu, n, W, po)
+    if np.ndim(shift) == 0:
+        return float(out[0])
+    return out[:flat.size].reshape(np.shape(shift))
 
 
 class LocalisationParams(Params):

@@ -216,6 +216,8 @@ TYPES: dict[str, typing.Any] = {
     "PlaceMap.labels": "list[str]",
     "PlaceMap.params": "LocalisationParams",
     "PlaceMap.width": "int",
+    "shift_heading": [{"shift": "float", "width": "int", "->": "float"},
+                      {"shift": "_Vector", "width": "int", "->": "_F64"}],
     "place_descriptor": {"image": "_Image", "params": "LocalisationParams | None", "**": "LocalisationParams",
                          "->": "_F64"},
 }

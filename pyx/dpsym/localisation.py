@@ -41,7 +41,8 @@ from typing import Callable, Optional, Sequence
 import cv2
 import numpy as np
 
-from . import LocalisationParams, PipelineParams, PlaceMap, PlaceMatch, SignaturePipeline, place_descriptor
+from . import (LocalisationParams, PipelineParams, PlaceMap, PlaceMatch, SignaturePipeline, place_descriptor,
+               shift_heading)
 from .angles import angle_difference, wrap_degrees
 from .bags import PoseTrack, interpolate_poses, open_source
 from .frames import InputError
@@ -251,16 +252,15 @@ def sequence_matches(m: PlaceMap, descriptor: np.ndarray, matcher: SequenceMatch
     :class:`dpsym.sequence.SequenceMatcher` over ``m``'s places, fed this
     frame's :meth:`dpsym.PlaceMap.scores`), best first (ties: the smaller
     index), each with this frame's own score, shift and heading at that
-    place (``heading = -shift * 360 / W``)."""
+    place (:func:`dpsym.shift_heading`)."""
     score, shift = m.scores(descriptor)
     value = matcher.push(score)
     ranked = np.lexsort((np.arange(len(value)), -value))[:k]
-    W = m.width
     out = []
     for i in ranked:
         i = int(i)
-        out.append(PlaceMatch(i, m.label(i), float(score[i]), float(shift[i]),
-                              float(wrap_degrees(-shift[i] * 360.0 / W)), m.pose(i)))
+        out.append(PlaceMatch(i, m.label(i), float(score[i]), float(shift[i]), shift_heading(float(shift[i]), m.width),
+                              m.pose(i)))
     return out
 
 

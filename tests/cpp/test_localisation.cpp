@@ -271,6 +271,19 @@ TEST(PlaceMap, WholeColumnRollsGiveTheirShiftAndHeading) {
     }
 }
 
+TEST(ShiftHeading, WrappedMinusShiftInDegreesAndErrors) {
+    EXPECT_EQ(dpsym::shiftHeading(0.0, 360), 0.0);
+    EXPECT_EQ(dpsym::shiftHeading(90.0, 360), -90.0);
+    EXPECT_EQ(dpsym::shiftHeading(-90.0, 360), 90.0);
+    EXPECT_EQ(dpsym::shiftHeading(180.0, 360), -180.0);   // -180 is in [-180, 180), +180 is not
+    EXPECT_EQ(dpsym::shiftHeading(-180.0, 360), -180.0);
+    EXPECT_EQ(dpsym::shiftHeading(1.0, 4), -90.0);
+    EXPECT_EQ(dpsym::shiftHeading(1000.5, 10), -18.0);  // -36018 = -100 * 360 - 18
+    EXPECT_THROW(dpsym::shiftHeading(1.0, 0), cv::Exception);
+    EXPECT_THROW(dpsym::shiftHeading(std::nan(""), 8), cv::Exception);
+    EXPECT_THROW(dpsym::shiftHeading(INFINITY, 8), cv::Exception);
+}
+
 TEST(PlaceMap, FractionalRollsWithinATenthOfAColumn) {
     cv::RNG rng(9);
     const int W = 256;

@@ -156,6 +156,37 @@ def test_whole_rolls_give_the_shift_at_the_seam_too(W, s, bands, seed, kind):
         assert best.score == pytest.approx(1.0, abs=1e-12)
 
 
+@settings(max_examples=60, deadline=None)
+@given(W=st.integers(1, 2000), s=st.floats(-5000, 5000, allow_nan=False))
+def test_shift_heading_is_the_wrapped_minus_shift_in_degrees(W, s):
+    got = dpsym.shift_heading(s, W)
+    assert isinstance(got, float) and -180.0 <= got < 180.0
+    assert abs(ref_wrap_shift((got - ref_heading(s, W)) * W / 360.0, W)) < 1e-9
+
+
+def test_shift_heading_of_arrays_and_bad_input():
+    np.testing.assert_allclose(dpsym.shift_heading(np.array([[0.0, 90.0], [-90.0, 180.0]]), 360),
+                               [[0.0, -90.0], [90.0, -180.0]])
+    assert dpsym.shift_heading(np.array([]), 8).shape == (0,)
+    with pytest.raises(ValueError, match="width"):
+        dpsym.shift_heading(1.0, 0)
+    with pytest.raises(ValueError, match="shift"):
+        dpsym.shift_heading(float("nan"), 8)
+    with pytest.raises(ValueError, match="shift"):
+        dpsym.shift_heading(np.array([1.0, np.inf]), 8)
+
+
+def test_locate_reports_the_shift_heading_of_its_shift():
+    rng = np.random.default_rng(3)
+    m = dpsym.PlaceMap(descriptor="column_means", bands=2)
+    places = [rng.uniform(0, 10, (2, 90)) for _ in range(3)]
+    for i, p in enumerate(places):
+        m.add(p, str(i))
+    for s in (0, 7, -30, 44):
+        best = m.locate(np.roll(places[1], s, axis=1), k=1)[0]
+        assert best.heading == dpsym.shift_heading(best.shift, 90)
+
+
 @pytest.mark.parametrize("s", [0.3, -0.5, 12.75, 99.6, -127.2])
 def test_fractional_rolls_within_a_tenth_of_a_column(s):
     rng = np.random.default_rng(8)

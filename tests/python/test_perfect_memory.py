@@ -49,6 +49,20 @@ def test_an_exact_roll_has_rms_0_and_the_heading_placemap_gives():
     assert got.index == 2 and got.heading == pytest.approx(-k * 360 / W, abs=1e-6) == -50.0
 
 
+def test_one_comparer_serves_many_queries_as_the_definition():
+    rng = np.random.default_rng(11)
+    snaps = rng.integers(0, 256, (5, 4, 24)).astype(np.uint8)
+    memory = loc_eval.RotationalImageDifference(snaps)
+    for i in range(4):  # the snapshots' spectra are reused: every query still equals the brute force
+        q = np.clip(np.roll(snaps[i], 3 * i, axis=1) + rng.normal(0, 15, (4, 24)), 0, 255)
+        rms, shift = memory(q)
+        want_rms, want_shift = brute_force(q, snaps)
+        np.testing.assert_allclose(rms, want_rms, rtol=1e-9, atol=1e-9)
+        np.testing.assert_array_equal(shift, want_shift)
+    with pytest.raises(ValueError, match="same H, W"):
+        memory(np.zeros(24))
+
+
 def test_bad_shapes_are_refused():
     with pytest.raises(ValueError, match="same H, W"):
         loc_eval.rotational_image_difference(np.zeros((4, 8)), np.zeros((2, 4, 9)))

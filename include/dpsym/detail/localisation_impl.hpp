@@ -434,6 +434,12 @@ private:
 
 }  // namespace detail
 
+inline double shiftHeading(double shift, int width) {
+    if (width < 1) DPSYM_FAIL(cv::Error::StsOutOfRange, "width must be >= 1, got %d", width);
+    detail::checkFinite(shift, "shift");
+    return detail::headingOf(shift, width);
+}
+
 inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, const LocalisationParams& params) {
     params.validate();
     const cv::Mat m = image.getMat();

@@ -33,17 +33,17 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Optional, Sequence
 
-import cv2
 import numpy as np
 
-from .. import LocalisationParams, PlaceMap, SignaturePipeline
-from ..angles import angle_difference, wrap_degrees
+from .. import LocalisationParams, PlaceMap, SignaturePipeline, shift_heading
+from ..angles import angle_difference
+from ..intensity import grey
 from ..localisation import describe_panorama, sequence_matches
 from ..sequence import SequenceMatcher
 from ..simulate.routes import CONDITIONS, Route
 
-__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "rotational_image_difference",
-           "evaluate", "time_queries", "report"]
+__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "RotationalImageDifference",
+           "rotational_image_difference", "evaluate", "time_queries", "report"]
 
 # (name, parameters): the descriptors run side by side
 EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
@@ -71,33 +71,46 @@ def sequence_name(descriptor: str, method: str) -> str:
     return f"{descriptor} + {'SeqSLAM' if method == 'seqslam' else 'Viterbi'}"
 
 
-def rotational_image_difference(query: np.ndarray, snapshots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The perfect-memory comparison of the panorama ``query`` (H x W) with
-    every one of ``snapshots`` (N x H x W, the same size): per snapshot the
-    least RMS difference over the W column rotations,
+class RotationalImageDifference:
+    """The perfect-memory comparison of a query panorama (H x W) with every
+    one of ``snapshots`` (N x H x W, the same size): per snapshot the least
+    RMS difference over the W column rotations,
     ``min_k sqrt(mean((query - roll(snapshot, k, axis=1))**2))``, and its
     rotation k in [0, W) (the first of equal ones), as two arrays of N. The
     query's place is the snapshot of least RMS; its heading relative to it
-    ``-k * 360 / W`` wrapped to [-180, 180), the convention of
+    :func:`dpsym.shift_heading` of k, the convention of
     :meth:`dpsym.PlaceMap.locate` (``query(x) ~ place((x - k) mod W)``).
     All N x W differences at once from the cross-correlation along the
-    columns (numpy's real FFT), in float64."""
-    q = np.asarray(query, dtype=np.float64)
-    s = np.asarray(snapshots, dtype=np.float64)
-    if q.ndim != 2 or s.ndim != 3 or s.shape[1:] != q.shape or s.shape[0] == 0:
-        raise ValueError(f"query must be H x W and snapshots N x H x W of the same H, W (N >= 1); got {q.shape} "
-                         f"and {s.shape}")
-    H, W = q.shape
-    # sum_x q[x] s[x - k] for every k: the inverse transform of Q conj(S), summed over the rows
-    corr = np.fft.irfft((np.fft.rfft(q, axis=1)[None] * np.conj(np.fft.rfft(s, axis=2))).sum(axis=1), n=W, axis=1)
-    d2 = (q * q).sum() + (s * s).sum(axis=(1, 2))[:, None] - 2.0 * corr
-    shift = np.argmin(d2, axis=1)
-    least = d2[np.arange(len(d2)), shift]
-    return np.sqrt(np.maximum(least, 0.0) / (H * W)), shift
+    columns (numpy's real FFT), in float64; the snapshots' spectra and
+    energies are computed once, here, so a query costs one transform of
+    itself and one inverse transform per snapshot."""
+
+    def __init__(self, snapshots: np.ndarray):
+        s = np.asarray(snapshots, dtype=np.float64)
+        if s.ndim != 3 or s.shape[0] == 0:
+            raise ValueError(f"snapshots must be N x H x W (N >= 1); got {s.shape}")
+        self.shape = s.shape[1:]
+        self._conj = np.conj(np.fft.rfft(s, axis=2))  # N x H x (W/2 + 1)
+        self._energy = (s * s).sum(axis=(1, 2))
+
+    def __call__(self, query: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = np.asarray(query, dtype=np.float64)
+        if q.shape != self.shape:
+            raise ValueError(f"query must be H x W with the same H, W as the snapshots ({self.shape[0]} x "
+                             f"{self.shape[1]}); got {q.shape}")
+        H, W = q.shape
+        # sum_x q[x] s[x - k] for every k: the inverse transform of Q conj(S), summed over the rows
+        corr = np.fft.irfft((np.fft.rfft(q, axis=1)[None] * self._conj).sum(axis=1), n=W, axis=1)
+        d2 = (q * q).sum() + self._energy[:, None] - 2.0 * corr
+        shift = np.argmin(d2, axis=1)
+        least = d2[np.arange(len(d2)), shift]
+        return np.sqrt(np.maximum(least, 0.0) / (H * W)), shift
 
 
-def _grey(pano: np.ndarray) -> np.ndarray:
-    return cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY) if pano.ndim == 3 else pano
+def rotational_image_difference(query: np.ndarray, snapshots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:class:`RotationalImageDifference` of ``snapshots`` applied to one
+    ``query``: (least RMS per snapshot, its rotation)."""
+    return RotationalImageDifference(snapshots)(query)
 
 
 def _eval_place(args) -> list:
@@ -111,7 +124,7 @@ def _eval_place(args) -> list:
     out = []
     for v, frame in route.place_visits(index, runs):
         pano = fe(frame)
-        out.append((v.condition, v.heading, describe_panorama(pipe, pano, params), _grey(pano)))
+        out.append((v.condition, v.heading, describe_panorama(pipe, pano, params), grey(pano)))
     return out
 
 
@@ -182,12 +195,12 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
                     got = sequence_matches(m, descs[j], matcher, 5)
                     return [g.index for g in got], got[0].heading
                 results["metrics"][(c, sequence_name(name, method))] = _scored(per_place, c_i, by_sequence)
-    snapshots = np.stack([visits[0][3] for visits in per_place])
+    memory = RotationalImageDifference(np.stack([visits[0][3] for visits in per_place]))
 
     def by_snapshot(descs, pano):
-        rms, shift = rotational_image_difference(pano, snapshots)
+        rms, shift = memory(pano)
         ranked = [int(k) for k in np.argsort(rms, kind="stable")[:5]]
-        return ranked, float(wrap_degrees(-shift[ranked[0]] * 360.0 / snapshots.shape[2]))
+        return ranked, shift_heading(float(shift[ranked[0]]), pano.shape[1])
     for c_i, c in enumerate(conds):
         results["metrics"][(c, PERFECT_MEMORY)] = _scored(per_place, c_i, by_snapshot)
     return results

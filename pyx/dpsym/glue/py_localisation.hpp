@@ -20,6 +20,10 @@ inline void placeDescriptor(const View& image, const dpsym::LocalisationParams& 
     checkNotMoved(d, out, "descriptor");
 }
 
+inline void shiftHeadings(const double* shift, long long n, int width, double* out) {
+    for (long long i = 0; i < n; ++i) out[i] = dpsym::shiftHeading(shift[i], width);
+}
+
 // One match as plain fields (the pose flattened).
 struct PyPlaceMatch {
     int index = -1;
