@@ -15,9 +15,15 @@ border, any weights. Same semantics as the contract, to the tie:
   result; ``Pe > T`` (strict) returns the failing step's cell; after step n
   the result of step n.
 
-Only the band cells of the two previous/current border edges are stored:
-``E[d]`` is the cost of the cell at distance d from the corner, d = 0..b,
-``(k, k-d)`` on the l-edge and ``(k-d, k)`` on the r-edge (d = 0 the corner).
+As lean as plain numpy allows (issue 24: a peer twice as slow overstates
+dpsym's lead): only the band's cells of the previous and current border are
+stored, one contiguous array per diagonal (``E[d]``, the cell at distance d
+from the corner, d = 0..b, ``(k, k-d)`` on the l-edge and ``(k-d, k)`` on
+the r-edge, d = 0 the corner); each step reads two new pattern values per
+pixel (``I[x - k]``, ``I[x + k]``, one ``np.take`` each from the image padded
+once, no modulo) and keeps the last b+1 of each; the set of pixels is
+compacted only when a quarter of it has stopped (stopped pixels in between
+compute and are ignored), not at every step.
 Costs are float64 like the C++ kernel (each product rounded before it is
 added, which numpy does anyway), so costs agree exactly with ``dpsym``.
 
@@ -43,85 +49,95 @@ def numpy_symmetry(img, threshold=100.0, weights=(1.0, 1.0, 1.0), band=2, max_ra
     b = int(band)
     I = img.astype(np.float64)
 
-    # Per pixel (flattened y * W + x): row offset, column, effective radius.
-    ys, xs = np.divmod(np.arange(H * W), W)
-    rowbase = ys * W
+    xs = np.arange(W)
     if border == "wrap":
-        n = np.full(H * W, min(max_radius, W // 2), np.int64)
+        ncol = np.full(W, min(max_radius, W // 2), np.int64)
     else:
-        n = np.minimum(np.minimum(xs, W - 1 - xs), max_radius)
-    flat = I.ravel()
-
-    def pix(idx, off):
-        """I[y, x + off] for the active pixels idx (wrapped or in range)."""
-        col = xs[idx] + off
-        if border == "wrap":
-            col %= W
-        return flat[rowbase[idx] + col]
+        ncol = np.minimum(np.minimum(xs, W - 1 - xs), max_radius)
+    pad = int(ncol.max()) if W else 0
+    # the image padded by `pad` columns (circular copies under wrap, zeros under clip, read only by pixels whose
+    # radius does not reach them), flattened: pixel (y, x) at offset o is flat[base + o]
+    padded = I[:, np.arange(-pad, W + pad) % W] if border == "wrap" else np.pad(I, ((0, 0), (pad, pad)))
+    flat = np.ascontiguousarray(padded).ravel()
+    Wp = W + 2 * pad
 
     PL = np.zeros(H * W, np.int64)
     PR = np.zeros(H * W, np.int64)
     cost = np.zeros(H * W, np.float64)
     steps = np.zeros(H * W, np.int64)
-
-    # Step 0: C(0,0) = w3 * |I[x] - I[x]|.
-    c00 = w3 * np.abs(flat - flat)
+    c00 = w3 * np.abs(I - I).ravel()
     cost[:] = c00
-    active = np.flatnonzero(~((c00 > T) | (n == 0)))
-    # Previous step's edges, shape (active, b+1); step 0 has only the corner.
-    Lp = np.full((active.size, b + 1), INF)
-    Up = np.full((active.size, b + 1), INF)
-    Lp[:, 0] = Up[:, 0] = c00[active]
+
+    # the current set: the pixels still active, compacted when a quarter of them have stopped
+    cur = np.flatnonzero(~((c00 > T) | (np.tile(ncol, H) == 0)))
+    ys, xc = np.divmod(cur, W)
+    base = ys * Wp + xc + pad
+    n = ncol[xc]
+    A = cur.size
+    # E[d] of the previous and current l-edge (k, k-d) and r-edge (k-d, k), d = 0..b (b+1: absent, +inf)
+    Lp = np.full((b + 2, A), INF)
+    Up = np.full((b + 2, A), INF)
+    Lc = np.full((b + 2, A), INF)
+    Uc = np.full((b + 2, A), INF)
+    Lp[0] = Up[0] = c00[cur]
+    # the patterns of the last b+1 steps: left[j] = I[x - (k - j)], right[j] = I[x + (k - j)] (ring by step)
+    left = [np.take(flat, base)] + [None] * b
+    right = [left[0]] + [None] * b
+    active = np.ones(A, bool)
+    pl = np.zeros(A, np.int64)
+    pr = np.zeros(A, np.int64)
+    cs = c00[cur].copy()
+    last = np.zeros(A, np.int64)  # the last step each pixel computed
 
     k = 0
-    while active.size:
+    while A:
         k += 1
-        m = min(b, k)  # offsets 0..m exist and are in the band
-        A = active.size
-        Lc = np.full((A, b + 2), INF)  # column b+1: the absent neighbour of d = b
-        Uc = np.full((A, b + 2), INF)
-        Lpp = np.concatenate([Lp, np.full((A, 1), INF)], axis=1)
-        Upp = np.concatenate([Up, np.full((A, 1), INF)], axis=1)
-        # l-edge (k, k-d), r ascending = d descending; predecessors
-        # left (k-1, k-d) = Lp[d-1], up (k, k-d-1) = Lc[d+1], diag (k-1, k-1-d) = Lp[d].
-        # r-edge (k-d, k): left (k-d-1, k) = Uc[d+1], up (k-d, k-1) = Up[d-1], diag Up[d].
-        # Offsets d > k-1 of step k-1 are absent (+inf in Lp/Up already).
+        m = min(b, k)
+        left = [np.take(flat, base - k)] + left[:b]
+        right = [np.take(flat, base + k)] + right[:b]
+        Lk, Rk = left[0], right[0]
         for d in range(m, 0, -1):
-            tl = np.abs(pix(active, -k) - pix(active, k - d))      # T(k, k-d)
-            tu = np.abs(pix(active, -(k - d)) - pix(active, k))    # T(k-d, k)
-            Lc[:, d] = np.minimum(np.minimum(Lpp[:, d - 1] + w1 * tl, Lc[:, d + 1] + w2 * tl),
-                                  Lpp[:, d] + w3 * tl)
-            Uc[:, d] = np.minimum(np.minimum(Uc[:, d + 1] + w1 * tu, Upp[:, d - 1] + w2 * tu),
-                                  Upp[:, d] + w3 * tu)
-        tc = np.abs(pix(active, -k) - pix(active, k))              # T(k, k)
-        corner = np.minimum(np.minimum(Uc[:, 1] + w1 * tc, Lc[:, 1] + w2 * tc), Lpp[:, 0] + w3 * tc)
-        Lc[:, 0] = Uc[:, 0] = corner
+            tl = np.abs(Lk - right[d])           # T(k, k-d)
+            np.minimum(np.minimum(Lp[d - 1] + w1 * tl, Lc[d + 1] + w2 * tl), Lp[d] + w3 * tl, out=Lc[d])
+            tu = np.abs(left[d] - Rk)            # T(k-d, k)
+            np.minimum(np.minimum(Uc[d + 1] + w1 * tu, Up[d - 1] + w2 * tu), Up[d] + w3 * tu, out=Uc[d])
+        tc = np.abs(Lk - Rk)
+        np.minimum(np.minimum(Uc[1] + w1 * tc, Lc[1] + w2 * tc), Lp[0] + w3 * tc, out=Lc[0])
+        Uc[0] = Lc[0]
 
-        # Candidates in tie order (k,k), (k,k-1), (k-1,k), (k,k-2), (k-2,k), ...
-        cand = np.empty((A, 2 * m + 1))
-        cand[:, 0] = corner
-        cand[:, 1::2] = Lc[:, 1:m + 1]
-        cand[:, 2::2] = Uc[:, 1:m + 1]
-        j = np.argmin(cand, axis=1)  # first minimum
-        best = cand[np.arange(A), j]
+        # the cheapest border cell, ties to the first of (k,k), (k,k-1), (k-1,k), (k,k-2), ...
+        best = Lc[0].copy()
+        j = np.zeros(A, np.int64)  # 0: (k, k); 2d - 1: (k, k-d); 2d: (k-d, k)
+        for d in range(1, m + 1):
+            a = Lc[d] < best
+            np.copyto(best, Lc[d], where=a)
+            np.copyto(j, 2 * d - 1, where=a)
+            a = Uc[d] < best
+            np.copyto(best, Uc[d], where=a)
+            np.copyto(j, 2 * d, where=a)
+        np.copyto(last, k, where=active)
+        take = active & (best < INF)  # nothing reachable: step k-1's result stands
         dd = (j + 1) // 2
-        bl = np.where((j % 2 == 1) | (j == 0), k, k - dd)
-        br = np.where((j % 2 == 0), k, k - dd)
-
-        steps[active] = k
-        reach = best < INF
-        done = ~reach  # nothing reachable: keep step k-1's result
-        upd = active[reach]
-        PL[upd] = bl[reach]
-        PR[upd] = br[reach]
-        cost[upd] = best[reach]
-        done |= reach & (best > T)          # Pe > T: the failing step's cell
-        done |= n[active] <= k              # step n was the last
-        keep = ~done
-        active = active[keep]
-        Lp = Lc[keep, :b + 1]
-        Up = Uc[keep, :b + 1]
-
+        odd = (j & 1) == 1
+        np.copyto(pl, np.where(odd | (j == 0), k, k - dd), where=take)
+        np.copyto(pr, np.where(odd, k - dd, k), where=take)
+        np.copyto(cs, best, where=take)
+        active = take & ~(best > T) & (k < n)
+        Lp, Lc = Lc, Lp
+        Up, Uc = Uc, Up
+        alive = int(np.count_nonzero(active))
+        if alive < A - A // 4:  # compact: results of the stopped pixels out, the others' state kept
+            stopped = ~active
+            idx = cur[stopped]
+            PL[idx], PR[idx], cost[idx], steps[idx] = pl[stopped], pr[stopped], cs[stopped], last[stopped]
+            cur, base, n, last = cur[active], base[active], n[active], last[active]
+            pl, pr, cs = pl[active], pr[active], cs[active]
+            Lp, Up = Lp[:, active], Up[:, active]
+            Lc, Uc = Lc[:, active], Uc[:, active]
+            left = [v[active] if v is not None else None for v in left]
+            right = [v[active] if v is not None else None for v in right]
+            A = alive
+            active = np.ones(A, bool)
     shape = (H, W)
     return (PL.reshape(shape).astype(np.uint16), PR.reshape(shape).astype(np.uint16),
             cost.reshape(shape).astype(np.float32), steps.reshape(shape).astype(np.int32))
