@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "dpsym-symmetry: interrupted, nothing written\n");
         return 130;
     } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.err.c_str());
+        std::fprintf(stderr, "error: %s\n", dpsym::detail::messageOf(e).c_str());
         return 1;
     }
     return 0;

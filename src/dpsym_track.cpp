@@ -3,7 +3,7 @@
 // motion ROI) in one file, one CSV row per frame.
 //
 //   dpsym-track INPUT [-o OUT.csv] [--params FILE.yml] [--write-params FILE.yml]
-//               [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]
+//               [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet | -q]
 //               [--method fused|symmetry]
 //
 // The default, --method fused, runs dpsym::FusedMotionDetector (docs/decision.md;
@@ -56,7 +56,7 @@ namespace {
 
 const char* const kUsage =
     "usage: dpsym-track INPUT [-o OUT.csv] [--params FILE.yml] [--write-params FILE.yml]\n"
-    "                   [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet]\n"
+    "                   [--front-end FILE.yml | --panorama] [--reference N] [--fps F] [--quiet | -q]\n"
     "                   [--method fused|symmetry]\n"
     "--method fused (the default): moved or not (columns detected, level), the best method of\n"
     "docs/EVALUATION.md; --method symmetry: the paper's symmetry ROI (the motion node of --params)\n";
@@ -88,13 +88,6 @@ bool isImageName(std::string name) {
         if (name.size() >= n && name.compare(name.size() - n, n, ext) == 0) return true;
     }
     return false;
-}
-
-// e.what() without its final newline: it goes into one line with more after it.
-std::string whatOf(const cv::Exception& e) {
-    std::string w = e.what();
-    while (!w.empty() && std::isspace(static_cast<unsigned char>(w.back()))) w.pop_back();
-    return w;
 }
 
 bool exists(const std::string& path) {
@@ -235,7 +228,7 @@ int main(int argc, char** argv) {
             if (method != "symmetry" && method != "fused")
                 return usage("--method must be fused or symmetry, got '" + method + "'");
         }
-        else if (a == "--quiet") quiet = true;
+        else if (a == "--quiet" || a == "-q") quiet = true;  // -q as dpsym track
         else if (a == "--reference") {
             const char* v = argv[++i];
             const long n = std::strtol(v, &end, 10);
@@ -273,11 +266,12 @@ int main(int argc, char** argv) {
         try {
             fusedParams.validate();
         } catch (const cv::Exception& e) {
-            return usage((methodGiven ? "--method fused: " : "the default method, fused: ") + e.err);
+            return usage((methodGiven ? "--method fused: " : "the default method, fused: ") +
+                         dpsym::detail::messageOf(e));
         }
         if (!frontEndIn.empty()) dpsym::loadParams(frontEndIn, frontEndParams);
     } catch (const cv::Exception& e) {
-        return usage(e.err);
+        return usage(dpsym::detail::messageOf(e));
     }
     // The fused detector reads only the symmetry, axes and hysteresis nodes of --params: a motion node that
     // asks for the symmetry method's own error or reference update is not silently dropped by the default.
@@ -411,7 +405,7 @@ int main(int argc, char** argv) {
                     break;
                 }
             } catch (const cv::Exception& e) {
-                failure = "frame " + std::to_string(k) + ": " + whatOf(e);
+                failure = "frame " + std::to_string(k) + ": " + dpsym::detail::messageOf(e);
                 if (!detector && !fusedDetector && !panorama && frontEndIn.empty())
                     failure += " (the polar front end needs a mirror rim on frame 0: give --front-end FILE, or "
                                "--panorama if the frames are panoramas)";
@@ -455,7 +449,7 @@ int main(int argc, char** argv) {
             return 1;
         }
     } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "dpsym-track: %s\n", whatOf(e).c_str());
+        std::fprintf(stderr, "dpsym-track: %s\n", dpsym::detail::messageOf(e).c_str());
         return 1;
     } catch (const std::exception& e) {  // std::filesystem, allocation
         std::fprintf(stderr, "dpsym-track: %s\n", e.what());

@@ -372,4 +372,24 @@ TEST(Streams, APipelineTakesEachFrameOnItsOwn) {
     EXPECT_EQ(sb.cols, 32);
 }
 
+// What a user is shown of an exception (the programs and the binding): dpsym's message alone; OpenCV's
+// own errors by kind, message and function, never a source path or line.
+TEST(MessageOf, DpsymsMessageAloneAndOpenCVsWithoutItsPath) {
+    try {
+        dpsym::detail::checkFinite(std::nan(""), "shift");
+        FAIL() << "no exception";
+    } catch (const cv::Exception& e) {
+        EXPECT_EQ(dpsym::detail::messageOf(e), "shift must be a finite number, got nan");
+    }
+    const cv::Exception opencv(cv::Error::StsAssert, "!ssize.empty()", "remap",
+                               "/build/opencv-4.6.0/modules/imgproc/src/imgwarp.cpp", 1724);
+    EXPECT_EQ(dpsym::detail::messageOf(opencv), "OpenCV: Assertion failed (!ssize.empty()) in remap");
+    const cv::Exception noFunc(cv::Error::StsNoMem, "Failed to allocate 16 bytes\n", "",
+                               "/build/opencv-4.6.0/modules/core/src/alloc.cpp", 73);
+    EXPECT_EQ(dpsym::detail::messageOf(noFunc), "OpenCV: Insufficient memory (Failed to allocate 16 bytes)");
+    // a message of several lines (which cv::Exception rewrites with "> " before each) is one line
+    const cv::Exception lines(cv::Error::StsBadArg, "first\nsecond", "f", "/usr/include/opencv4/x.hpp", 1);
+    EXPECT_EQ(dpsym::detail::messageOf(lines), "OpenCV: Bad argument (first second) in f");
+}
+
 }  // namespace

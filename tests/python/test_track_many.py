@@ -245,17 +245,24 @@ def alive(pid):
 
 
 @pytest.mark.skipif(not os.path.exists("/proc/self/task"), reason="reads /proc")
-@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 130), (signal.SIGKILL, -signal.SIGKILL)])
-def test_workers_end_with_their_parent(tmp_path, sig, code):
+@pytest.mark.parametrize("command, sig, code", [
+    ("track", signal.SIGTERM, 130), ("track", signal.SIGKILL, -signal.SIGKILL), ("map build", signal.SIGTERM, 130),
+    ("map build", signal.SIGINT, 130), ("map build", signal.SIGKILL, -signal.SIGKILL)])
+def test_workers_end_with_their_parent(tmp_path, command, sig, code):
     # blank rows of 65535 columns, no mask and the largest radius: about 1e14 cells a frame (hours, as
     # test_interrupt's), so only a signal ends the run
     blank = np.zeros((1, 65535), np.uint8)
     a = write_folder(tmp_path / "a", [blank] * 2)
     b = write_folder(tmp_path / "b", [blank] * 2)
-    p = subprocess.Popen([sys.executable, "-m", "dpsym", "track", str(a), str(b), "--panorama", "--method",
-                          "symmetry", "--mask", "none", "--max-radius", "32767", "--border", "wrap", "--no-video",
-                          "-q", "-j", "2",
-                          "-o", str(tmp_path / "o")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    out = tmp_path / "out"
+    out.mkdir()
+    dps = ["--panorama", "--mask", "none", "--max-radius", "32767", "--border", "wrap", "-q", "-j", "2"]
+    if command == "track":
+        args = ["track", str(a), str(b), "--method", "symmetry", "--no-video", *dps, "-o", str(out / "o")]
+    else:  # issue 25 class 7: Ctrl-C waited for the workers' recordings, SIGTERM left them running
+        args = ["map", "build", str(a), str(b), *dps, "-o", str(out / "map.yml")]
+    p = subprocess.Popen([sys.executable, "-m", "dpsym", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
     try:
         deadline = time.monotonic() + 120
         while len(children(p.pid)) < 3 and time.monotonic() < deadline:  # 2 workers and the resource tracker
@@ -269,9 +276,11 @@ def test_workers_end_with_their_parent(tmp_path, sig, code):
         if p.poll() is None:
             p.kill()
     assert p.returncode == code, err
-    if sig == signal.SIGTERM:
+    if sig != signal.SIGKILL:
         assert "interrupted" in err and "Traceback" not in err, err
     deadline = time.monotonic() + 10
     while any(alive(c) for c in workers) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert not any(alive(c) for c in workers), [c for c in workers if alive(c)]
+    if command == "map build":  # no map, whole or half-written, and no temporary file left behind
+        assert os.listdir(out) == []

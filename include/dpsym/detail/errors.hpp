@@ -9,11 +9,13 @@
 #define DPSYM_DETAIL_ERRORS_HPP
 
 #include <cfloat>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/core_c.h>  // cvErrorStr: the name of an error code
 
 #define DPSYM_FAIL(code, ...) cv::error((code), cv::format(__VA_ARGS__), CV_Func, __FILE__, __LINE__)
 
@@ -21,6 +23,34 @@ namespace dpsym {
 namespace detail {
 
 inline std::string depthName(int depth) { return cv::depthToString(depth); }
+
+// What a user is shown of a cv::Exception (the programs and the Python
+// binding alike): dpsym's own checks (raised in a dpsym header) give their
+// message alone, which names the argument and the values it accepts; an
+// error raised inside OpenCV gives its kind, message and function, never a
+// source path or line (its message alone is often only the failed
+// expression). No final newline.
+inline std::string messageOf(const cv::Exception& e) {
+    std::string err;
+    if (e.err.rfind("> ", 0) == 0) {  // cv::Exception put "> " before each line of a message of several: one line
+        size_t start = 0;
+        while (start < e.err.size()) {
+            size_t end = e.err.find('\n', start);
+            if (end == std::string::npos) end = e.err.size();
+            std::string line = e.err.substr(start, end - start);
+            if (line.rfind(">", 0) == 0) line.erase(0, line.size() > 1 && line[1] == ' ' ? 2 : 1);
+            if (!line.empty()) err += (err.empty() ? "" : " ") + line;
+            start = end + 1;
+        }
+    } else {
+        err = e.err;
+    }
+    while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
+    if (e.file.find("dpsym") != std::string::npos) return err;
+    std::string text = "OpenCV: " + std::string(cvErrorStr(e.code)) + " (" + err + ")";
+    if (!e.func.empty()) text += " in " + e.func;
+    return text;
+}
 
 // ------------------------------------------------------------------ numbers
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <new>
 #include <optional>
 #include <vector>
 
@@ -146,11 +147,30 @@ private:
         return !region_ || region_->contains(pt);
     }
 
+    // The tables' memory (float x and y, the validity mask, the fixed-point maps: up to 15 bytes a panorama
+    // pixel) could not be had.
+    [[noreturn]] void failAllocation(int W, int H) const {
+        const double bytes = (p_.interpolation == Interpolation::Nearest ? 13.0 : 15.0) * W * H;
+        DPSYM_FAIL(cv::Error::StsNoMem,
+                   "out of memory for a %dx%d panorama (width x height): its remap tables take %.1f GB; give a "
+                   "smaller width or height",
+                   W, H, bytes / 1e9);
+    }
+
     void build() {
         const int W = p_.width, H = p_.height;
-        mapX_.create(H, W, CV_32FC1);
-        mapY_.create(H, W, CV_32FC1);
-        valid_.create(H, W, CV_8UC1);
+        try {
+            mapX_.create(H, W, CV_32FC1);
+            mapY_.create(H, W, CV_32FC1);
+            valid_.create(H, W, CV_8UC1);
+            map1_.create(H, W, CV_16SC2);  // convertMaps below writes into these
+            if (p_.interpolation != Interpolation::Nearest) map2_.create(H, W, CV_16UC1);
+        } catch (const std::bad_alloc&) {
+            failAllocation(W, H);
+        } catch (const cv::Exception& e) {
+            if (e.code != cv::Error::StsNoMem) throw;
+            failAllocation(W, H);
+        }
         std::vector<double> theta(W);
         for (int x = 0; x < W; ++x) theta[x] = p_.imageAzimuth(x);
         const cv::Point2d c = model_.centre();

@@ -11,6 +11,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <dpsym/detail/errors.hpp>
+
 namespace dpsym_py {
 
 // A Python str of `msg`, whatever bytes it holds (a file's or a path's):
@@ -34,8 +36,8 @@ struct PythonErrorSet {};
 // message: wrong type or shape -> TypeError, bad value -> ValueError, the rest
 // -> RuntimeError (MemoryError for bad_alloc). dpsym's own checks (raised in
 // a dpsym header) give their message, which names the argument; an exception
-// raised inside OpenCV gives its whole text (file, line, function: its `err`
-// alone is often only the failed expression). Used as Cython's `except +`
+// raised inside OpenCV its kind, message and function (messageOf in
+// dpsym/detail/errors.hpp, as the programs print). Used as Cython's `except +`
 // handler; Cython calls it with the GIL held.
 inline void raise_py_error() {
     try {
@@ -64,10 +66,7 @@ inline void raise_py_error() {
             default:
                 break;
         }
-        const bool ours = e.file.find("dpsym") != std::string::npos;
-        std::string text = ours ? e.err : std::string(e.what());
-        while (!text.empty() && text.back() == '\n') text.pop_back();
-        setError(type, text);
+        setError(type, dpsym::detail::messageOf(e));
     } catch (const std::bad_alloc& e) {
         setError(PyExc_MemoryError, std::string("out of memory: a C++ allocation failed (") + e.what() + ")");
     } catch (const std::length_error& e) {
