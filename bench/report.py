@@ -154,6 +154,15 @@ def report(a, mach, meta, R, notes, problems):
     else:
         target(None, f"1x{RSS_WIDTH} image, max_radius={RSS_RADIUS} under {TARGET_MB} MB resident",
                (rss or {}).get("status", "skipped"))
+    if pf and mg:
+        target(rp <= 1, "Issue 24: a MotionDetector frame (raw frame -> ROI) no slower than MOG2 on the panorama "
+               "(all cores)", f"{fx(rp)} MOG2's time (section 3)")
+    job = R.get("job")
+    jn = med([r["python"]["fused"] for r in job["640x480"]]) if job and job.get("640x480") else None
+    jm = med([r["python"]["mog2"] for r in job["640x480"]]) if jn else None
+    target(jn >= jm if jn else None, "Issue 24: `dpsym track` (fused) on raw 640x480 frames at least as many "
+           "frames/s as the same job with MOG2", f"{jn:.1f} vs {jm:.1f} frames/s (section 7)" if jn else
+           "no job measured")
     L.extend(tg)
     add("")
 
@@ -379,6 +388,35 @@ def report(a, mach, meta, R, notes, problems):
         add("")
 
     # ---------------------------------------------------------- notes
+    # ---------------------------------------------------------- the whole job
+    if job:
+        add("## 7. The whole track job, decoding included\n")
+        add("`dpsym track VIDEO --annulus CX,CY,R_IN,R_OUT --method M --no-video` as the CLI runs it "
+            "(`dpsym.track.track_recording`, in the fast worker with all cores, without Python's start-up): "
+            "reading and decoding the video (cv2.VideoCapture), the front end of the video's settings.txt "
+            "(the CLI's default 720x120 panorama), the method's decision and one CSV row a frame; the C++ "
+            "program `dpsym-track VIDEO --front-end FILE --method M` (the same front end, saved) as a "
+            "subprocess. Every method runs back to back in one repeat. The 640x480 rows are the same "
+            "video scaled uniformly to fit 640x480 and centred on black (written once as mp4v): raw frames of "
+            "a robot's usual camera size.\n")
+        rows = []
+        for key, what in (("native", "the video's own size"), ("640x480", "640x480")):
+            reps = job.get(key)
+            if not reps:
+                continue
+            mog_fps = med([r["python"]["mog2"] for r in reps])
+            for method in reps[0]["python"]:
+                x = med([r["python"][method] for r in reps])
+                rows.append([what, f"dpsym track --method {method}", f"{x:.1f}", f"{1e3 / x:.2f}",
+                             fx(x / mog_fps)])
+            for method in reps[0]["cpp"]:
+                x = med([r["cpp"][method] for r in reps])
+                rows.append([what, f"dpsym-track --method {method}", f"{x:.1f}", f"{1e3 / x:.2f}",
+                             fx(x / mog_fps)])
+            frames = reps[0]["frames"]
+        add(table(["frames", "job", "frames/s", "ms/frame", "frames/s vs the MOG2 job"], rows))
+        add(f"\n{frames} frames a run, median of {len(job.get('640x480') or job.get('native'))} repeats.\n")
+
     add("## Notes\n")
     chk = R.get("numpy_check")
     if chk:

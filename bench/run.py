@@ -20,7 +20,7 @@ image shipped in the dpsym package. Details in the generated file.
 This file is the driver (the command line, the order of the measurements);
 what is measured is in workload.py (the inputs), machine.py (machine and build
 facts), workers.py (the worker processes), dps.py (DPS kernels and threads),
-pipeline.py (the pipeline and its peers), stages.py (the stage profile),
+pipeline.py (the pipeline and its peers), stages.py (the stage profile), job.py (the whole track job),
 memory.py (the long-row memory probe), and the Markdown in report.py.
 """
 
@@ -37,6 +37,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 from dps import DpsTasks, check_threads  # noqa: E402
+from job import JobTasks  # noqa: E402
 from machine import linked_threading, machine, reads_kernel_variable  # noqa: E402
 from memory import RSS_RADIUS, RSS_TIMEOUT, RSS_WIDTH, rss_probe_main, run_rss  # noqa: E402
 from pipeline import IMGSYM_DETECTORS, PeerTasks  # noqa: E402
@@ -46,7 +47,7 @@ from workers import Proc, TaskError, WorkerBase, rounds, worker_main  # noqa: E4
 from workload import CONFIGS, DEFAULT_VIDEO, cfg_name, prepare  # noqa: E402
 
 
-class Worker(DpsTasks, PeerTasks, StageTasks, WorkerBase):
+class Worker(DpsTasks, PeerTasks, StageTasks, JobTasks, WorkerBase):
     """One configuration's worker process: every task_* of the measuring modules."""
 
 
@@ -155,6 +156,11 @@ def main():
             log("profile of the pipeline stages")
             R["profile"] = step("profile", lambda: rounds([procs["fast/all"]], "profile", {}, min(rmin, 2), 10,
                                                           25 * scale))
+        if have_video:
+            log("the whole track job (decoding included), every method, the video's size and 640x480")
+            R["job"] = step("whole job", lambda: {
+                "native": rounds([procs["fast/all"]], "job", {}, 1, 3, 60 * scale)["fast/all"],
+                "640x480": rounds([procs["fast/all"]], "job", {"size": [640, 480]}, 1, 3, 90 * scale)["fast/all"]})
         log("numpy peer on the sample")
         R["numpy_sample"] = step("numpy peer (sample)", lambda: rounds(
             [procs["fast/all"]], "numpy", {"workload": "sample", "frames": 1}, min(rmin, 2), 5, 10 * scale))
