@@ -2,7 +2,7 @@
 // byte picks the extension (YAML, JSON or XML) and the mode:
 // - load: PlaceMap::load of arbitrary file contents; what loads is saved in
 //   each format and must load back the same (labels, poses, descriptors,
-//   parameters: bit for bit);
+//   parameters: bit for bit; the settings as their tables write them);
 // - labels: a map built from the bytes (labels cut from them at 0xff, each
 //   added or refused by add), saved in each format, must load back the same.
 // A finding is a crash, a sanitizer report, an exception other than
@@ -20,10 +20,24 @@
 
 namespace {
 
+// The settings as their field tables write them (YAML in memory; doubles
+// in full precision), or "" when the map has none.
+std::string settingsText(const cv::Ptr<dpsym::PlaceMap>& m) {
+    const auto s = m->getSettings();
+    if (!s) return "";
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << "settings" << "{";
+    s->write(fs);
+    fs << "}";
+    return fs.releaseAndGetString();
+}
+
 bool same(const cv::Ptr<dpsym::PlaceMap>& a, const cv::Ptr<dpsym::PlaceMap>& b) {
     const dpsym::LocalisationParams p = a->getParams(), q = b->getParams();
     if (a->size() != b->size() || p.descriptor != q.descriptor || p.bands != q.bands ||
         p.fourierCoefficients != q.fourierCoefficients || p.candidates != q.candidates)
+        return false;
+    if (a->getSettings().has_value() != b->getSettings().has_value() || settingsText(a) != settingsText(b))
         return false;
     for (int i = 0; i < a->size(); ++i) {
         if (a->label(i) != b->label(i)) return false;

@@ -8,6 +8,7 @@
 //   map->add(d, "kitchen", dpsym::PlacePose{1.0, 2.0, 90.0});
 //   for (const dpsym::PlaceMatch& m : map->locate(query, 5))
 //       std::cout << m.label << " " << m.score << " " << m.heading << "\n";
+//   map->setSettings(dpsym::MapSettings{});         // the front end and pipeline of the descriptors
 //   map->save("map.yml");                           // PlaceMap::load("map.yml")
 //
 // A descriptor is a B x W CV_64F matrix, one row per horizontal band of the
@@ -19,8 +20,10 @@
 // its first DFT coefficients, with the heading from the phase of the first.
 //
 // Map file: a FileStorage file with dpsym_format 1, dpsym_params "PlaceMap",
-// dpsym_map_format (the map layout version), the node "localisation" (the
-// parameters) and the node "places".
+// dpsym_map_format (the map layout version, 2), the node "localisation" (the
+// parameters), the node "settings" when the map has them (MapSettings: the
+// front end and the signature pipeline its descriptors were made with) and
+// the node "places". A file of map format 1 (no "settings") loads with none.
 #ifndef DPSYM_LOCALISATION_HPP
 #define DPSYM_LOCALISATION_HPP
 
@@ -32,7 +35,10 @@
 #include <opencv2/core.hpp>
 
 #include "detail/errors.hpp"
+#include "mirror.hpp"
+#include "panorama.hpp"
 #include "params.hpp"
+#include "pipeline.hpp"
 
 namespace dpsym {
 
@@ -80,6 +86,99 @@ struct LocalisationParams {
     void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
 };
 
+// How a map's recordings became panoramas: the front-end choice of the
+// command line (dpsym.frontend.FrontEndSpec), stored with the map so that its
+// queries are made the same way. Every field is written whatever the kind;
+// the fields of other kinds keep their defaults and are not used.
+enum class MapFrontEndKind {
+    Panorama,    // the frames are panoramas already (no front end)
+    Polar,       // no calibration: the rim found on the first frame, unwrapped linearly in radius
+    Annulus,     // no calibration: a known ring (annulus) unwrapped linearly in radius
+    Hyperbolic,  // a hyperboloidal mirror (hyperbolic)
+    Omnidir,     // a cv::omnidir calibration (omnidir)
+    File,        // a front-end file (OmniFrontEnd::save): not stored, the file is given again to locate
+};
+
+namespace detail {
+inline constexpr std::pair<MapFrontEndKind, const char*> kMapFrontEndKindNames[] = {
+    {MapFrontEndKind::Panorama, "panorama"}, {MapFrontEndKind::Polar, "polar"},
+    {MapFrontEndKind::Annulus, "annulus"},   {MapFrontEndKind::Hyperbolic, "hyperbolic"},
+    {MapFrontEndKind::Omnidir, "omnidir"},   {MapFrontEndKind::File, "file"}};
+}  // namespace detail
+
+struct MapFrontEndParams {
+    MapFrontEndKind kind = MapFrontEndKind::Polar;
+    int width = 720;              // panorama columns (polar, annulus, hyperbolic, omnidir)
+    int height = 0;               // panorama rows; 0 (polar, annulus only): one row per pixel of radius
+    double minElevation = -40.0;  // degrees (hyperbolic, omnidir)
+    double maxElevation = 20.0;
+    double inner = 0.2;           // polar: the inner radius as a fraction of the rim radius
+    PolarUnwrap annulus;          // annulus: its centre and radii
+    HyperbolicMirror hyperbolic;  // hyperbolic: the mirror
+    UnifiedModel omnidir;         // omnidir: the calibration
+
+    static constexpr const char* kTypeName = "MapFrontEndParams";
+    static constexpr const char* kNodeName = "front_end";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.kind, "kind", detail::kMapFrontEndKindNames,
+          "panorama: the frames are panoramas; polar: the rim found on the first frame; annulus, hyperbolic, "
+          "omnidir: that node; file: a front-end file, given again to locate");
+        v(s.width, "width", accept::between(1, detail::kMaxRemapSide), "panorama columns");
+        v(s.height, "height", accept::between(0, detail::kMaxRemapSide),
+          "panorama rows; 0 (polar, annulus): one row per pixel of radius");
+        v(s.minElevation, "min_elevation", accept::anything(), "degrees, hyperbolic and omnidir: the bottom edge");
+        v(s.maxElevation, "max_elevation", accept::anything(), "degrees, hyperbolic and omnidir: the top edge");
+        v(s.inner, "inner", Accepts(0, 1, false, true), "polar: the inner radius as a fraction of the rim radius");
+        v(s.annulus, "annulus", "annulus: the ring unwrapped");
+        v(s.hyperbolic, "hyperbolic", "hyperbolic: the mirror (centre: the image centre of its axis)");
+        v(s.omnidir, "omnidir", "omnidir: the cv::omnidir calibration");
+    }
+
+    bool hasElevation() const { return kind == MapFrontEndKind::Hyperbolic || kind == MapFrontEndKind::Omnidir; }
+
+    // The panorama geometry of the kind, as its front end is built with
+    // (height 0: one row per pixel of radius, replaced by 1 for the check).
+    PanoramaParams panorama() const {
+        PanoramaParams g;
+        g.width = width;
+        g.height = height > 0 ? height : 1;
+        g.minElevation = minElevation;
+        g.maxElevation = maxElevation;
+        return g;
+    }
+
+    void validate() const {
+        validateFields(*this);
+        if (hasElevation() && height == 0)
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "height must be >= 1 for the front end '%s', got 0",
+                       detail::enumName(detail::kMapFrontEndKindNames, kind));
+        panorama().validate(hasElevation());
+    }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
+};
+
+// What a map's descriptors were made with, besides its LocalisationParams:
+// the front end and the signature pipeline (node "settings" of a map file).
+struct MapSettings {
+    MapFrontEndParams frontEnd;
+    PipelineParams pipeline;
+
+    static constexpr const char* kTypeName = "MapSettings";
+    static constexpr const char* kNodeName = "settings";
+
+    template <class Self, class Visit>
+    static void fields(Self& s, Visit&& v) {
+        v(s.frontEnd, "front_end", "how the frames became panoramas");
+        v(s.pipeline, "pipeline", "the signature pipeline (DPS, axes, hysteresis, ...) of the descriptors");
+    }
+    void validate() const { validateFields(*this); }
+    void read(const cv::FileNode& fn) { readFields(*this, fn); }
+    void write(cv::FileStorage& fs) const { writeFields(*this, fs); }
+};
+
 // Where a place was recorded: position (any unit) and heading in degrees.
 struct PlacePose {
     double x = 0.0;
@@ -115,7 +214,8 @@ class PlaceMap : public cv::Algorithm {
 public:
     using Params = LocalisationParams;
 
-    static cv::Ptr<PlaceMap> create(const LocalisationParams& params = LocalisationParams());
+    static cv::Ptr<PlaceMap> create(const LocalisationParams& params = LocalisationParams(),
+                                    const std::optional<MapSettings>& settings = std::nullopt);
     // A map saved by save(); an error naming the file for anything else.
     static cv::Ptr<PlaceMap> load(const std::string& path);
 
@@ -140,6 +240,10 @@ public:
     virtual cv::Mat descriptor(int index) const = 0;  // a copy, as added
 
     virtual LocalisationParams getParams() const = 0;
+    // The front end and pipeline the descriptors were made with, saved with
+    // the map; none for a map made without (or loaded from map format 1).
+    virtual std::optional<MapSettings> getSettings() const = 0;
+    virtual void setSettings(const std::optional<MapSettings>& settings) = 0;  // validated first
     virtual void save(const std::string& path) const = 0;
 };
 

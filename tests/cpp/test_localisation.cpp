@@ -419,10 +419,10 @@ TEST(PlaceMap, LoadRefusesOtherFiles) {
     expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"not a dpsym place map", "TrackerParams"},
                   "parameter file");
     writeText(path,
-              "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 2\n"
+              "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 3\n"
               "localisation:\n  descriptor: axes\nplaces:\n  count: 0\n  width: 0\n  labels: []\n");
-    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"dpsym_map_format 2", "format 1"},
-                  "map format 2");
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {"dpsym_map_format 3", "format 1 to 2"},
+                  "map format 3");
     writeText(path,
               "%YAML:1.0\n---\ndpsym_format: 1\ndpsym_params: PlaceMap\ndpsym_map_format: 1\n"
               "localisation:\n  descriptor: sift\nplaces:\n  count: 0\n  width: 0\n  labels: []\n");

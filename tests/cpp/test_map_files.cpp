@@ -436,3 +436,182 @@ TEST(MapFiles, AnXmlFileEndingAfterEqualsIsAParseError) {
     EXPECT_EQ(p.maxRadius, 7);
     std::remove(path.c_str());
 }
+
+// ---------------------------------------------------------------- settings (map format 2, issue 23)
+
+namespace {
+
+dpsym::MapSettings someSettings() {
+    dpsym::MapSettings s;
+    s.frontEnd.kind = dpsym::MapFrontEndKind::Hyperbolic;
+    s.frontEnd.width = 360;
+    s.frontEnd.height = 48;
+    s.frontEnd.minElevation = -35.5;
+    s.frontEnd.maxElevation = 12.25;
+    s.frontEnd.inner = 0.3;
+    s.frontEnd.annulus = dpsym::PolarUnwrap{{101.5, 99.0}, 12.0, 88.0};
+    s.frontEnd.hyperbolic.a = 21.0;
+    s.frontEnd.hyperbolic.b = 33.0;
+    s.frontEnd.hyperbolic.f = 410.0;
+    s.frontEnd.hyperbolic.centre = {160.5, 121.0};
+    s.frontEnd.omnidir.xi = 0.75;
+    s.frontEnd.omnidir.K = cv::Matx33d(150.0, 0.5, 161.0, 0.0, 151.0, 119.0, 0.0, 0.0, 1.0);
+    s.frontEnd.omnidir.D = cv::Vec4d(0.01, -0.02, 0.001, 0.002);
+    s.pipeline.symmetry.threshold = 37.5;
+    s.pipeline.symmetry.band = 5;
+    s.pipeline.symmetry.maxRadius = 20;
+    s.pipeline.axes.radius = 3;
+    s.pipeline.hysteresis.low = 3.0;
+    s.pipeline.hysteresis.high = 9.0;
+    return s;
+}
+
+void expectSomeSettings(const std::optional<dpsym::MapSettings>& got, const std::string& what) {
+    SCOPED_TRACE(what);
+    ASSERT_TRUE(got.has_value());
+    const dpsym::MapFrontEndParams& f = got->frontEnd;
+    EXPECT_EQ(f.kind, dpsym::MapFrontEndKind::Hyperbolic);
+    EXPECT_EQ(f.width, 360);
+    EXPECT_EQ(f.height, 48);
+    EXPECT_EQ(f.minElevation, -35.5);
+    EXPECT_EQ(f.maxElevation, 12.25);
+    EXPECT_EQ(f.inner, 0.3);
+    EXPECT_EQ(f.annulus.centre, cv::Point2d(101.5, 99.0));
+    EXPECT_EQ(f.annulus.innerRadius, 12.0);
+    EXPECT_EQ(f.annulus.outerRadius, 88.0);
+    EXPECT_EQ(f.hyperbolic.a, 21.0);
+    EXPECT_EQ(f.hyperbolic.b, 33.0);
+    EXPECT_EQ(f.hyperbolic.f, 410.0);
+    EXPECT_EQ(f.hyperbolic.centre, cv::Point2d(160.5, 121.0));
+    EXPECT_EQ(f.omnidir.xi, 0.75);
+    EXPECT_EQ(f.omnidir.K(0, 1), 0.5);
+    EXPECT_EQ(f.omnidir.K(1, 2), 119.0);
+    EXPECT_EQ(f.omnidir.D[3], 0.002);
+    const dpsym::PipelineParams& p = got->pipeline;
+    EXPECT_EQ(p.symmetry.threshold, 37.5);
+    EXPECT_EQ(p.symmetry.band, 5);
+    EXPECT_EQ(p.symmetry.maxRadius, 20);
+    EXPECT_EQ(p.symmetry.border, dpsym::Border::Wrap);
+    EXPECT_EQ(p.axes.radius, 3);
+    EXPECT_EQ(p.hysteresis.low, 3.0);
+    EXPECT_EQ(p.hysteresis.high, 9.0);
+}
+
+}  // namespace
+
+TEST(MapFiles, SettingsRoundTripInEveryFormat) {
+    for (const char* ext : {".yml", ".xml", ".json"}) {
+        const std::string path = tempPath((std::string("settings") + ext).c_str());
+        auto map = mapOf(3, 12, 2);
+        map->setSettings(someSettings());
+        map->save(path);
+        EXPECT_NE(readText(path).find("dpsym_map_format"), std::string::npos);
+        auto back = PlaceMap::load(path);
+        expectSomeSettings(back->getSettings(), ext);
+        EXPECT_EQ(back->size(), 3);
+        EXPECT_EQ(back->label(2), "place 2");
+        // a map without settings stays without
+        auto plain = mapOf(2, 12);
+        plain->save(path);
+        EXPECT_FALSE(PlaceMap::load(path)->getSettings().has_value()) << ext;
+        // and an empty map keeps its settings too
+        PlaceMap::create(LocalisationParams(), someSettings())->save(path);
+        expectSomeSettings(PlaceMap::load(path)->getSettings(), std::string("empty ") + ext);
+        std::remove(path.c_str());
+    }
+}
+
+TEST(MapFiles, SavedMapsAreFormat2) {
+    const std::string path = tempPath("format2.yml");
+    mapOf(1)->save(path);
+    EXPECT_NE(readText(path).find("dpsym_map_format: 2\n"), std::string::npos);
+    std::remove(path.c_str());
+}
+
+TEST(MapFiles, AMapOfFormat1LoadsWithoutSettings) {
+    // as dpsym wrote maps before the settings (fuzz/corpus/map/one_place.yml)
+    const std::string path = tempPath("format1.yml");
+    const std::string places =
+        "places:\n  count: 1\n  width: 3\n  labels:\n    - only\n"
+        "  poses: !!opencv-matrix\n    rows: 1\n    cols: 4\n    dt: d\n    data: [ 1., 2., 3., 4. ]\n"
+        "  descriptors: !!opencv-matrix\n    rows: 1\n    cols: 3\n    dt: d\n    data: [ 1., 5., 2. ]\n";
+    writeText(path, std::string(kHeader) + places);
+    auto map = PlaceMap::load(path);
+    EXPECT_FALSE(map->getSettings().has_value());
+    EXPECT_EQ(map->size(), 1);
+    EXPECT_EQ(map->label(0), "only");
+    EXPECT_EQ(map->pose(0)->heading, 4.0);
+    EXPECT_EQ(map->descriptor(0).at<double>(1), 5.0);
+    // format 1 had no settings: a node of that name is an unknown key there
+    writeText(path, std::string(kHeader) + "settings:\n  front_end:\n    kind: polar\n" + places);
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsBadArg}, {path.c_str(), "settings", "not a known key"},
+                  "settings in a format 1 map");
+    std::remove(path.c_str());
+}
+
+TEST(MapFiles, SettingsAreCheckedNamingTheFileAndTheKey) {
+    const std::string path = tempPath("bad_settings.yml");
+    std::string header = kHeader;
+    header.replace(header.find("dpsym_map_format: 1"), 19, "dpsym_map_format: 2");
+    const std::string places = "places:\n  count: 0\n  width: 0\n  labels: []\n";
+    const auto load = [&](const std::string& settings) {
+        writeText(path, header + "settings:\n" + settings + places);
+        return PlaceMap::load(path);
+    };
+    // absent keys keep their defaults
+    auto m = load("  front_end:\n    kind: panorama\n  pipeline:\n    symmetry:\n      threshold: 12.5\n");
+    ASSERT_TRUE(m->getSettings().has_value());
+    EXPECT_EQ(m->getSettings()->frontEnd.kind, dpsym::MapFrontEndKind::Panorama);
+    EXPECT_EQ(m->getSettings()->frontEnd.width, 720);
+    EXPECT_EQ(m->getSettings()->pipeline.symmetry.threshold, 12.5);
+    EXPECT_EQ(m->getSettings()->pipeline.symmetry.maxRadius, dpsym::SymmetryParams().maxRadius);
+    struct Bad {
+        const char* settings;
+        std::initializer_list<const char*> words;
+    };
+    const Bad bad[] = {
+        {"  colour: red\n", {"settings.colour", "not a known key"}},
+        {"  front_end:\n    kind: fisheye\n", {"settings.front_end.kind", "fisheye"}},
+        {"  front_end:\n    kind: [polar]\n", {"settings.front_end.kind"}},
+        {"  front_end:\n    widht: 360\n", {"settings.front_end.widht", "not a known key"}},
+        {"  front_end:\n    width: wide\n", {"settings.front_end.width", "integer"}},
+        {"  front_end:\n    inner: 1.5\n", {"settings.front_end.inner", "1.5"}},
+        {"  front_end:\n    width: 0\n", {"settings.front_end.width", "0"}},
+        {"  front_end:\n    kind: hyperbolic\n    height: 0\n", {"settings.front_end", "height", "hyperbolic"}},
+        {"  front_end:\n    kind: omnidir\n    height: 40\n    min_elevation: 30\n", {"settings.front_end", "min_elevation", "30"}},
+        {"  front_end:\n    hyperbolic:\n      a: -1\n", {"settings.front_end.hyperbolic.a", "-1"}},
+        {"  front_end:\n    annulus:\n      inner_radius: 300\n", {"settings.front_end.annulus"}},
+        {"  pipeline:\n    symmetry:\n      threshold: -4\n", {"settings.pipeline.symmetry.threshold", "-4"}},
+        {"  pipeline:\n    symmetry:\n      treshold: 4\n", {"settings.pipeline.symmetry.treshold", "not a known key"}},
+        {"  pipeline:\n    axes:\n      radius: 0\n", {"settings.pipeline.axes.radius", "0"}},
+        {"  pipeline:\n    hysteresis:\n      low: 9\n      high: 2\n", {"settings.pipeline.hysteresis"}},
+        {"  pipeline:\n    symmetry:\n      orientation: horizontal\n", {"settings.", "orientation"}},
+        {"  pipeline: 3\n", {"settings.pipeline"}},
+    };
+    for (const Bad& b : bad) {
+        std::vector<const char*> words = {path.c_str()};
+        words.insert(words.end(), b.words.begin(), b.words.end());
+        try {
+            load(b.settings);
+            ADD_FAILURE() << b.settings << ": loaded";
+        } catch (const cv::Exception& e) {
+            for (const char* w : words) EXPECT_NE(e.err.find(w), std::string::npos) << b.settings << ": " << e.err;
+        }
+    }
+    writeText(path, header + "settings: 5\n" + places);
+    expectCvError([&] { PlaceMap::load(path); }, {cv::Error::StsParseError, cv::Error::StsBadArg},
+                  {path.c_str(), "settings"}, "settings that are not a map");
+    std::remove(path.c_str());
+}
+
+TEST(MapFiles, SetSettingsValidates) {
+    auto map = mapOf(1);
+    dpsym::MapSettings s;
+    s.pipeline.symmetry.threshold = -1;
+    expectCvError([&] { map->setSettings(s); }, {cv::Error::StsOutOfRange, cv::Error::StsBadArg}, {"threshold"},
+                  "a bad threshold");
+    EXPECT_FALSE(map->getSettings().has_value());
+    map->setSettings(someSettings());
+    map->setSettings(std::nullopt);
+    EXPECT_FALSE(map->getSettings().has_value());
+}

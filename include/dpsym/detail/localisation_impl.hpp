@@ -20,7 +20,9 @@ namespace dpsym {
 
 namespace detail {
 
-constexpr int kPlaceMapFormat = 1;  // the layout of a map file's "places" node
+// The layout of a map file: 1, "localisation" and "places"; 2 (dpsym 0.x,
+// issue 23) also "settings" (MapSettings), when the map has them.
+constexpr int kPlaceMapFormat = 2;
 constexpr size_t kMaxPlaceMapBytes = size_t(4) << 30;  // 4 GiB: a map file is data, larger than a parameter file
 
 inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* name) {
@@ -171,6 +173,34 @@ inline void coarseRow(const double* ccs, int W, float* out) {
     out[F + 1] = static_cast<float>(std::sqrt(tail));
 }
 
+// Validates a map's settings read from a file, each node's message prefixed
+// with its path in the file ("settings.pipeline.symmetry.threshold must be ...").
+struct NamedValidateVisit {
+    std::string prefix;
+    template <class T, class... Rest>
+    void operator()(const T& v, const FieldName& n, Rest&&...) const {
+        if constexpr (HasFields<T>::value) {
+            try {
+                v.validate();
+            } catch (const cv::Exception& e) {
+                cv::error(e.code, prefix + n.key() + "." + e.err, e.func.c_str(), e.file.c_str(), e.line);
+            }
+        }
+    }
+};
+
+inline void validateSettings(const MapSettings& s) {
+    // the innermost nodes first, so that a message names the node that holds the value
+    MapFrontEndParams::fields(s.frontEnd, NamedValidateVisit{"settings.front_end."});
+    PipelineParams::fields(s.pipeline, NamedValidateVisit{"settings.pipeline."});
+    MapSettings::fields(s, NamedValidateVisit{"settings."});
+    try {
+        s.validate();
+    } catch (const cv::Exception& e) {
+        cv::error(e.code, "settings." + e.err, e.func.c_str(), e.file.c_str(), e.line);
+    }
+}
+
 struct RankedPlace {
     int index;
     double score, shift;
@@ -182,7 +212,10 @@ inline bool betterPlace(const RankedPlace& a, const RankedPlace& b) {
 
 class PlaceMapImpl final : public PlaceMap {
 public:
-    explicit PlaceMapImpl(const LocalisationParams& p) : p_(p) { p_.validate(); }
+    PlaceMapImpl(const LocalisationParams& p, const std::optional<MapSettings>& settings) : p_(p) {
+        p_.validate();
+        setSettings(settings);
+    }
 
     int add(cv::InputArray descriptor, const std::string& label, const std::optional<PlacePose>& poseIn) override {
         cv::Mat d = descriptor.getMat();
@@ -310,6 +343,11 @@ public:
         return raw_.rowRange(i * p_.bands, (i + 1) * p_.bands).clone();
     }
     LocalisationParams getParams() const override { return p_; }
+    std::optional<MapSettings> getSettings() const override { return settings_; }
+    void setSettings(const std::optional<MapSettings>& settings) override {
+        if (settings) settings->validate();
+        settings_ = settings;
+    }
 
     void save(const std::string& path) const override {
         cv::FileStorage fs = openForWriting(path);
@@ -318,6 +356,7 @@ public:
         fs << LocalisationParams::kNodeName << "{";
         p_.write(fs);
         fs << "}";
+        if (settings_) writeNode(fs, MapSettings::kNodeName, *settings_);
         fs << "places" << "{" << "count" << size() << "width" << W_ << "labels" << "[";
         for (const std::string& l : labels_) cv::write(fs, cv::String(), l);  // `fs << l` would open a node at '[' or '{'
         fs << "]";
@@ -422,6 +461,7 @@ private:
     }
 
     LocalisationParams p_;
+    std::optional<MapSettings> settings_;
     int W_ = 0;
     cv::Mat raw_;        // (N*B) x W: the descriptors as added
     cv::Mat spectra_;    // (N*B) x W: CCS spectra of the normalised descriptors (correlation)
@@ -456,8 +496,9 @@ inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, co
     out.copyTo(descriptor);
 }
 
-inline cv::Ptr<PlaceMap> PlaceMap::create(const LocalisationParams& params) {
-    return cv::makePtr<detail::PlaceMapImpl>(params);
+inline cv::Ptr<PlaceMap> PlaceMap::create(const LocalisationParams& params,
+                                          const std::optional<MapSettings>& settings) {
+    return cv::makePtr<detail::PlaceMapImpl>(params, settings);
 }
 
 inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
@@ -473,17 +514,30 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
                    what.isString() ? ("'" + detail::printable(static_cast<std::string>(what)) + "'").c_str()
                    : what.empty()  ? "absent"
                                    : detail::nodeKind(what).c_str());
-    if (detail::readFormatTag(root, "dpsym_map_format", path, detail::kPlaceMapFormat) == 0)
+    const int format = detail::readFormatTag(root, "dpsym_map_format", path, detail::kPlaceMapFormat);
+    if (format == 0)
         DPSYM_FAIL(cv::Error::StsBadArg, "%s has no dpsym_map_format (absent): this dpsym reads format 1 to %d",
                    name.c_str(), detail::kPlaceMapFormat);
     LocalisationParams p;
+    std::optional<MapSettings> settings;
     int count = 0, width = 0;
     cv::FileNode places;
     try {
-        checkKeys(root, {"dpsym_format", "dpsym_params", "dpsym_map_format", LocalisationParams::kNodeName,
-                         "places"});
+        std::vector<std::string> keys = {"dpsym_format", "dpsym_params", "dpsym_map_format",
+                                         LocalisationParams::kNodeName, "places"};
+        if (format >= 2) keys.push_back(MapSettings::kNodeName);  // format 1 had none
+        checkKeys(root, keys);
         detail::readParams(fs, path, p);  // dpsym_format too
         p.validate();
+        const cv::FileNode s = root[MapSettings::kNodeName];
+        if (!s.empty()) {
+            if (!s.isMap())
+                DPSYM_FAIL(cv::Error::StsParseError, "'settings' must be a map, got %s", detail::nodeKind(s).c_str());
+            MapSettings got;
+            detail::readNode(s, got, MapSettings::kNodeName);
+            detail::validateSettings(got);
+            settings = got;
+        }
         places = root["places"];
         if (!places.isMap())
             DPSYM_FAIL(cv::Error::StsParseError, "'places' must be a map, got %s", detail::nodeKind(places).c_str());
@@ -514,7 +568,7 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
     if (count < 0 || static_cast<int>(labelNodes.size()) != count)
         DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' must hold count and as many labels (count %d, %zu labels)",
                    name.c_str(), count, labelNodes.size());
-    cv::Ptr<PlaceMap> map = create(p);
+    cv::Ptr<PlaceMap> map = create(p, settings);
     if (count == 0) {
         if (width != 0 || !places["poses"].empty() || !places["descriptors"].empty())
             DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' has count 0 but width %d%s", name.c_str(), width,
