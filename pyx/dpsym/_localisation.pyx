@@ -21,12 +21,16 @@ from ._convert import as_float, as_int
 
 cnp.import_array()
 
-__all__ = ["LocalisationParams", "PlacePose", "PlaceMatch", "PlaceMap", "place_descriptor"]
+__all__ = ["LocalisationParams", "MapFrontEndParams", "MapSettings", "PlacePose", "PlaceMatch", "PlaceMap",
+           "place_descriptor"]
 
 cdef extern from "dpsym/localisation.hpp" namespace "dpsym" nogil:
     cdef cppclass CLocalisationParams "dpsym::LocalisationParams":
         int bands
         void validate() except +raise_py_error
+
+    cdef cppclass CMapSettings "dpsym::MapSettings":
+        pass
 
 cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
     cdef cppclass PyPlaceMatch:
@@ -38,7 +42,7 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
     void cppPlaceDescriptor "dpsym_py::placeDescriptor"(const View&, const CLocalisationParams&, View&) \
         except +raise_py_error
     cdef cppclass PlaceMapHandle:
-        void create(const CLocalisationParams&) except +raise_py_error
+        void create(const CLocalisationParams&, cbool, const CMapSettings&) except +raise_py_error
         void load(const string&) except +raise_py_error
         int add(const View&, const string&, cbool, double, double, double) except +raise_py_error
         vector[PyPlaceMatch] locate(const View&, int) except +raise_py_error
@@ -49,6 +53,8 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
         cbool pose(int, double*) except +raise_py_error
         void descriptor(int, View&) except +raise_py_error
         CLocalisationParams params() except +raise_py_error
+        cbool settings(CMapSettings&) except +raise_py_error
+        void setSettings(cbool, const CMapSettings&) except +raise_py_error
         void save(const string&) except +raise_py_error
 
 
@@ -67,6 +73,35 @@ class LocalisationParams(Params):
     every place.
     """
     _type = "LocalisationParams"
+
+
+class MapFrontEndParams(Params):
+    """How a map's recordings became panoramas (node ``front_end`` of a map's
+    ``settings``): the front-end choice of :class:`dpsym.frontend.FrontEndSpec`
+    (:meth:`~dpsym.frontend.FrontEndSpec.map_front_end`).
+
+    ``kind``: 'panorama' (the frames are panoramas), 'polar' (the rim found
+    on the first frame, ``inner`` the inner radius as a fraction of it),
+    'annulus' (the ring ``annulus``, a :class:`PolarUnwrap`), 'hyperbolic'
+    (the mirror ``hyperbolic``, a :class:`HyperbolicMirror`, its ``centre``
+    the image centre of its axis), 'omnidir' (the calibration ``omnidir``, a
+    :class:`UnifiedModel`) or 'file' (a front-end file, not stored: given
+    again to locate). ``width``, ``height`` (0 for 'polar' and 'annulus': one
+    row per pixel of radius), ``min_elevation``, ``max_elevation`` (for
+    'hyperbolic' and 'omnidir'): the panorama geometry. The fields of other
+    kinds keep their defaults and are not used.
+    """
+    _type = "MapFrontEndParams"
+
+
+class MapSettings(Params):
+    """What a map's descriptors were made with, besides its
+    :class:`LocalisationParams` (node ``settings`` of a map file, map format
+    2): ``front_end`` (a :class:`MapFrontEndParams`) and ``pipeline`` (the
+    :class:`PipelineParams` of the signature pipeline). ``dpsym map locate``
+    uses them (docs/localisation.md, "Maps carry their settings").
+    """
+    _type = "MapSettings"
 
 
 class PlacePose(NamedTuple):
@@ -133,7 +168,10 @@ cdef class PlaceMap:
     a query descriptor with the heading offset (docs/localisation.md).
 
     ``params``: a :class:`LocalisationParams` (default
-    ``LocalisationParams()``), or its fields as keywords. ``add(descriptor,
+    ``LocalisationParams()``), or its fields as keywords; ``settings``: the
+    :class:`MapSettings` the descriptors are made with (saved with the map;
+    the property ``settings``, None when the map has none, as a map file of
+    format 1). ``add(descriptor,
     label, pose=None)`` appends a place (``descriptor`` float (bands, W);
     ``pose`` (x, y, heading) or None) and returns its index;
     ``locate(descriptor, k=1)`` the k best :class:`PlaceMatch`, best first;
@@ -144,10 +182,31 @@ cdef class PlaceMap:
     """
     cdef PlaceMapHandle h
 
-    def __init__(self, params=None, **keywords):
+    def __init__(self, params=None, settings=None, **keywords):
         cdef CLocalisationParams c = _params_of(params, keywords)
+        cdef CMapSettings s
+        cdef cbool has = settings is not None
+        if has:
+            s = (<CMapSettings*>params_struct(settings, "MapSettings", "settings"))[0]
         with nogil:
-            self.h.create(c)
+            self.h.create(c, has, s)
+
+    @property
+    def settings(self):
+        """A copy of the :class:`MapSettings` (front end and pipeline) the map
+        was built with, or None; settable (validated), None removes them."""
+        cdef CMapSettings s
+        if self.h.settings(s):
+            return params_copy(&s, "MapSettings")
+        return None
+
+    @settings.setter
+    def settings(self, value):
+        cdef CMapSettings s
+        cdef cbool has = value is not None
+        if has:
+            s = (<CMapSettings*>params_struct(value, "MapSettings", "settings"))[0]
+        self.h.setSettings(has, s)
 
     @staticmethod
     def load(path):

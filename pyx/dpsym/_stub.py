@@ -202,7 +202,8 @@ TYPES: dict[str, typing.Any] = {
     "BearingTracker.tracks": "list[BearingTrack]",
     "wrap_bearing": {"degrees": "float", "->": "float"},
     # ------------------------------------------------------------ localisation
-    "PlaceMap.__init__": {"sig": "(self, params: LocalisationParams | None = ..., **LocalisationParams)"},
+    "PlaceMap.__init__": {"sig": "(self, params: LocalisationParams | None = ..., settings: MapSettings | None = ..., "
+                                 "**LocalisationParams)"},
     "PlaceMap.__len__": {"sig": "(self)", "->": "int"},
     "PlaceMap.add": {"descriptor": "_Image | Sequence[float]", "label": "str",
                      "pose": "PlacePose | tuple[float, float, float] | None", "->": "int"},
@@ -215,6 +216,7 @@ TYPES: dict[str, typing.Any] = {
     "PlaceMap.scores": {"descriptor": "_Image | Sequence[float]", "->": "tuple[_F64, _F64]"},
     "PlaceMap.labels": "list[str]",
     "PlaceMap.params": "LocalisationParams",
+    "PlaceMap.settings": ("MapSettings | None", "settable"),
     "PlaceMap.width": "int",
     "place_descriptor": {"image": "_Image", "params": "LocalisationParams | None", "**": "LocalisationParams",
                          "->": "_F64"},

@@ -19,7 +19,8 @@ front-end flags name:
   panorama geometry is the file's;
 - ``hyperbolic=(a, b, f)`` with ``centre=(cx, cy)``: a hyperboloidal mirror
   (:class:`dpsym.HyperbolicMirror`, pixels);
-- ``omnidir``: a cv::omnidir calibration file (:class:`dpsym.UnifiedModel`);
+- ``omnidir``: a cv::omnidir calibration file, or the
+  :class:`dpsym.UnifiedModel` itself;
 - ``annulus=(cx, cy, r_in, r_out)``: no calibration, a known ring unwrapped
   linearly in radius (:class:`dpsym.PolarUnwrap`);
 - ``polar=True``: no calibration, :func:`polar_front_end` of the first frame;
@@ -41,6 +42,14 @@ before any frame is read; the messages name
 the parameters as the command line spells them (``--min-elevation`` for
 ``min_elevation``), since most of them reach a user through it.
 
+A place map stores the front end its descriptors were made with
+(:class:`dpsym.MapFrontEndParams`, docs/localisation.md):
+:meth:`FrontEndSpec.map_front_end` gives it, with every default resolved
+(a width of None is 720, the geometry of a model its
+:class:`dpsym.PanoramaParams`), and :meth:`FrontEndSpec.from_map` the spec
+back, which builds the same front ends. A front-end file is not stored:
+``from_map`` of the kind 'file' needs its path again.
+
 :meth:`FrontEndSpec.build` gives the :class:`dpsym.OmniFrontEnd` for frames
 like the one given (None for panoramas); a front end whose image size is not
 the frame's raises :class:`dpsym.frames.InputError`. The C++ program
@@ -55,8 +64,8 @@ from typing import Optional, Tuple, Union
 import cv2
 import numpy as np
 
-from . import (HyperbolicMirror, OmniFrontEnd, PanoramaParams, PolarUnwrap, PreprocessParams, UnifiedModel,
-               estimate_mirror_region)
+from . import (HyperbolicMirror, MapFrontEndParams, OmniFrontEnd, PanoramaParams, PolarUnwrap, PreprocessParams,
+               UnifiedModel, estimate_mirror_region)
 from .frames import InputError, need_file, need_folder
 
 __all__ = ["FrontEndSpec", "polar_front_end", "KINDS"]
@@ -106,7 +115,7 @@ class FrontEndSpec:
 
     front_end: Optional[str] = None
     hyperbolic: Optional[Tuple[float, float, float]] = None
-    omnidir: Optional[str] = None
+    omnidir: Optional[Union[str, UnifiedModel]] = None
     annulus: Optional[Tuple[float, float, float, float]] = None
     polar: bool = False
     panorama: bool = False
@@ -153,6 +162,8 @@ class FrontEndSpec:
         if self.front_end:
             need_file(self.front_end, "--front-end")
             self._fixed = _load(OmniFrontEnd, self.front_end, "--front-end")
+        elif isinstance(self.omnidir, UnifiedModel):
+            self._model = self.omnidir.copy()
         elif self.omnidir:
             need_file(self.omnidir, "--omnidir")
             self._model = _load(UnifiedModel, self.omnidir, "--omnidir")
@@ -214,6 +225,62 @@ class FrontEndSpec:
     def _geometry(self) -> PanoramaParams:
         kw = {f: getattr(self, f) for f in _GEOMETRY if getattr(self, f) is not None}
         return PanoramaParams(**kw)
+
+    def map_front_end(self) -> MapFrontEndParams:
+        """The front end as a place map stores it (every default resolved;
+        the fields of other kinds left at their defaults)."""
+        kind = self.kind
+        m = MapFrontEndParams()  # the kind set last: the constructor validates the defaults with it
+        if kind in ("polar", "annulus"):
+            m.width = 720 if self.width is None else self.width
+            m.height = 0 if self.height is None else self.height
+        if kind == "polar":
+            m.inner = self.inner
+        if kind == "annulus":
+            assert self.annulus is not None
+            cx, cy, r0, r1 = self.annulus
+            m.annulus = PolarUnwrap(centre=(cx, cy), inner_radius=r0, outer_radius=r1)
+        if kind in ("hyperbolic", "omnidir"):
+            g = self._geometry()
+            m.width, m.height, m.min_elevation, m.max_elevation = g.width, g.height, g.min_elevation, \
+                g.max_elevation
+            assert self._model is not None
+            if kind == "hyperbolic":
+                m.hyperbolic = self._model.copy()
+            else:
+                m.omnidir = self._model.copy()
+        m.kind = "panorama" if kind is None else kind
+        m.validate()
+        return m
+
+    @classmethod
+    def from_map(cls, m: MapFrontEndParams, front_end: Optional[str] = None,
+                 write_front_end: Optional[str] = None) -> "FrontEndSpec":
+        """The spec of a map's front end (:meth:`map_front_end`), which builds
+        the same front ends; the kind 'file' takes the front-end file
+        ``front_end`` (ValueError without it: a map does not store the file)."""
+        kind = m.kind
+        kw: dict = {"write_front_end": write_front_end}
+        if kind == "file":
+            if not front_end:
+                raise ValueError("the map was built with a front-end file (--front-end), which it does not store: "
+                                 "give --front-end FILE again")
+            return cls(front_end=front_end, **kw)
+        if front_end:
+            raise ValueError(f"--front-end: the map was built with the front end '{kind}', not a front-end file")
+        if kind == "panorama":
+            return cls(panorama=True, **kw)
+        kw.update(width=m.width, height=m.height or None)
+        if kind == "polar":
+            return cls(polar=True, inner=m.inner, **kw)
+        if kind == "annulus":
+            a = m.annulus
+            return cls(annulus=(a.centre[0], a.centre[1], a.inner_radius, a.outer_radius), **kw)
+        kw.update(min_elevation=m.min_elevation, max_elevation=m.max_elevation)
+        if kind == "hyperbolic":
+            h = m.hyperbolic
+            return cls(hyperbolic=(h.a, h.b, h.f), centre=tuple(h.centre), **kw)
+        return cls(omnidir=m.omnidir.copy(), **kw)
 
     def build(self, frame: np.ndarray) -> Optional[OmniFrontEnd]:
         """The front end for frames like ``frame``; None when the frames are panoramas."""

@@ -6,7 +6,9 @@
     from dpsym.frontend import FrontEndSpec
     spec = localisation.RecordingSpec("route.mp4", FrontEndSpec(polar=True), dpsym.PipelineParams(),
                                       dpsym.LocalisationParams(descriptor="axes", bands=4))
-    m = localisation.build_map([localisation.describe_recording(spec)], spec.localisation)
+    m = localisation.build_map([localisation.describe_recording(spec)], spec.localisation,
+                               settings=localisation.map_settings(spec))
+    m.save("map.yml")                       # the settings too: dpsym map locate uses them
     query = open_source("query.mp4")
     rows = localisation.locate_recording(m, query, spec.front_end, spec.pipeline)
     rows[0]["label"], rows[0]["heading"]
@@ -16,7 +18,10 @@ A recording (video, image folder, image, or a ROS bag's image topic:
 (:func:`describe_recording`: front end, signature pipeline,
 :func:`dpsym.place_descriptor` of the image :func:`descriptor_source`
 names); :func:`build_map` merges recordings in input order into a
-:class:`dpsym.PlaceMap`, labelled and posed by an annotation of
+:class:`dpsym.PlaceMap` (with the :class:`dpsym.MapSettings` of
+:func:`map_settings`, the front end and pipeline a query must be described
+with: ``FrontEndSpec.from_map(m.settings.front_end)`` and
+``m.settings.pipeline`` give them back), labelled and posed by an annotation of
 :func:`read_poses` (else ``<name>:<frame>``) or posed by a bag's pose topic
 (:func:`track_poses`). Recordings are described
 inline, in local worker processes (``jobs``) or as tasks on a Dask
@@ -41,7 +46,8 @@ from typing import Callable, Optional, Sequence
 import cv2
 import numpy as np
 
-from . import LocalisationParams, PipelineParams, PlaceMap, PlaceMatch, SignaturePipeline, place_descriptor
+from . import (LocalisationParams, MapSettings, PipelineParams, PlaceMap, PlaceMatch, SignaturePipeline,
+               place_descriptor)
 from .angles import angle_difference, wrap_degrees
 from .bags import PoseTrack, interpolate_poses, open_source
 from .frames import InputError
@@ -51,7 +57,7 @@ from .frontend import FrontEndSpec
 from .jobs import run_tasks
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
-           "run_recordings", "read_poses", "POSE_COLUMNS", "track_poses", "build_map", "locate_rows",
+           "run_recordings", "read_poses", "POSE_COLUMNS", "track_poses", "map_settings", "build_map", "locate_rows",
            "sequence_matches", "locate_recording", "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
 
 LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
@@ -230,11 +236,19 @@ def track_poses(described: Described, track: PoseTrack) -> dict[int, dict]:
             if np.isfinite(a)}
 
 
+def map_settings(spec: RecordingSpec) -> MapSettings:
+    """The :class:`dpsym.MapSettings` of a recording's descriptors: its
+    front end (:meth:`dpsym.frontend.FrontEndSpec.map_front_end`) and
+    pipeline, which a map stores (docs/localisation.md)."""
+    return MapSettings(front_end=spec.front_end.map_front_end(), pipeline=spec.pipeline)
+
+
 def build_map(described: Sequence[Described], params: LocalisationParams,
-              annotations: Sequence[Optional[dict]] = ()) -> PlaceMap:
+              annotations: Sequence[Optional[dict]] = (), settings: Optional[MapSettings] = None) -> PlaceMap:
     """The map of the recordings, in input order: label from the
-    annotation's ``label`` (else ``<name>:<frame>``), its pose when given."""
-    m = PlaceMap(params)
+    annotation's ``label`` (else ``<name>:<frame>``), its pose when given;
+    ``settings`` (:func:`map_settings`) saved with it."""
+    m = PlaceMap(params, settings=settings)
     for k, d in enumerate(described):
         ann = annotations[k] if k < len(annotations) else None
         stem = os.path.splitext(os.path.basename(os.path.normpath(d.name)))[0] or "input"

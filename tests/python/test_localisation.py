@@ -214,7 +214,7 @@ def test_load_refuses_other_files(tmp_path):
         dpsym.PlaceMap.load(p)
     m = tmp_path / "map.yml"
     dpsym.PlaceMap().save(m)
-    m.write_text(m.read_text().replace("dpsym_map_format: 1", "dpsym_map_format: 7"))
+    m.write_text(m.read_text().replace("dpsym_map_format: 2", "dpsym_map_format: 7"))
     with pytest.raises(ValueError, match="dpsym_map_format 7"):
         dpsym.PlaceMap.load(m)
     with pytest.raises(RuntimeError, match="cannot open"):

@@ -180,7 +180,7 @@ def test_usage_errors(route_dir, tmp_path):
     assert_usage(run("map", "locate", d / "lamps", "--map", m, "--descriptor", "fourier", "-o", tmp_path / "o.csv"),
                  "holds 'axes' descriptors")
     old = tmp_path / "old.yml"
-    old.write_text(m.read_text().replace("dpsym_map_format: 1", "dpsym_map_format: 0"))
+    old.write_text(m.read_text().replace("dpsym_map_format: 2", "dpsym_map_format: 0"))
     assert_usage(run("map", "locate", d / "lamps", "--map", old, "-o", tmp_path / "o.csv"), "dpsym_map_format 0")
     params = tmp_path / "p.yml"
     dpsym.PipelineParams().save(params)

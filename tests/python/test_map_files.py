@@ -222,11 +222,11 @@ def test_a_format_version_written_as_a_real_is_read(tmp_path):
     path = tmp_path / "m.yml"
     a_map(2).save(path)
     text = path.read_text()
-    path.write_text(text.replace("dpsym_map_format: 1\n", "dpsym_map_format: 1.0\n")
+    path.write_text(text.replace("dpsym_map_format: 2\n", "dpsym_map_format: 2.0\n")
                     .replace("dpsym_format: 1\n", "dpsym_format: 1.0\n"))
     assert dpsym.PlaceMap.load(path).labels == ["place 0", "place 1"]
-    path.write_text(text.replace("dpsym_map_format: 1\n", "dpsym_map_format: 2.5\n"))
-    with pytest.raises(ValueError, match="dpsym_map_format 2.5: this dpsym reads format 1 to 1"):
+    path.write_text(text.replace("dpsym_map_format: 2\n", "dpsym_map_format: 2.5\n"))
+    with pytest.raises(ValueError, match="dpsym_map_format 2.5: this dpsym reads format 1 to 2"):
         dpsym.PlaceMap.load(path)
 
 

@@ -9,7 +9,11 @@ place and heading of every frame, and the evaluation on simulated routes.
 
 The jobs are :mod:`dpsym.localisation` (build, locate) and
 :mod:`dpsym.evaluate.localisation`; this module reads the flags, shows
-progress and reports.
+progress and reports. ``build`` stores the front end and pipeline
+parameters in the map (:class:`dpsym.MapSettings`); ``locate`` and
+``evaluate --map`` use them (:func:`map_front_end`, :func:`map_pipeline`):
+a flag that contradicts the map is a usage error naming the flag, both
+values and the map, unless ``--override-map-settings``.
 """
 
 from __future__ import annotations
@@ -22,11 +26,12 @@ from typing import Optional
 
 import numpy as np
 
-from .. import LocalisationParams, PlaceMap, bags
+from .. import LocalisationParams, MapSettings, PlaceMap, bags
 from ..evaluate import localisation as loc_eval
 from ..evaluate import recorded
 from ..bags import BagSink
 from ..frames import CsvSink, close_all, write_text
+from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings, track_poses)
 from ..sequence import METHODS as SEQUENCE_METHODS, SequenceMatcher
@@ -86,7 +91,7 @@ def build(a, inv: Invocation) -> int:
     jobs = workers(a, len(a.inputs))
     pp, _ = pipeline_params(a)
     lp = _localisation_params(a)
-    front_end_spec(a, default_polar=True)  # the flags checked here, once
+    built_with = front_end_spec(a, default_polar=True)  # the flags checked here, once
     total: Optional[int] = 0
     topics, counts = [], []
     for path in a.inputs:  # every input opens (its first frame read, a bag's topic chosen) before any work starts
@@ -111,7 +116,8 @@ def build(a, inv: Invocation) -> int:
         _unmatched(flag, p, ann, d)
     if tracks:
         annotations = [track_poses(d, tr) for d, tr in zip(described, tracks)]
-    m = build_map(described, lp, annotations)
+    settings = MapSettings(front_end=built_with.map_front_end(), pipeline=pp)
+    m = build_map(described, lp, annotations, settings=settings)
     m.save(a.output)
     if not a.quiet:
         how = f"Dask at {a.scheduler}" if a.scheduler else f"{min(jobs, len(specs))} process(es)"
@@ -124,7 +130,8 @@ def build(a, inv: Invocation) -> int:
 
 
 def _open_map(a) -> PlaceMap:
-    """--map loaded and checked against the descriptor flags."""
+    """--map loaded and checked against the descriptor flags (which no
+    override changes: they are what the map's descriptors are)."""
     need_file(a.map, "--map")
     try:
         m = PlaceMap.load(a.map)
@@ -132,12 +139,170 @@ def _open_map(a) -> PlaceMap:
         raise UsageError(f"--map {a.map}: {' '.join(str(e).split())}")
     lp = m.params
     asked = _localisation_params(a, lp)
-    if asked.descriptor != lp.descriptor or asked.bands != lp.bands:
-        raise UsageError(f"--map {a.map} holds '{lp.descriptor}' descriptors of {lp.bands} band(s), not "
-                         f"'{asked.descriptor}' of {asked.bands}: build the map with the descriptor to locate with")
+    for flag, name in (("descriptor", "descriptor"), ("bands", "bands")):
+        if getattr(asked, name) != getattr(lp, name):
+            raise UsageError(f"--{flag} {getattr(asked, name)} contradicts --map {a.map}, which holds "
+                             f"'{lp.descriptor}' descriptors of {lp.bands} band(s) (its localisation.{name} is "
+                             f"{getattr(lp, name)}): build the map with the descriptor to locate with")
     if len(m) == 0:
         raise UsageError(f"--map {a.map} has no places")
     return m
+
+
+# ------------------------------------------------------------------ the map's settings
+#
+# A map of map format 2 carries the front end and the pipeline its
+# descriptors were made with (dpsym.MapSettings); locate and evaluate --map
+# use them. A flag given is compared with the map's value: equal is fine, a
+# different value is a usage error naming the flag, both values and the map,
+# unless --override-map-settings (then the flags win over the map's
+# settings, the rest stay the map's). A map without settings (map format 1)
+# is located with the flags given and the defaults, as before.
+
+OVERRIDE = "--override-map-settings"
+_KIND_FLAGS = ("front_end", "hyperbolic", "omnidir", "annulus", "polar", "panorama")
+# the MapFrontEndParams field -> the flag that sets it
+_FE_FLAG = {"kind": None, "width": "width", "height": "height", "min_elevation": "min_elevation",
+            "max_elevation": "max_elevation", "inner": "inner", "annulus": "annulus", "hyperbolic": "hyperbolic",
+            "omnidir": "omnidir"}
+
+
+def _flag_name(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def _shown(v) -> str:
+    if isinstance(v, (tuple, list, np.ndarray)):
+        return ",".join(_shown(x) for x in np.asarray(v, dtype=object).reshape(-1))
+    if isinstance(v, float):
+        return f"{v:.17g}" if float(f"{v:g}") != v else f"{v:g}"
+    return str(v)
+
+
+def _first_difference(x, y, prefix: str = "") -> Optional[tuple]:
+    """(key, x's value, y's value) of the first field where the parameter
+    structs x and y differ (nested structs followed), else None."""
+    fx, fy = x._fields(), y._fields()
+    for k in fx:
+        a, b = fx[k], fy[k]
+        if hasattr(a, "_fields"):
+            d = _first_difference(a, b, prefix + k + ".")
+            if d is not None:
+                return d
+        elif not (bool(np.array_equal(a, b)) if isinstance(a, np.ndarray) else a == b):
+            return prefix + k, a, b
+    return None
+
+
+def _contradiction(flag: str, given, path: str, key: str, value) -> UsageError:
+    return UsageError(f"{flag} {given} contradicts --map {path}, built with {key} {value}: leave {flag} out to "
+                      f"locate with the map's settings, or give {OVERRIDE} to locate with {given}")
+
+
+def _fe_value(m, field: str) -> str:
+    if field == "height" and m.height == 0:
+        return "0 (one row per pixel of radius)"
+    if field == "annulus":
+        u = m.annulus
+        return _shown((*u.centre, u.inner_radius, u.outer_radius))
+    if field == "hyperbolic":
+        return f"{_shown((m.hyperbolic.a, m.hyperbolic.b, m.hyperbolic.f))} and --centre {_shown(m.hyperbolic.centre)}"
+    if field == "omnidir":
+        return f"the calibration {m.omnidir!r}"
+    return _shown(getattr(m, field))
+
+
+def map_front_end(a, m: PlaceMap, path: str) -> "options.FrontEndSpec":
+    """The front end to locate in ``m`` with: the map's (its settings) with
+    the front-end flags checked against it, or, for a map without settings,
+    the flags' (:func:`dpsym.cli.options.front_end_spec`)."""
+    if m.settings is None:
+        return front_end_spec(a, default_polar=True)
+    stored = m.settings.front_end
+    given = [k for k in options.SPEC_FLAGS if k != "write_front_end" and getattr(a, k, None) not in (None, False)]
+    kinds = [k for k in given if k in _KIND_FLAGS]
+    # a front end named by the flags is checked as it is; geometry flags alone go with the map's
+    flags = front_end_spec(a, default_polar=True) if kinds else None
+    try:
+        spec = FrontEndSpec.from_map(stored, front_end=a.front_end if stored.kind == "file" else None,
+                                     write_front_end=getattr(a, "write_front_end", None))
+    except ValueError as e:  # a file map without --front-end (or --front-end for another kind)
+        if not (kinds and getattr(a, "override_map_settings", False)):
+            raise UsageError(f"--map {path}: {one_line(e)}") from None
+        spec = None
+    if flags is not None and (flags.kind or "panorama") != stored.kind:
+        if getattr(a, "override_map_settings", False):
+            return flags
+        flag = kinds[0]
+        shown = "" if isinstance(getattr(a, flag), bool) else " " + _shown(getattr(a, flag))
+        raise UsageError(f"{_flag_name(flag)}{shown} contradicts --map {path}, built with the front end "
+                         f"'{stored.kind}' (settings.front_end.kind): leave the front-end flags out to locate with "
+                         f"the map's, or give {OVERRIDE} to locate with {_flag_name(flag)}")
+    if not given or stored.kind == "file":
+        assert spec is not None
+        return spec
+    # the flags over the map's front end, then compared with it field by field
+    assert spec is not None
+    changes = {k: getattr(a, k) for k in given if k not in ("polar", "panorama", "front_end")}
+    try:
+        merged = spec.replace(**changes)
+    except ValueError as e:
+        shown = ", ".join(f"{_flag_name(k)} {_shown(v)}" for k, v in changes.items())
+        raise UsageError(f"{shown} with --map {path}, built with the front end '{stored.kind}' "
+                         f"(settings.front_end.kind): {one_line(e)}") from None
+    mine = merged.map_front_end()
+    d = _first_difference(mine, stored)
+    if d is None or getattr(a, "override_map_settings", False):
+        return merged
+    field = d[0].split(".")[0]
+    if d[0] == "hyperbolic.centre":
+        field, flag, value = d[0], "centre", _shown(stored.hyperbolic.centre)
+    else:
+        flag, value = _FE_FLAG.get(field) or field, _fe_value(stored, field)
+    given_value = _shown(getattr(a, flag)) if flag != "omnidir" else f"{a.omnidir} (another calibration)"
+    raise _contradiction(_flag_name(flag), given_value, path, f"settings.front_end.{field}", value)
+
+
+def map_pipeline(a, m: PlaceMap, path: str):
+    """The PipelineParams to locate in ``m`` with: the map's with the
+    parameter flags (and --params) checked against them, or, for a map
+    without settings, the flags' (:func:`dpsym.cli.options.pipeline_params`)."""
+    if m.settings is None:
+        return pipeline_params(a)[0]
+    stored = m.settings.pipeline
+    write_to, a.write_params = getattr(a, "write_params", None), None
+    try:
+        pipeline_params(a)  # the flags and --params checked as they are
+    finally:
+        a.write_params = write_to
+    base = stored.copy()
+    if a.params:
+        file_pp = options.load(options.MotionDetector, a.params, "--params").params
+        d = _first_difference(file_pp, stored)
+        if d is not None and not getattr(a, "override_map_settings", False):
+            raise UsageError(f"--params {a.params} contradicts --map {path}: its {d[0]} is {_shown(d[1])}, the "
+                             f"map's (settings.pipeline.{d[0]}) {_shown(d[2])}: leave --params out to locate with "
+                             f"the map's settings, or give {OVERRIDE} to locate with the file's")
+        base = file_pp
+    given = []
+    for flag, stage, field in options.PIPELINE_FLAGS:
+        name = field if isinstance(field, str) else field[0]
+        before = getattr(getattr(base, stage), name)
+        if set_flag(a, flag, getattr(base, stage), name):
+            given.append((flag, field))
+            after = getattr(getattr(base, stage), name)
+            same = bool(np.array_equal(before, after)) if isinstance(before, (tuple, np.ndarray)) else before == after
+            if not same and not getattr(a, "override_map_settings", False):
+                raise _contradiction(_flag_name(flag), _shown(getattr(a, flag)), path,
+                                     f"settings.pipeline.{stage}.{name}", _shown(before))
+    try:
+        base.validate()
+    except (ValueError, TypeError) as e:
+        raise UsageError(culprit(a, e, given) + one_line(e)) from None
+    if write_to:
+        output_file(write_to, "--write-params", "params")
+        base.save(write_to)
+    return base
 
 
 def _truth_of(a) -> tuple:
@@ -167,8 +332,11 @@ def _locate_all(a, inv: Invocation, m: PlaceMap, track, csv_path: Optional[str],
     matcher = None
     if a.sequence is not None:
         matcher = SequenceMatcher(len(m), a.sequence_method, length=a.sequence)
-    pp, _ = pipeline_params(a)
-    fes = front_end_spec(a, default_polar=True)
+    pp = map_pipeline(a, m, a.map)
+    fes = map_front_end(a, m, a.map)
+    if m.settings is None and not a.quiet:
+        print(f"{what}: --map {a.map} does not store its settings (map format 1): located with the front-end and "
+              f"parameter flags given and the defaults", file=sys.stderr)
     if csv_path:
         output_file(csv_path, csv_flag, "csv")
     check_bag_out(a)
@@ -330,6 +498,13 @@ def add_parser(sub) -> None:
                        help="seqslam (default): the best straight line through the scores at 0.5 to 2 places a "
                             "frame; viterbi: the most likely path over the places (advancing 0 to 2 a frame)")
 
+    def override_option(q):
+        q.add_argument(OVERRIDE, action="store_true",
+                       help="front-end and parameter flags (and --params) that differ from the map's stored "
+                            "settings are used instead of an error (the descriptor flags must still match the "
+                            "map); without it a map that stores its settings is located with them, and a flag "
+                            "given must equal the map's")
+
     def desc_options(q, defaults: bool):
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))
         g.add_argument("--descriptor", choices=["axes", "symmetry", "column_means", "fourier"],
@@ -368,8 +543,10 @@ def add_parser(sub) -> None:
                         description="Each frame's best place of the map: CSV columns " + ", ".join(LOCATE_COLUMNS)
                                     + "; with --truth (a poses CSV) or --truth-topic (a pose topic of the bag IN) "
                                     "also " + ", ".join(TRUTH_COLUMNS) + "; with --bag-out also a ROS 2 bag of the "
-                                    "places and poses. Give the front-end and parameter flags the map was built "
-                                    "with.")
+                                    "places and poses. A map that stores its settings (map format 2) "
+                                    "is located with the front end and parameters it was built with; a flag "
+                                    "given must equal the map's, unless --override-map-settings. A map of "
+                                    "format 1 is located with the flags given and the defaults.")
     q.add_argument("input", metavar="IN", help="video, image folder, image or ROS bag (--topic)")
     q.add_argument("--map", required=True, metavar="MAP", help="a map file (dpsym map build)")
     q.add_argument("-o", "--output", required=True, metavar="CSV", help="CSV file, or - for stdout")
@@ -384,6 +561,7 @@ def add_parser(sub) -> None:
                                                           "--pose-topic of build (no labels: no hit, hit_k)")
     sequence_options(q)
     desc_options(q, False)
+    override_option(q)
     bag_options(q)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)
@@ -398,8 +576,8 @@ def add_parser(sub) -> None:
                                     "writes the report (docs/LOCALISATION.md). With --map M --queries REC and the "
                                     "queries' truth (--truth or --truth-topic): a recorded route located in M, "
                                     "reported as recall within each --within distance, the heading error and "
-                                    "precision-recall over the score (dpsym.evaluate.recorded); give the "
-                                    "front-end and parameter flags the map was built with.")
+                                    "precision-recall over the score (dpsym.evaluate.recorded), with the "
+                                    "map's stored front end and parameters (as map locate).")
     q.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
     g = q.add_argument_group("the simulated route (without --map)")
     g.add_argument("--places", type=whole(2), help="places of the route (default 40)")
@@ -423,6 +601,7 @@ def add_parser(sub) -> None:
     g.add_argument("--limit", type=whole(1), metavar="N", help="locate the first N frames only")
     sequence_options(g)
     desc_options(q, False)
+    override_option(g)
     bag_options(q)
     params_options(q, motion=False)
     front_end_options(q, default_polar=True, panorama_flag=True)

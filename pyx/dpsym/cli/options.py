@@ -46,7 +46,8 @@ __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_
            "front_end_spec", "front_end_fields", "bag_options", "bag_out_option", "check_bag_out", "open_input",
            "load", "need_file", "read_file", "Primed", "known_frames", "output_file", "output_name",
            "output_folder", "image_outputs", "VIDEO_OUTPUTS", "set_flag", "culprit", "real", "whole", "finite",
-           "integer", "fps", "seed", "stem", "imwrite", "workers_options", "workers", "worker_front_end"]
+           "integer", "fps", "seed", "stem", "imwrite", "workers_options", "workers", "worker_front_end",
+           "PIPELINE_FLAGS", "SPEC_FLAGS"]
 
 _PNG = [cv2.IMWRITE_PNG_COMPRESSION, 6]
 
@@ -197,7 +198,7 @@ def front_end_options(p: argparse.ArgumentParser, default_polar: bool, panorama_
     g.add_argument("--height", type=integer, help="panorama height (default: 120, or the annulus's radius for --polar)")
     g.add_argument("--min-elevation", type=finite, help="lowest elevation (deg) of a calibrated panorama")
     g.add_argument("--max-elevation", type=finite, help="highest elevation (deg) of a calibrated panorama")
-    g.add_argument("--inner", type=finite, default=0.2,
+    g.add_argument("--inner", type=finite,
                    help="--polar: inner radius as a fraction of the rim radius (default 0.2)")
     g.add_argument("--write-front-end", metavar="FILE", help="write the front end in effect to FILE")
 
@@ -427,6 +428,15 @@ def read_file(reader, path: str, flag: str, **kw):
         raise UsageError(f"{flag} {e}" if str(e).startswith(path) else f"{flag} {path}: {e}") from None
 
 
+#: The flags of the signature pipeline's parameters: (argparse dest, the
+#: PipelineParams node, its field, or the field and the names a validation
+#: error may give it).
+PIPELINE_FLAGS = [(flag, "symmetry", field) for flag, field in (
+    ("threshold", "threshold"), ("weights", ("weights", "w1", "w2", "w3")), ("mask", "mask"), ("band", "band"),
+    ("sector", "sector"), ("max_radius", "max_radius"), ("border", "border"))] + \
+    [("axes_radius", "axes", "radius"), ("low", "hysteresis", "low"), ("high", "hysteresis", "high")]
+
+
 def pipeline_params(a) -> tuple:
     """(PipelineParams, MotionParams) from --params and the flags."""
     if a.params:
@@ -435,10 +445,7 @@ def pipeline_params(a) -> tuple:
         pp, mp = det.params, det.motion
     else:
         pp, mp = PipelineParams(), MotionParams()
-    pairs = [(pp.symmetry, flag, field) for flag, field in (
-        ("threshold", "threshold"), ("weights", ("weights", "w1", "w2", "w3")), ("mask", "mask"), ("band", "band"),
-        ("sector", "sector"), ("max_radius", "max_radius"), ("border", "border"))]
-    pairs += [(pp.axes, "axes_radius", "radius"), (pp.hysteresis, "low", "low"), (pp.hysteresis, "high", "high")]
+    pairs = [(getattr(pp, stage), flag, field) for flag, stage, field in PIPELINE_FLAGS]
     pairs += [(mp, flag, field) for flag, field in (
         ("reference", "reference_frames"), ("update", "update"), ("update_rate", "update_rate"),
         ("smoothing", "smoothing"), ("roi_width", "roi_width"), ("peaks", "peaks"), ("error", "error"))]
@@ -512,13 +519,14 @@ def tracker_params(a, mp: MotionParams) -> TrackerParams:
     return tp
 
 
-_SPEC_FLAGS = ("front_end", "hyperbolic", "omnidir", "annulus", "polar", "panorama", "centre", "width", "height",
+#: The front-end flags (argparse dests, as FrontEndSpec names them).
+SPEC_FLAGS = ("front_end", "hyperbolic", "omnidir", "annulus", "polar", "panorama", "centre", "width", "height",
                "min_elevation", "max_elevation", "inner", "write_front_end")
 
 
 def front_end_fields(a) -> dict:
     """The front-end flags as :class:`dpsym.frontend.FrontEndSpec` keywords."""
-    kw = {k: getattr(a, k, None) for k in _SPEC_FLAGS}
+    kw = {k: getattr(a, k, None) for k in SPEC_FLAGS}
     kw["polar"], kw["panorama"] = bool(kw["polar"]), bool(kw["panorama"])
     if kw["inner"] is None:
         kw["inner"] = 0.2

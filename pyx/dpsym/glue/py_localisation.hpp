@@ -33,8 +33,8 @@ struct PyPlaceMatch {
 // Until create() or load() (the Python __init__ / PlaceMap.load) every call fails.
 class PlaceMapHandle {
 public:
-    void create(const dpsym::LocalisationParams& p) {
-        auto m = dpsym::PlaceMap::create(p);
+    void create(const dpsym::LocalisationParams& p, bool hasSettings, const dpsym::MapSettings& s) {
+        auto m = dpsym::PlaceMap::create(p, hasSettings ? std::optional<dpsym::MapSettings>(s) : std::nullopt);
         std::lock_guard<std::mutex> lock(m_);
         map_ = m;
     }
@@ -107,6 +107,17 @@ public:
     dpsym::LocalisationParams params() {
         std::lock_guard<std::mutex> lock(m_);
         return map().getParams();
+    }
+    // false when the map has no settings
+    bool settings(dpsym::MapSettings& out) {
+        std::lock_guard<std::mutex> lock(m_);
+        const auto s = map().getSettings();
+        if (s) out = *s;
+        return s.has_value();
+    }
+    void setSettings(bool has, const dpsym::MapSettings& s) {
+        std::lock_guard<std::mutex> lock(m_);
+        map().setSettings(has ? std::optional<dpsym::MapSettings>(s) : std::nullopt);
     }
     void save(const std::string& path) {
         std::lock_guard<std::mutex> lock(m_);

@@ -34,7 +34,8 @@ using KnownParams =
     ParamsTypes<dpsym::SymmetryParams, dpsym::AxesParams, dpsym::HysteresisParams, dpsym::MotionParams,
                 dpsym::SignatureParams, dpsym::NoiseThresholdParams, dpsym::PipelineParams, dpsym::MirrorRegion,
                 dpsym::HyperbolicMirror, dpsym::UnifiedModel, dpsym::PolarUnwrap, dpsym::PanoramaParams,
-                dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams,
+                dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams, dpsym::MapFrontEndParams,
+                dpsym::MapSettings,
                 dpsym::FusedMotionParams, dpsym::IntensityMotionParams>;
 
 // A new struct of the type named `type`, holding its defaults.
