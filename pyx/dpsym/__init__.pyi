@@ -445,6 +445,23 @@ class LocalisationParams(Params):
     candidates: int
     def __init__(self, *, descriptor: Literal['axes', 'symmetry', 'column_means', 'fourier'] = ..., bands: int = ..., fourier_coefficients: int = ..., candidates: int = ...) -> None: ...
 
+class MapFrontEndParams(Params):
+    kind: Literal['panorama', 'polar', 'annulus', 'hyperbolic', 'omnidir', 'file']
+    width: int
+    height: int
+    min_elevation: float
+    max_elevation: float
+    inner: float
+    annulus: PolarUnwrap
+    hyperbolic: HyperbolicMirror
+    omnidir: UnifiedModel
+    def __init__(self, *, kind: Literal['panorama', 'polar', 'annulus', 'hyperbolic', 'omnidir', 'file'] = ..., width: int = ..., height: int = ..., min_elevation: float = ..., max_elevation: float = ..., inner: float = ..., annulus: PolarUnwrap = ..., hyperbolic: HyperbolicMirror = ..., omnidir: UnifiedModel = ...) -> None: ...
+
+class MapSettings(Params):
+    front_end: MapFrontEndParams
+    pipeline: PipelineParams
+    def __init__(self, *, front_end: MapFrontEndParams = ..., pipeline: PipelineParams = ...) -> None: ...
+
 class PlacePose(NamedTuple):
     x: float
     y: float
@@ -459,7 +476,7 @@ class PlaceMatch(NamedTuple):
     pose: PlacePose | None
 
 class PlaceMap:
-    def __init__(self, params: LocalisationParams | None = ..., *, descriptor: Literal['axes', 'symmetry', 'column_means', 'fourier'] = ..., bands: int = ..., fourier_coefficients: int = ..., candidates: int = ...) -> None: ...
+    def __init__(self, params: LocalisationParams | None = ..., settings: MapSettings | None = ..., *, descriptor: Literal['axes', 'symmetry', 'column_means', 'fourier'] = ..., bands: int = ..., fourier_coefficients: int = ..., candidates: int = ...) -> None: ...
     def __len__(self) -> int: ...
     def add(self, descriptor: _Image | Sequence[float], label: str, pose: PlacePose | tuple[float, float, float] | None = ...) -> int: ...
     def descriptor(self, index: int) -> _F64: ...
@@ -474,6 +491,7 @@ class PlaceMap:
     def pose(self, index: int) -> PlacePose | None: ...
     def save(self, path: _Path) -> None: ...
     def scores(self, descriptor: _Image | Sequence[float]) -> tuple[_F64, _F64]: ...
+    settings: MapSettings | None
     @property
     def width(self) -> int: ...
 
