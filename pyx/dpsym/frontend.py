@@ -244,12 +244,12 @@ class FrontEndSpec:
             g = self._geometry()
             m.width, m.height, m.min_elevation, m.max_elevation = g.width, g.height, g.min_elevation, \
                 g.max_elevation
-            assert self._model is not None
-            if kind == "hyperbolic":
+            if isinstance(self._model, HyperbolicMirror):
                 m.hyperbolic = self._model.copy()
             else:
+                assert isinstance(self._model, UnifiedModel)
                 m.omnidir = self._model.copy()
-        m.kind = "panorama" if kind is None else kind
+        m.kind = "panorama" if kind is None else kind  # type: ignore[assignment]  # one of KINDS
         m.validate()
         return m
 
@@ -279,7 +279,7 @@ class FrontEndSpec:
         kw.update(min_elevation=m.min_elevation, max_elevation=m.max_elevation)
         if kind == "hyperbolic":
             h = m.hyperbolic
-            return cls(hyperbolic=(h.a, h.b, h.f), centre=tuple(h.centre), **kw)
+            return cls(hyperbolic=(h.a, h.b, h.f), centre=(h.centre[0], h.centre[1]), **kw)
         return cls(omnidir=m.omnidir.copy(), **kw)
 
     def build(self, frame: np.ndarray) -> Optional[OmniFrontEnd]:

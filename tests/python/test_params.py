@@ -29,7 +29,8 @@ def test_every_parameter_class_is_registered():
     assert names == {"SymmetryParams", "AxesParams", "HysteresisParams", "MotionParams", "PipelineParams",
                      "MirrorRegion", "HyperbolicMirror", "UnifiedModel", "PolarUnwrap", "PanoramaParams",
                      "PreprocessParams", "TrackerParams", "LocalisationParams", "SignatureParams",
-                     "NoiseThresholdParams", "FusedMotionParams", "IntensityMotionParams"}
+                     "NoiseThresholdParams", "FusedMotionParams", "IntensityMotionParams", "MapFrontEndParams",
+                     "MapSettings"}
 
 
 @pytest.mark.parametrize("cls", PARAMS_CLASSES, ids=lambda c: c.__name__)
