@@ -24,6 +24,7 @@ from dpsym.frames import InputError, StreamError, close_all  # noqa: E402
 
 from synthetic_scene import panoramas  # noqa: E402
 from test_bags import IMAGE, image_msg, run, stamp, write_bag  # noqa: E402
+from cli_asserts import assert_one_line
 
 POSE = "geometry_msgs/msg/PoseStamped"
 MARKERS = "visualization_msgs/msg/MarkerArray"
@@ -69,14 +70,6 @@ def panorama_bag(tmp_path, n=8, kind="mcap"):
     frames = panoramas(n)
     return write_bag(tmp_path / "walk", kind, {
         "/pano": (IMAGE, [lambda s, i, a=a: image_msg(s, i, a, "mono8") for a in frames])}), frames
-
-
-def assert_one_line(p, code, *words):
-    assert p.returncode == code, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
-    for w in words:
-        assert w in lines[0], lines[0]
 
 
 TRACK = ["--panorama", "--method", "symmetry", "--reference", 3, "--no-video", "-q"]

@@ -21,9 +21,9 @@ from dpsym import bags  # noqa: E402
 from dpsym.frames import InputError  # noqa: E402
 
 from synthetic_scene import panoramas  # noqa: E402
-from test_bag_out import assert_one_line  # noqa: E402
 from test_bags import (IMAGE, KINDS, STRING, T0, image_msg, read_csv, run, seconds, stamp,  # noqa: E402
                        string_msg, write_bag)
+from cli_asserts import assert_usage  # noqa: E402
 
 ODOMETRY = "nav_msgs/msg/Odometry"
 POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
@@ -218,10 +218,6 @@ def test_map_build_and_locate_bags_with_start_end_workers_and_truth_topic(tmp_pa
             assert r["hit"] == ""  # a pose topic has no labels
     for i in range(2, 7):  # a frame of the map is its own best place, at its own pose
         assert rows[i]["label"] == f"a:{i - 2}" and float(rows[i]["position_error"]) == pytest.approx(0, abs=1e-6)
-
-
-def assert_usage(p, *words):
-    assert_one_line(p, 2, *words)
 
 
 def test_map_pose_topic_usage_errors(tmp_path):

@@ -4,7 +4,6 @@ usage with one line on stderr, 1 failure while running, keeping what was
 written)."""
 
 import csv
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -19,6 +18,7 @@ from dpsym.frontend import polar_front_end
 from dpsym.data import sample_path
 
 from synthetic_scene import panoramas, render
+from cli_asserts import assert_usage as assert_usage_error
 
 BIN = Path(sys.executable).parent / "dpsym"
 
@@ -30,15 +30,6 @@ def run(*args, cwd=None, check=None):
     if check is not None:
         assert p.returncode == check, f"exit {p.returncode}, stderr:\n{p.stderr}\nstdout:\n{p.stdout}"
     return p
-
-
-def assert_usage_error(p, *words):
-    assert p.returncode == 2, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1, p.stderr
-    assert "Traceback" not in p.stderr
-    for w in words:
-        assert w in lines[0], lines[0]
 
 
 def read_csv(path):

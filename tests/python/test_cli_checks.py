@@ -14,7 +14,6 @@ import subprocess
 import sys
 
 import cv2
-import numpy as np
 import pytest
 
 import dpsym
@@ -26,6 +25,7 @@ from dpsym.localisation import read_poses
 from dpsym.truth import read_truth
 
 from synthetic_scene import panoramas
+from cli_asserts import assert_usage
 
 N = 5  # frames of the panorama folder and video
 
@@ -33,15 +33,6 @@ N = 5  # frames of the panorama folder and video
 def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "dpsym", *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=600)
-
-
-def assert_usage(p, *words):
-    """Exit 2, one line, no traceback, every word in it."""
-    assert p.returncode == 2, f"exit {p.returncode}\n{p.stderr}"
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
-    for w in words:
-        assert w in lines[0], lines[0]
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,6 @@ import cv2
 import numpy as np
 import pytest
 
-import dpsym
 
 TOOL = os.environ.get("DPSYM_TRACK_TOOL")
 

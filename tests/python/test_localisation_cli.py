@@ -6,7 +6,6 @@ codes; and the route's ground truth (positions, headings as the panorama's
 circular shift)."""
 
 import csv
-import math
 import subprocess
 import sys
 
@@ -16,18 +15,12 @@ import pytest
 
 import dpsym
 from dpsym.simulate import routes
+from cli_asserts import assert_usage
 
 
 def run(*args):
     return subprocess.run([sys.executable, "-m", "dpsym", *map(str, args)], capture_output=True, text=True,
                           timeout=600)
-
-
-def assert_usage(p, *words):
-    assert p.returncode == 2, p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr, p.stderr
-    for w in words:
-        assert w in p.stderr, p.stderr
 
 
 @pytest.fixture(scope="module")

@@ -19,6 +19,7 @@ import dpsym
 from dpsym.data import sample_path
 from dpsym.frontend import FrontEndSpec
 from dpsym.simulate import routes
+from cli_asserts import assert_usage
 
 FUZZ_CORPUS = Path(__file__).resolve().parents[2] / "fuzz" / "corpus" / "map"
 
@@ -37,13 +38,6 @@ def run(*args):
 def ok(p):
     assert p.returncode == 0, p.stderr
     return p
-
-
-def assert_usage(p, *words):
-    assert p.returncode == 2, p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr, p.stderr
-    for w in words:
-        assert w in p.stderr, p.stderr
 
 
 @pytest.fixture(scope="module")

@@ -20,20 +20,12 @@ from dpsym import jobs
 from dpsym.frames import StreamError
 
 from synthetic_scene import panoramas
-
+from cli_asserts import assert_usage
 
 
 def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "dpsym", *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=600)
-
-
-def assert_usage(p, *words):
-    assert p.returncode == 2, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
-    for w in words:
-        assert w in lines[0], lines[0]
 
 
 def write_folder(folder, frames):
