@@ -28,6 +28,13 @@ inline constexpr std::pair<Equalization, const char*> kEqualizationNames[] = {{E
                                                                              {Equalization::Clahe, "clahe"}};
 }  // namespace detail
 
+// The largest clahe_clip: OpenCV's limit per histogram bin is clip * (tile
+// pixels) / 256, so at 256 a bin may hold the whole tile, which is no
+// clipping; a larger clip is the same (and a large enough one, 1e10 for
+// 32x32 tiles, overflows OpenCV's int limit, which then clips hardest).
+// clahe_clip is in (0, 256].
+constexpr double kMaxClaheClip = 256.0;
+
 struct PreprocessParams {
     bool grayscale = true;
     bool extractRegion = true;
@@ -50,7 +57,9 @@ struct PreprocessParams {
         v(s.equalize, "equalize", "histogram equalisation computed over the mirror region only ...");
         v(s.equalization, "equalization", detail::kEqualizationNames,
           "... global: one histogram (the paper); clahe: cv::createCLAHE on the region's bounding box");
-        v(s.claheClip, "clahe_clip", accept::above(0), "clahe: the clip limit (cv::CLAHE::setClipLimit)");
+        v(s.claheClip, "clahe_clip", accept::aboveUpTo(0, kMaxClaheClip),
+          "clahe: the clip limit (cv::CLAHE::setClipLimit): a bin holds at most clip / 256 of a tile's pixels; "
+          "256: no clipping");
         v(s.claheTiles, "clahe_tiles", accept::between(1, 64), "clahe: tiles per side (tile grid n x n)");
     }
 
@@ -79,7 +88,7 @@ inline void extractMirrorRegion(cv::InputArray src, cv::OutputArray dst, const M
 inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray dst);
 
 // Contrast-limited adaptive histogram equalisation (cv::createCLAHE with
-// clip limit `clip` > 0 and a tiles x tiles grid, 1..64) restricted to the
+// clip limit `clip` in (0, 256] (kMaxClaheClip; 256: no clipping) and a tiles x tiles grid, 1..64) restricted to the
 // pixels where mask != 0 (CV_8UC1, same size; empty = the whole image): CLAHE
 // runs on the mask's bounding box, whose pixels outside the mask are first set
 // to the mean of those inside (rounded), so that the rim does not pull the

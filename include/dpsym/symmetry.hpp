@@ -62,6 +62,22 @@ constexpr int kMaxRadiusLimit = 32767;
 // global mean on any panorama; larger ones only cost time (and 3 sigma must
 // stay an int: fuzz_symmetry found 1e247).
 constexpr double kMaxNormalizeSigma = 1000.0;
+// Smallest normalize_sigma: at 0.5 the centre keeps 62 % of the 3x3 window's
+// weight; at 0.2 its neighbours weigh 4e-6 each, the local mean is the pixel
+// itself and the cost image is flat (every pixel 128: all perfectly symmetric).
+constexpr double kMinNormalizeSigma = 0.5;
+// log_scale (levels per natural-log unit) in [1, 1000]: below 1 an 8-bit
+// image has at most 4 log levels (ln(259/4) = 4.2 at e = 4); above 1000 the
+// float32 rounding of the logarithm in normalized (an ulp of 90 is 7.6e-6)
+// reaches a hundredth of a level and grows with the scale (at 1e10 it is
+// thousands of levels: the image is noise saturated to 0 and 255).
+constexpr double kMinLogScale = 1.0;
+constexpr double kMaxLogScale = 1000.0;
+// log_epsilon (the offset e, in the input's units) in [1e-6, 1e6]: float32
+// (normalized) holds e and log(e) without underflow; a larger e is flat over
+// any 16-bit range (the log of 1 + 65535/e is under 0.07).
+constexpr double kMinLogEpsilon = 1e-6;
+constexpr double kMaxLogEpsilon = 1e6;
 
 struct SymmetryParams {
     double threshold = 100.0;
@@ -105,11 +121,12 @@ struct SymmetryParams {
         v(s.customMask, "custom_mask", "mask 'custom': cell (l, r) is valid where custom_mask[l, r] != 0");
         v(s.cost, "cost", detail::kCostNames,
           "what t(l, r) compares: absolute |L - R|, log, normalized (log minus local mean), census (docs/costs.md)");
-        v(s.logEpsilon, "log_epsilon", accept::above(0), "e of log and normalized: q from log(max(I, 0) + e)");
-        v(s.logScale, "log_scale", accept::above(0),
+        v(s.logEpsilon, "log_epsilon", accept::between(kMinLogEpsilon, kMaxLogEpsilon),
+          "e of log and normalized: q from log(max(I, 0) + e)");
+        v(s.logScale, "log_scale", accept::between(kMinLogScale, kMaxLogScale),
           "levels per natural-log unit of log and normalized (threshold T counts these levels)");
         v(s.normalizeSigma, "normalize_sigma",
-          accept::aboveUpTo(0, kMaxNormalizeSigma).when(s.cost == MatchingCost::Normalized),
+          accept::between(kMinNormalizeSigma, kMaxNormalizeSigma).when(s.cost == MatchingCost::Normalized),
           "sigma in pixels of the Gaussian local mean that normalized subtracts");
         v(s.censusRadius, "census_radius", accept::between(1, kMaxCensusRadius),
           "h of census: a (2h+1) x (2h+1) window, (2h+1)^2 - 1 bits per channel");

@@ -30,6 +30,18 @@
 
 namespace dpsym {
 
+// The ranges of the tracker's numbers (docs/tracking.md): bearings are
+// degrees on a circle, so a measurement std above 180 says nothing and one
+// below 1e-6 deg is below a double's resolution of a bearing; with the
+// accelerations, velocities and frame intervals below, every entry of the
+// Kalman filter's Q = q^2 dt^4/4 ... and of its covariance stays finite
+// (1e12 * 1e24 at most per frame), where 1e100 s or 1e200 deg/s^2 made the
+// tracks NaN.
+constexpr double kMaxTrackerNoise = 1e6;     // process_noise (deg/s^2), initial_velocity_std (deg/s)
+constexpr double kMinMeasurementNoise = 1e-6;  // deg
+constexpr double kMaxMeasurementNoise = 180.0;  // deg
+constexpr double kMaxTrackerDt = 1e6;          // s, the largest dt of update (11.6 days)
+
 struct TrackerParams {
     double processNoise = 60.0;        // std of the angular acceleration, deg/s^2
     double measurementNoise = 5.0;     // std of a measured bearing, deg
@@ -45,10 +57,11 @@ struct TrackerParams {
 
     template <class Self, class Visit>
     static void fields(Self& s, Visit&& v) {
-        v(s.processNoise, "process_noise", accept::atLeast(0),
+        v(s.processNoise, "process_noise", accept::between(0, kMaxTrackerNoise),
           "std of the angular acceleration in deg/s^2 (white, constant over a frame): Q = q^2 [[dt^4/4, "
           "dt^3/2], [dt^3/2, dt^2]]");
-        v(s.measurementNoise, "measurement_noise", accept::above(0), "std of a measured bearing in degrees: R = r^2");
+        v(s.measurementNoise, "measurement_noise", accept::between(kMinMeasurementNoise, kMaxMeasurementNoise),
+          "std of a measured bearing in degrees: R = r^2");
         v(s.gate, "gate", accept::above(0).orInfinity(),
           "a measurement can update a track when |wrapped innovation| <= gate * sqrt(S) (S = HPH' + R); inf: "
           "no gate");
@@ -58,7 +71,7 @@ struct TrackerParams {
           "n: the frames (from its birth, counted in) a tentative track has to reach birth_hits hits");
         v(s.maxMisses, "max_misses", accept::atLeast(1),
           "a confirmed track is deleted at its max_misses-th consecutive frame without a measurement");
-        v(s.initialVelocityStd, "initial_velocity_std", accept::atLeast(0),
+        v(s.initialVelocityStd, "initial_velocity_std", accept::between(0, kMaxTrackerNoise),
           "std in deg/s of the angular velocity of a new track (which starts at 0 deg/s)");
         v(s.maxTracks, "max_tracks", accept::atLeast(1),
           "live tracks at most: measurements beyond it start no track");
@@ -102,10 +115,12 @@ public:
 
     static cv::Ptr<BearingTracker> create(const TrackerParams& params = TrackerParams());
 
-    // One frame, dt seconds (finite, > 0) after the previous one: predicts every
+    // One frame, dt seconds (in (0, kMaxTrackerDt] = (0, 1e6]) after the previous one: predicts every
     // track by dt, assigns the measurements (finite bearings and scores) to
     // tracks, corrects the assigned tracks, starts tentative tracks from the
-    // unassigned measurements, confirms and deletes. Returns every live track
+    // unassigned measurements, confirms and deletes (a track whose state or
+    // covariance is no longer finite, or has a negative variance, is deleted
+    // at once, whatever its hits). Returns every live track
     // (confirmed and tentative), by increasing id. Invalid input throws and
     // leaves the tracker as it was.
     virtual std::vector<BearingTrack> update(const std::vector<BearingMeasurement>& measurements, double dt) = 0;

@@ -433,7 +433,7 @@ class PreprocessParams(Params):
     the mirror region), ``median`` with aperture ``median_ksize`` (odd, 3..255),
     ``equalize`` (histogram equalisation computed over the mirror region only):
     ``equalization="global"`` (the paper, one histogram) or ``"clahe"``
-    (cv2.createCLAHE with ``clahe_clip`` > 0 and a ``clahe_tiles`` x
+    (cv2.createCLAHE with ``clahe_clip`` in (0, 256], 256: no clipping, and a ``clahe_tiles`` x
     ``clahe_tiles`` grid on the region's bounding box, the outside set to the
     region's mean first; see docs/omnidirectional.md).
     """

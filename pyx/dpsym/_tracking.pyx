@@ -112,13 +112,14 @@ cdef class BearingTracker:
     [bearing (deg), angular velocity (deg/s)] with a constant angular
     velocity model on the circle: innovations are wrapped to [-180, 180) and
     so is the bearing. ``update(measurements, dt)`` takes one frame, ``dt``
-    seconds (> 0) after the previous one: ``measurements`` is a sequence of
+    seconds (in (0, 1e6]) after the previous one: ``measurements`` is a sequence of
     bearings in degrees, or of (bearing, score) pairs, or a float array of
     shape (k,) or (k, 2); it predicts every track, assigns measurements to
     tracks inside the gate (greedily by normalised distance, confirmed
     tracks first), corrects, starts tentative tracks from the rest (larger
     score first) and confirms and deletes; it returns every live track
-    (confirmed and tentative) as a list of :class:`BearingTrack`, by id.
+    (confirmed and tentative) as a list of :class:`BearingTrack`, by id (a
+    track whose filter is no longer finite is deleted, never confirmed).
     ``tracks`` is that list again, ``reset()`` deletes every track (ids
     start from 1 again). State lives in C++; calls release the GIL and are
     serialised per tracker. Until ``__init__`` has run every call raises

@@ -315,10 +315,10 @@ TEST(Costs, TheFastKernelAppliesToEveryCost) {
 TEST(Costs, BadParametersAreErrors) {
     SymmetryParams p;
     p.logEpsilon = 0;
-    dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsBadArg, "log_epsilon");
+    dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange, "log_epsilon");
     p = SymmetryParams();
     p.logScale = -1;
-    dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsBadArg, "log_scale");
+    dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange, "log_scale");
     p = SymmetryParams();
     p.normalizeSigma = 0;
     p.validate();  // only checked where it matters
@@ -330,7 +330,7 @@ TEST(Costs, BadParametersAreErrors) {
     for (double s : {1000.5, 1e247, std::numeric_limits<double>::infinity()}) {
         p.normalizeSigma = s;
         dpsym_test::expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange,
-                                  "normalize_sigma must be in (0, 1000]");
+                                  "normalize_sigma must be in [0.5, 1000]");
     }
     p = SymmetryParams();
     p.censusRadius = 0;

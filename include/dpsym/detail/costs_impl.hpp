@@ -76,10 +76,31 @@ inline cv::Mat logImage(const cv::Mat& src, const SymmetryParams& p) {
     return q;
 }
 
+// The Gaussian of 2r + 1 taps (r = ceil(3 sigma); cv::getGaussianKernel's
+// weights, in double) wrapped onto a circle of W columns: tap k adds to the
+// offset d = k mod W taken in [-h, h], h = W / 2 (for an even W, d = +h;
+// -h stays 0). A circular blur of a row with these 2h + 1 <= W + 1 taps is
+// the blur with the whole Gaussian of the row repeated around the circle
+// (docs/costs.md section 3), at a cost bounded by W per pixel however wide
+// the Gaussian is. CV_64F, 1 x (2h + 1).
+inline cv::Mat wrappedGaussianTaps(int W, double sigma) {
+    const int radius = static_cast<int>(std::ceil(3.0 * sigma));
+    const cv::Mat g = cv::getGaussianKernel(2 * radius + 1, sigma, CV_64F);
+    const int h = W / 2;
+    cv::Mat taps(1, 2 * h + 1, CV_64F, cv::Scalar(0));
+    for (int k = -radius; k <= radius; ++k) {
+        int d = ((k % W) + W) % W;  // in [0, W)
+        if (d > h) d -= W;          // in [-h, h]; an even W's d = h stays +h
+        taps.at<double>(h + d) += g.at<double>(radius + k);
+    }
+    return taps;
+}
+
 // log(max(I, 0) + e) minus its Gaussian mean, in float32: 128 + scale * that,
 // rounded (saturate_cast) into 8 bits. Along the rows the blur wraps under
-// border wrap (the row tiled, blurred, cropped), else reflects (101);
-// across the rows it reflects (101).
+// border wrap (circular: the row tiled, blurred, cropped; a Gaussian wider
+// than the row, 2r + 1 > W, is wrapped onto the row's W columns first,
+// wrappedGaussianTaps), else reflects (101); across the rows it reflects (101).
 inline cv::Mat normalizedImage(const cv::Mat& src, const SymmetryParams& p) {
     cv::Mat g;
     src.convertTo(g, CV_32F);
@@ -89,8 +110,19 @@ inline cv::Mat normalizedImage(const cv::Mat& src, const SymmetryParams& p) {
     const int radius = static_cast<int>(std::ceil(3.0 * p.normalizeSigma));
     const cv::Size ksize(2 * radius + 1, 2 * radius + 1);
     cv::Mat mean;
-    if (p.border == Border::Wrap) {
-        const int W = g.cols, reps = (radius + W - 1) / W;
+    const int W = g.cols;
+    if (p.border == Border::Wrap && W > 0 && 2 * radius + 1 > W) {
+        const cv::Mat taps = wrappedGaussianTaps(W, p.normalizeSigma);
+        const int h = W / 2;  // < W: three copies of the row hold the pad
+        cv::Mat tiled, kx, blurred;
+        cv::repeat(g, 1, 3, tiled);
+        const cv::Mat padded = tiled(cv::Rect(W - h, 0, W + 2 * h, g.rows)).clone();
+        taps.convertTo(kx, CV_32F);
+        const cv::Mat ky = cv::getGaussianKernel(2 * radius + 1, p.normalizeSigma, CV_32F);
+        cv::sepFilter2D(padded, blurred, CV_32F, kx, ky, cv::Point(-1, -1), 0.0, cv::BORDER_REFLECT_101);
+        mean = blurred(cv::Rect(h, 0, W, g.rows));
+    } else if (p.border == Border::Wrap) {  // 2r + 1 <= W: one copy each side holds the pad
+        const int reps = (radius + W - 1) / std::max(W, 1);
         cv::Mat tiled;
         cv::repeat(g, 1, 2 * reps + 1, tiled);
         const cv::Rect keep(reps * W - radius, 0, W + 2 * radius, g.rows);

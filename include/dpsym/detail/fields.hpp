@@ -40,7 +40,10 @@ public:
         a.inf_ = true;
         return a;
     }
-    // Checked only where `active` (a field that matters only in some modes).
+    // The range checked only where `active` (a field that matters only in
+    // some modes); elsewhere the value must still be a number (NaN, and an
+    // infinity unless orInfinity(), is refused: a file or a later mode
+    // change would carry it into the arithmetic).
     constexpr Accepts when(bool active) const {
         Accepts a = *this;
         a.active_ = active;
@@ -50,12 +53,19 @@ public:
     static constexpr Accepts anything() {
         Accepts a(-kInf, kInf, false, false);
         a.active_ = false;
+        a.anything_ = true;
         return a;
     }
 
     // Throws naming `name` when v is not accepted.
     void check(double v, const char* name) const {
-        if (!active_) return;
+        if (anything_) return;
+        if (!active_) {
+            if (std::isnan(v) || (std::isinf(v) && !(inf_ && v > 0)))
+                DPSYM_FAIL(cv::Error::StsBadArg, "%s must be %s (it is not used in this mode, but is kept), got %g",
+                           name, inf_ ? "a number" : "a finite number", v);
+            return;
+        }
         const bool inRange = !(v < lo_ || v > hi_ || (loOpen_ && v == lo_) || (hiOpen_ && v == hi_));
         if (std::isnan(v) || (std::isinf(v) && !(inf_ && v > 0)) || (std::isfinite(v) && !inRange))
             DPSYM_FAIL(std::isfinite(lo_) && std::isfinite(hi_) ? cv::Error::StsOutOfRange : cv::Error::StsBadArg,
@@ -85,6 +95,7 @@ private:
     bool loOpen_, hiOpen_;
     bool inf_ = false;
     bool active_ = true;
+    bool anything_ = false;
 };
 
 namespace accept {

@@ -23,7 +23,13 @@ namespace detail {
 constexpr int kPlaceMapFormat = 1;  // the layout of a map file's "places" node
 constexpr size_t kMaxPlaceMapBytes = size_t(4) << 30;  // 4 GiB: a map file is data, larger than a parameter file
 
-inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* name) {
+// The largest magnitude of a fourier descriptor's values: its DFT sums W of
+// them and its score sums 2 B K magnitudes, all finite up to 1e150 (a grey
+// level, even float32's largest, is far below). The correlation descriptors
+// take any finite values (normalisedDescriptor scales them first).
+constexpr double kMaxFourierValue = 1e150;
+
+inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* name, bool fourier = false) {
     if (d.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a %d x W CV_64F matrix", name, bands);
     if (d.type() != CV_64FC1)
         DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has type %s: expected CV_64FC1 (float64)", name,
@@ -40,6 +46,10 @@ inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* 
         for (int x = 0; x < d.cols; ++x)
             if (!std::isfinite(p[x]))
                 DPSYM_FAIL(cv::Error::StsBadArg, "%s has a NaN or infinite value at row %d, column %d", name, r, x);
+            else if (fourier && std::abs(p[x]) > kMaxFourierValue)
+                DPSYM_FAIL(cv::Error::StsOutOfRange, "%s has the value %g at row %d, column %d: a fourier "
+                           "descriptor's values must be in [-%g, %g]", name, p[x], r, x, kMaxFourierValue,
+                           kMaxFourierValue);
     }
 }
 
@@ -116,11 +126,30 @@ inline double headingOf(double shift, int W) {
     return s - 180.0;
 }
 
-// Zero mean per row, then unit Frobenius norm (all zero stays zero).
+// Zero mean per row, then unit Frobenius norm (all zero stays zero). A
+// descriptor whose largest magnitude is outside [2^-400, 2^400] (where the
+// sum of squares could overflow or underflow) is first scaled by the power
+// of two 2^-e that brings it into [0.5, 1), which is exact (short of
+// subnormal values): any finite descriptor normalises to what its scaled
+// copy does (a descriptor times 1e300 or 1e-300 scores as the descriptor
+// itself, where the squares gave infinity or 0 and the score 0).
 inline cv::Mat normalisedDescriptor(const cv::Mat& d) {
-    cv::Mat out(d.size(), CV_64F);
+    double largest = 0;
     for (int r = 0; r < d.rows; ++r) {
         const double* p = d.ptr<double>(r);
+        for (int x = 0; x < d.cols; ++x) largest = std::max(largest, std::abs(p[x]));
+    }
+    int e = 0;
+    if (largest > 0 && (largest < std::ldexp(1.0, -400) || largest > std::ldexp(1.0, 400))) std::frexp(largest, &e);
+    cv::Mat scaled(d.size(), CV_64F);
+    for (int r = 0; r < d.rows; ++r) {
+        const double* p = d.ptr<double>(r);
+        double* o = scaled.ptr<double>(r);
+        for (int x = 0; x < d.cols; ++x) o[x] = std::ldexp(p[x], -e);
+    }
+    cv::Mat out(d.size(), CV_64F);
+    for (int r = 0; r < d.rows; ++r) {
+        const double* p = scaled.ptr<double>(r);
         double sum = 0;
         for (int x = 0; x < d.cols; ++x) sum += p[x];
         const double mean = sum / d.cols;
@@ -186,7 +215,7 @@ public:
 
     int add(cv::InputArray descriptor, const std::string& label, const std::optional<PlacePose>& poseIn) override {
         cv::Mat d = descriptor.getMat();
-        checkDescriptor(d, p_.bands, W_, "descriptor");
+        checkDescriptor(d, p_.bands, W_, "descriptor", fourier());
         const int W = d.cols;
         if (p_.descriptor == PlaceDescriptor::Fourier && p_.fourierCoefficients > W / 2 + 1)
             DPSYM_FAIL(cv::Error::StsOutOfRange,
@@ -347,7 +376,7 @@ private:
     cv::Mat checkedQuery(cv::InputArray descriptor) const {
         if (empty()) DPSYM_FAIL(cv::Error::StsError, "the place map is empty: add a place before locate");
         const cv::Mat q = descriptor.getMat();
-        checkDescriptor(q, p_.bands, W_, "descriptor");
+        checkDescriptor(q, p_.bands, W_, "descriptor", fourier());
         return q;
     }
 

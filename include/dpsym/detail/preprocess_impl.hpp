@@ -186,8 +186,8 @@ inline void claheMasked(cv::InputArray src, cv::InputArray mask, cv::OutputArray
     detail::check8UImage(img, "src");
     const cv::Mat m = mask.getMat();
     detail::checkOptionalMask(m, img);
-    if (!(clip > 0) || !std::isfinite(clip))
-        DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_clip must be a finite number > 0, got %g", clip);
+    if (!(clip > 0 && clip <= kMaxClaheClip))
+        DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_clip must be in (0, %g], got %g", kMaxClaheClip, clip);
     if (tiles < 1 || tiles > 64) DPSYM_FAIL(cv::Error::StsOutOfRange, "clahe_tiles must be in [1, 64], got %d", tiles);
     if (img.channels() == 3)
         return detail::onLuma(img, m, dst, [&](cv::Mat& y) { claheMasked(y, m, y, clip, tiles); });

@@ -35,6 +35,8 @@ public:
     std::vector<BearingTrack> update(const std::vector<BearingMeasurement>& measurements, double dt) override {
         // every check before any change of state
         checkPositive(dt, "dt");
+        if (dt > kMaxTrackerDt)
+            DPSYM_FAIL(cv::Error::StsOutOfRange, "dt must be in (0, %g] seconds, got %g", kMaxTrackerDt, dt);
         for (size_t j = 0; j < measurements.size(); ++j) {
             checkFinite(measurements[j].bearing, cv::format("measurements[%d].bearing", int(j)).c_str());
             checkFinite(measurements[j].score, cv::format("measurements[%d].score", int(j)).c_str());
@@ -91,11 +93,12 @@ public:
                 tracks_[i].score = 0.0;
             }
 
-        // confirm and delete
+        // confirm and delete (a track that is no longer a number first)
         for (Track& t : tracks_)
-            if (!t.confirmed && t.hits >= p.birthHits) t.confirmed = true;
+            if (!t.confirmed && t.hits >= p.birthHits && sound(t)) t.confirmed = true;
         tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                      [&](const Track& t) {
+                                         if (!sound(t)) return true;
                                          if (t.confirmed) return t.misses >= p.maxMisses;
                                          return t.hits + (p.birthWindow - t.age) < p.birthHits;
                                      }),
@@ -164,6 +167,16 @@ private:
         bool confirmed = false;
         double score = 0.0;
     };
+
+    // Whether the track's filter is still a number: state and covariance
+    // (prior and posterior) finite, variances >= 0.
+    static bool sound(const Track& t) {
+        for (const cv::Mat* m : {&t.kf.statePre, &t.kf.statePost, &t.kf.errorCovPre, &t.kf.errorCovPost})
+            if (!cv::checkRange(*m)) return false;
+        for (const cv::Mat* m : {&t.kf.errorCovPre, &t.kf.errorCovPost})
+            if (m->at<double>(0, 0) < 0 || m->at<double>(1, 1) < 0) return false;
+        return true;
+    }
 
     // A new tentative track at bearing z (wrapped): state [z, 0],
     // P = diag(R, initial_velocity_std^2).
