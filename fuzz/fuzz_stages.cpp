@@ -100,7 +100,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                 maybe(p.logEpsilon, 20);
                 maybe(p.logScale, 1100);
                 if (in.byte() & 1) p.normalizeSigma = in.number(1100);  // the whole range, and past it
-                const cv::Mat img = in.image(rows, cols, CV_MAKETYPE(fuzzDepth(in), in.range(1, 3)));
+                const int depth = fuzzDepth(in);  // in this order (a macro's operands have none)
+                const int cn = in.range(1, 3);
+                const cv::Mat img = in.image(rows, cols, CV_MAKETYPE(depth, cn));
                 cv::Mat q;
                 try {
                     dpsym::computeCostImage(img, q, p);

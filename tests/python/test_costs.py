@@ -225,7 +225,7 @@ def test_bad_parameters_are_errors():
         dpsym.symmetry(img, cost="normalized", normalize_sigma=0)
     with pytest.raises(ValueError, match="normalize_sigma"):
         dpsym.cost_image(img, cost="normalized", normalize_sigma=-1)
-    with pytest.raises(ValueError, match=r"normalize_sigma must be in \(0, 1000\]"):  # fuzzing found 1e247
+    with pytest.raises(ValueError, match=r"normalize_sigma must be in \[0.5, 1000\]"):  # fuzzing found 1e247
         dpsym.symmetry(img, cost="normalized", normalize_sigma=1e247)
     with pytest.raises(ValueError, match="log_epsilon"):
         dpsym.SymmetryParams(log_epsilon=0)
