@@ -101,8 +101,10 @@ struct FusedMotionParams : DecisionParams {
         v(s.structureSigmaFloor, "structure_sigma_floor", accept::above(0),
           "the least spread (log units) of the structure (S difference) evidence's null sample");
         gateFields(s, v);
-        v(s.blurSigma, "blur_sigma", accept::above(0), "sigma of the blur subtracted from the log image (pixels)");
-        v(s.logOffset, "log_offset", accept::above(0), "L = log(median5(plain) + log_offset)");
+        v(s.blurSigma, "blur_sigma", accept::between(kMinNormalizeSigma, kMaxNormalizeSigma),
+          "sigma of the blur subtracted from the log image (pixels; the range of normalize_sigma)");
+        v(s.logOffset, "log_offset", accept::between(kMinLogEpsilon, kMaxLogEpsilon),
+          "L = log(median5(plain) + log_offset), in the range of log_epsilon");
     }
     void validate() const { validateFields(*this); }
     void read(const cv::FileNode& fn) { readFields(*this, fn); }

@@ -60,8 +60,10 @@ struct IntensityMotionParams : DecisionParams {
           "mog2: the foreground count of OpenCV's MOG2 per column, plus count_offset");
         boundFields(s, v);
         gateFields(s, v);
-        v(s.blurSigma, "blur_sigma", accept::above(0), "lognorm: sigma of the blur subtracted from the log image (pixels)");
-        v(s.logOffset, "log_offset", accept::above(0), "lognorm: L = log(median5(panorama) + log_offset)");
+        v(s.blurSigma, "blur_sigma", accept::between(kMinNormalizeSigma, kMaxNormalizeSigma),
+          "lognorm: sigma of the blur subtracted from the log image (pixels; the range of normalize_sigma)");
+        v(s.logOffset, "log_offset", accept::between(kMinLogEpsilon, kMaxLogEpsilon),
+          "lognorm: L = log(median5(panorama) + log_offset), in the range of log_epsilon");
         v(s.history, "history", accept::atLeast(1), "mog2: the background model's history (frames)");
         v(s.varThreshold, "var_threshold", accept::above(0),
           "mog2: squared Mahalanobis distance above which a pixel is foreground");

@@ -306,7 +306,7 @@ struct MotionParams {
           "feed the ROIs to a BearingTracker each compared frame (MotionResult.tracks; its parameters are the "
           "node 'tracker')");
         v(s.frameRate, "frame_rate", accept::above(0),
-          "frames per second of the sequence: the tracker's dt = 1 / frame_rate seconds");
+          "frames per second of the sequence: the tracker's dt = 1 / frame_rate seconds (at most its 1e6)");
         v(s.falseAlarmRate, "false_alarm_rate", accept::aboveUpTo(0, 0.5),
           "decision (reference of >= 3 signatures): the one-sided tail of the Student-t prediction bound the "
           "evidence must exceed");
@@ -325,9 +325,10 @@ struct MotionParams {
     }
     void validate() const {
         validateFields(*this);
-        if (!std::isfinite(1.0 / frameRate))  // a subnormal rate: dt would overflow
+        if (!(1.0 / frameRate <= kMaxTrackerDt))  // the tracker's dt (a subnormal rate: dt would overflow)
             DPSYM_FAIL(cv::Error::StsOutOfRange,
-                       "frame_rate must be large enough for 1 / frame_rate to be finite, got %g", frameRate);
+                       "frame_rate must be at least %g (the tracker's dt = 1 / frame_rate is at most %g s), got %g",
+                       1.0 / kMaxTrackerDt, kMaxTrackerDt, frameRate);
     }
     void read(const cv::FileNode& fn) { readFields(*this, fn); }
     void write(cv::FileStorage& fs) const { writeFields(*this, fs); }

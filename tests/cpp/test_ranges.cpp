@@ -98,6 +98,31 @@ TEST(Ranges, ASigmaTooSmallToAverageIsRefused) {
     EXPECT_GT(std::count(levels.begin(), levels.end(), 1), 40);
 }
 
+// The same blur and logarithm in the motion detectors' lognorm: a sigma of
+// 1e9 failed inside OpenCV with its bare assertion on the kernel size.
+TEST(Ranges, TheMotionDetectorsBlurAndOffsetHaveTheSameRanges) {
+    dpsym::FusedMotionParams f;
+    dpsym::IntensityMotionParams i;
+    f.validate();
+    i.validate();
+    for (double s : {1e9, 1000.5, 0.2}) {
+        f = dpsym::FusedMotionParams();
+        f.blurSigma = s;
+        expectCvError([&] { f.validate(); }, cv::Error::StsOutOfRange, "blur_sigma must be in [0.5, 1000]");
+        i = dpsym::IntensityMotionParams();
+        i.blurSigma = s;
+        expectCvError([&] { i.validate(); }, cv::Error::StsOutOfRange, "blur_sigma must be in [0.5, 1000]");
+    }
+    for (double e : {1e-300, 1e300}) {
+        f = dpsym::FusedMotionParams();
+        f.logOffset = e;
+        expectCvError([&] { f.validate(); }, cv::Error::StsOutOfRange, "log_offset must be in [1e-06, 1e+06]");
+        i = dpsym::IntensityMotionParams();
+        i.logOffset = e;
+        expectCvError([&] { i.validate(); }, cv::Error::StsOutOfRange, "log_offset must be in [1e-06, 1e+06]");
+    }
+}
+
 // ---- class 5: CLAHE
 
 TEST(Ranges, AClaheClipBeyondNoClippingIsRefused) {
@@ -208,6 +233,18 @@ TEST(Ranges, ATimeStepThatOverflowsIsRefusedAndLeavesTheTracks) {
         ASSERT_EQ(after.size(), 1u);
         EXPECT_EQ(after[0].bearing, before[0].bearing);
         EXPECT_EQ(after[0].age, before[0].age);
+    }
+}
+
+// The motion detector's frame rate gives the tracker its dt = 1 / frame_rate:
+// a rate below 1e-6 fps made every compared frame fail in the tracker.
+TEST(Ranges, AFrameRateIsAtLeastWhatTheTrackerTakes) {
+    dpsym::MotionParams m;
+    m.frameRate = 1.0 / dpsym::kMaxTrackerDt;
+    m.validate();
+    for (double rate : {1e-7, 1e-300}) {
+        m.frameRate = rate;
+        expectCvError([&] { m.validate(); }, cv::Error::StsOutOfRange, "frame_rate must be at least 1e-06");
     }
 }
 

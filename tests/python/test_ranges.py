@@ -98,3 +98,16 @@ def test_a_narrow_wrapped_image_with_a_wide_gaussian_is_the_definition(shape, si
     q = dpsym.cost_image(img, **p).astype(np.int64)
     want = normalized_image(img, **p)
     assert np.abs(q - want).max() <= 1  # float32 against float64 (docs/costs.md)
+
+
+@pytest.mark.parametrize("cls", ["FusedMotionParams", "IntensityMotionParams"])
+def test_the_motion_detectors_blur_and_offset_have_the_same_ranges(cls):
+    with pytest.raises(ValueError, match=r"blur_sigma must be in \[0.5, 1000\]"):
+        getattr(dpsym, cls)(blur_sigma=1e9)  # failed in OpenCV with its bare assertion
+    with pytest.raises(ValueError, match=r"log_offset must be in \[1e-06, 1e\+06\]"):
+        getattr(dpsym, cls)(log_offset=1e-300)
+
+
+def test_a_frame_rate_is_at_least_what_the_tracker_takes():
+    with pytest.raises(ValueError, match=r"frame_rate must be at least 1e-06"):
+        dpsym.MotionParams(tracker=True, frame_rate=1e-7)  # each compared frame failed in the tracker
