@@ -175,17 +175,19 @@ TEST(Ranges, AHugeOrTinyDescriptorScoresAsItself) {
 TEST(Ranges, AFourierDescriptorBeyondItsRangeIsRefused) {
     cv::Mat d(1, 24, CV_64F);
     cv::RNG rng(5);
-    rng.fill(d, cv::RNG::UNIFORM, 0.0, 200.0);
+    rng.fill(d, cv::RNG::UNIFORM, 0.0, 50.0);
     dpsym::LocalisationParams lp;
     lp.descriptor = dpsym::PlaceDescriptor::Fourier;
     lp.fourierCoefficients = 8;
     const cv::Ptr<dpsym::PlaceMap> m = dpsym::PlaceMap::create(lp);
-    // the example: scaled by 1e300 it scored NaN against itself
-    expectCvError([&] { m->add(d * 1e300, "huge"); }, cv::Error::StsOutOfRange,
-                  "a fourier descriptor's values must be in [-1e+150, 1e+150]");
-    EXPECT_EQ(m->size(), 0);
-    m->add(d * dpsym::detail::kMaxFourierValue / 200.0, "largest");
-    const dpsym::PlaceMatch best = m->locate(d * dpsym::detail::kMaxFourierValue / 200.0)[0];
+    // the example: scaled by 1e306 its DFT overflowed and it scored NaN against itself
+    for (double scale : {1e306, 1e300, 1e151}) {
+        expectCvError([&] { m->add(d * scale, "huge"); }, cv::Error::StsOutOfRange,
+                      "a fourier descriptor's values must be in [-1e+150, 1e+150]");
+        EXPECT_EQ(m->size(), 0);
+    }
+    m->add(d * dpsym::detail::kMaxFourierValue / 50.0, "largest");
+    const dpsym::PlaceMatch best = m->locate(d * dpsym::detail::kMaxFourierValue / 50.0)[0];
     EXPECT_TRUE(std::isfinite(best.score));
     EXPECT_EQ(best.score, 0.0);  // minus the L1 distance to itself
     expectCvError([&] { m->locate(d * 1e300); }, cv::Error::StsOutOfRange, "fourier descriptor");

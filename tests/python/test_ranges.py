@@ -60,11 +60,12 @@ def test_a_descriptor_of_any_scale_scores_as_itself(descriptor, scale):
     assert best.shift == 0.0
 
 
-def test_a_fourier_descriptor_beyond_its_range_is_refused():
-    d = np.random.default_rng(4).uniform(0, 200, (1, 32))
+@pytest.mark.parametrize("scale", [1e306, 1e300])
+def test_a_fourier_descriptor_beyond_its_range_is_refused(scale):
+    d = np.random.default_rng(4).uniform(0, 50, (1, 32))
     m = dpsym.PlaceMap(descriptor="fourier")
     with pytest.raises(ValueError, match=r"fourier descriptor's values must be in \[-1e\+150, 1e\+150\]"):
-        m.add(d * 1e300, "huge")  # scored NaN against itself
+        m.add(d * scale, "huge")  # 1e306: the DFT overflowed, it scored NaN against itself
     assert len(m) == 0
 
 
