@@ -37,9 +37,9 @@ cdef extern from "glue/py_tracking.hpp" namespace "dpsym_py" nogil:
 class TrackerParams(Params):
     """Parameters of the bearing tracker (node ``tracker``).
 
-    ``process_noise``: std of the angular acceleration in deg/s^2 (>= 0;
-    default 60). ``measurement_noise``: std of a measured bearing in degrees
-    (> 0; default 5). ``gate``: a measurement can update a track when its
+    ``process_noise``: std of the angular acceleration in deg/s^2 (in [0,
+    1e6]; default 60). ``measurement_noise``: std of a measured bearing in
+    degrees (in [1e-6, 180]; default 5). ``gate``: a measurement can update a track when its
     wrapped innovation is within ``gate`` standard deviations of the
     innovation (> 0, or ``inf``; default 3). ``birth_hits`` m and
     ``birth_window`` n (1 <= m <= n; default 3 and 5): a tentative track is
@@ -47,7 +47,7 @@ class TrackerParams(Params):
     it can no longer reach m. ``max_misses`` (>= 1; default 10): a confirmed
     track is deleted at its max_misses-th consecutive frame without a
     measurement. ``initial_velocity_std``: std in deg/s of a new track's
-    angular velocity, which starts at 0 (>= 0; default 45). ``max_tracks``
+    angular velocity, which starts at 0 (in [0, 1e6]; default 45). ``max_tracks``
     (>= 1; default 16): live tracks at most.
     """
     _type = "TrackerParams"
