@@ -57,7 +57,7 @@ struct DecisionParams {
           "the first n frames (nobody moving) calibrate the noise levels and null samples; n - 1 differences");
         v(s.falseAlarmRate, "false_alarm_rate", accept::aboveUpTo(0, 0.5),
           "the one-sided tail of the Student-t prediction bound each evidence must exceed");
-        v(s.sigmaFloor, "sigma_floor", accept::above(0),
+        v(s.sigmaFloor, "sigma_floor", accept::aboveUpTo(0, kMaxSigmaFloor),
           "the least spread (log units) of the intensity evidence's null sample");
     }
     // noise_floor .. peak_separation
@@ -98,7 +98,7 @@ struct FusedMotionParams : DecisionParams {
           "a second rule beside the frame-to-frame one: each frame compared with the one lag frames earlier (or "
           "the stream's first) and confirmed by the compared frame lag frames earlier; a small or slow mover "
           "changes more over several frames; 1: the frame-to-frame rule alone");
-        v(s.structureSigmaFloor, "structure_sigma_floor", accept::above(0),
+        v(s.structureSigmaFloor, "structure_sigma_floor", accept::aboveUpTo(0, kMaxSigmaFloor),
           "the least spread (log units) of the structure (S difference) evidence's null sample");
         gateFields(s, v);
         v(s.blurSigma, "blur_sigma", accept::between(kMinNormalizeSigma, kMaxNormalizeSigma),

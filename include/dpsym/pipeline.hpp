@@ -297,7 +297,7 @@ struct MotionParams {
         v(s.error, "error", detail::kMotionErrorNames,
           "paper: (ref - s)^2; zscore: (ref - s)^2 / max(variance, variance_floor); signature_difference: "
           "(s - s_prev)^2; symmetry_difference: column sums of |S - S_prev|");
-        v(s.varianceFloor, "variance_floor", accept::above(0),
+        v(s.varianceFloor, "variance_floor", accept::aboveUpTo(0, kMaxVarianceFloor),
           "zscore: the smallest variance divided by (1: one signature unit squared)");
         v(s.peaks, "peaks", accept::atLeast(1), "how many ROIs: the strongest separated peaks of the score");
         v(s.peakSeparation, "peak_separation", accept::atLeast(0),
@@ -310,7 +310,7 @@ struct MotionParams {
         v(s.falseAlarmRate, "false_alarm_rate", accept::aboveUpTo(0, 0.5),
           "decision (reference of >= 3 signatures): the one-sided tail of the Student-t prediction bound the "
           "evidence must exceed");
-        v(s.sigmaFloor, "sigma_floor", accept::above(0), "decision: the least spread (log units) of the null sample");
+        v(s.sigmaFloor, "sigma_floor", accept::aboveUpTo(0, kMaxSigmaFloor), "decision: the least spread (log units) of the null sample");
         v(s.noiseFloor, "noise_floor", accept::between(0, 1),
           "decision: a column's noise level is at least noise_floor times the median over the columns");
         v(s.window, "window", accept::atLeast(2), "decision: null values kept (the newest)");

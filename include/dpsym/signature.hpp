@@ -28,6 +28,20 @@
 
 namespace dpsym {
 
+// The documented ranges of the decision's floors (docs/decision.md, "Ranges").
+// sigma_floor, structure_sigma_floor: (0, 5] log units. The bound an evidence
+// must pass is k * sigma above the null mean (k about 2.4 at the default
+// false_alarm_rate); at a floor of 5 that is e^12, 160,000 times the null
+// level, beyond any evidence of a real or simulated frame (the simulated
+// walker's strongest is e^4.3): a larger floor can only mean "never detect".
+constexpr double kMaxSigmaFloor = 5.0;
+// variance_floor: (0, 1e100] signature units squared. A floor above every
+// column's variance makes zscore the paper's error divided by the floor (the
+// same ROI); up to 1e100 the quotient of any squared difference above 1e-200
+// stays a normal double, beyond it the errors underflow to 0 and the ROI is
+// lost.
+constexpr double kMaxVarianceFloor = 1e100;
+
 // Section 4: the signature of H (single channel CV_8U, CV_16U or CV_32F), the
 // sum of every column, as a 1xW CV_64F row vector.
 inline void computeSignature(cv::InputArray H, cv::OutputArray signature) {
@@ -103,8 +117,8 @@ inline void zscoreError(cv::InputArray reference, cv::InputArray variance, cv::I
     detail::checkSignature(s, "signature");
     detail::checkSignatureWidths(r, s, "reference", "signature");
     detail::checkSignatureWidths(r, v, "reference", "variance");
-    if (!(floor > 0) || !std::isfinite(floor))
-        DPSYM_FAIL(cv::Error::StsBadArg, "variance_floor must be a finite number > 0, got %g", floor);
+    if (!(floor > 0 && floor <= kMaxVarianceFloor))
+        DPSYM_FAIL(cv::Error::StsBadArg, "variance_floor must be in (0, %g], got %g", kMaxVarianceFloor, floor);
     const double* pv = v.ptr<double>();
     for (int x = 0; x < v.cols; ++x)
         if (pv[x] < 0) DPSYM_FAIL(cv::Error::StsBadArg, "variance must be >= 0, got %g at column %d", pv[x], x);

@@ -461,7 +461,7 @@ class MotionParams(Params):
     ``var`` the reference's per-column variance), ``"signature_difference"``
     (``(s - s_prev)**2``, the previous frame's signature) or
     ``"symmetry_difference"`` (column sums of ``|S - S_prev|``, the previous
-    frame's dense symmetry image). ``variance_floor`` > 0 (default 1). ``peaks``
+    frame's dense symmetry image). ``variance_floor`` in (0, 1e100] (default 1). ``peaks``
     >= 1: how many ROIs (``MotionResult.rois``); ``peak_separation``: least
     circular distance of their centres in columns (0: ``roi_width``). The exact
     rules are in docs/signatures.md.
@@ -477,7 +477,7 @@ class MotionParams(Params):
     The decision (docs/decision.md, "The symmetry detector's decision"; made
     once the reference holds at least 3 signatures; the names and defaults of
     :class:`FusedMotionParams`): ``false_alarm_rate`` (0.01), ``sigma_floor``
-    (0.3), ``noise_floor`` (0.25), ``window`` (60), ``adapt_rate`` (0.05),
+    (0.3, in (0, 5]), ``noise_floor`` (0.25), ``window`` (60), ``adapt_rate`` (0.05),
     ``holdoff`` (5), ``confirm`` (True) and ``confirm_radius`` (64).
 
     ``save(path)`` writes a file with the ``motion`` node only (see
@@ -824,7 +824,8 @@ class FusedMotionParams(Params):
     evidences. ``false_alarm_rate`` (default 0.01): the tail of the Student-t
     prediction bound each evidence must exceed. ``sigma_floor`` /
     ``structure_sigma_floor``: the least spread (log units) of the intensity
-    and structure null samples. ``noise_floor``: a column's noise level is at
+    and structure null samples, each in (0, 5] (larger floors can never
+    detect: docs/decision.md, "Ranges"). ``noise_floor``: a column's noise level is at
     least this fraction of the median level. ``window``: null values kept.
     ``adapt_rate``, ``holdoff``: how the levels follow frames judged still.
     ``confirm``, ``confirm_radius``: a detection needs the previous frame's

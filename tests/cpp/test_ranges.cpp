@@ -123,6 +123,44 @@ TEST(Ranges, TheMotionDetectorsBlurAndOffsetHaveTheSameRanges) {
     }
 }
 
+// The decisions' floors: (0, 5] log units and variance_floor (0, 1e100]
+// (docs/decision.md, "Ranges"); 1e300 was accepted (no frame could ever be
+// detected; zscore's errors underflowed to 0).
+TEST(Ranges, TheDecisionFloorsHaveUpperBounds) {
+    for (double v : {5.0 + 1e-9, 1e300, kInf, kNaN}) {
+        dpsym::FusedMotionParams f;
+        f.sigmaFloor = v;
+        expectCvError([&] { f.validate(); }, cv::Error::StsOutOfRange, "sigma_floor must be in (0, 5]");
+        f = dpsym::FusedMotionParams();
+        f.structureSigmaFloor = v;
+        expectCvError([&] { f.validate(); }, cv::Error::StsOutOfRange, "structure_sigma_floor must be in (0, 5]");
+        dpsym::IntensityMotionParams i;
+        i.sigmaFloor = v;
+        expectCvError([&] { i.validate(); }, cv::Error::StsOutOfRange, "sigma_floor must be in (0, 5]");
+        dpsym::MotionParams m;
+        m.sigmaFloor = v;
+        expectCvError([&] { m.validate(); }, cv::Error::StsOutOfRange, "sigma_floor must be in (0, 5]");
+    }
+    dpsym::FusedMotionParams f;
+    f.sigmaFloor = f.structureSigmaFloor = 5.0;  // the end of the range is in it
+    f.validate();
+    dpsym::MotionParams m;
+    m.sigmaFloor = 5.0;
+    m.varianceFloor = 1e100;
+    m.validate();
+    for (double v : {1.0000001e100, 1e300, kInf}) {
+        m.varianceFloor = v;
+        expectCvError([&] { m.validate(); }, cv::Error::StsOutOfRange, "variance_floor must be in (0, 1e+100]");
+    }
+    // the function takes the same range
+    cv::Mat ref = (cv::Mat_<double>(1, 3) << 1, 2, 3), var = cv::Mat::zeros(1, 3, CV_64F), e;
+    cv::Mat s = (cv::Mat_<double>(1, 3) << 1, 2, 4);
+    expectCvError([&] { dpsym::zscoreError(ref, var, s, 1e300, e); }, cv::Error::StsBadArg,
+                  "variance_floor must be in (0, 1e+100]");
+    dpsym::zscoreError(ref, var, s, 1e100, e);
+    EXPECT_EQ(e.at<double>(2), 1e-100);  // 1 / 1e100: still a normal double
+}
+
 // ---- class 5: CLAHE
 
 TEST(Ranges, AClaheClipBeyondNoClippingIsRefused) {

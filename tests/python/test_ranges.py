@@ -112,3 +112,27 @@ def test_the_motion_detectors_blur_and_offset_have_the_same_ranges(cls):
 def test_a_frame_rate_is_at_least_what_the_tracker_takes():
     with pytest.raises(ValueError, match=r"frame_rate must be at least 1e-06"):
         dpsym.MotionParams(tracker=True, frame_rate=1e-7)  # each compared frame failed in the tracker
+
+
+# The decisions' floors (docs/decision.md, "Ranges"): 1e300 was accepted,
+# after which no frame could ever be detected (zscore: the errors underflowed).
+@pytest.mark.parametrize("cls, key", [
+    (dpsym.FusedMotionParams, "sigma_floor"), (dpsym.FusedMotionParams, "structure_sigma_floor"),
+    (dpsym.IntensityMotionParams, "sigma_floor"), (dpsym.MotionParams, "sigma_floor")])
+@pytest.mark.parametrize("value", [5.000001, 1e300, math.inf])
+def test_a_decision_floor_past_5_log_units_is_refused(cls, key, value):
+    with pytest.raises(ValueError, match=rf"{key} must be in \(0, 5\], got"):
+        cls(**{key: value}).validate()
+    cls(**{key: 5.0}).validate()
+
+
+@pytest.mark.parametrize("value", [1.01e100, 1e300])
+def test_a_variance_floor_past_1e100_is_refused(value, tmp_path):
+    with pytest.raises(ValueError, match=r"variance_floor must be in \(0, 1e\+100\], got"):
+        dpsym.MotionParams(variance_floor=value).validate()
+    dpsym.MotionParams(variance_floor=1e100).validate()
+    # in a parameter file too, named by its key
+    f = tmp_path / "m.yml"
+    f.write_text("%YAML:1.0\n---\nmotion:\n   variance_floor: 1e300\n")
+    with pytest.raises(ValueError, match="variance_floor"):
+        dpsym.MotionParams.load(str(f))
