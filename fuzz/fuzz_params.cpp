@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FuzzInput in{data, size};
     static const char* exts[] = {".yml", ".json", ".xml"};
     const std::string path = "/tmp/dpsym_fuzz_params_" + std::to_string(getpid()) + exts[in.range(0, 2)];
-    const int which = in.range(0, 7);
+    const int which = in.range(0, 8);
     const std::string text = in.rest();
     if (std::FILE* f = std::fopen(path.c_str(), "wb")) {
         std::fwrite(text.data(), 1, text.size(), f);
@@ -42,6 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         case 4: load<dpsym::UnifiedModel>(path); break;
         case 5: load<dpsym::HyperbolicMirror>(path); break;
         case 6: load<dpsym::TrackerParams>(path); break;
+        case 7: load<dpsym::SequenceParams>(path); break;
         default: load<dpsym::MotionParams>(path); break;
     }
     std::remove(path.c_str());

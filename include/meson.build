@@ -19,6 +19,7 @@ install_headers(
   'dpsym/signature.hpp',
   'dpsym/stop.hpp',
   'dpsym/symmetry.hpp',
+  'dpsym/sequence.hpp',
   'dpsym/tracking.hpp',
   'dpsym/detail/axes_impl.hpp',
   'dpsym/detail/costs_impl.hpp',
@@ -40,5 +41,6 @@ install_headers(
   'dpsym/detail/preprocess_impl.hpp',
   'dpsym/detail/storage.hpp',
   'dpsym/detail/symmetry_impl.hpp',
+  'dpsym/detail/sequence_impl.hpp',
   'dpsym/detail/tracking_impl.hpp',
   preserve_path: true)

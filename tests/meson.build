@@ -7,7 +7,7 @@ cpp = meson.get_compiler('cpp')
 # test_fp_contract checks the library's side of that with contraction on.
 test_args = cpp.get_supported_arguments('-ffp-contract=off')
 
-foreach t : ['params', 'hardening', 'ranges', 'map_files', 'stop', 'symmetry', 'kernels', 'costs', 'mirror', 'panorama', 'preprocess', 'omni_frontend', 'frontend_pipeline', 'axes', 'hysteresis', 'signature', 'pipeline', 'tracking', 'localisation', 'decision', 'intensity', 'motion_decision']
+foreach t : ['params', 'hardening', 'ranges', 'map_files', 'stop', 'symmetry', 'kernels', 'costs', 'mirror', 'panorama', 'preprocess', 'omni_frontend', 'frontend_pipeline', 'axes', 'hysteresis', 'signature', 'pipeline', 'tracking', 'localisation', 'sequence', 'decision', 'intensity', 'motion_decision']
   test(t, executable('test_' + t, 'cpp/test_' + t + '.cpp', dependencies: [dpsym_dep, gtest],
                      cpp_args: test_args),
        protocol: 'gtest', timeout: 300)

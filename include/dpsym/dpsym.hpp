@@ -17,6 +17,7 @@
 #include "params.hpp"
 #include "pipeline.hpp"
 #include "preprocess.hpp"
+#include "sequence.hpp"
 #include "signature.hpp"
 #include "stop.hpp"
 #include "symmetry.hpp"

@@ -66,3 +66,25 @@ cdef inline object new_array(shape, dtype, View* out):
     from ._convert import new_cv_array
     arr, depth = new_cv_array(shape, dtype)
     return view_of(arr, depth, out)
+
+
+# A glue function of doubles and a width (columnBearings, shiftHeadings: n
+# values in, n out) applied to `values`, a number (returns a float) or an
+# array of any shape (returns float64 of its shape); an empty array still
+# checks the width. The one owner of that shape handling.
+ctypedef void (*doubles_of_width)(const double*, long long, int, double*) except +raise_py_error nogil
+
+
+cdef inline object map_doubles(values, int W, doubles_of_width fn):
+    import numpy as np
+    flat = np.asarray(values, dtype=np.float64).reshape(-1)
+    u = np.ascontiguousarray(flat if flat.size else np.zeros(1))
+    out = np.empty(u.shape[0], np.float64)
+    cdef long long n = u.shape[0]
+    cdef const double* pu = <const double*>cnp.PyArray_DATA(u)
+    cdef double* po = <double*>cnp.PyArray_DATA(out)
+    with nogil:
+        fn(pu, n, W, po)
+    if np.ndim(values) == 0:
+        return float(out[0])
+    return out[:flat.size].reshape(np.shape(values))

@@ -14,7 +14,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from ._cv cimport CV_64F, View, image_arg, new_array, raise_py_error, view_of
+from ._cv cimport CV_64F, View, image_arg, map_doubles, new_array, raise_py_error, view_of
 from ._params cimport params_copy, params_struct
 from ._params import Params
 from ._convert import as_float, as_int
@@ -22,7 +22,7 @@ from ._convert import as_float, as_int
 cnp.import_array()
 
 __all__ = ["LocalisationParams", "MapFrontEndParams", "MapSettings", "PlacePose", "PlaceMatch", "PlaceMap",
-           "place_descriptor", "shift_heading"]
+           "place_descriptor", "shift_heading", "SequenceParams", "SequenceMatcher"]
 
 cdef extern from "dpsym/localisation.hpp" namespace "dpsym" nogil:
     cdef cppclass CLocalisationParams "dpsym::LocalisationParams":
@@ -30,6 +30,10 @@ cdef extern from "dpsym/localisation.hpp" namespace "dpsym" nogil:
         void validate() except +raise_py_error
 
     cdef cppclass CMapSettings "dpsym::MapSettings":
+        pass
+
+cdef extern from "dpsym/sequence.hpp" namespace "dpsym" nogil:
+    cdef cppclass CSequenceParams "dpsym::SequenceParams":
         pass
 
 cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
@@ -42,6 +46,13 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
     void cppShiftHeadings "dpsym_py::shiftHeadings"(const double*, long long, int, double*) except +raise_py_error
     void cppPlaceDescriptor "dpsym_py::placeDescriptor"(const View&, const CLocalisationParams&, View&) \
         except +raise_py_error
+    cdef cppclass SequenceHandle:
+        void create(int, const CSequenceParams&) except +raise_py_error
+        void push(const double*, long long, double*) except +raise_py_error
+        void reset() except +raise_py_error
+        int places() except +raise_py_error
+        int frames() except +raise_py_error
+        CSequenceParams params() except +raise_py_error
     cdef cppclass PlaceMapHandle:
         void create(const CLocalisationParams&, cbool, const CMapSettings&) except +raise_py_error
         void load(const string&) except +raise_py_error
@@ -66,18 +77,7 @@ def shift_heading(shift, width):
     [-180, 180), the heading :meth:`PlaceMap.locate` reports. ``shift`` is a
     number (returns a float) or an array (returns float64 of its shape);
     ValueError for a width < 1 or a shift that is not finite."""
-    cdef int W = as_int(width, "width")
-    flat = np.asarray(shift, dtype=np.float64).reshape(-1)
-    u = np.ascontiguousarray(flat if flat.size else np.zeros(1))  # an empty input still checks width
-    out = np.empty(u.shape[0], np.float64)
-    cdef long long n = u.shape[0]
-    cdef const double* pu = <const double*>cnp.PyArray_DATA(u)
-    cdef double* po = <double*>cnp.PyArray_DATA(out)
-    with nogil:
-        cppShiftHeadings(pu, n, W, po)
-    if np.ndim(shift) == 0:
-        return float(out[0])
-    return out[:flat.size].reshape(np.shape(shift))
+    return map_doubles(shift, as_int(width, "width"), cppShiftHeadings)
 
 
 class LocalisationParams(Params):
@@ -331,3 +331,92 @@ cdef class PlaceMap:
     def __repr__(self):
         p = self.params
         return f"PlaceMap(descriptor={p.descriptor!r}, bands={p.bands}, places={len(self)}, width={self.width})"
+
+
+class SequenceParams(Params):
+    """Parameters of sequence matching (node ``sequence``; docs/localisation.md,
+    "Sequence matching").
+
+    ``method``: 'seqslam' (the best straight line through the last
+    ``length`` frames' normalised scores over ``speeds`` speeds evenly spaced
+    in [``min_speed``, ``max_speed``] places per frame) or 'viterbi' (the best
+    path of a hidden Markov model over the places: ``-back`` to ``max_jump``
+    places a frame, equally likely, or a jump anywhere with probability
+    ``teleport``; a place's log-likelihood is its normalised score /
+    ``temperature``). Defaults: 'seqslam', length 10 (in [1, 10000]),
+    min_speed 0.5, max_speed 2 (finite, min_speed <= max_speed, both within
+    +-places), speeds 7 (in [1, 1000]), max_jump 2, back 0 (each in [0,
+    1000], together <= 1000), temperature 0.5 (> 0), teleport 0.001 (in (0,
+    1)).
+    """
+    _type = "SequenceParams"
+
+
+cdef class SequenceMatcher:
+    """Online sequence matching over a map of ``places`` places in route order
+    (the contract: :mod:`dpsym.sequence`).
+
+    ``params``: a :class:`SequenceParams`, or its fields as keywords
+    (``SequenceMatcher(len(m), method="viterbi")``). ``push(scores)`` takes
+    one frame's score of every place (:meth:`PlaceMap.scores`; ``places``
+    finite numbers, larger is better) and returns every place's sequence value
+    for the newest frame (float64, larger is better); its arg-max is the
+    frame's place. A refused frame (TypeError: a wrong count; ValueError: a
+    value that is not finite) leaves the matcher as it was. ``reset()`` forgets the frames;
+    ``frames`` counts those pushed since. State lives in C++ (the same
+    ``dpsym::SequenceMatcher`` a C++ program uses); calls release the GIL and
+    are serialised per matcher. Until ``__init__`` has run every call raises
+    RuntimeError.
+    """
+    cdef SequenceHandle h
+
+    def __init__(self, places, params=None, **keywords):
+        params = SequenceParams._given(params, keywords, "SequenceParams")
+        cdef int n = as_int(places, "places")
+        cdef CSequenceParams c = (<CSequenceParams*>params_struct(params, "SequenceParams", "params"))[0]
+        with nogil:
+            self.h.create(n, c)
+
+    def push(self, scores):
+        """The sequence value of every place for the newest frame, whose per-place ``scores`` are given."""
+        s = np.ascontiguousarray(np.asarray(scores, dtype=np.float64).reshape(-1))
+        cdef int n = self.places
+        out = np.empty(n, np.float64)
+        cdef long long k = s.shape[0]
+        cdef const double* ps = <const double*>cnp.PyArray_DATA(s)
+        cdef double* po = <double*>cnp.PyArray_DATA(out)
+        with nogil:
+            self.h.push(ps, k, po)
+        return out
+
+    def reset(self):
+        """Forget every frame."""
+        with nogil:
+            self.h.reset()
+
+    @property
+    def places(self):
+        """The map's places."""
+        cdef int n
+        with nogil:
+            n = self.h.places()
+        return n
+
+    @property
+    def frames(self):
+        """Frames pushed since ``__init__`` or ``reset``."""
+        cdef int n
+        with nogil:
+            n = self.h.frames()
+        return n
+
+    @property
+    def params(self):
+        """A copy of the parameters."""
+        cdef CSequenceParams c
+        with nogil:
+            c = self.h.params()
+        return params_copy(&c, "SequenceParams")
+
+    def __repr__(self):
+        return f"SequenceMatcher({self.places}, params={self.params!r})"

@@ -14,7 +14,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from ._cv cimport CV_64F, Mat, View, image_arg, new_array, raise_py_error, to_name, view_of
+from ._cv cimport CV_64F, Mat, View, image_arg, map_doubles, new_array, raise_py_error, to_name, view_of
 from ._params cimport params_copy, params_struct
 from ._params import Params
 from ._convert import as_bool, as_float, as_int
@@ -356,18 +356,7 @@ def column_bearing(column, width):
     for ``-0.5 <= column <= width - 0.5`` (ValueError outside).
     ``column`` is a number (returns a float) or an array (returns float64 of
     its shape)."""
-    cdef int W = as_int(width, "width")
-    flat = np.asarray(column, dtype=np.float64).reshape(-1)
-    u = np.ascontiguousarray(flat if flat.size else np.zeros(1))  # an empty input still checks width
-    out = np.empty(u.shape[0], np.float64)
-    cdef long long n = u.shape[0]
-    cdef const double* pu = <const double*>cnp.PyArray_DATA(u)
-    cdef double* po = <double*>cnp.PyArray_DATA(out)
-    with nogil:
-        cppColumnBearings(pu, n, W, po)
-    if np.ndim(column) == 0:
-        return float(out[0])
-    return out[:flat.size].reshape(np.shape(column))
+    return map_doubles(column, as_int(width, "width"), cppColumnBearings)
 
 
 cdef class ReferenceSignature:

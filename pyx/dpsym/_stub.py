@@ -222,6 +222,13 @@ TYPES: dict[str, typing.Any] = {
                       {"shift": "_Vector", "width": "int", "->": "_F64"}],
     "place_descriptor": {"image": "_Image", "params": "LocalisationParams | None", "**": "LocalisationParams",
                          "->": "_F64"},
+    "SequenceMatcher.__init__": {"sig": "(self, places: int, params: SequenceParams | None = ..., "
+                                        "**SequenceParams)"},
+    "SequenceMatcher.push": {"scores": "_Vector", "->": "_F64"},
+    "SequenceMatcher.reset": {"->": "None"},
+    "SequenceMatcher.params": "SequenceParams",
+    "SequenceMatcher.places": "int",
+    "SequenceMatcher.frames": "int",
 }
 
 # the special methods the stub declares (the others are object's or tuple's)

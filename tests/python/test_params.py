@@ -30,7 +30,7 @@ def test_every_parameter_class_is_registered():
                      "MirrorRegion", "HyperbolicMirror", "UnifiedModel", "PolarUnwrap", "PanoramaParams",
                      "PreprocessParams", "TrackerParams", "LocalisationParams", "SignatureParams",
                      "NoiseThresholdParams", "FusedMotionParams", "IntensityMotionParams", "MapFrontEndParams",
-                     "MapSettings"}
+                     "MapSettings", "SequenceParams"}
 
 
 @pytest.mark.parametrize("cls", PARAMS_CLASSES, ids=lambda c: c.__name__)

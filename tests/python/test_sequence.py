@@ -10,9 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from dpsym.sequence import SequenceMatcher
+import dpsym
+from dpsym.sequence import METHODS, SequenceMatcher, SequenceParams
 
-from test_localisation_cli import assert_usage, read_csv, route_dir, run  # noqa: F401  (route_dir: a fixture)
+from test_localisation_cli import assert_usage, read_csv, route_dir, run  # noqa: F401,F811  (route_dir: a fixture)
 
 
 def z(s):
@@ -40,7 +41,7 @@ def seqslam_reference(frames, length, speeds):
 def test_seqslam_is_the_best_line_of_the_definition(seed):
     rng = np.random.default_rng(seed)
     N, length = 9, 4
-    m = SequenceMatcher(N, "seqslam", length=length, min_speed=-1.0, max_speed=2.5, speeds=8)
+    m = SequenceMatcher(N, method="seqslam", length=length, min_speed=-1.0, max_speed=2.5, speeds=8)
     frames = [rng.normal(size=N) for _ in range(7)]
     for t, f in enumerate(frames):
         got = m.push(f)
@@ -67,7 +68,7 @@ def viterbi_reference(frames, back, max_jump, temperature, teleport):
 def test_viterbi_is_the_best_path_of_every_path(seed, back, jump):
     rng = np.random.default_rng(seed)
     N, T = 4, 4
-    m = SequenceMatcher(N, "viterbi", back=back, max_jump=jump, temperature=0.7, teleport=0.01)
+    m = SequenceMatcher(N, method="viterbi", back=back, max_jump=jump, temperature=0.7, teleport=0.01)
     frames = [rng.normal(size=N) for _ in range(T)]
     for t, f in enumerate(frames):
         got = m.push(f)
@@ -84,7 +85,7 @@ def test_a_route_walked_in_order_is_placed_better_than_frame_by_frame(method, of
     for seed in (3, 4):
         rng = np.random.default_rng(seed)
         N = 60
-        m = SequenceMatcher(N, method)
+        m = SequenceMatcher(N, method=method)
         single = sequence = 0
         for t in range(N):
             s = np.eye(N)[t] + rng.normal(0, 0.6, N)
@@ -96,7 +97,7 @@ def test_a_route_walked_in_order_is_placed_better_than_frame_by_frame(method, of
 
 
 def test_after_reset_the_frames_before_do_not_count():
-    m = SequenceMatcher(5, "seqslam", length=3)
+    m = SequenceMatcher(5, method="seqslam", length=3)
     m.push(np.eye(5)[0])
     m.push(np.eye(5)[1])
     m.reset()
@@ -107,15 +108,34 @@ def test_errors_name_the_parameter():
     for kw, word in ((dict(places=0), "places"), (dict(method="dtw"), "method"), (dict(length=0), "length"),
                      (dict(min_speed=2, max_speed=1), "min_speed"), (dict(speeds=0), "speeds"),
                      (dict(max_jump=-1), "max_jump"), (dict(temperature=0), "temperature"),
-                     (dict(teleport=1), "teleport"), (dict(max_speed=float("nan")), "min_speed")):
+                     (dict(teleport=1), "teleport"), (dict(max_speed=float("nan")), "max_speed"),
+                     (dict(places=1), r"within \+-places \(1\)")):
         args = {"places": 5, **kw}
         with pytest.raises(ValueError, match=word):
             SequenceMatcher(**args)
     m = SequenceMatcher(5)
-    with pytest.raises(ValueError, match="one value per place"):
+    with pytest.raises(TypeError, match=r"one value per place \(5\), got 4"):  # a shape: TypeError, as elsewhere
         m.push(np.zeros(4))
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(ValueError, match="finite, got nan at place 2"):
         m.push([0, 1, np.nan, 0, 0])
+    assert m.frames == 0  # the refused frames did not count
+
+
+def test_the_binding_is_the_cpp_matcher_with_its_params(tmp_path):
+    p = SequenceParams(method="viterbi", back=1, teleport=0.25)
+    m = SequenceMatcher(6, p)
+    assert m.places == 6 and m.params == p and m.params is not p
+    assert repr(m).startswith("SequenceMatcher(6, params=SequenceParams(")
+    from dpsym._params import field_table
+    assert METHODS == tuple(next(f["choices"] for f in field_table("SequenceParams") if f["name"] == "method"))
+    p.save(tmp_path / "s.yml")
+    assert "sequence:" in (tmp_path / "s.yml").read_text() and SequenceParams.load(tmp_path / "s.yml") == p
+    assert SequenceMatcher(6, method="viterbi", back=1, teleport=0.25).params == p
+    out = m.push(np.arange(6.0))
+    assert out.dtype == np.float64 and out.shape == (6,) and m.frames == 1
+    assert dpsym.SequenceMatcher is SequenceMatcher
+    with pytest.raises(RuntimeError, match="not initialised"):
+        SequenceMatcher.__new__(SequenceMatcher).push(np.zeros(3))
 
 
 def test_map_locate_with_sequence(route_dir, tmp_path):

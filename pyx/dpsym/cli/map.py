@@ -331,7 +331,7 @@ def _locate_all(a, inv: Invocation, m: PlaceMap, track, csv_path: Optional[str],
     when none of its frames was a frame of IN, ValueError after it."""
     matcher = None
     if a.sequence is not None:
-        matcher = SequenceMatcher(len(m), a.sequence_method, length=a.sequence)
+        matcher = SequenceMatcher(len(m), method=a.sequence_method, length=a.sequence)
     pp = map_pipeline(a, m, a.map)
     fes = map_front_end(a, m, a.map)
     if m.settings is None and not a.quiet:

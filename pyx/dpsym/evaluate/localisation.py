@@ -31,7 +31,7 @@ from __future__ import annotations
 import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
-from typing import Callable, Optional, Sequence
+from typing import Callable, Literal, Optional, Sequence
 
 import numpy as np
 
@@ -63,8 +63,8 @@ PERFECT_MEMORY = "rotational image difference (perfect memory)"
 
 # (descriptor of EVAL_DESCRIPTORS, method of dpsym.sequence): sequence matching over the revisit, in route order,
 # with SequenceMatcher's defaults (not tuned on the route)
-SEQUENCE_RUNS: list[tuple[str, str]] = [("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"),
-                                        ("column means, 4 bands", "seqslam")]
+SEQUENCE_RUNS: list[tuple[str, Literal["seqslam", "viterbi"]]] = [
+    ("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"), ("column means, 4 bands", "seqslam")]
 
 
 def sequence_name(descriptor: str, method: str) -> str:
@@ -189,7 +189,7 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
             results["metrics"][(c, name)] = _scored(per_place, c_i, by_descriptor)
         for method in [meth for d, meth in SEQUENCE_RUNS if d == name]:
             for c_i, c in enumerate(conds):
-                matcher = SequenceMatcher(len(m), method)  # one route: the revisit's frames in route order
+                matcher = SequenceMatcher(len(m), method=method)  # one route: the revisit's frames in route order
 
                 def by_sequence(descs, pano, m=m, j=j, matcher=matcher):
                     got = sequence_matches(m, descs[j], matcher, 5)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <dpsym/localisation.hpp>
+#include <dpsym/sequence.hpp>
 
 #include "py_errors.hpp"
 #include "py_view.hpp"
@@ -133,6 +134,52 @@ private:
 
     std::mutex m_;
     cv::Ptr<dpsym::PlaceMap> map_;
+};
+
+// A SequenceMatcher behind a Python SequenceMatcher; a mutex serialises
+// calls from Python threads. Until create() every call fails.
+class SequenceHandle {
+public:
+    void create(int places, const dpsym::SequenceParams& p) {
+        auto m = dpsym::SequenceMatcher::create(places, p);
+        std::lock_guard<std::mutex> lock(m_);
+        matcher_ = m;
+    }
+    // scores: n doubles; out: places doubles
+    void push(const double* scores, long long n, double* out) {
+        std::lock_guard<std::mutex> lock(m_);
+        dpsym::SequenceMatcher& m = matcher();
+        if (n != m.places())
+            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "scores must hold one value per place (%d), got %lld",
+                       m.places(), n);
+        const cv::Mat s(1, m.places(), CV_64F, const_cast<double*>(scores));
+        cv::Mat v(1, m.places(), CV_64F, out);
+        m.push(s, v);
+        if (v.data != reinterpret_cast<uchar*>(out))
+            CV_Error(cv::Error::StsInternal, "output values was reallocated by the C++ call");
+    }
+    void reset() {
+        std::lock_guard<std::mutex> lock(m_);
+        matcher().reset();
+    }
+    int places() {
+        std::lock_guard<std::mutex> lock(m_);
+        return matcher().places();
+    }
+    int frames() {
+        std::lock_guard<std::mutex> lock(m_);
+        return matcher().frames();
+    }
+    dpsym::SequenceParams params() {
+        std::lock_guard<std::mutex> lock(m_);
+        return matcher().getParams();
+    }
+
+private:
+    dpsym::SequenceMatcher& matcher() const { return initialised(matcher_, "dpsym.SequenceMatcher"); }
+
+    std::mutex m_;
+    cv::Ptr<dpsym::SequenceMatcher> matcher_;
 };
 
 }  // namespace dpsym_py

@@ -13,6 +13,7 @@
 #include <dpsym/panorama.hpp>
 #include <dpsym/pipeline.hpp>
 #include <dpsym/preprocess.hpp>
+#include <dpsym/sequence.hpp>
 #include <dpsym/symmetry.hpp>
 #include <dpsym/tracking.hpp>
 
@@ -35,7 +36,7 @@ using KnownParams =
                 dpsym::SignatureParams, dpsym::NoiseThresholdParams, dpsym::PipelineParams, dpsym::MirrorRegion,
                 dpsym::HyperbolicMirror, dpsym::UnifiedModel, dpsym::PolarUnwrap, dpsym::PanoramaParams,
                 dpsym::PreprocessParams, dpsym::TrackerParams, dpsym::LocalisationParams, dpsym::MapFrontEndParams,
-                dpsym::MapSettings,
+                dpsym::MapSettings, dpsym::SequenceParams,
                 dpsym::FusedMotionParams, dpsym::IntensityMotionParams>;
 
 // A new struct of the type named `type`, holding its defaults.
