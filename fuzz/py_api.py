@@ -21,7 +21,8 @@ DTYPES = [np.uint8, np.uint16, np.float32, np.float64, np.int32, np.int8, np.boo
 TMP = tempfile.mkdtemp(prefix="dpsym_fuzz_api_")
 PARAMS = [dpsym.SymmetryParams, dpsym.AxesParams, dpsym.HysteresisParams, dpsym.PipelineParams,
           dpsym.MotionParams, dpsym.TrackerParams, dpsym.HyperbolicMirror, dpsym.UnifiedModel,
-          dpsym.PolarUnwrap, dpsym.MirrorRegion, dpsym.PanoramaParams]
+          dpsym.PolarUnwrap, dpsym.MirrorRegion, dpsym.PanoramaParams, dpsym.LocalisationParams,
+          dpsym.SequenceParams, dpsym.FusedMotionParams, dpsym.IntensityMotionParams, dpsym.MapSettings]
 
 
 def value(fdp):
@@ -68,7 +69,7 @@ def kwargs(fdp, cls):
 
 def one(data):
     fdp = atheris.FuzzedDataProvider(data)
-    op = fdp.ConsumeIntInRange(0, 9)
+    op = fdp.ConsumeIntInRange(0, 10)
     if op == 0:
         dpsym.symmetry(array(fdp), **kwargs(fdp, dpsym.SymmetryParams))
     elif op == 1:
@@ -102,6 +103,17 @@ def one(data):
         back = cls.load(path)
         if back != p:  # what saves (validated) loads back as it was
             raise AssertionError(f"{p!r} saved to {path} loads as {back!r}")
+    elif op == 9:  # a sequence matcher from keywords, fed arbitrary scores
+        m = dpsym.SequenceMatcher(value(fdp), **kwargs(fdp, dpsym.SequenceParams))
+        for _ in range(fdp.ConsumeIntInRange(0, 6)):
+            scores = array(fdp, 1) if fdp.ConsumeBool() else fdp.ConsumeIntInRange(0, 3) * [fdp.ConsumeFloat()]
+            try:
+                v = m.push(scores)
+            except OK:
+                continue
+            s = np.asarray(scores, dtype=np.float64)
+            if np.isfinite(s).all() and not (v.shape == (m.places,) and np.isfinite(v).all()):
+                raise AssertionError(f"finite scores {s!r} gave {v!r} ({m!r})")
     else:  # a file of arbitrary bytes for every loader
         path = os.path.join(TMP, "f" + [".yml", ".json", ".xml"][fdp.ConsumeIntInRange(0, 2)])
         loader = [dpsym.SymmetryParams.load, dpsym.PipelineParams.load, dpsym.MotionDetector.load,
