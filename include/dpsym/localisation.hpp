@@ -48,6 +48,7 @@ enum class PlaceDescriptor {
     Symmetry,     // column sums of S (no non-maximum suppression), per band
     ColumnMeans,  // grey-level column means of the panorama, per band (baseline)
     Fourier,      // grey-level column means, compared by DFT magnitudes (baseline, Menegatti et al.)
+    Multi,        // two cues: the bands of S and the grey-level bands, each band weighted to a set energy
 };
 
 namespace detail {
@@ -55,7 +56,8 @@ inline constexpr std::pair<PlaceDescriptor, const char*> kPlaceDescriptorNames[]
     {PlaceDescriptor::Axes, "axes"},
     {PlaceDescriptor::Symmetry, "symmetry"},
     {PlaceDescriptor::ColumnMeans, "column_means"},
-    {PlaceDescriptor::Fourier, "fourier"}};
+    {PlaceDescriptor::Fourier, "fourier"},
+    {PlaceDescriptor::Multi, "multi"}};
 }  // namespace detail
 
 struct LocalisationParams {
@@ -63,6 +65,7 @@ struct LocalisationParams {
     int bands = 1;                 // horizontal bands of the panorama, one descriptor row each
     int fourierCoefficients = 16;  // K: DFT coefficients 0..K-1 per band (fourier)
     int candidates = 64;           // places verified by the full correlation; 0: every place
+    double symmetryWeight = 0.5;   // multi: the symmetry cue's share w of the score (the grey cue's 1 - w)
 
     static constexpr const char* kTypeName = "LocalisationParams";
     static constexpr const char* kNodeName = "localisation";
@@ -71,7 +74,8 @@ struct LocalisationParams {
     static void fields(Self& s, Visit&& v) {
         v(s.descriptor, "descriptor", detail::kPlaceDescriptorNames,
           "axes: column sums of H; symmetry: column sums of S; column_means: grey-level column means; "
-          "fourier: DFT magnitudes of the grey-level column means");
+          "fourier: DFT magnitudes of the grey-level column means; multi: the bands of S and the grey-level "
+          "bands together (2 x bands rows), weighted by symmetry_weight");
         v(s.bands, "bands", accept::between(1, 4096),
           "the panorama's rows split into this many horizontal bands (band b: rows floor(b*R/B) to "
           "floor((b+1)*R/B)-1), one descriptor row each");
@@ -80,6 +84,9 @@ struct LocalisationParams {
         v(s.candidates, "candidates", accept::atLeast(0),
           "correlation descriptors: the places of largest spectral bound verified by the full circular "
           "correlation; 0: every place");
+        v(s.symmetryWeight, "symmetry_weight", accept::between(0, 1),
+          "multi: the score is w times the mean band correlation of S plus 1 - w times that of the grey "
+          "levels (each band of each cue normalised to energy w / bands, (1 - w) / bands)");
     }
     void validate() const { validateFields(*this); }
     void read(const cv::FileNode& fn) { readFields(*this, fn); }
@@ -210,10 +217,26 @@ inline double shiftHeading(double shift, int width);
 
 // The descriptor of a panorama (B x W CV_64F, B = params.bands, W its width):
 // axes: `image` is H; symmetry: S; column_means and fourier: the grey
-// panorama. Row b holds the column sums (axes, symmetry) or column means
+// panorama (multi: the overload below, of S and the grey panorama). Row b holds the column sums (axes, symmetry) or column means
 // (column_means, fourier) of the image's rows floor(b*R/B) .. floor((b+1)*R/B)-1.
 // `image`: single channel CV_8U, CV_16U or CV_32F with at least B rows.
 inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, const LocalisationParams& params);
+
+// The multi-cue descriptor (params.descriptor multi; docs/localisation.md,
+// "The multi-cue descriptor"): 2B x W CV_64F, rows 0 .. B-1 the column sums
+// of the bands of `symmetry` (S), rows B .. 2B-1 the column means of the
+// bands of `grey` (the grey panorama, the same size), each row less its mean
+// and scaled to the norm sqrt(w / B) (S) or sqrt((1 - w) / B) (grey), w =
+// symmetry_weight (a flat row stays zeros). The map's correlation of two such
+// descriptors is then w times the mean band correlation of S plus (1 - w)
+// times that of the grey levels: no cue drowns the other whatever its scale.
+inline void placeDescriptor(cv::InputArray symmetry, cv::InputArray grey, cv::OutputArray descriptor,
+                            const LocalisationParams& params);
+
+// The rows of a descriptor: bands, or 2 x bands for multi.
+inline int descriptorRows(const LocalisationParams& params) {
+    return params.descriptor == PlaceDescriptor::Multi ? 2 * params.bands : params.bands;
+}
 
 // The place map. Not thread-safe: one object per thread (const calls may run
 // concurrently).

@@ -46,6 +46,9 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
     void cppShiftHeadings "dpsym_py::shiftHeadings"(const double*, long long, int, double*) except +raise_py_error
     void cppPlaceDescriptor "dpsym_py::placeDescriptor"(const View&, const CLocalisationParams&, View&) \
         except +raise_py_error
+    void cppPlaceDescriptor2 "dpsym_py::placeDescriptor2"(const View&, const View&, const CLocalisationParams&,
+                                                          View&) except +raise_py_error
+    int cppDescriptorRows "dpsym_py::descriptorRows"(const CLocalisationParams&)
     cdef cppclass SequenceHandle:
         void create(int, const CSequenceParams&) except +raise_py_error
         void push(const double*, long long, double*) except +raise_py_error
@@ -85,14 +88,17 @@ class LocalisationParams(Params):
 
     ``descriptor``: 'axes' (column sums of the hysteresis image H, the
     paper's signature), 'symmetry' (column sums of the symmetry image S),
-    'column_means' (grey-level column means) or 'fourier' (the Fourier
-    signature: DFT magnitudes of the grey-level column means); default
+    'column_means' (grey-level column means), 'fourier' (the Fourier
+    signature: DFT magnitudes of the grey-level column means) or 'multi' (S's
+    bands and the grey bands together, :func:`place_descriptor`); default
     'axes'. ``bands`` (>= 1; default 1): the panorama's rows in this many
-    horizontal bands, one descriptor row each. ``fourier_coefficients`` K
-    (>= 1, <= W/2+1; default 16): the DFT coefficients 0..K-1 per band that
-    'fourier' compares. ``candidates`` (>= 0; default 64): the places of
-    largest spectral bound verified by the full circular correlation; 0:
-    every place.
+    horizontal bands, one descriptor row each (two for 'multi').
+    ``fourier_coefficients`` K (>= 1, <= W/2+1; default 16): the DFT
+    coefficients 0..K-1 per band that 'fourier' compares. ``candidates`` (>=
+    0; default 64): the places of largest spectral bound verified by the full
+    circular correlation; 0: every place. ``symmetry_weight`` w (in [0, 1];
+    default 0.5): 'multi' scores w times the mean band correlation of S plus
+    1 - w times that of the grey levels.
     """
     _type = "LocalisationParams"
 
@@ -167,21 +173,33 @@ cdef CLocalisationParams _params_of(params, keywords):
     return c
 
 
-def place_descriptor(image, params=None, **keywords):
-    """The descriptor of a panorama: float64 (bands, W).
+def place_descriptor(image, params=None, *, grey=None, **keywords):
+    """The descriptor of a panorama: float64 (bands, W), (2 * bands, W) for 'multi'.
 
     ``image``: 2-D uint8, uint16 or float32 with at least ``bands`` rows: H
-    for 'axes', S for 'symmetry', the grey panorama for 'column_means' and
-    'fourier'. Row b holds the column sums ('axes', 'symmetry') or column
-    means of the image's rows ``b*R//B`` to ``(b+1)*R//B - 1``. ``params``: a
+    for 'axes', S for 'symmetry' and 'multi', the grey panorama for
+    'column_means' and 'fourier'. Row b holds the column sums ('axes',
+    'symmetry') or column means of the image's rows ``b*R//B`` to
+    ``(b+1)*R//B - 1``. 'multi' also takes ``grey``, the grey panorama of the
+    same size: rows 0 .. B-1 are S's bands, rows B .. 2B-1 the grey bands,
+    each less its mean and scaled to the norm ``sqrt(w / B)`` or ``sqrt((1 -
+    w) / B)`` (w: ``symmetry_weight``; docs/localisation.md, "The multi-cue
+    descriptor"); the other descriptors take no ``grey``. ``params``: a
     :class:`LocalisationParams`, or its fields as keywords.
     """
     cdef CLocalisationParams c = _params_of(params, keywords)
-    cdef View src, dst
+    cdef View src, src2, dst
+    cdef int rows = cppDescriptorRows(c)
     arr = image_arg(image, "image", &src)
-    out = new_array((c.bands, src.cols), np.float64, &dst)
+    if grey is None:
+        out = new_array((rows, src.cols), np.float64, &dst)
+        with nogil:
+            cppPlaceDescriptor(src, c, dst)
+        return out
+    arr2 = image_arg(grey, "grey", &src2)
+    out = new_array((rows, src.cols), np.float64, &dst)
     with nogil:
-        cppPlaceDescriptor(src, c, dst)
+        cppPlaceDescriptor2(src, src2, c, dst)
     return out
 
 
@@ -194,7 +212,8 @@ cdef class PlaceMap:
     :class:`MapSettings` the descriptors are made with (saved with the map;
     the property ``settings``, None when the map has none, as a map file of
     format 1). ``add(descriptor,
-    label, pose=None)`` appends a place (``descriptor`` float (bands, W);
+    label, pose=None)`` appends a place (``descriptor`` float (bands, W),
+    (2 * bands, W) for 'multi';
     ``pose`` (x, y, heading) or None) and returns its index;
     ``locate(descriptor, k=1)`` the k best :class:`PlaceMatch`, best first;
     ``scores(descriptor)`` every place's (score, shift) without the coarse
@@ -320,11 +339,11 @@ cdef class PlaceMap:
         return None
 
     def descriptor(self, index):
-        """A copy of place ``index``'s descriptor, float64 (bands, W)."""
+        """A copy of place ``index``'s descriptor, float64 (bands, W); (2 * bands, W) for 'multi'."""
         cdef int i = as_int(index, "index")
         self.h.label(i)  # the index check
         cdef View v
-        out = new_array((self.h.params().bands, self.h.width()), np.float64, &v)
+        out = new_array((cppDescriptorRows(self.h.params()), self.h.width()), np.float64, &v)
         self.h.descriptor(i, v)
         return out
 

@@ -16,8 +16,8 @@
 A recording (video, image folder, image, or a ROS bag's image topic:
 :func:`dpsym.bags.open_source`) becomes one descriptor per frame
 (:func:`describe_recording`: front end, signature pipeline,
-:func:`dpsym.place_descriptor` of the image :func:`descriptor_source`
-names); :func:`build_map` merges recordings in input order into a
+:func:`describe_result`: :func:`dpsym.place_descriptor` of the image
+:func:`descriptor_source` names, and of the grey panorama too for 'multi'); :func:`build_map` merges recordings in input order into a
 :class:`dpsym.PlaceMap` (with the :class:`dpsym.MapSettings` of
 :func:`map_settings`, the front end and pipeline a query must be described
 with: ``FrontEndSpec.from_map(m.settings.front_end)`` and
@@ -56,7 +56,7 @@ from .sequence import SequenceMatcher
 from .frontend import FrontEndSpec
 from .jobs import run_tasks
 
-__all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
+__all__ = ["descriptor_source", "describe_result", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
            "run_recordings", "read_poses", "POSE_COLUMNS", "track_poses", "map_settings", "build_map", "locate_rows",
            "sequence_matches", "locate_recording", "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
 
@@ -68,24 +68,34 @@ TRUTH_COLUMNS = ["truth_label", "truth_x", "truth_y", "truth_heading", "hit", "h
 
 # ------------------------------------------------------------------ descriptors
 
+def _grey_panorama(result) -> np.ndarray:
+    pano = result.panorama
+    return cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY) if pano.ndim == 3 else pano
+
+
 def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
-    """The image a descriptor is built from: H (axes), S (symmetry) or the
-    grey panorama (column_means, fourier) of a :class:`dpsym.PipelineResult`."""
+    """The image a descriptor is built from: H (axes), S (symmetry, and the
+    first of multi's two) or the grey panorama (column_means, fourier) of a
+    :class:`dpsym.PipelineResult`."""
     if params.descriptor == "axes":
         return result.hysteresis
-    if params.descriptor == "symmetry":
+    if params.descriptor in ("symmetry", "multi"):
         return result.symmetry
-    pano = result.panorama
-    if pano.ndim == 3:
-        pano = cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY)
-    return pano
+    return _grey_panorama(result)
+
+
+def describe_result(result, params: LocalisationParams) -> np.ndarray:
+    """The descriptor of a :class:`dpsym.PipelineResult`: of its
+    :func:`descriptor_source`, and for 'multi' also its grey panorama."""
+    grey = _grey_panorama(result) if params.descriptor == "multi" else None
+    return place_descriptor(descriptor_source(result, params), params, grey=grey)
 
 
 def describe_panorama(pipeline: SignaturePipeline, panorama: np.ndarray,
                       params: Sequence[LocalisationParams]) -> list[np.ndarray]:
     """One descriptor per parameter set of one panorama (the pipeline runs once)."""
     res = pipeline.compute(panorama)
-    return [place_descriptor(descriptor_source(res, p), p) for p in params]
+    return [describe_result(res, p) for p in params]
 
 
 @dataclass

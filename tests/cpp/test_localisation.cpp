@@ -178,6 +178,145 @@ TEST(PlaceDescriptor, BandSumsAndMeans) {
                   {cv::Error::StsUnsupportedFormat}, {"image"}, "float64 image");
 }
 
+// The multi-cue descriptor by its definition: S band sums and grey band means,
+// each row less its mean, scaled to norm sqrt(w/B) and sqrt((1-w)/B).
+cv::Mat refMulti(const cv::Mat& S, const cv::Mat& G, int B, double w) {
+    cv::Mat out(2 * B, S.cols, CV_64F);
+    for (int r = 0; r < 2 * B; ++r) {
+        const cv::Mat& img = r < B ? S : G;
+        const int b = r % B, r0 = b * img.rows / B, r1 = (b + 1) * img.rows / B;
+        std::vector<double> v(S.cols, 0.0);
+        for (int x = 0; x < S.cols; ++x) {
+            for (int y = r0; y < r1; ++y) v[x] += img.at<float>(y, x);
+            if (r >= B) v[x] /= (r1 - r0);
+        }
+        double mean = 0, ss = 0;
+        for (double x : v) mean += x / S.cols;
+        for (double& x : v) ss += (x - mean) * (x - mean);
+        for (int x = 0; x < S.cols; ++x)
+            out.at<double>(r, x) = ss > 0 ? (v[x] - mean) / std::sqrt(ss) * std::sqrt((r < B ? w : 1 - w) / B) : 0.0;
+    }
+    return out;
+}
+
+// the normalised circular correlation of two rows at shift s
+double refRowCorrelation(const cv::Mat& a, const cv::Mat& b, int s) {
+    const int W = a.cols;
+    double ma = 0, mb = 0;
+    for (int x = 0; x < W; ++x) ma += a.at<double>(x) / W, mb += b.at<double>(x) / W;
+    double c = 0, na = 0, nb = 0;
+    for (int x = 0; x < W; ++x) {
+        const double u = a.at<double>(x) - ma, v = b.at<double>(((x - s) % W + W) % W) - mb;
+        c += u * v;
+        na += u * u;
+        nb += (b.at<double>(x) - mb) * (b.at<double>(x) - mb);
+    }
+    return c / std::sqrt(na * nb);
+}
+
+TEST(PlaceDescriptor, MultiIsBothCuesAtTheirWeights) {
+    cv::RNG rng(5);
+    for (double w : {0.0, 0.3, 0.5, 1.0}) {
+        for (int B : {1, 2, 4}) {
+            cv::Mat S(12, 40, CV_32F), G(12, 40, CV_32F);
+            rng.fill(S, cv::RNG::UNIFORM, 0.0, 50.0);
+            rng.fill(G, cv::RNG::UNIFORM, 0.0, 255.0);
+            LocalisationParams p = params(PlaceDescriptor::Multi, B);
+            p.symmetryWeight = w;
+            cv::Mat d;
+            dpsym::placeDescriptor(S, G, d, p);
+            ASSERT_EQ(d.size(), cv::Size(40, 2 * B));
+            EXPECT_EQ(dpsym::descriptorRows(p), 2 * B);
+            const cv::Mat want = refMulti(S, G, B, w);
+            EXPECT_LT(cv::norm(d, want, cv::NORM_INF), 1e-13) << w << " " << B;
+            // a cue's scale does not matter: S x 1024 (a larger radius, more rows) gives the same descriptor
+            cv::Mat d2;
+            dpsym::placeDescriptor(S * 1024, G, d2, p);
+            EXPECT_LT(cv::norm(d, d2, cv::NORM_INF), 1e-13);
+        }
+    }
+}
+
+TEST(PlaceMap, MultiScoresAreTheWeightedMeanOfTheBandCorrelations) {
+    cv::RNG rng(9);
+    const int B = 2, W = 36;
+    const double w = 0.3;
+    LocalisationParams p = params(PlaceDescriptor::Multi, B);
+    p.symmetryWeight = w;
+    auto map = PlaceMap::create(p);
+    std::vector<cv::Mat> placesS, placesG;
+    for (int i = 0; i < 4; ++i) {
+        cv::Mat S(8, W, CV_32F), G(8, W, CV_32F), d;
+        rng.fill(S, cv::RNG::UNIFORM, 0.0, 30.0);
+        rng.fill(G, cv::RNG::UNIFORM, 0.0, 255.0);
+        dpsym::placeDescriptor(S, G, d, p);
+        map->add(d, "p" + std::to_string(i));
+        placesS.push_back(S);
+        placesG.push_back(G);
+    }
+    cv::Mat qS(8, W, CV_32F), qG(8, W, CV_32F), q;
+    rng.fill(qS, cv::RNG::UNIFORM, 0.0, 30.0);
+    rng.fill(qG, cv::RNG::UNIFORM, 0.0, 255.0);
+    dpsym::placeDescriptor(qS, qG, q, p);
+    cv::Mat score, shift;
+    map->scores(q, score, shift);
+    LocalisationParams sums = params(PlaceDescriptor::Symmetry, B), means = params(PlaceDescriptor::ColumnMeans, B);
+    cv::Mat aS, aG;
+    dpsym::placeDescriptor(qS, aS, sums);
+    dpsym::placeDescriptor(qG, aG, means);
+    for (int i = 0; i < 4; ++i) {
+        cv::Mat bS, bG;
+        dpsym::placeDescriptor(placesS[i], bS, sums);
+        dpsym::placeDescriptor(placesG[i], bG, means);
+        double best = -2;
+        for (int s = 0; s < W; ++s) {
+            double c = 0;
+            for (int b = 0; b < B; ++b)
+                c += w / B * refRowCorrelation(aS.row(b), bS.row(b), s) +
+                     (1 - w) / B * refRowCorrelation(aG.row(b), bG.row(b), s);
+            best = std::max(best, c);
+        }
+        EXPECT_NEAR(score.at<double>(i), best, 1e-12) << i;
+    }
+    // a rolled copy of a place is that place, at its shift
+    cv::Mat rS, rG, r;
+    cv::hconcat(placesS[2].colRange(W - 5, W), placesS[2].colRange(0, W - 5), rS);
+    cv::hconcat(placesG[2].colRange(W - 5, W), placesG[2].colRange(0, W - 5), rG);
+    dpsym::placeDescriptor(rS, rG, r, p);
+    const std::vector<PlaceMatch> m = map->locate(r, 1);
+    EXPECT_EQ(m[0].index, 2);
+    EXPECT_NEAR(m[0].score, 1.0, 1e-12);
+    EXPECT_NEAR(m[0].shift, 5.0, 1e-9);
+    // saved and loaded: 2B rows a place, the weight kept
+    const std::string path = tempPath("dpsym_multi_map.yml");
+    map->save(path);
+    auto back = PlaceMap::load(path);
+    EXPECT_EQ(back->getParams().descriptor, PlaceDescriptor::Multi);
+    EXPECT_EQ(back->getParams().symmetryWeight, 0.3);
+    EXPECT_EQ(cv::norm(back->descriptor(1), map->descriptor(1), cv::NORM_INF), 0.0);
+    std::remove(path.c_str());
+}
+
+TEST(PlaceDescriptor, MultiErrorsNameWhatIsWrong) {
+    cv::Mat S(8, 20, CV_32F, cv::Scalar(1)), G(8, 20, CV_32F, cv::Scalar(2)), d;
+    expectCvError([&] { dpsym::placeDescriptor(S, d, params(PlaceDescriptor::Multi, 2)); }, cv::Error::StsBadArg,
+                  "the multi descriptor is made of S and the grey panorama");
+    expectCvError([&] { dpsym::placeDescriptor(S, G, d, params(PlaceDescriptor::Symmetry, 2)); },
+                  cv::Error::StsBadArg, "placeDescriptor(symmetry, grey, ...) makes the multi descriptor");
+    expectCvError([&] { dpsym::placeDescriptor(S, G.colRange(0, 19), d, params(PlaceDescriptor::Multi, 2)); },
+                  cv::Error::StsUnmatchedSizes, "symmetry is 20x8 and grey 19x8");
+    LocalisationParams p = params(PlaceDescriptor::Multi, 2);
+    p.symmetryWeight = 1.5;
+    expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange, "symmetry_weight must be in [0, 1]");
+    // a multi map takes 2 x bands rows only
+    auto map = PlaceMap::create(params(PlaceDescriptor::Multi, 2));
+    expectCvError([&] { map->add(cv::Mat(2, 20, CV_64F, cv::Scalar(0)), "x"); }, cv::Error::StsBadSize,
+                  "descriptor has 2 rows: this map's descriptors have 2 x bands (multi) = 4 rows");
+    // flat bands are zeros, not NaN
+    dpsym::placeDescriptor(S, G, d, params(PlaceDescriptor::Multi, 2));
+    EXPECT_EQ(cv::countNonZero(d != 0), 0);
+}
+
 // ---------------------------------------------------------------- scores
 
 TEST(PlaceMap, ScoresMatchPlainCorrelation) {

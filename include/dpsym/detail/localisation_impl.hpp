@@ -31,14 +31,15 @@ constexpr size_t kMaxPlaceMapBytes = size_t(4) << 30;  // 4 GiB: a map file is d
 // take any finite values (normalisedDescriptor scales them first).
 constexpr double kMaxFourierValue = 1e150;
 
-inline void checkDescriptor(const cv::Mat& d, int bands, int width, const char* name, bool fourier = false) {
-    if (d.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a %d x W CV_64F matrix", name, bands);
+// rows: descriptorRows of the map's parameters, bands theirs
+inline void checkDescriptor(const cv::Mat& d, int rows, int bands, int width, const char* name, bool fourier = false) {
+    if (d.empty()) DPSYM_FAIL(cv::Error::StsBadArg, "%s is empty: expected a %d x W CV_64F matrix", name, rows);
     if (d.type() != CV_64FC1)
         DPSYM_FAIL(cv::Error::StsUnsupportedFormat, "%s has type %s: expected CV_64FC1 (float64)", name,
                    cv::typeToString(d.type()).c_str());
-    if (d.dims != 2 || d.rows != bands)
-        DPSYM_FAIL(cv::Error::StsBadSize, "%s has %d rows: this map's descriptors have bands = %d rows", name,
-                   d.rows, bands);
+    if (d.dims != 2 || d.rows != rows)
+        DPSYM_FAIL(cv::Error::StsBadSize, "%s has %d rows: this map's descriptors have %s = %d rows", name, d.rows,
+                   rows == bands ? "bands" : "2 x bands (multi)", rows);
     if (width > 0 && d.cols != width)
         DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "%s has width %d: this map's places have width %d", name, d.cols,
                    width);
@@ -241,14 +242,15 @@ inline bool betterPlace(const RankedPlace& a, const RankedPlace& b) {
 
 class PlaceMapImpl final : public PlaceMap {
 public:
-    PlaceMapImpl(const LocalisationParams& p, const std::optional<MapSettings>& settings) : p_(p) {
+    PlaceMapImpl(const LocalisationParams& p, const std::optional<MapSettings>& settings)
+        : p_(p), rows_(descriptorRows(p)) {
         p_.validate();
         setSettings(settings);
     }
 
     int add(cv::InputArray descriptor, const std::string& label, const std::optional<PlacePose>& poseIn) override {
         cv::Mat d = descriptor.getMat();
-        checkDescriptor(d, p_.bands, W_, "descriptor", fourier());
+        checkDescriptor(d, rows_, p_.bands, W_, "descriptor", fourier());
         const int W = d.cols;
         if (p_.descriptor == PlaceDescriptor::Fourier && p_.fourierCoefficients > W / 2 + 1)
             DPSYM_FAIL(cv::Error::StsOutOfRange,
@@ -294,8 +296,8 @@ public:
             cv::dft(normalisedDescriptor(d), spec, cv::DFT_ROWS);  // CCS-packed
             spectra_.push_back(spec);
             const int L = coarseLength(W);
-            cv::Mat mags(1, p_.bands * L, CV_32F);
-            for (int b = 0; b < p_.bands; ++b) coarseRow(spec.ptr<double>(b), W, mags.ptr<float>() + b * L);
+            cv::Mat mags(1, rows_ * L, CV_32F);
+            for (int b = 0; b < rows_; ++b) coarseRow(spec.ptr<double>(b), W, mags.ptr<float>() + b * L);
             coarse_.push_back(mags);
         }
         labels_.push_back(label);
@@ -317,8 +319,8 @@ public:
             if (p_.candidates > 0 && p_.candidates < N) {
                 // coarse: a bound of W times the correlation at every shift (coarseRow)
                 const int L = coarseLength(W_);
-                cv::Mat qm(1, p_.bands * L, CV_32F), bound;
-                for (int b = 0; b < p_.bands; ++b) coarseRow(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * L);
+                cv::Mat qm(1, rows_ * L, CV_32F), bound;
+                for (int b = 0; b < rows_; ++b) coarseRow(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * L);
                 cv::gemm(coarse_, qm, 1.0, cv::noArray(), 0.0, bound, cv::GEMM_2_T);
                 const float* pb = bound.ptr<float>();
                 std::partial_sort(cand.begin(), cand.begin() + p_.candidates, cand.end(), [&](int a, int b) {
@@ -369,7 +371,7 @@ public:
     std::optional<PlacePose> pose(int index) const override { return poses_[checkedIndex(index)]; }
     cv::Mat descriptor(int index) const override {
         const int i = checkedIndex(index);
-        return raw_.rowRange(i * p_.bands, (i + 1) * p_.bands).clone();
+        return raw_.rowRange(i * rows_, (i + 1) * rows_).clone();
     }
     LocalisationParams getParams() const override { return p_; }
     std::optional<MapSettings> getSettings() const override { return settings_; }
@@ -415,7 +417,7 @@ private:
     cv::Mat checkedQuery(cv::InputArray descriptor) const {
         if (empty()) DPSYM_FAIL(cv::Error::StsError, "the place map is empty: add a place before locate");
         const cv::Mat q = descriptor.getMat();
-        checkDescriptor(q, p_.bands, W_, "descriptor", fourier());
+        checkDescriptor(q, rows_, p_.bands, W_, "descriptor", fourier());
         return q;
     }
 
@@ -429,7 +431,7 @@ private:
     // summed in the frequency domain, one inverse DFT per candidate, batched),
     // its integer peak and the parabolic sub-column shift.
     std::vector<RankedPlace> correlate(const cv::Mat& qspec, const std::vector<int>& cand) const {
-        const int B = p_.bands, W = W_;
+        const int B = rows_, W = W_;
         std::vector<RankedPlace> out;
         out.reserve(cand.size());
         const int block = 256;
@@ -490,6 +492,7 @@ private:
     }
 
     LocalisationParams p_;
+    int rows_;  // descriptorRows(p_)
     std::optional<MapSettings> settings_;
     int W_ = 0;
     cv::Mat raw_;        // (N*B) x W: the descriptors as added
@@ -511,6 +514,9 @@ inline double shiftHeading(double shift, int width) {
 
 inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, const LocalisationParams& params) {
     params.validate();
+    if (params.descriptor == PlaceDescriptor::Multi)
+        DPSYM_FAIL(cv::Error::StsBadArg, "the multi descriptor is made of S and the grey panorama: "
+                   "placeDescriptor(symmetry, grey, descriptor, params)");
     const cv::Mat m = image.getMat();
     detail::checkOneChannelImage(m, "image");
     const int B = params.bands, R = m.rows;
@@ -527,6 +533,37 @@ inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, co
             double* v = row.ptr<double>();
             for (int x = 0; x < m.cols; ++x) v[x] /= (r1 - r0);
         }
+    }
+    out.copyTo(descriptor);
+}
+
+inline void placeDescriptor(cv::InputArray symmetry, cv::InputArray grey, cv::OutputArray descriptor,
+                            const LocalisationParams& params) {
+    params.validate();
+    if (params.descriptor != PlaceDescriptor::Multi)
+        DPSYM_FAIL(cv::Error::StsBadArg, "placeDescriptor(symmetry, grey, ...) makes the multi descriptor: the "
+                   "others take one image");
+    const cv::Mat S = symmetry.getMat(), G = grey.getMat();
+    detail::checkOneChannelImage(S, "symmetry");
+    detail::checkOneChannelImage(G, "grey");
+    if (S.size() != G.size())
+        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "symmetry is %dx%d and grey %dx%d: the same panorama's, the same "
+                   "size", S.cols, S.rows, G.cols, G.rows);
+    LocalisationParams one = params;
+    cv::Mat sums, means;
+    one.descriptor = PlaceDescriptor::Symmetry;
+    placeDescriptor(S, sums, one);
+    one.descriptor = PlaceDescriptor::ColumnMeans;
+    placeDescriptor(G, means, one);
+    const int B = params.bands, W = S.cols;
+    cv::Mat out(2 * B, W, CV_64F);
+    const double w = params.symmetryWeight;
+    for (int r = 0; r < 2 * B; ++r) {
+        const cv::Mat row = detail::normalisedDescriptor(r < B ? sums.row(r) : means.row(r - B));  // zero mean, norm 1
+        const double gain = std::sqrt((r < B ? w : 1 - w) / B);
+        double* o = out.ptr<double>(r);
+        const double* q = row.ptr<double>();
+        for (int x = 0; x < W; ++x) o[x] = q[x] * gain;
     }
     out.copyTo(descriptor);
 }
@@ -610,10 +647,11 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
                        places["descriptors"].empty() ? "" : " and descriptors");
         return map;
     }
-    const long long rows = static_cast<long long>(count) * p.bands;
+    const int perPlace = descriptorRows(p);
+    const long long rows = static_cast<long long>(count) * perPlace;
     if (width < 3 || rows > INT_MAX)
         DPSYM_FAIL(cv::Error::StsParseError, "%s: 'places' has count %d and width %d: expected width >= 3 and "
-                   "count x bands (%d) rows at most %d", name.c_str(), count, width, p.bands, INT_MAX);
+                   "count x rows (%d) rows at most %d", name.c_str(), count, width, perPlace, INT_MAX);
     cv::Mat poses, desc;
     try {
         for (const char* key : {"poses", "descriptors"}) {
@@ -633,7 +671,7 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
         };
         shape(places["poses"], "places.poses", count, 4, cv::format("count %d x 4", count).c_str());
         shape(places["descriptors"], "places.descriptors", static_cast<int>(rows), width,
-              cv::format("count %d x bands %d rows, width %d columns", count, p.bands, width).c_str());
+              cv::format("count %d x %d rows, width %d columns", count, perPlace, width).c_str());
         detail::readValue(places["poses"], "places.poses", poses);
         detail::readValue(places["descriptors"], "places.descriptors", desc);
         if (poses.type() != CV_64F || desc.type() != CV_64F)
@@ -653,7 +691,7 @@ inline cv::Ptr<PlaceMap> PlaceMap::load(const std::string& path) {
         std::optional<PlacePose> pose;
         if (q[0] != 0) pose = PlacePose{q[1], q[2], q[3]};
         try {
-            map->add(desc.rowRange(i * p.bands, (i + 1) * p.bands), static_cast<std::string>(label), pose);
+            map->add(desc.rowRange(i * perPlace, (i + 1) * perPlace), static_cast<std::string>(label), pose);
         } catch (const cv::Exception& e) {
             DPSYM_FAIL(e.code, "%s, place %d: %s", name.c_str(), i, e.err.c_str());
         }

@@ -507,8 +507,9 @@ def add_parser(sub) -> None:
 
     def desc_options(q, defaults: bool):
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))
-        g.add_argument("--descriptor", choices=["axes", "symmetry", "column_means", "fourier"],
-                       help="axes: column sums of H (default); symmetry: of S; column_means, fourier: the baselines")
+        g.add_argument("--descriptor", choices=["axes", "symmetry", "column_means", "fourier", "multi"],
+                       help="axes: column sums of H (default); symmetry: of S; column_means, fourier: the baselines; "
+                            "multi: the bands of S and the grey bands together, equally weighted")
         g.add_argument("--bands", type=integer, help="horizontal bands of the panorama (default 1)")
         if defaults:
             g.add_argument("--coefficients", type=integer, help="fourier: DFT coefficients per band (default 16)")

@@ -21,6 +21,15 @@ inline void placeDescriptor(const View& image, const dpsym::LocalisationParams& 
     checkNotMoved(d, out, "descriptor");
 }
 
+// multi: of S and the grey panorama
+inline void placeDescriptor2(const View& symmetry, const View& grey, const dpsym::LocalisationParams& p, View& out) {
+    cv::Mat d = out.mat();
+    dpsym::placeDescriptor(symmetry.mat(), grey.mat(), d, p);
+    checkNotMoved(d, out, "descriptor");
+}
+
+inline int descriptorRows(const dpsym::LocalisationParams& p) { return dpsym::descriptorRows(p); }
+
 inline void shiftHeadings(const double* shift, long long n, int width, double* out) {
     for (long long i = 0; i < n; ++i) out[i] = dpsym::shiftHeading(shift[i], width);
 }
