@@ -60,12 +60,24 @@ inline constexpr std::pair<PlaceDescriptor, const char*> kPlaceDescriptorNames[]
     {PlaceDescriptor::Multi, "multi"}};
 }  // namespace detail
 
+// The symmetry cue of the multi descriptor.
+enum class MultiCue {
+    Symmetry,  // column sums of S per band
+    Axes,      // column sums of H per band (the paper's axes signature)
+};
+
+namespace detail {
+inline constexpr std::pair<MultiCue, const char*> kMultiCueNames[] = {{MultiCue::Symmetry, "symmetry"},
+                                                                      {MultiCue::Axes, "axes"}};
+}  // namespace detail
+
 struct LocalisationParams {
     PlaceDescriptor descriptor = PlaceDescriptor::Axes;
     int bands = 1;                 // horizontal bands of the panorama, one descriptor row each
     int fourierCoefficients = 16;  // K: DFT coefficients 0..K-1 per band (fourier)
     int candidates = 64;           // places verified by the full correlation; 0: every place
     double symmetryWeight = 0.5;   // multi: the symmetry cue's share w of the score (the grey cue's 1 - w)
+    MultiCue symmetryCue = MultiCue::Symmetry;  // multi: S or H beside the grey levels
 
     static constexpr const char* kTypeName = "LocalisationParams";
     static constexpr const char* kNodeName = "localisation";
@@ -87,6 +99,8 @@ struct LocalisationParams {
         v(s.symmetryWeight, "symmetry_weight", accept::between(0, 1),
           "multi: the score is w times the mean band correlation of S plus 1 - w times that of the grey "
           "levels (each band of each cue normalised to energy w / bands, (1 - w) / bands)");
+        v(s.symmetryCue, "symmetry_cue", detail::kMultiCueNames,
+          "multi: the symmetry cue, the band sums of S (symmetry) or of H (axes)");
     }
     void validate() const { validateFields(*this); }
     void read(const cv::FileNode& fn) { readFields(*this, fn); }
@@ -224,8 +238,9 @@ inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, co
 
 // The multi-cue descriptor (params.descriptor multi; docs/localisation.md,
 // "The multi-cue descriptor"): 2B x W CV_64F, rows 0 .. B-1 the column sums
-// of the bands of `symmetry` (S), rows B .. 2B-1 the column means of the
-// bands of `grey` (the grey panorama, the same size), each row less its mean
+// of the bands of `symmetry` (S, or H when params.symmetry_cue is axes), rows
+// B .. 2B-1 the column means of the bands of `grey` (the grey panorama, the
+// same size), each row less its mean
 // and scaled to the norm sqrt(w / B) (S) or sqrt((1 - w) / B) (grey), w =
 // symmetry_weight (a flat row stays zeros). The map's correlation of two such
 // descriptors is then w times the mean band correlation of S plus (1 - w)

@@ -98,7 +98,9 @@ class LocalisationParams(Params):
     0; default 64): the places of largest spectral bound verified by the full
     circular correlation; 0: every place. ``symmetry_weight`` w (in [0, 1];
     default 0.5): 'multi' scores w times the mean band correlation of S plus
-    1 - w times that of the grey levels.
+    1 - w times that of the grey levels. ``symmetry_cue`` ('symmetry' or
+    'axes'; default 'symmetry'): 'multi''s symmetry cue, the band sums of S or
+    of H.
     """
     _type = "LocalisationParams"
 
@@ -177,11 +179,11 @@ def place_descriptor(image, params=None, *, grey=None, **keywords):
     """The descriptor of a panorama: float64 (bands, W), (2 * bands, W) for 'multi'.
 
     ``image``: 2-D uint8, uint16 or float32 with at least ``bands`` rows: H
-    for 'axes', S for 'symmetry' and 'multi', the grey panorama for
+    for 'axes', S for 'symmetry', S or H (``symmetry_cue``) for 'multi', the grey panorama for
     'column_means' and 'fourier'. Row b holds the column sums ('axes',
     'symmetry') or column means of the image's rows ``b*R//B`` to
     ``(b+1)*R//B - 1``. 'multi' also takes ``grey``, the grey panorama of the
-    same size: rows 0 .. B-1 are S's bands, rows B .. 2B-1 the grey bands,
+    same size: rows 0 .. B-1 are the image's bands, rows B .. 2B-1 the grey bands,
     each less its mean and scaled to the norm ``sqrt(w / B)`` or ``sqrt((1 -
     w) / B)`` (w: ``symmetry_weight``; docs/localisation.md, "The multi-cue
     descriptor"); the other descriptors take no ``grey``. ``params``: a

@@ -74,10 +74,10 @@ def _grey_panorama(result) -> np.ndarray:
 
 
 def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
-    """The image a descriptor is built from: H (axes), S (symmetry, and the
-    first of multi's two) or the grey panorama (column_means, fourier) of a
-    :class:`dpsym.PipelineResult`."""
-    if params.descriptor == "axes":
+    """The image a descriptor is built from: H (axes), S (symmetry) or the
+    grey panorama (column_means, fourier) of a :class:`dpsym.PipelineResult`;
+    for multi the first of its two, S or H by ``symmetry_cue``."""
+    if params.descriptor == "axes" or (params.descriptor == "multi" and params.symmetry_cue == "axes"):
         return result.hysteresis
     if params.descriptor in ("symmetry", "multi"):
         return result.symmetry

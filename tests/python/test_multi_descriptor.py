@@ -107,6 +107,12 @@ def test_describe_result_gives_the_pipelines_multi_descriptor():
     res = dpsym.SignaturePipeline().compute(pano)
     p = dpsym.LocalisationParams(descriptor="multi", bands=2)
     np.testing.assert_array_equal(describe_result(res, p), dpsym.place_descriptor(res.symmetry, p, grey=res.panorama))
+    # the axes cue: H's band sums beside the grey bands
+    p.symmetry_cue = "axes"
+    np.testing.assert_allclose(describe_result(res, p), reference(res.hysteresis, res.panorama, 2, 0.5), rtol=0, atol=1e-13)
+    assert not np.array_equal(res.hysteresis, res.symmetry)
+    with pytest.raises(ValueError, match="symmetry_cue"):
+        dpsym.LocalisationParams(symmetry_cue="column_means")
 
 
 def test_map_build_multi_locates_with_no_flags(route_dir, tmp_path):

@@ -55,6 +55,8 @@ EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
     ("column means, 4 bands", dict(descriptor="column_means", bands=4)),
     ("Fourier", dict(descriptor="fourier", bands=1)),
     ("Fourier, 4 bands", dict(descriptor="fourier", bands=4)),
+    ("multi (S + grey), 4 bands", dict(descriptor="multi", bands=4)),
+    ("multi (axes + grey), 4 bands", dict(descriptor="multi", bands=4, symmetry_cue="axes")),
 ]
 
 
@@ -64,7 +66,8 @@ PERFECT_MEMORY = "rotational image difference (perfect memory)"
 # (descriptor of EVAL_DESCRIPTORS, method of dpsym.sequence): sequence matching over the revisit, in route order,
 # with SequenceMatcher's defaults (not tuned on the route)
 SEQUENCE_RUNS: list[tuple[str, Literal["seqslam", "viterbi"]]] = [
-    ("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"), ("column means, 4 bands", "seqslam")]
+    ("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"), ("column means, 4 bands", "seqslam"),
+    ("multi (S + grey), 4 bands", "seqslam"), ("multi (axes + grey), 4 bands", "seqslam")]
 
 
 def sequence_name(descriptor: str, method: str) -> str:
@@ -229,17 +232,20 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
     ranking found the rolled place."""
     rng = np.random.default_rng(seed)
     out: dict = {}
-    pool = {b: _synthetic(rng, max(sizes), b, width) for b in (1, 4)}
+    pool: dict = {}  # descriptors of r rows (multi: 2 x bands)
     for name, kw in EVAL_DESCRIPTORS:
         p = LocalisationParams(**kw)
+        r = p.bands * (2 if p.descriptor == "multi" else 1)
+        if r not in pool:
+            pool[r] = _synthetic(rng, max(sizes), r, width)
         for n in sizes:
             m = PlaceMap(p)
-            for d in pool[p.bands][:n]:
+            for d in pool[r][:n]:
                 m.add(d, "s")
             ms, found = [], 0
             for q in range(queries):
                 i = int(rng.integers(n))
-                d = np.roll(pool[p.bands][i], int(rng.integers(width)), axis=1)
+                d = np.roll(pool[r][i], int(rng.integers(width)), axis=1)
                 d = d + rng.normal(0, 5.0, d.shape)
                 t0 = time.perf_counter()
                 got = m.locate(d, 5)
@@ -307,7 +313,7 @@ def _targets(results: dict, timing: dict) -> list[str]:
     M, conds, W = results["metrics"], results["conditions"], results["width"]
     column = 360.0 / W
     lighting = [c for c in conds if c not in ("same", "people")]
-    sym = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] in ("axes", "symmetry")]
+    sym = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] in ("axes", "symmetry", "multi")]
     means = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "column_means"}
     fourier = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "fourier"}
     bands = {n: kw["bands"] for n, kw in EVAL_DESCRIPTORS}
