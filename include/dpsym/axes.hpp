@@ -48,7 +48,8 @@ struct AxesParams {
 
     template <class Self, class Visit>
     static void fields(Self& s, Visit&& v) {
-        v(s.radius, "radius", accept::atLeast(1), "q >= 1: an axis dominates the neighbourhood |x' - x| <= q");
+        v(s.radius, "radius", accept::atLeast(1), "q >= 1: an axis dominates the neighbourhood |x' - x| <= q (clamped, no error: a q "
+          "of W or more is the whole row)");
         v(s.border, "border", detail::kStageBorderNames, "clip, wrap, or follow_symmetry: the DPS border");
     }
     void validate() const { validateFields(*this); }

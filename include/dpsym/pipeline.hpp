@@ -164,6 +164,26 @@ inline double pipelineThreshold(cv::InputArray panorama, const PipelineParams& p
     return T;
 }
 
+// The axes signature needs a pixel of N >= hysteresis.high, and S = PL + PR
+// is at most 2 n, n the largest DPS radius a panorama of W columns allows
+// (min(max_radius, floor(W/2)) under wrap, min(max_radius, floor((W-1)/2))
+// under clip, docs/DPS.md). Throws cv::Exception (StsOutOfRange) naming both
+// parameters and the panorama's size when hysteresis.high > 2 n: the
+// signature would be zero on every panorama of that size (docs/signatures.md,
+// "Low-resolution panoramas").
+inline void checkAxesReach(const PipelineParams& params, int cols, int rows) {
+    if (cols <= 0 || rows <= 0) return;  // an empty panorama: computeSymmetry names it
+    const SymmetryParams& sp = params.symmetry;
+    const int n = std::max(detail::maxEffectiveRadius(sp, cols), 0);
+    if (params.hysteresis.high > 2.0 * n)
+        DPSYM_FAIL(cv::Error::StsOutOfRange,
+                   "hysteresis.high %g exceeds 2 * %d = %d, the largest S of a %dx%d panorama (max_radius %d, border "
+                   "%s: radius at most %d): the axes signature would be zero everywhere; give hysteresis.high <= %d "
+                   "(and low <= high) or a larger max_radius",
+                   params.hysteresis.high, n, 2 * n, cols, rows, sp.maxRadius,
+                   sp.border == Border::Wrap ? "wrap" : "clip", n, 2 * n);
+}
+
 // What the pipeline reports beside its images: the panorama's noise estimate
 // (NaN unless noise_threshold.factor > 0) and the DPS threshold used.
 struct PipelineStats {
@@ -192,6 +212,7 @@ inline void panoramaSignature(cv::InputArray panorama, cv::OutputArray signature
     } else {
         computeSymmetry(pano, S, params.symmetry);
     }
+    if (params.signature.kind == SignatureKind::Axes) checkAxesReach(params, pano.cols, pano.rows);  // pano checked
     const bool axesSignature = params.signature.kind == SignatureKind::Axes;
     if (axesSignature || axes.needed() || hysteresisImage.needed()) {
         rowMaxima(S, N, params.axes.radius, params.axesBorder());

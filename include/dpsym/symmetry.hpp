@@ -114,7 +114,8 @@ struct SymmetryParams {
         v(s.sector, "sector", accept::atLeast(0).when(s.mask == MaskType::Sector),
           "s of sector(s): |l - r| <= s * max(l, r)");
         v(s.maxRadius, "max_radius", accept::between(0, kMaxRadiusLimit),
-          "R: the largest l or r ever visited");
+          "R: the largest l or r ever visited; each pixel's radius is also bounded by the image (clamped, "
+          "no error): min(R, floor(W/2)) under wrap, min(R, x, W-1-x) under clip, W the pattern's length");
         v(s.border, "border", detail::kBorderNames, "clip: an ordinary image; wrap: a 360-degree panorama");
         v(s.orientation, "orientation", detail::kOrientationNames,
           "vertical: vertical axes, patterns along rows; horizontal: along columns");

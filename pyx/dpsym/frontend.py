@@ -253,6 +253,23 @@ class FrontEndSpec:
         m.validate()
         return m
 
+    def panorama_width(self, frame: Optional[np.ndarray] = None) -> int:
+        """The columns of the panoramas this spec makes: the ``width`` given
+        (720 when None) of the polar kinds, the geometry's of a model, the
+        file's of a front-end file, and for panoramas the width of ``frame``
+        (ValueError without one)."""
+        kind = self.kind
+        if kind is None:
+            if frame is None:
+                raise ValueError("the frames are panoramas: their width needs a frame")
+            return int(frame.shape[1])
+        if kind == "file":
+            assert self._fixed is not None
+            return int(self._fixed.panorama.width)
+        if kind in ("polar", "annulus"):
+            return 720 if self.width is None else int(self.width)
+        return int(self._geometry().width)
+
     @classmethod
     def from_map(cls, m: MapFrontEndParams, front_end: Optional[str] = None,
                  write_front_end: Optional[str] = None) -> "FrontEndSpec":

@@ -58,12 +58,77 @@ from .jobs import run_tasks
 
 __all__ = ["descriptor_source", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
            "run_recordings", "read_poses", "POSE_COLUMNS", "track_poses", "map_settings", "build_map", "locate_rows",
-           "sequence_matches", "locate_recording", "LOCATE_COLUMNS", "TRUTH_COLUMNS"]
+           "sequence_matches", "locate_recording", "LOCATE_COLUMNS", "TRUTH_COLUMNS", "REFERENCE_WIDTH",
+           "default_max_radius", "pipeline_for_width", "WIDTH_FIELDS", "axes_reach"]
 
 LOCATE_COLUMNS = ["frame", "time", "place", "label", "score", "shift", "heading", "place_x", "place_y",
                   "place_heading", "heading_estimate"]
 TRUTH_COLUMNS = ["truth_label", "truth_x", "truth_y", "truth_heading", "hit", "hit_k", "position_error",
                  "heading_error"]
+
+
+# ------------------------------------------------------------------ low-resolution panoramas
+
+#: The panorama width the pipeline's defaults (max_radius 64, hysteresis 8, 16) were set for.
+REFERENCE_WIDTH = 720
+
+#: The pipeline fields :func:`pipeline_for_width` resolves from the width (each kept when given).
+WIDTH_FIELDS = ("symmetry.max_radius", "hysteresis.low", "hysteresis.high")
+
+
+def default_max_radius(width: int) -> int:
+    """The DPS max_radius for panoramas ``width`` columns wide when none is
+    given: the same angle as 64 columns of a 720-column panorama (32
+    degrees), ``round(width * 64 / 720)`` (halves up), at least 4 and at
+    most 64 (so 64 at 720 columns and wider: the defaults there are
+    unchanged). 120 columns: 11; 60: 5; 45 or fewer: 4. ValueError for a
+    width below 1 (docs/signatures.md, "Low-resolution panoramas")."""
+    if isinstance(width, bool) or not isinstance(width, (int, np.integer)) or width < 1:
+        raise ValueError(f"width must be an integer >= 1 (panorama columns), got {width!r}")
+    return min(64, max(4, (8 * int(width) + 45) // 90))  # round(width * 64 / 720) = floor((8w + 45) / 90)
+
+
+def pipeline_for_width(width: int, base: Optional[PipelineParams] = None, given: Sequence[str] = ()) -> PipelineParams:
+    """``base`` (default :class:`dpsym.PipelineParams`, not changed) for
+    panoramas ``width`` columns wide: unless ``given`` names it (one of
+    :data:`WIDTH_FIELDS`), ``symmetry.max_radius`` =
+    :func:`default_max_radius` (width); and when max_radius was so resolved,
+    the hysteresis thresholds scaled with it, ``low`` = R / 8 and ``high`` =
+    R / 4 (8 and 16 at R = 64), each unless given. A max_radius that is given
+    leaves the hysteresis as it is. At 720 columns and more nothing changes.
+    ``dpsym map build`` applies it to the flags it was not given (and stores
+    the result in the map's settings) and ``dpsym map evaluate`` to its
+    route; a :class:`dpsym.PipelineParams` passed to the functions of this
+    module is used as it is."""
+    bad = [g for g in given if g not in WIDTH_FIELDS]
+    if bad:
+        raise ValueError(f"given: unknown field(s) {', '.join(map(repr, bad))}; one of {', '.join(WIDTH_FIELDS)}")
+    p = base.copy() if base is not None else PipelineParams()
+    R = default_max_radius(width)
+    if "symmetry.max_radius" in given:
+        return p
+    p.symmetry.max_radius = R
+    if "hysteresis.low" not in given:
+        p.hysteresis.low = R / 8
+    if "hysteresis.high" not in given:
+        p.hysteresis.high = R / 4
+    if p.hysteresis.low > p.hysteresis.high:
+        raise ValueError(f"hysteresis low {p.hysteresis.low:g} > high {p.hysteresis.high:g} with max_radius {R} "
+                         f"resolved for {width} columns (high = max_radius / 4 unless given, low = max_radius / 8): "
+                         f"give both --low and --high, or --max-radius")
+    p.validate()
+    return p
+
+
+def axes_reach(params: PipelineParams, width: int, height: int) -> int:
+    """The largest S = PL + PR a ``width`` x ``height`` panorama allows
+    under ``params`` (2 n, n = min(max_radius, floor(W/2)) under wrap,
+    min(max_radius, floor((W-1)/2)) under clip, W = ``width``; a pipeline's
+    orientation is vertical); hysteresis.high above it leaves H zero
+    everywhere (the pipeline refuses that for the axes signature)."""
+    s = params.symmetry
+    n = min(s.max_radius, width // 2) if s.border == "wrap" else min(s.max_radius, (width - 1) // 2)
+    return 2 * max(n, 0)
 
 
 # ------------------------------------------------------------------ descriptors
@@ -83,7 +148,18 @@ def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
 
 def describe_panorama(pipeline: SignaturePipeline, panorama: np.ndarray,
                       params: Sequence[LocalisationParams]) -> list[np.ndarray]:
-    """One descriptor per parameter set of one panorama (the pipeline runs once)."""
+    """One descriptor per parameter set of one panorama (the pipeline runs
+    once). An axes descriptor whose H cannot have a pixel (hysteresis.high
+    above :func:`axes_reach` of the panorama, with a soft signature, which
+    the pipeline itself allows) raises ValueError naming both."""
+    pp = pipeline.params
+    if any(p.descriptor == "axes" for p in params) and pp.signature.kind != "axes":
+        reach = axes_reach(pp, panorama.shape[1], panorama.shape[0])
+        if pp.hysteresis.high > reach:
+            raise ValueError(f"descriptor axes: hysteresis.high {pp.hysteresis.high:g} exceeds {reach}, the largest S "
+                             f"of a {panorama.shape[1]}x{panorama.shape[0]} panorama (max_radius "
+                             f"{pp.symmetry.max_radius}, border {pp.symmetry.border}): H would be zero everywhere; "
+                             f"give hysteresis.high <= {reach} or a larger max_radius")
     res = pipeline.compute(panorama)
     return [place_descriptor(descriptor_source(res, p), p) for p in params]
 

@@ -406,6 +406,39 @@ TEST(SignaturePipeline, InvalidFrames) {
                             "CV_64F");
 }
 
+// Low-resolution panoramas: S = PL + PR <= 2 min(max_radius, floor(W/2))
+// under wrap, so hysteresis.high above that leaves the axes signature zero on
+// every panorama; the pipeline says so, naming both parameters and the size.
+TEST(SignaturePipeline, HysteresisHighBeyondTheReachIsAnError) {
+  cv::Mat pano(12, 10, CV_8UC1);
+  cv::randu(pano, 0, 256);
+  PipelineParams p;  // max_radius 64, high 16, wrap: at 10 columns every radius is at most 5, S at most 10
+  cv::Mat s;
+  dpsym_test::expectCvError([&] { dpsym::panoramaSignature(pano, s, p); }, {cv::Error::StsOutOfRange},
+                            {"hysteresis.high 16", "2 * 5 = 10", "10x12", "max_radius 64", "wrap"}, "wrap, 10 columns");
+  p.symmetry.border = dpsym::Border::Clip;  // clip: floor((10-1)/2) = 4
+  dpsym_test::expectCvError([&] { dpsym::panoramaSignature(pano, s, p); }, {cv::Error::StsOutOfRange},
+                            {"hysteresis.high 16", "2 * 4 = 8", "clip"}, "clip, 10 columns");
+  p.symmetry.border = dpsym::Border::Wrap;
+  p.symmetry.maxRadius = 7;  // at 40 columns: radius 7, S <= 14 < 16
+  const cv::Mat wide = cv::repeat(pano, 1, 4);
+  dpsym_test::expectCvError([&] { dpsym::panoramaSignature(wide, s, p); }, {cv::Error::StsOutOfRange},
+                            {"hysteresis.high 16", "2 * 7 = 14", "max_radius 7"}, "max_radius 7");
+  // At the reach exactly (16 = 2 * 8) it runs, and so do the soft signatures, which do not use H.
+  p.symmetry.maxRadius = 8;
+  EXPECT_NO_THROW(dpsym::panoramaSignature(wide, s, p));
+  p.symmetry.maxRadius = 7;
+  p.signature.kind = dpsym::SignatureKind::Symmetry;
+  EXPECT_NO_THROW(dpsym::panoramaSignature(wide, s, p));
+  p.signature.kind = dpsym::SignatureKind::Axes;
+  p.hysteresis.low = 4;
+  p.hysteresis.high = 14;
+  EXPECT_NO_THROW(dpsym::panoramaSignature(wide, s, p));
+  cv::Ptr<SignaturePipeline> pipeline = SignaturePipeline::create(PipelineParams{});  // and the Algorithm
+  dpsym_test::expectCvError([&] { pipeline->compute(pano, s); }, {cv::Error::StsOutOfRange},
+                            {"hysteresis.high 16", "10x12"}, "SignaturePipeline");
+}
+
 TEST(SignaturePipeline, ParamsAndFileStorage) {
   const MotionDetectorParams mp = nonDefaultParams();
   cv::Ptr<SignaturePipeline> a = SignaturePipeline::create(mp.pipeline);

@@ -93,12 +93,17 @@ def build(a, inv: Invocation) -> int:
     lp = _localisation_params(a)
     built_with = front_end_spec(a, default_polar=True)  # the flags checked here, once
     total: Optional[int] = 0
-    topics, counts = [], []
+    topics, counts, width = [], [], None
     for path in a.inputs:  # every input opens (its first frame read, a bag's topic chosen) before any work starts
         with open_input(a, path) as src:
             total = total + src.count if (src.count is not None and total is not None) else None
             topics.append(getattr(src, "topic", None))
             counts.append(known_frames(src, a))
+            if width is None:
+                width = built_with.panorama_width(src.first_frame)
+    # the width-dependent defaults (max_radius, hysteresis) for the panoramas' width, stored in the settings
+    assert width is not None  # a map has an input, and every input its first frame
+    pp = options.pipeline_for_width(a, pp, width, axes=lp.descriptor == "axes" or pp.signature.kind == "axes")
     flag = "--poses" if a.poses else "--labels"
     csvs = a.poses or a.labels or []
     annotations = [read_file(read_poses, p, flag, frames=n) for p, n in zip(csvs, counts)]
@@ -464,13 +469,26 @@ def evaluate(a, inv: Invocation) -> int:
         raise UsageError(f"dpsym map evaluate: unknown condition(s) {', '.join(bad)}; one of {', '.join(CONDITIONS)}")
     if a.output:
         output_file(a.output, "-o")
+    others = [f for f in ("front_end", "hyperbolic", "omnidir", "annulus", "polar", "panorama", "centre",
+                          "min_elevation", "max_elevation", "write_front_end") if getattr(a, f, None)]
+    if others:
+        raise UsageError(f"{', '.join(options._flag(f) for f in others)}: the simulated route has its own front end "
+                         f"(only --width and --height choose its panoramas' size); front-end flags go with --map")
+    width = 720 if a.width is None else a.width
+    height = 128 if a.height is None else a.height
+    if width < 8 or height < 1:
+        raise UsageError(f"--width {width}, --height {height}: the simulated route's panoramas need a width >= 8 "
+                         f"and a height >= 1")
+    pp, _ = pipeline_params(a)
+    pp = options.pipeline_for_width(a, pp, width)
     t0 = time.perf_counter()
     prog = inv.progress(a.places, "map evaluate (places)", a.quiet)
     try:
-        res = loc_eval.evaluate(a.places, a.seed, conds, jobs=a.jobs or 2, progress=prog.update)
+        res = loc_eval.evaluate(a.places, a.seed, conds, jobs=a.jobs or 2, progress=prog.update, width=width,
+                                height=height, pipeline=pp)
     finally:
         prog.close()
-    timing = loc_eval.time_queries(sizes=(100, a.timing_places))
+    timing = loc_eval.time_queries(sizes=(100, a.timing_places), width=width)
     text = loc_eval.report(res, timing, time.perf_counter() - t0,
                   f"`{platform.machine()}` ({os.cpu_count()} cores, shared)")
     if a.output:
@@ -520,7 +538,13 @@ def add_parser(sub) -> None:
                                     "descriptor, a label (from --poses or --labels, else NAME:FRAME) and a pose "
                                     "when --poses gives one, or, for bags, --pose-topic (interpolated at the "
                                     "image's stamp). Inputs run in local worker processes (-j) or on a "
-                                    "Dask cluster (--scheduler), merged in input order.")
+                                    "Dask cluster (--scheduler), merged in input order. Panoramas narrower "
+                                    "than 720 columns: unless given (--max-radius, --low, --high, --params), "
+                                    "max_radius = round(W * 64 / 720), at least 4 (W the panorama width: 11 at "
+                                    "120 columns), and the hysteresis low, high = max_radius / 8, / 4; the map "
+                                    "stores the values, which locate uses (docs/signatures.md, \"Low-resolution "
+                                    "panoramas\"). A --high no panorama of the width can reach (above 2 * "
+                                    "min(max_radius, W/2)) is a usage error.")
     q.add_argument("inputs", metavar="IN", nargs="+", help="videos, image folders, images or ROS bags")
     q.add_argument("-o", "--output", required=True, metavar="MAP", help="the map file (.yml, .xml, .json)")
     q.add_argument("--poses", action="append", metavar="CSV",
@@ -573,7 +597,10 @@ def add_parser(sub) -> None:
                                     "(dpsym.simulate.routes), builds a map of every descriptor (and the "
                                     "perfect-memory baseline) from the mapping run and locates the revisits of every "
                                     "lighting condition; times queries against maps of synthetic descriptors; "
-                                    "writes the report (docs/LOCALISATION.md). With --map M --queries REC and the "
+                                    "writes the report (docs/LOCALISATION.md); --width and --height (default "
+                                    "720 x 128) size its panoramas, the pipeline flags describe them, with the "
+                                    "width's defaults of map build for those not given; its front-end flags are "
+                                    "refused. With --map M --queries REC and the "
                                     "queries' truth (--truth or --truth-topic): a recorded route located in M, "
                                     "reported as recall within each --within distance, the heading error and "
                                     "precision-recall over the score (dpsym.evaluate.recorded), with the "

@@ -40,6 +40,7 @@ from .. import MotionDetector, MotionParams, PipelineParams, TrackerParams
 from .. import bags, frames, jobs
 from ..frames import IMAGE_EXTENSIONS, FrameSource, InputError, StreamError, write_image
 from ..frontend import FrontEndSpec
+from ..localisation import axes_reach, pipeline_for_width as _for_width
 from .errors import UsageError, one_line
 
 __all__ = ["Parser", "params_options", "front_end_options", "common", "pipeline_params", "tracker_params",
@@ -282,6 +283,11 @@ class Primed(FrameSource):
     def __len__(self) -> int:
         return len(self.source)
 
+    @property
+    def first_frame(self):
+        """The first frame (before iterating), else None."""
+        return self._first[2] if self._first is not None else None
+
     def __iter__(self):
         if self._first is None:
             raise RuntimeError(f"{self.source.name}: a primed source is read once")
@@ -463,6 +469,40 @@ def pipeline_params(a) -> tuple:
         if not hasattr(a, "tracker"):  # track writes its own, with the tracker
             pp.save(a.write_params, motion=mp)
     return pp, mp
+
+
+#: The flags of the fields :func:`dpsym.localisation.pipeline_for_width` resolves from the panorama width.
+WIDTH_FLAGS = (("max_radius", "symmetry.max_radius"), ("low", "hysteresis.low"), ("high", "hysteresis.high"))
+
+
+def pipeline_for_width(a, pp, width: int, axes: bool = True):
+    """The pipeline ``pp`` (of :func:`pipeline_params`) for panoramas
+    ``width`` columns wide: :func:`dpsym.localisation.pipeline_for_width`
+    of the fields whose flags were not given (none with --params: the file
+    gives every field); with ``axes`` (H is used: the axes signature or
+    descriptor) a hysteresis --high above the largest S of the width is a
+    usage error naming the flags. --write-params is written again with the
+    result."""
+    given = [field for dest, field in WIDTH_FLAGS if getattr(a, dest, None) is not None]
+    out = pp
+    if not a.params:
+        try:
+            out = _for_width(width, pp, given)
+        except ValueError as e:
+            raise UsageError(f"{', '.join(_flag(d) for d, f in WIDTH_FLAGS if f in given)}: {one_line(e)}"
+                             if given else one_line(e)) from None
+    reach = axes_reach(out, width, 1)
+    if axes and out.hysteresis.high > reach:
+        how = {"symmetry.max_radius": "--max-radius", "hysteresis.high": "--high"}
+        named = [f"{how[f]} {getattr(a, d):g}" for d, f in WIDTH_FLAGS if f in given and f in how]
+        raise UsageError(f"{', '.join(named) or ('--params ' + a.params if a.params else 'the defaults')}: "
+                         f"hysteresis high {out.hysteresis.high:g} exceeds {reach}, the largest S of a panorama "
+                         f"{width} columns wide (max_radius {out.symmetry.max_radius}, border "
+                         f"{out.symmetry.border}): the axes would be empty; give --high <= {reach} or a larger "
+                         f"--max-radius")
+    if out is not pp and getattr(a, "write_params", None):
+        out.save(a.write_params)
+    return out
 
 
 def _flag(dest: str) -> str:

@@ -35,10 +35,10 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .. import LocalisationParams, PlaceMap, SignaturePipeline, shift_heading
+from .. import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, shift_heading
 from ..angles import angle_difference
 from ..intensity import grey
-from ..localisation import describe_panorama, sequence_matches
+from ..localisation import describe_panorama, pipeline_for_width, sequence_matches
 from ..sequence import SequenceMatcher
 from ..simulate.routes import CONDITIONS, Route
 
@@ -117,9 +117,9 @@ def _eval_place(args) -> list:
     """A worker's share of the evaluation: place `index`'s descriptors
     (every configuration) and grey panorama in every run, with the visits'
     truth."""
-    route, index, runs, width = args
-    fe = route.front_end(width)
-    pipe = SignaturePipeline()
+    route, index, runs, width, height, pipeline = args
+    fe = route.front_end(width, height)
+    pipe = SignaturePipeline(pipeline)
     params = [LocalisationParams(**kw) for _, kw in EVAL_DESCRIPTORS]
     out = []
     for v, frame in route.place_visits(index, runs):
@@ -151,14 +151,19 @@ def _scored(per_place: list, c_i: int, match: Callable) -> dict:
 
 
 def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]] = None, jobs: int = 2,
-             width: int = 720, progress: Optional[Callable[[int], None]] = None) -> dict:
+             width: int = 720, progress: Optional[Callable[[int], None]] = None, height: int = 128,
+             pipeline: Optional[PipelineParams] = None) -> dict:
     """The route experiment: a map of ``places`` places, every revisit
     condition located against it with every descriptor of
-    :data:`EVAL_DESCRIPTORS`. Returns the metrics per condition and descriptor."""
+    :data:`EVAL_DESCRIPTORS`, on panoramas ``width`` x ``height`` described
+    by ``pipeline`` (default :func:`dpsym.localisation.pipeline_for_width`
+    of the width: the defaults at 720 columns). Returns the metrics per
+    condition and descriptor."""
     conds = list(conditions) if conditions is not None else list(CONDITIONS)
+    pipeline = pipeline_for_width(width) if pipeline is None else pipeline
     route = Route.generate(places=places, seed=seed)
     runs = [("map", 0)] + [(c, seed + 1 + k) for k, c in enumerate(conds)]
-    tasks = [(route, i, runs, width) for i in range(len(route.places))]
+    tasks = [(route, i, runs, width, height, pipeline) for i in range(len(route.places))]
     t0 = time.perf_counter()
     if jobs > 1:
         ctx = multiprocessing.get_context("spawn")
@@ -176,7 +181,9 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
                 progress(1)
     render_s = time.perf_counter() - t0
     results: dict = {"places": len(route.places), "areas": len({p.area for p in route.places}), "seed": seed,
-                     "conditions": conds, "render_s": render_s, "width": width, "metrics": {}}
+                     "conditions": conds, "render_s": render_s, "width": width, "height": height,
+                     "max_radius": pipeline.symmetry.max_radius,
+                     "hysteresis": (pipeline.hysteresis.low, pipeline.hysteresis.high), "metrics": {}}
     for j, (name, kw) in enumerate(EVAL_DESCRIPTORS):
         m = PlaceMap(LocalisationParams(**kw))
         for i, visits in enumerate(per_place):
@@ -261,8 +268,14 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
          f"A simulated route (`dpsym.simulate.routes`, seed {results['seed']}) of {results['places']} places about 1 m "
          f"apart through {results['areas']} rooms and corridors; the map is the mapping run (heading 0, constant "
          f"light); each revisit sees every place once more under one lighting condition and at a heading drawn "
-         f"uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per column) from the "
-         f"simulator's calibrated front end; default pipeline parameters. Recall@k: the true place among the "
+         f"uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per column)"
+         + (f", {results['height']} rows," if "height" in results else "") + f" from the "
+         f"simulator's calibrated front end; "
+         + (f"pipeline max_radius {results['max_radius']}, hysteresis low {results['hysteresis'][0]:g}, high "
+            f"{results['hysteresis'][1]:g} (at 720 columns the defaults; narrower, the defaults resolved for the "
+            f"width unless given: docs/signatures.md, \"Low-resolution panoramas\"). "
+            if "max_radius" in results else "default pipeline parameters. ")
+         + f"Recall@k: the true place among the "
          f"k best (a neighbouring place 1 m away counts as a miss); heading error: |estimated - true| of the "
          f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions. "
          f"The last column is the field's standard baseline, the perfect-memory rotational image difference: "
