@@ -33,6 +33,15 @@ with a truth also ``TRUTH_COLUMNS``; :func:`locate_rows`) and calls its
 :class:`dpsym.frames.InputError`). Bad input raises ``ValueError`` or
 :class:`dpsym.frames.InputError`; the evaluation on simulated routes is
 :mod:`dpsym.evaluate.localisation` (docs/localisation.md).
+
+Panoramas narrower than 720 columns: :func:`pipeline_for_width` gives the
+pipeline defaults for a width (:func:`default_max_radius`, the hysteresis
+scaled with it; unchanged at 720 and wider), which ``dpsym map build``
+applies to the fields it was not given; the functions here use the
+:class:`dpsym.PipelineParams` they are given as it is, so pass
+``pipeline_for_width(W)`` for the same result. :func:`axes_reach` is the
+largest S of a width, above which a hysteresis leaves H empty
+(docs/signatures.md, "Low-resolution panoramas").
 """
 
 from __future__ import annotations
