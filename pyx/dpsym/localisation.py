@@ -147,11 +147,15 @@ def _grey_panorama(result) -> np.ndarray:
     return cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY) if pano.ndim == 3 else pano
 
 
+def _uses_h(params: LocalisationParams) -> bool:
+    return params.descriptor == "axes" or (params.descriptor == "multi" and params.symmetry_cue == "axes")
+
+
 def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
     """The image a descriptor is built from: H (axes), S (symmetry) or the
     grey panorama (column_means, fourier) of a :class:`dpsym.PipelineResult`;
     for multi the first of its two, S or H by ``symmetry_cue``."""
-    if params.descriptor == "axes" or (params.descriptor == "multi" and params.symmetry_cue == "axes"):
+    if _uses_h(params):
         return result.hysteresis
     if params.descriptor in ("symmetry", "multi"):
         return result.symmetry
@@ -168,11 +172,11 @@ def describe_result(result, params: LocalisationParams) -> np.ndarray:
 def describe_panorama(pipeline: SignaturePipeline, panorama: np.ndarray,
                       params: Sequence[LocalisationParams]) -> list[np.ndarray]:
     """One descriptor per parameter set of one panorama (the pipeline runs
-    once). An axes descriptor whose H cannot have a pixel (hysteresis.high
+    once). An axes descriptor (or multi's axes cue) whose H cannot have a pixel (hysteresis.high
     above :func:`axes_reach` of the panorama, with a soft signature, which
     the pipeline itself allows) raises ValueError naming both."""
     pp = pipeline.params
-    if any(p.descriptor == "axes" for p in params) and pp.signature.kind != "axes":
+    if any(_uses_h(p) for p in params) and pp.signature.kind != "axes":
         reach = axes_reach(pp, panorama.shape[1], panorama.shape[0])
         if pp.hysteresis.high > reach:
             raise ValueError(f"descriptor axes: hysteresis.high {pp.hysteresis.high:g} exceeds {reach}, the largest S "
