@@ -187,3 +187,13 @@ def test_cli_usage_errors(tmp_path):
     assert cli.main(["evaluate", "--quick"]) == 2
     assert cli.main(["evaluate", "--illumination", "--methods", "paper"]) == 2
     assert cli.main(["evaluate", "--illumination", "--video", str(tmp_path / "none.mp4")]) == 2
+
+
+def test_a_threshold_entry_sets_further_symmetry_fields():
+    # "T0.5 R16 s12": 0.5 natural-log units, max_radius 16, normalize_sigma 12 (issue 23's global-change gap)
+    c = il.make_config("normalized", "m5", "T0.5 R16 s12", "symmetry")
+    s = c.params.symmetry
+    assert (s.max_radius, s.normalize_sigma, s.threshold) == (16, 12.0, 0.5 * s.log_scale)
+    assert c.name == "normalized, m5, T0.5 R16 s12, symmetry"
+    d = il.make_config("normalized", "m5", "T0.3", "symmetry").params.symmetry
+    assert (d.max_radius, d.normalize_sigma) == (64, 6.0)  # the others keep the defaults

@@ -152,12 +152,16 @@ PREPROCESSING: dict = {
 # 0.3), converted to the cost's levels (T = units * log_scale); "sat" adds
 # end_at_saturation at 255 (clipped pixels end a path); census in differing
 # bits of the mirrored 3x3 codes, summed along the path like grey levels.
+# An entry's "symmetry" sets further SymmetryParams fields (R16: max_radius
+# 16; s12: normalize_sigma 12).
 THRESHOLDS: dict = {
     "absolute": [("T100", dict(threshold=100.0)), ("40 sigma", dict(noise=40.0))],
     "log": [("T0.2", dict(log_units=0.2)), ("T0.3", dict(log_units=0.3)),
             ("T0.3 sat", dict(log_units=0.3, saturation=True))],
     "normalized": [("T0.2", dict(log_units=0.2)), ("T0.3", dict(log_units=0.3)),
-                   ("T0.3 sat", dict(log_units=0.3, saturation=True))],
+                   ("T0.3 sat", dict(log_units=0.3, saturation=True)),
+                   # issue 23's global-change gap: chosen on the video's even frames, checked on the odd ones
+                   ("T0.5 R16 s12", dict(log_units=0.5, symmetry=dict(max_radius=16, normalize_sigma=12.0)))],
     "census": [("T8", dict(threshold=8.0)), ("T16", dict(threshold=16.0))],
 }
 COST_PREPROCESSING = ["m3", "m5"]  # no equalisation: the costs bring their own invariance
@@ -211,6 +215,8 @@ def make_config(cost: str, pre: str, threshold: str, kind: str) -> Config:
     if t.get("saturation"):
         sym.end_at_saturation = True
         sym.saturation_level = 255.0
+    for key, value in t.get("symmetry", {}).items():  # further SymmetryParams fields of the threshold's entry
+        setattr(sym, key, value)
     p.signature = dpsym.SignatureParams(kind=cast(Any, kind), level=kd.get("level", 0.0))
     p.validate()
     pp = dpsym.PreprocessParams(extract_region=False, **PREPROCESSING[pre])
