@@ -330,7 +330,7 @@ int main(int argc, char** argv) {
         std::map<int, long long> buckets;  // 10-degree bearing buckets of the compared frames
         cv::Ptr<dpsym::MotionDetector> detector;
         cv::Ptr<dpsym::FusedMotionDetector> fusedDetector;
-        cv::Ptr<dpsym::OmniFrontEnd> frontEnd, plainFrontEnd;  // fused: the panoramas are made here
+        cv::Ptr<dpsym::OmniFrontEnd> frontEnd;  // fused: the panoramas are made here
         long long detectedRows = 0;
         cv::Mat frame, pano, plain;
         std::string failure;
@@ -351,11 +351,6 @@ int main(int argc, char** argv) {
                     }
                     if (fused) {
                         fusedDetector = dpsym::FusedMotionDetector::create(params.pipeline, fusedParams);
-                        if (frontEnd) {
-                            dpsym::OmniFrontEndParams q = frontEnd->getParams();
-                            q.preprocess.equalize = false;
-                            plainFrontEnd = dpsym::OmniFrontEnd::create(q);
-                        }
                     } else {
                         detector = dpsym::MotionDetector::create(params, frontEnd);
                     }
@@ -365,8 +360,7 @@ int main(int argc, char** argv) {
                     const dpsym::StopScope scope(gStopDps);
                     if (fused) {
                         if (frontEnd) {
-                            frontEnd->apply(frame, pano);
-                            plainFrontEnd->apply(frame, plain);
+                            frontEnd->applyWithPlain(frame, pano, plain);  // plain: without equalisation
                         } else {
                             pano = frame;
                             plain = frame;

@@ -78,6 +78,12 @@ public:
     // on) or the frame's channel count, panorama.width x panorama.height.
     // Safe to call from several threads at once.
     using FrontEnd::apply;
+    // apply(frame, panorama) and, from the same pre-processing, `plain`: the
+    // panorama of this front end with preprocess.equalize off (what a front
+    // end of those parameters gives, bit for bit), for the
+    // illumination-normalised detectors. Saves the twin front end's grey
+    // conversion, region extraction and median.
+    virtual void applyWithPlain(cv::InputArray frame, cv::OutputArray panorama, cv::OutputArray plain) = 0;
     // The pre-processed raw frame (before the remap).
     virtual void preprocess(cv::InputArray frame, cv::OutputArray out) const = 0;
 

@@ -133,6 +133,7 @@ cdef extern from "glue/py_omni.hpp" namespace "dpsym_py" nogil:
         void create(const COmniFrontEndParams&) except +raise_py_error
         int outputChannels(int) except +raise_py_error
         void apply(const View&, View&) except +raise_py_error
+        void applyWithPlain(const View&, View&, View&) except +raise_py_error
         void preprocess(const View&, View&) except +raise_py_error
         COmniFrontEndParams params() except +raise_py_error
         CMirrorRegion region() except +raise_py_error
@@ -742,6 +743,20 @@ cdef class OmniFrontEnd:
     def apply(self, frame):
         """The same as calling the front end: ``front_end(frame)``."""
         return self(frame)
+
+    def apply_with_plain(self, frame):
+        """(panorama, plain): ``front_end(frame)`` and, from the same
+        pre-processing, the panorama this front end gives with equalisation
+        off (``preprocess.equalize`` False; the same values as a front end of
+        those parameters), for the illumination-normalised detectors."""
+        cdef View src, dst, dplain
+        arr = image_arg(frame, "frame", &src)
+        cdef CPanoramaParams pp = self.fe.params().panorama
+        out = self._output(arr, pp.height, pp.width, &dst)
+        plain = self._output(arr, pp.height, pp.width, &dplain)
+        with nogil:
+            self.fe.applyWithPlain(src, dst, dplain)
+        return out, plain
 
     def preprocess(self, frame):
         """The pre-processed raw frame (before the remap)."""

@@ -104,6 +104,7 @@ TYPES: dict[str, typing.Any] = {
                                      "region: MirrorRegion | None = ...)"},
     "OmniFrontEnd.__call__": {"sig": "(self, frame: NDArray[_D])", "->": "NDArray[_D]"},
     "OmniFrontEnd.apply": {"frame": "NDArray[_D]", "->": "NDArray[_D]"},
+    "OmniFrontEnd.apply_with_plain": {"frame": "NDArray[_D]", "->": "tuple[NDArray[_D], NDArray[_D]]"},
     "OmniFrontEnd.preprocess": {"frame": "NDArray[_D]", "->": "NDArray[_D]"},
     "OmniFrontEnd.load": {"path": "_Path", "->": "OmniFrontEnd"},
     "OmniFrontEnd.save": {"path": "_Path", "->": "None"},

@@ -43,7 +43,7 @@ from typing import Callable, Dict, Literal, Optional
 import cv2
 import numpy as np
 
-from . import IntensityMotionDetector, IntensityMotionParams, MotionParams, MotionResult
+from . import IntensityMotionDetector, IntensityMotionParams, MotionParams, MotionResult, OmniFrontEnd, PreprocessParams
 
 __all__ = ["IntensityDetector", "PlainPanorama", "grey", "LABELS", "METHOD_KINDS"]
 
@@ -68,18 +68,65 @@ class PlainPanorama:
     """The grey panorama without equalisation of a raw frame, by the
     unequalised twin of a :class:`dpsym.frontend.FrontEndSpec`'s front end
     (built at the first frame); for frames that are panoramas already (no
-    spec, or a spec of kind None), the panorama itself."""
+    spec, or a spec of kind None), the panorama itself.
+
+    :meth:`panoramas` gives a raw frame's panorama by the job's front end
+    and, when the twin is that front end without equalisation (the same
+    model, image size, panorama, region and remap tables, and the default
+    pre-processing), keeps the frame's plain panorama made by the same call
+    (:meth:`dpsym.OmniFrontEnd.apply_with_plain`, the same values): the next
+    call for that frame returns it instead of running the twin."""
 
     def __init__(self, front_end=None):
         self.front_end = front_end
         self._built = False
         self._fe: Optional[Callable[[np.ndarray], np.ndarray]] = None
+        self._shared: Optional[bool] = None  # whether the job's front end gives the plain panorama
+        self._frame: Optional[np.ndarray] = None
+        self._plain: Optional[np.ndarray] = None
 
-    def __call__(self, frame: np.ndarray, pano: np.ndarray) -> np.ndarray:
+    def _build(self, frame: np.ndarray) -> None:
         if not self._built:
             self._fe = self.front_end.build_plain(frame) if self.front_end is not None else None
             self._built = True
+
+    def __call__(self, frame: np.ndarray, pano: np.ndarray) -> np.ndarray:
+        if self._frame is not None and frame is self._frame:
+            plain = self._plain
+            self._frame = self._plain = None
+            return grey(plain)
+        self._build(frame)
         return grey(pano) if self._fe is None else grey(self._fe(frame))
+
+    def panoramas(self, front_end: OmniFrontEnd, frame: np.ndarray) -> np.ndarray:
+        """``front_end(frame)``, keeping the frame's plain panorama when the
+        twin is ``front_end`` without equalisation (see the class)."""
+        if self._shared is None:
+            self._build(frame)
+            self._shared = self._fe is not None and _is_unequalised(self._fe, front_end)
+        if not self._shared:
+            self._frame = self._plain = None
+            return front_end(frame)
+        pano, self._plain = front_end.apply_with_plain(frame)
+        self._frame = frame
+        return pano
+
+
+def _is_unequalised(twin: OmniFrontEnd, fe: OmniFrontEnd) -> bool:
+    """Whether ``twin`` gives what ``fe`` gives with equalisation off: its
+    parameters those of ``fe`` with the default pre-processing unequalised
+    (as :meth:`dpsym.frontend.FrontEndSpec.build_plain` makes it), ``fe``'s
+    pre-processing the default, and the same remap tables."""
+    if repr(fe.preprocess_params) != repr(PreprocessParams()):
+        return False
+    same = OmniFrontEnd(fe.model, fe.image_size, panorama=fe.panorama, region=fe.region,
+                        preprocess=PreprocessParams(equalize=False))
+    if repr(twin) != repr(same):
+        return False
+    a, b = twin.remapper, fe.remapper
+    return all(np.array_equal(x, y) for x, y in zip(a.maps(), b.maps())) and \
+        all((x is None and y is None) or (x is not None and y is not None and np.array_equal(x, y))
+            for x, y in zip(a.fixed_maps(), b.fixed_maps()))
 
 
 class IntensityDetector:
@@ -101,6 +148,7 @@ class IntensityDetector:
         self.motion = motion
         self.plain = PlainPanorama(front_end)
         self.lognorm = method == "framediff_lognorm"
+        self.twin = self.plain if self.lognorm else None  # run_track: the plain panoramas from the front end's call
         self.detector = IntensityMotionDetector(IntensityMotionParams(
             kind=METHOD_KINDS[method], reference_frames=max(motion.reference_frames, 3), roi_width=motion.roi_width,
             smoothing=motion.smoothing, peaks=motion.peaks, peak_separation=motion.peak_separation))

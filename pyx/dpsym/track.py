@@ -19,7 +19,10 @@ panoramas), and hands every panorama to the detector: a
 object with ``motion`` (a :class:`dpsym.MotionParams`), ``label``,
 ``own_tracker``, ``decides``, ``add_reference(pano)`` and ``apply(frame,
 pano) ->`` :class:`dpsym.MotionResult` (:class:`dpsym.intensity.IntensityDetector`,
-:class:`FusedDetector`). A detector that decides (``decides``: the fused
+:class:`FusedDetector`). A detector with a ``twin`` (a
+:class:`dpsym.intensity.PlainPanorama`, its unequalised panoramas) has the
+front end's panoramas made by ``twin.panoramas(fe, frame)``, which makes the
+plain panorama in the same call when it can (the same values). A detector that decides (``decides``: the fused
 one, and the symmetry one with a reference of at least 3 frames) adds the
 columns ``detected`` (1: something moved) and ``level`` (how far above the
 scene's noise, docs/decision.md), and only its detected frames feed the
@@ -329,7 +332,7 @@ class FusedDetector:
         self.motion = MotionParams(reference_frames=fused.reference_frames, roi_width=fused.roi_width,
                                    smoothing=fused.smoothing, peaks=fused.peaks,
                                    peak_separation=fused.peak_separation, frame_rate=frame_rate)
-        self.plain = PlainPanorama(front_end)
+        self.plain = self.twin = PlainPanorama(front_end)
 
     def add_reference(self, pano: np.ndarray) -> None:
         raise ValueError("a reference clip goes with the symmetry method")
@@ -348,6 +351,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
     if isinstance(detector, MotionDetector):
         detector = SymmetryDetector(detector, reference_clip is not None)
     motion = detector.motion
+    twin = getattr(detector, "twin", None)  # a PlainPanorama: the plain panoramas made with the panoramas
     rows: list = []
     mog_rows: list = []
     trk_rows: list = []
@@ -392,7 +396,7 @@ def run_track(src, detector: Any, build_front_end: Callable[[np.ndarray], Option
                 if fe is None:
                     fe = build_front_end(frame)  # None: the frames are panoramas
                 t0 = time.perf_counter()
-                pano = fe(frame) if fe is not None else frame
+                pano = frame if fe is None else twin.panoramas(fe, frame) if twin is not None else fe(frame)
                 t1 = time.perf_counter()
                 res = detector.apply(frame, pano)
                 t2 = time.perf_counter()

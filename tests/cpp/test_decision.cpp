@@ -14,6 +14,9 @@
 #include "test_util.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <deque>
+#include <limits>
 #include <vector>
 
 namespace {
@@ -226,6 +229,192 @@ TEST(FusedMotionDetector, TheSameStreamGivesTheSameDecisionsAndResetStartsANewRe
         EXPECT_EQ(r.isReference ? -1 : int(*r.detected), first[i]) << i;
     }
     EXPECT_GT(std::count(first.begin(), first.end(), 1), 0);
+}
+
+// The fused detector written out with a fresh image for every step and the
+// plain cv:: calls (docs/decision.md): L = log(median5(Q) + log_offset) -
+// GaussianBlur(L, blur_sigma) in CV_32F, the evidences cv::absdiff and
+// cv::reduce of the images the rule's lag apart (the lag rule's ROI score
+// from cv::min of the changes against its base and the last frame), the
+// structure evidence symmetryDifference of S; the decision state is the
+// library's CalibratedDecision. The reference of the detector's buffers
+// kept between frames and its one-pass column sums.
+class ReferenceFused {
+public:
+    ReferenceFused(const dpsym::PipelineParams& pp, const FusedMotionParams& p) : pp_(pp), p_(p) {
+        rules_.assign(p.lag > 1 ? 2 : 1, Rule());
+        rules_.back().lag = p.lag;
+    }
+
+    MotionResult apply(const cv::Mat& P, const cv::Mat& Q) {
+        MotionResult r;
+        cv::Mat S;
+        dpsym::panoramaSignature(P, r.signature, pp_, S);
+        cv::Mat m, f, logs, blur;
+        cv::medianBlur(Q, m, 5);
+        m.convertTo(f, CV_32F, 1.0, p_.logOffset);
+        cv::log(f, logs);
+        cv::GaussianBlur(logs, blur, cv::Size(0, 0), p_.blurSigma);
+        const cv::Mat L = logs - blur;
+        const bool first = pastL_.empty();
+        const int kept = static_cast<int>(pastL_.size());
+        for (Rule& rule : rules_) {
+            rule.eI = rule.eS = rule.eRecent = cv::Mat();
+            if (first) continue;
+            const int b = std::max(kept - rule.lag, 0);
+            cv::Mat d, sum;
+            cv::absdiff(pastL_[b], L, d);
+            cv::reduce(d, sum, 0, cv::REDUCE_SUM, CV_64F);
+            dpsym::smoothError(sum, rule.eI, p_.smoothing);
+            if (rule.lag > 1) {
+                cv::Mat d2, recent;
+                cv::absdiff(pastL_.back(), L, d2);
+                cv::reduce(cv::min(d, d2), recent, 0, cv::REDUCE_SUM, CV_64F);
+                dpsym::smoothError(recent, rule.eRecent, p_.smoothing);
+            }
+            cv::Mat sd;
+            dpsym::symmetryDifference(pastS_[b], S, sd);
+            dpsym::smoothError(sd, rule.eS, p_.smoothing);
+        }
+        pastL_.push_back(L);
+        pastS_.push_back(S);
+        if (static_cast<int>(pastL_.size()) > p_.lag) {
+            pastL_.pop_front();
+            pastS_.pop_front();
+        }
+        bool reference = false;
+        for (Rule& rule : rules_)
+            reference = rule.decision.reference(first ? std::vector<cv::Mat>{} : std::vector<cv::Mat>{rule.eI, rule.eS},
+                                                p_);
+        if (reference) {
+            r.isReference = true;
+            return r;
+        }
+        const Rule* best = nullptr;
+        bool still = true;
+        for (Rule& rule : rules_) {
+            decide(rule);
+            still = still && rule.still;
+        }
+        for (const Rule& rule : rules_)
+            if (!best || std::make_pair(rule.detected, rule.level) > std::make_pair(best->detected, best->level))
+                best = &rule;
+        r.error = best->out.error;
+        r.score = best->out.score;
+        r.roi = best->out.roi;
+        r.rois = best->out.rois;
+        r.detected = best->detected;
+        r.level = best->level;
+        for (Rule& rule : rules_)
+            if (rule.decision.adapts(still, p_)) {
+                rule.decision.evidence(0).adapt(rule.eI, rule.xI, p_.adaptRate, p_.noiseFloor, p_.window);
+                rule.decision.evidence(1).adapt(rule.eS, dpsym::detail::logOfMax(rule.zS.ptr<double>(), rule.zS.cols),
+                                                p_.adaptRate, p_.noiseFloor, p_.window);
+            }
+        return r;
+    }
+
+private:
+    struct Rule {
+        int lag = 1;
+        dpsym::detail::CalibratedDecision decision{2};
+        cv::Mat eI, eS, eRecent, zS;
+        double xI = 0, level = 0;
+        bool detected = false, still = true;
+        MotionResult out;
+    };
+    void decide(Rule& rule) const {
+        dpsym::detail::Evidence &I = rule.decision.evidence(0), &Sv = rule.decision.evidence(1);
+        const cv::Mat zI = I.normalise(rule.eI);
+        rule.zS = Sv.normalise(rule.eS);
+        const int W = zI.cols;
+        dpsym::detail::CalibratedDecision::setScore(rule.lag > 1 ? I.normalise(rule.eRecent) : zI, p_, rule.out);
+        rule.out.error = zI;
+        rule.xI = dpsym::detail::logOfMax(zI.ptr<double>(), W);
+        double xS = -std::numeric_limits<double>::infinity();
+        for (int d = 0; d < p_.roiWidth; ++d) xS = std::max(xS, rule.zS.ptr<double>()[(rule.out.roi.start + d) % W]);
+        xS = std::log(std::max(xS, 1e-300));
+        double muI, sdI, kI, muS, sdS, kS;
+        I.stats(p_.sigmaFloor, p_.falseAlarmRate, muI, sdI, kI);
+        Sv.stats(p_.structureSigmaFloor, p_.falseAlarmRate, muS, sdS, kS);
+        const double levelI = (rule.xI - muI) / sdI, levelS = (xS - muS) / sdS;
+        rule.detected = rule.decision.confirmed(levelI > kI && levelS > kS, zI, muI, sdI, kI, rule.out.roi.center, p_,
+                                                rule.lag);
+        rule.level = std::min(levelI, levelS);
+        rule.still = !(levelI > kI) && !(levelS > kS);
+    }
+
+    dpsym::PipelineParams pp_;
+    FusedMotionParams p_;
+    std::vector<Rule> rules_;
+    std::deque<cv::Mat> pastL_, pastS_;
+};
+
+void expectSameRow(const cv::Mat& a, const cv::Mat& b, const char* what) {
+    ASSERT_EQ(a.empty(), b.empty()) << what;
+    if (a.empty()) return;
+    ASSERT_EQ(a.size(), b.size()) << what;
+    ASSERT_EQ(a.type(), b.type()) << what;
+    EXPECT_EQ(std::memcmp(a.ptr(), b.ptr(), a.total() * a.elemSize()), 0) << what << " differs";
+}
+
+void expectSameRoi(const dpsym::MotionRoi& a, const dpsym::MotionRoi& b) {
+    EXPECT_EQ(a.center, b.center);
+    EXPECT_EQ(a.start, b.start);
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(std::memcmp(&a.bearing, &b.bearing, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&a.error, &b.error, sizeof(double)), 0);
+}
+
+TEST(FusedMotionDetector, AStreamGivesBitForBitTheResultsOfThePlainCvCalls) {
+    // movers entering, crossing and leaving, a lamp, the plain panorama not the equalised one; lag 1, 2 and 3;
+    // then a reset and a stream of another size through the same detector (its kept buffers change size)
+    for (int lag : {1, 2, 3}) {
+        SCOPED_TRACE(lag);
+        FusedMotionParams fp = smallParams();
+        fp.lag = lag;
+        fp.smoothing = lag == 2 ? 0 : 4;
+        auto det = FusedMotionDetector::create(pipelineFor(), fp);
+        int detected = 0, adaptedOrQuiet = 0;
+        for (int stream = 0; stream < 2; ++stream) {
+            SCOPED_TRACE(stream);
+            ReferenceFused ref(pipelineFor(), fp);
+            cv::RNG rng(40 + lag + 10 * stream);
+            cv::Mat base = room(9 + stream);
+            if (stream == 1) cv::resize(base, base, cv::Size(kW - 40, kH + 8));
+            for (int i = 0; i < 70; ++i) {
+                SCOPED_TRACE(i);
+                cv::Mat f = base.clone();
+                if (i >= 15 && i < 45) drawPerson(f, 60 + 5 * (i - 15));
+                if (i >= 30 && i < 60) drawFaint(f, 250 - 2 * (i - 30), 25.0f);
+                if (i >= 50) {
+                    cv::Mat lamp = f.colRange(20, 80);
+                    lamp *= 1.3;
+                }
+                const cv::Mat P = frameOf(f, rng);
+                cv::Mat Q;
+                P.convertTo(Q, CV_8U, 0.8, 12.0);  // another image than P: the evidences read Q, DPS reads P
+                const MotionResult a = det->apply(P, Q), b = ref.apply(P, Q);
+                ASSERT_EQ(a.isReference, b.isReference);
+                expectSameRow(a.signature, b.signature, "signature");
+                expectSameRow(a.error, b.error, "error");
+                expectSameRow(a.score, b.score, "score");
+                if (a.isReference) continue;
+                expectSameRoi(a.roi, b.roi);
+                ASSERT_EQ(a.rois.size(), b.rois.size());
+                for (size_t k = 0; k < a.rois.size(); ++k) expectSameRoi(a.rois[k], b.rois[k]);
+                ASSERT_TRUE(a.detected.has_value());
+                ASSERT_TRUE(b.detected.has_value());
+                EXPECT_EQ(*a.detected, *b.detected);
+                EXPECT_EQ(std::memcmp(&a.level, &b.level, sizeof(double)), 0) << a.level << " vs " << b.level;
+                detected += *a.detected;
+                adaptedOrQuiet += !*a.detected;
+            }
+            det->reset();
+        }
+        EXPECT_GT(detected, 10);  // the stream exercises both outcomes
+        EXPECT_GT(adaptedOrQuiet, 10);
+    }
 }
 
 TEST(FusedMotionDetector, BadInputIsAnErrorThatChangesNothing) {

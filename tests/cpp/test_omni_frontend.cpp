@@ -127,6 +127,51 @@ TEST(OmniFrontEnd, ConcurrentApplyEqualsSerial) {
   for (int i = 0; i < 4; ++i) EXPECT_EQ(cv::norm(serial[i], parallel[i], cv::NORM_INF), 0.0);
 }
 
+TEST(OmniFrontEnd, ApplyWithPlainGivesThePanoramaAndTheUnequalisedOneOfTheSamePreprocessing) {
+  cv::RNG rng(69);
+  cv::Mat frame(240, 320, CV_8UC3);
+  rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(frame, frame, cv::Size(5, 5), 1.5);
+  for (int variant = 0; variant < 5; ++variant) {
+    SCOPED_TRACE(variant);
+    dpsym::OmniFrontEndParams p = frontEndParams();
+    if (variant == 1) p.preprocess.equalization = dpsym::Equalization::Clahe;
+    if (variant == 2) p.preprocess.grayscale = false;  // colour panoramas, equalised through the luma
+    if (variant == 3) p.preprocess.equalize = false;   // both are the plain panorama
+    if (variant == 4) {                                // no median, derived region
+      p.preprocess.median = false;
+      p.region.reset();
+    }
+    auto fe = dpsym::OmniFrontEnd::create(p);
+    cv::Mat pano, plain;
+    fe->applyWithPlain(frame, pano, plain);
+    // the references: each panorama by preprocessFrame and the remap on its own
+    const MirrorRegion region = fe->getRegion();
+    dpsym::PreprocessParams q = p.preprocess;
+    q.equalize = false;
+    cv::Mat pre, prePlain, want, wantPlain;
+    dpsym::preprocessFrame(frame, pre, p.preprocess, region);
+    dpsym::preprocessFrame(frame, prePlain, q, region);
+    auto remapper = dpsym::PanoramaRemapper::create(p.model, p.imageSize, p.panorama, p.region);
+    remapper->remap(pre, want);
+    remapper->remap(prePlain, wantPlain);
+    ASSERT_EQ(pano.type(), want.type());
+    ASSERT_EQ(plain.type(), wantPlain.type());
+    ASSERT_EQ(pano.size(), want.size());
+    ASSERT_EQ(plain.size(), wantPlain.size());
+    EXPECT_EQ(cv::norm(pano, want, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(plain, wantPlain, cv::NORM_INF), 0.0);
+    if (variant != 3) {
+      EXPECT_GT(cv::norm(pano, plain, cv::NORM_INF), 0.0);  // equalisation did something
+    }
+  }
+  // a frame of another size is the same error as apply's
+  auto fe = dpsym::OmniFrontEnd::create(frontEndParams());
+  cv::Mat small(100, 100, CV_8UC1, cv::Scalar(7)), pano, plain;
+  expectCvError([&] { fe->applyWithPlain(small, pano, plain); }, cv::Error::StsUnmatchedSizes,
+                "frame is 100x100 but the front end was built for 320x240");
+}
+
 TEST(OmniFrontEnd, BadInputIsAClearError) {
   auto fe = dpsym::OmniFrontEnd::create(frontEndParams());
   cv::Mat pano;

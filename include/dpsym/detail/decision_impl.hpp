@@ -168,15 +168,65 @@ inline void columnChange(const cv::Mat& prev, const cv::Mat& cur, int smoothing,
     smoothError(s, out, smoothing, "smoothing");
 }
 
+// The work images of illuminationNormalised: a caller that normalises a
+// stream keeps them, and its frames need no new buffers.
+struct NormaliseBuffers {
+    cv::Mat median, log, blur;
+};
+
 // The illumination-normalised panorama L = log(median5(Q) + logOffset) -
-// GaussianBlur(L, blurSigma), computed in `depth` (CV_32F or CV_64F).
+// GaussianBlur(L, blurSigma), computed in `depth` (CV_32F or CV_64F), into
+// `out` (reallocated only when its size or type differ; it must not share
+// data with Q or `work`).
+inline void illuminationNormalised(const cv::Mat& Q, double logOffset, double blurSigma, int depth,
+                                   NormaliseBuffers& work, cv::Mat& out) {
+    cv::medianBlur(Q, work.median, 5);
+    work.median.convertTo(work.log, depth, 1.0, logOffset);
+    cv::log(work.log, work.log);
+    cv::GaussianBlur(work.log, work.blur, cv::Size(0, 0), blurSigma);
+    cv::subtract(work.log, work.blur, out);
+}
+
 inline cv::Mat illuminationNormalised(const cv::Mat& Q, double logOffset, double blurSigma, int depth) {
-    cv::Mat m, f, L, blur;
-    cv::medianBlur(Q, m, 5);
-    m.convertTo(f, depth, 1.0, logOffset);
-    cv::log(f, L);
-    cv::GaussianBlur(L, blur, cv::Size(0, 0), blurSigma);
-    return L - blur;
+    NormaliseBuffers work;
+    cv::Mat out;
+    illuminationNormalised(Q, logOffset, blurSigma, depth, work, out);
+    return out;
+}
+
+// The column sums of the fused detector's intensity evidences in one pass
+// over CV_32FC1 images of one size: last = colsum |L - last|, and with a base (else
+// null) base = colsum |L - base| and recent = colsum min(|L - base|,
+// |L - last|); each 1xW CV_64F, new. Every column sums its rows in row
+// order in double, as cv::reduce(REDUCE_SUM, CV_64F) of cv::absdiff (and
+// cv::min) does, so the sums are those bit for bit.
+inline void changeColumnSums(const cv::Mat& L, const cv::Mat& last, const cv::Mat* base, cv::Mat& sumLast,
+                             cv::Mat& sumBase, cv::Mat& sumRecent) {
+    const int W = L.cols;
+    sumLast = cv::Mat::zeros(1, W, CV_64F);
+    double* sl = sumLast.ptr<double>();
+    double *sb = nullptr, *sr = nullptr;
+    if (base) {
+        sumBase = cv::Mat::zeros(1, W, CV_64F);
+        sumRecent = cv::Mat::zeros(1, W, CV_64F);
+        sb = sumBase.ptr<double>();
+        sr = sumRecent.ptr<double>();
+    }
+    for (int y = 0; y < L.rows; ++y) {
+        const float* x = L.ptr<float>(y);
+        const float* l = last.ptr<float>(y);
+        if (!base) {
+            for (int c = 0; c < W; ++c) sl[c] += static_cast<double>(std::abs(l[c] - x[c]));
+            continue;
+        }
+        const float* b = base->ptr<float>(y);
+        for (int c = 0; c < W; ++c) {
+            const float dl = std::abs(l[c] - x[c]), db = std::abs(b[c] - x[c]);
+            sl[c] += static_cast<double>(dl);
+            sb[c] += static_cast<double>(db);
+            sr[c] += static_cast<double>(std::min(db, dl));
+        }
+    }
 }
 
 // A panorama of a deciding detector: single-channel CV_8U.
@@ -325,11 +375,14 @@ public:
         checkStreamFrame(P, size_, p_);
 
         MotionResult r;
-        cv::Mat S;
+        // S and L go into the spare buffers (the images the oldest frame held); they join pastS_ and pastL_
+        // once nothing can fail
+        cv::Mat& S = spareS_;
         pipeline_->compute(P, r.signature, S);
         r.noise = pipeline_->getLastStats().noise;
         r.threshold = pipeline_->getLastStats().threshold;
-        const cv::Mat L = logNormalised(Q);
+        cv::Mat& L = spareL_;
+        illuminationNormalised(Q, p_.logOffset, p_.blurSigma, CV_32F, normalise_, L);
         // each rule compares with the frame its lag earlier, or the stream's first while there are fewer
         const bool first = pastL_.empty();
         const int kept = static_cast<int>(pastL_.size());
@@ -338,17 +391,37 @@ public:
             rule.eI = cv::Mat();
             rule.eS = cv::Mat();
             rule.eRecent = cv::Mat();
-            if (first) continue;
-            const int b = std::max(kept - rule.lag, 0);
-            columnChange(pastL_[b], L, p_.smoothing, rule.eI);
-            if (rule.lag > 1) recentChange(pastL_[b], pastL_.back(), L, rule.eRecent);
-            cv::Mat s;
-            symmetryDifference(pastS_[b], S, s);
-            smoothError(s, rule.eS, p_.smoothing, "smoothing");
+        }
+        if (!first) {
+            // the intensity evidences of every rule in one pass: the frame-to-frame rule's base is the last
+            // frame; the lag rule's (rules_[1]) the frame lag earlier, or the stream's first
+            const cv::Mat& last = pastL_.back();
+            const bool lagRule = rules_.size() > 1;
+            const int bLag = lagRule ? std::max(kept - rules_[1].lag, 0) : 0;
+            cv::Mat sumLast, sumBase, sumRecent;
+            changeColumnSums(L, last, lagRule ? &pastL_[bLag] : nullptr, sumLast, sumBase, sumRecent);
+            smoothError(sumLast, rules_[0].eI, p_.smoothing, "smoothing");
+            if (lagRule) {
+                smoothError(sumBase, rules_[1].eI, p_.smoothing, "smoothing");
+                smoothError(sumRecent, rules_[1].eRecent, p_.smoothing, "smoothing");
+            }
+            int sameBase = -1;  // the rule whose structure evidence came from the same base frame
+            for (size_t m = 0; m < rules_.size(); ++m) {
+                FusedRule& rule = rules_[m];
+                const int b = std::max(kept - rule.lag, 0);
+                if (sameBase >= 0 && std::max(kept - rules_[sameBase].lag, 0) == b) {
+                    rule.eS = rules_[sameBase].eS.clone();
+                    continue;
+                }
+                cv::Mat s;
+                symmetryDifference(pastS_[b], S, s);
+                smoothError(s, rule.eS, p_.smoothing, "smoothing");
+                sameBase = static_cast<int>(m);
+            }
         }
         size_ = P.size();
-        remember(pastL_, L);
-        remember(pastS_, S);
+        remember(pastL_, spareL_);
+        remember(pastS_, spareS_);
         bool reference = false;
         for (FusedRule& rule : rules_)
             reference = rule.decision.reference(first ? std::vector<cv::Mat>{} : std::vector<cv::Mat>{rule.eI, rule.eS},
@@ -418,30 +491,30 @@ private:
         // still: neither evidence above its bound (a person whose structure change is weak must not be absorbed)
         rule.still = !(levelI > kI) && !(levelS > kS);
     }
-    void remember(std::deque<cv::Mat>& past, const cv::Mat& item) const {
-        past.push_back(item);
-        while (static_cast<int>(past.size()) > p_.lag) past.pop_front();
-    }
-    // L = log(median5(Q) + log_offset) - GaussianBlur(L, sigma), CV_32F
-    cv::Mat logNormalised(const cv::Mat& Q) const {
-        return illuminationNormalised(Q, p_.logOffset, p_.blurSigma, CV_32F);
-    }
-    // smooth(colsum min(|L - base|, |L - last|)), 1xW CV_64F: where the frame
-    // differs from both the base and the last frame (where the mover is now,
-    // not where it was lag frames ago)
-    void recentChange(const cv::Mat& base, const cv::Mat& last, const cv::Mat& L, cv::Mat& out) const {
-        cv::Mat d1, d2, s;
-        cv::absdiff(base, L, d1);
-        cv::absdiff(last, L, d2);
-        cv::reduce(cv::min(d1, d2), s, 0, cv::REDUCE_SUM, CV_64F);
-        smoothError(s, out, p_.smoothing, "smoothing");
+    // The spare buffer joins `past` (the last lag frames'); the image that
+    // leaves it becomes the spare, written over by the next frame (nothing
+    // else holds it).
+    void remember(std::deque<cv::Mat>& past, cv::Mat& spare) const {
+        past.push_back(spare);
+        spare = cv::Mat();
+        while (static_cast<int>(past.size()) > p_.lag) {
+            spare = past.front();
+            past.pop_front();
+        }
     }
 
     PipelineParams pipelineParams_;
     FusedMotionParams p_;
     cv::Ptr<SignaturePipeline> pipeline_;
     std::vector<FusedRule> rules_;    // lag 1, and lag p_.lag when above 1
-    std::deque<cv::Mat> pastL_, pastS_;  // the last lag frames' L and S, oldest first
+    // The last lag frames' L = log(median5(Q) + log_offset) - GaussianBlur(L,
+    // blur_sigma) (CV_32F) and S, oldest first; this frame's go into the
+    // spares. The lag rule's eRecent is smooth(colsum min(|L - base|,
+    // |L - last|)): where the frame differs from both the base and the last
+    // frame (where the mover is now, not where it was lag frames ago).
+    std::deque<cv::Mat> pastL_, pastS_;
+    cv::Mat spareL_, spareS_;
+    NormaliseBuffers normalise_;  // work images of L
     cv::Size size_;
 };
 

@@ -26,6 +26,22 @@ public:
         preprocessMasked(f, pre, params_.preprocess, mask_);
         remapper_->remap(pre, panorama);
     }
+    void applyWithPlain(cv::InputArray frame, cv::OutputArray panorama, cv::OutputArray plain) override {
+        const cv::Mat f = frame.getMat();
+        checkFrame(f);
+        PreprocessParams unequalised = params_.preprocess;
+        unequalised.equalize = false;
+        cv::Mat pre;
+        preprocessMasked(f, pre, unequalised, mask_);  // the steps before equalisation, once
+        if (params_.preprocess.equalize) {
+            cv::Mat eq;
+            equalizeStep(pre, eq, params_.preprocess, mask_);
+            remapper_->remap(eq, panorama);
+        } else {
+            remapper_->remap(pre, panorama);
+        }
+        remapper_->remap(pre, plain);
+    }
     void preprocess(cv::InputArray frame, cv::OutputArray out) const override {
         const cv::Mat f = frame.getMat();
         checkFrame(f);

@@ -54,6 +54,15 @@ inline cv::Mat equalizationLut(const cv::Mat& gray, const cv::Mat& mask) {
     return lut;
 }
 
+// The equalisation step of preprocessMasked (params.equalization), on its
+// input `cur` (the frame after grey, extraction and median).
+inline void equalizeStep(const cv::Mat& cur, cv::Mat& out, const PreprocessParams& params, const cv::Mat& mask) {
+    if (params.equalization == Equalization::Clahe)
+        claheMasked(cur, mask, out, params.claheClip, params.claheTiles);
+    else
+        equalizeHistMasked(cur, mask, out);
+}
+
 // preprocessFrame with the region's mask given (CV_8UC1, src's size; may be
 // empty when neither extraction nor equalisation is on); params validated.
 inline void preprocessMasked(const cv::Mat& img, cv::OutputArray dst, const PreprocessParams& params,
@@ -76,10 +85,7 @@ inline void preprocessMasked(const cv::Mat& img, cv::OutputArray dst, const Prep
     }
     if (params.equalize) {
         cv::Mat out;
-        if (params.equalization == Equalization::Clahe)
-            claheMasked(cur, mask, out, params.claheClip, params.claheTiles);
-        else
-            equalizeHistMasked(cur, mask, out);
+        equalizeStep(cur, out, params, mask);
         cur = out;
     }
     if (cur.data == img.data) cur = cur.clone();  // every step off: still a copy

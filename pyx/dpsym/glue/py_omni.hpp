@@ -139,6 +139,13 @@ struct FrontEnd {
         get().apply(src.mat(), out);
         checkNotMoved(out, dst, "panorama");
     }
+    // dst and plain: as apply's dst; plain: the panorama without equalisation.
+    void applyWithPlain(const View& src, View& dst, View& plain) const {
+        cv::Mat out = dst.mat(), outPlain = plain.mat();
+        get().applyWithPlain(src.mat(), out, outPlain);
+        checkNotMoved(out, dst, "panorama");
+        checkNotMoved(outPlain, plain, "plain panorama");
+    }
     // dst: the frame's size, outputChannels() channels.
     void preprocess(const View& src, View& dst) const {
         cv::Mat out = dst.mat();
