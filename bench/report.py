@@ -51,7 +51,8 @@ def report(a, mach, meta, R, notes, problems):
         "(`bench/requirements.txt`, then `bench/requirements-nodeps.txt` without dependencies: imgsym pins "
         "`opencv-python-headless<5`, which must not replace the `.venv`'s OpenCV), and runs "
         "`.venv/bin/python bench/run.py --output docs/BENCHMARKS.md` (options: `--frames N`, "
-        "`--numpy-frames N`, `--video PATH`, `--quick`, `--no-imgsym`, `--no-rss`).\n")
+        "`--numpy-frames N`, `--video PATH`, `--quick`, `--no-imgsym`, `--no-rss`, `--only STEP,...`: only those "
+        "of the steps dps, pipeline, framediff, numpy, profile, job, imgsym, rss).\n")
     load = mach["load"]
     add(f"**Machine:** {mach['cpu']}, `{mach['arch']}`, {mach['cores']} cores ({mach['usable']} usable), "
         f"Linux {mach['kernel']}, Python {mach['python']}, {mach['date']}; dpsym commit {mach['commit']}. "

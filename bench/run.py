@@ -3,6 +3,7 @@
 
     make bench                                   # what to run (sets up .venv first)
     .venv/bin/python bench/run.py --output docs/BENCHMARKS.md [--frames 20] [--quick]
+    .venv/bin/python bench/run.py --only job,pipeline   # just those steps (see STEPS)
 
 Prints the tables (Markdown) and, with --output, writes them to that file.
 Every configuration runs in its own worker process (environment set at
@@ -51,6 +52,12 @@ class Worker(DpsTasks, PeerTasks, StageTasks, JobTasks, WorkerBase):
     """One configuration's worker process: every task_* of the measuring modules."""
 
 
+#: The measurement steps --only picks from: the DPS kernels and threads (with the numpy peer's self-check and
+#: the identity of the outputs), the pipeline beside MOG2, frame differencing, the numpy peer, the stage
+#: profile, the whole track job, the imgsym comparison and the memory probe.
+STEPS = ("dps", "pipeline", "framediff", "numpy", "profile", "job", "imgsym", "rss")
+
+
 def log(msg):
     print(f"[bench {time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
 
@@ -64,9 +71,14 @@ def main():
     ap.add_argument("--quick", action="store_true", help="a smoke run: few frames and repeats, no nxc")
     ap.add_argument("--no-imgsym", action="store_true", help="skip the imgsym comparison")
     ap.add_argument("--no-rss", action="store_true", help="skip the memory probe")
+    ap.add_argument("--only", help=f"run only these steps, comma-separated: {', '.join(STEPS)} (default: all)")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     ap.add_argument("--rss-probe", help=argparse.SUPPRESS)
     a = ap.parse_args()
+    only = set(STEPS) if a.only is None else {x.strip() for x in a.only.split(",") if x.strip()}
+    if not only or only - set(STEPS):
+        ap.error(f"--only: unknown step(s) {', '.join(sorted(only - set(STEPS))) or '(none given)'}; "
+                 f"the steps are {', '.join(STEPS)}")
     if a.worker:
         return worker_main(a.worker, Worker)
     if a.rss_probe:
@@ -120,57 +132,64 @@ def main():
         R["worker_info"] = {p.name: p.info for p in plist}
         for p in plist:
             p.call("warm")
+        if only != set(STEPS):
+            notes.append(f"Only the steps {', '.join(x for x in STEPS if x in only)} ran (--only).")
 
-        log("numpy peer: self-check against dpsym.symmetry (scalar kernel)")
-        chk = procs["scalar/1"].call("numpy_check")
-        if chk["problems"]:
-            msg = "\n  ".join(chk["problems"][:20])
-            raise SystemExit(f"bench: FAIL: bench/numpy_dps.py disagrees with dpsym.symmetry:\n  {msg}")
-        R["numpy_check"] = chk
+        if "dps" in only or "numpy" in only:
+            log("numpy peer: self-check against dpsym.symmetry (scalar kernel)")
+            chk = procs["scalar/1"].call("numpy_check")
+            if chk["problems"]:
+                msg = "\n  ".join(chk["problems"][:20])
+                raise SystemExit(f"bench: FAIL: bench/numpy_dps.py disagrees with dpsym.symmetry:\n  {msg}")
+            R["numpy_check"] = chk
 
-        # Identity of the outputs across kernels and threads, and the exact cell counts.
-        for wl in (["pano"] if have_video else []) + ["sample"]:
-            r = step(f"DPS outputs ({wl})", lambda: {p.name: p.call("dps_results", workload=wl) for p in plist})
-            if r:
-                R["results"][wl] = r
-
-        if have_video:
-            log("DPS on the panoramas")
-            R["dps_pano"] = step("DPS on the panoramas",
-                                 lambda: rounds(plist, "dps", {"workload": "pano"}, rmin, 15, 100 * scale))
-        log("DPS on the sample")
-        R["dps_sample"] = step("DPS on the sample",
-                               lambda: rounds(plist, "dps", {"workload": "sample"}, rmin, 30, 25 * scale))
-        if have_video:
+        if "dps" in only:
+            # Identity of the outputs across kernels and threads, and the exact cell counts.
+            for wl in (["pano"] if have_video else []) + ["sample"]:
+                r = step(f"DPS outputs ({wl})", lambda: {p.name: p.call("dps_results", workload=wl) for p in plist})
+                if r:
+                    R["results"][wl] = r
+            if have_video:
+                log("DPS on the panoramas")
+                R["dps_pano"] = step("DPS on the panoramas",
+                                     lambda: rounds(plist, "dps", {"workload": "pano"}, rmin, 15, 100 * scale))
+            log("DPS on the sample")
+            R["dps_sample"] = step("DPS on the sample",
+                                   lambda: rounds(plist, "dps", {"workload": "sample"}, rmin, 30, 25 * scale))
+        if have_video and "pipeline" in only:
             log("pipeline (raw frame -> ROI)")
             # MOG2 runs in the fast workers right after each pipeline repeat: pairs measured back to back.
             R["pipeline"] = step("pipeline + MOG2", lambda: rounds(
                 plist, "pipeline", lambda p: {"with_mog2": p.name.startswith("fast")}, min(rmin, 2), 10, 75 * scale))
+        if have_video and "framediff" in only:
             pf = [procs["fast/1"], procs["fast/all"]]
             log("frame differencing")
             R["framediff"] = step("frame differencing", lambda: rounds(pf, "framediff", {}, rmin, 50, 5 * scale))
+        if have_video and "numpy" in only:
             log(f"numpy peer on {a.numpy_frames} panorama(s)")
             R["numpy_pano"] = step("numpy peer (panoramas)", lambda: rounds(
                 [procs["fast/all"]], "numpy", {"workload": "pano", "frames": a.numpy_frames},
                 min(rmin, 2), 5, 15 * scale))
+        if have_video and "profile" in only:
             log("profile of the pipeline stages")
             R["profile"] = step("profile", lambda: rounds([procs["fast/all"]], "profile", {}, min(rmin, 2), 10,
                                                           25 * scale))
-        if have_video:
+        if have_video and "job" in only:
             log("the whole track job (decoding included), every method, the video's size and 640x480")
             R["job"] = step("whole job", lambda: {
                 "native": rounds([procs["fast/all"]], "job", {}, 1, 3, 60 * scale)["fast/all"],
                 "640x480": rounds([procs["fast/all"]], "job", {"size": [640, 480]}, 1, 3, 90 * scale)["fast/all"]})
-        log("numpy peer on the sample")
-        R["numpy_sample"] = step("numpy peer (sample)", lambda: rounds(
-            [procs["fast/all"]], "numpy", {"workload": "sample", "frames": 1}, min(rmin, 2), 5, 10 * scale))
+        if "numpy" in only:
+            log("numpy peer on the sample")
+            R["numpy_sample"] = step("numpy peer (sample)", lambda: rounds(
+                [procs["fast/all"]], "numpy", {"workload": "sample", "frames": 1}, min(rmin, 2), 5, 10 * scale))
         for p in plist:
             p.close()
         procs.clear()
 
         if a.no_imgsym:
             notes.append("imgsym comparison skipped (--no-imgsym).")
-        else:
+        elif "imgsym" in only:
             log("imgsym detectors on the 400x300 image")
             R["imgsym"] = {}
             ip = procs["imgsym"] = Proc("imgsym", data_dir, {}, ("DPSYM_KERNEL", "OPENCV_FOR_THREADS_NUM"))
@@ -194,7 +213,7 @@ def main():
 
         if a.no_rss:
             notes.append("Memory probe skipped (--no-rss).")
-        else:
+        elif "rss" in only:
             log(f"memory: 1x{RSS_WIDTH}, max_radius={RSS_RADIUS} (timeout {RSS_TIMEOUT:.0f} s)")
             R["rss_base"] = run_rss(41, 20, RSS_TIMEOUT)
             R["rss"] = run_rss(RSS_WIDTH, RSS_RADIUS, RSS_TIMEOUT)

@@ -38,7 +38,7 @@ are :mod:`dpsym.evaluate.motion`'s.
 
 from __future__ import annotations
 
-from typing import Callable, Dict, Literal, Optional
+from typing import Dict, Literal, Optional
 
 import cv2
 import numpy as np
@@ -80,7 +80,7 @@ class PlainPanorama:
     def __init__(self, front_end=None):
         self.front_end = front_end
         self._built = False
-        self._fe: Optional[Callable[[np.ndarray], np.ndarray]] = None
+        self._fe: Optional[OmniFrontEnd] = None
         self._shared: Optional[bool] = None  # whether the job's front end gives the plain panorama
         self._frame: Optional[np.ndarray] = None
         self._plain: Optional[np.ndarray] = None
@@ -91,7 +91,7 @@ class PlainPanorama:
             self._built = True
 
     def __call__(self, frame: np.ndarray, pano: np.ndarray) -> np.ndarray:
-        if self._frame is not None and frame is self._frame:
+        if self._frame is not None and frame is self._frame and self._plain is not None:
             plain = self._plain
             self._frame = self._plain = None
             return grey(plain)

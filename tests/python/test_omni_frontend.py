@@ -88,6 +88,27 @@ def test_callable_from_threads():
         np.testing.assert_array_equal(s, o)
 
 
+def test_apply_with_plain_is_the_panorama_and_the_unequalised_one():
+    f = frame(3)
+    for pre in (dpsym.PreprocessParams(median_ksize=3), dpsym.PreprocessParams(equalization="clahe"),
+                dpsym.PreprocessParams(grayscale=False)):
+        fe = make_front_end(preprocess=pre)
+        pano, plain = fe.apply_with_plain(f)
+        np.testing.assert_array_equal(pano, fe(f))
+        # the reference: pre-processing with equalisation off, then the remap
+        unequalised = pre.copy()
+        unequalised.equalize = False
+        off = dpsym.preprocess(f, fe.region, unequalised)
+        r = dpsym.PanoramaRemapper(fe.model, (320, 240), fe.panorama, region=fe.region)
+        np.testing.assert_array_equal(plain, r.remap(off))
+        assert plain.shape == pano.shape and plain.dtype == pano.dtype
+        assert not np.array_equal(plain, pano)  # equalisation changed the panorama
+    grey = make_front_end()
+    np.testing.assert_array_equal(grey.apply_with_plain(f[:, :, 1])[0], grey(f[:, :, 1]))
+    with pytest.raises(TypeError, match="frame is 321x240 but the front end was built for 320x240"):
+        grey.apply_with_plain(np.zeros((240, 321, 3), np.uint8))
+
+
 def test_bad_input():
     fe = make_front_end()
     with pytest.raises(TypeError, match="frame is 321x240 but the front end was built for 320x240"):
