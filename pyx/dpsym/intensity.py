@@ -74,8 +74,9 @@ class PlainPanorama:
     and, when the twin is that front end without equalisation (the same
     model, image size, panorama, region and remap tables, and the default
     pre-processing), keeps the frame's plain panorama made by the same call
-    (:meth:`dpsym.OmniFrontEnd.apply_with_plain`, the same values): the next
-    call for that frame returns it instead of running the twin."""
+    (:meth:`dpsym.OmniFrontEnd.apply_with_plain`, the same values) for one
+    call: the next call, when it is for that frame (the same array object),
+    returns it instead of running the twin."""
 
     def __init__(self, front_end=None):
         self.front_end = front_end
@@ -91,9 +92,8 @@ class PlainPanorama:
             self._built = True
 
     def __call__(self, frame: np.ndarray, pano: np.ndarray) -> np.ndarray:
-        if self._frame is not None and frame is self._frame and self._plain is not None:
-            plain = self._plain
-            self._frame = self._plain = None
+        kept, plain, self._frame, self._plain = self._frame, self._plain, None, None  # kept for one call only
+        if kept is not None and frame is kept and plain is not None:
             return grey(plain)
         self._build(frame)
         return grey(pano) if self._fe is None else grey(self._fe(frame))

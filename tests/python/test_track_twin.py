@@ -108,3 +108,19 @@ def test_framediff_lognorm_shares_it_too_and_the_other_intensity_methods_have_no
     assert_same(got, want)
     assert IntensityDetector("framediff", motion, spec).twin is None
     assert IntensityDetector("mog2", motion, spec).twin is None
+
+
+def test_the_kept_plain_panorama_serves_the_next_call_only():
+    raw = cv2.imread(sample_path())
+    spec = FrontEndSpec(polar=True, width=360)
+    fe, twin = spec.build(raw), spec.build_plain(raw)
+    plain = track.FusedDetector(dpsym.PipelineParams(), dpsym.FusedMotionParams(), spec).twin
+    buf = raw.copy()
+    other = cv2.GaussianBlur(raw, (5, 5), 2)
+    pano = plain.panoramas(fe, buf)
+    np.testing.assert_array_equal(pano, fe(buf))
+    np.testing.assert_array_equal(plain(other, fe(other)), twin(other))  # another frame: the twin's
+    buf[:] = 255 - buf  # the same array, new content (a source that decodes into one buffer)
+    np.testing.assert_array_equal(plain(buf, fe(buf)), twin(buf))  # not the plain kept two calls ago
+    plain.panoramas(fe, buf)
+    np.testing.assert_array_equal(plain(buf, pano), twin(buf))  # the next call for that frame: the kept one
