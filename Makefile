@@ -84,7 +84,7 @@ evaluate: python
 # of 100 and 10,000 places; writes docs/LOCALISATION.md.
 .PHONY: evaluate-localisation
 evaluate-localisation: python
-	$(VENV)/bin/dpsym map evaluate --output docs/LOCALISATION.md
+	$(VENV)/bin/dpsym map evaluate --seed 0 --heldout-seed 1 --output docs/LOCALISATION.md
 
 # The illumination benchmark (issue 12): docs/ILLUMINATION.md, linked from
 # docs/EVALUATION.md; about 5 minutes on 2 cores (--quick: under one).

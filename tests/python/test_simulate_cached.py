@@ -30,13 +30,13 @@ def test_route_visits_are_the_reference_frames():
     runs = [("map", 0)] + [(c, 1 + k) for k, c in enumerate(routes.CONDITIONS)]
     for index in (0, 1, 12):
         p = r.places[index]
-        env, _ = ref.room_map(p.room, r.camera.height, p.seed)
         got = r.place_visits(index, runs)
         assert [v.condition for v, _ in got] == [c for c, _ in runs]
         for (v, frame), (condition, seed) in zip(got, runs):
             _, lighting, people = r.visits(condition, seed)[index]
-            want = ref.render(replace(r.camera, azimuth_offset=float(v.heading)), env, p.seed,
-                              routes._noise_frame(condition, seed), people, lighting)
+            env, _ = ref.room_map(v.room, r.camera.height, p.seed)      # offpath: seen from where it stood
+            cam = replace(r.camera, azimuth_offset=float(v.heading), noise=r.camera.noise * v.noise)  # night
+            want = ref.render(cam, env, p.seed, routes._noise_frame(condition, seed), people, lighting)
             assert_same(frame, want, f"{p.label} {condition}")
     # the caches are left as they were: the mapping run's frame again, after the others
     v0, _, _ = r.visits("map", 0)[0]

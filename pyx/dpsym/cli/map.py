@@ -35,7 +35,7 @@ from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
                             run_recordings, track_poses)
 from ..sequence import METHODS as SEQUENCE_METHODS, SequenceMatcher
-from ..simulate.routes import CONDITIONS
+from ..simulate.routes import CONDITIONS, ROUTES
 from . import options
 from .errors import Invocation, UsageError, one_line
 from .options import bag_options, bag_out_option, check_bag_out, common, culprit, front_end_options, front_end_spec, \
@@ -415,7 +415,8 @@ def _distances(text: str) -> list:
 def evaluate_recorded(a, inv: Invocation) -> int:
     """map evaluate --map M --queries REC: a recorded route against its truth."""
     simulated = [f for f, v in (("--places", a.places), ("--seed", a.seed), ("--conditions", a.conditions),
-                                ("--timing-places", a.timing_places), ("-j", a.jobs)) if v is not None]
+                                ("--timing-places", a.timing_places), ("-j", a.jobs),
+                                ("--heldout-seed", a.heldout_seed), ("--route", a.route)) if v is not None]
     if simulated:
         raise UsageError(f"{', '.join(simulated)} go{'es' if len(simulated) == 1 else ''} with the simulated route, "
                          f"not with --map (a recorded route)")
@@ -462,6 +463,10 @@ def evaluate(a, inv: Invocation) -> int:
                          f"recorded route), not with the simulated one")
     a.places = 40 if a.places is None else a.places
     a.seed = 0 if a.seed is None else a.seed
+    a.route = "rooms" if a.route is None else a.route
+    if a.heldout_seed is not None and a.heldout_seed == a.seed:
+        raise UsageError(f"dpsym map evaluate: --heldout-seed {a.heldout_seed} is the tuning seed (--seed "
+                         f"{a.seed}); a held-out seed must be another")
     a.timing_places = 10000 if a.timing_places is None else a.timing_places
     conds = a.conditions.split(",") if a.conditions else None
     bad = [c for c in (conds or []) if c not in CONDITIONS]
@@ -482,15 +487,17 @@ def evaluate(a, inv: Invocation) -> int:
     pp, _ = pipeline_params(a)
     pp = options.pipeline_for_width(a, pp, width)
     t0 = time.perf_counter()
-    prog = inv.progress(a.places, "map evaluate (places)", a.quiet)
+    seeds = [a.seed] + ([a.heldout_seed] if a.heldout_seed is not None else [])
+    prog = inv.progress(a.places * len(seeds), "map evaluate (places)", a.quiet)
     try:
-        res = loc_eval.evaluate(a.places, a.seed, conds, jobs=a.jobs or 2, progress=prog.update, width=width,
-                                height=height, pipeline=pp)
+        res = [loc_eval.evaluate(a.places, s, conds, jobs=a.jobs or 2, progress=prog.update, width=width,
+                                 height=height, pipeline=pp, route=a.route) for s in seeds]
     finally:
         prog.close()
     timing = loc_eval.time_queries(sizes=(100, a.timing_places), width=width)
-    text = loc_eval.report(res, timing, time.perf_counter() - t0,
-                  f"`{platform.machine()}` ({os.cpu_count()} cores, shared)")
+    text = loc_eval.report(res[0], timing, time.perf_counter() - t0,
+                           f"`{platform.machine()}` ({os.cpu_count()} cores, shared)",
+                           heldout=res[1] if len(res) > 1 else None)
     if a.output:
         write_text(a.output, text)
     if not a.quiet:
@@ -609,7 +616,13 @@ def add_parser(sub) -> None:
     q.add_argument("-o", "--output", metavar="MD", help="write the report (Markdown) here")
     g = q.add_argument_group("the simulated route (without --map)")
     g.add_argument("--places", type=whole(2), help="places of the route (default 40)")
-    g.add_argument("--seed", type=options.seed, help="route seed (default 0)")
+    g.add_argument("--seed", type=options.seed, help="route seed, the tuning seed (default 0)")
+    g.add_argument("--heldout-seed", type=options.seed, metavar="S",
+                   help="also evaluate the route of seed S (another route, other revisits) and check the targets "
+                        "there, for the configurations chosen at --seed (default: none)")
+    g.add_argument("--route", choices=list(ROUTES),
+                   help="the kind of route: " + "; ".join(f"{k}: {v}" for k, v in ROUTES.items())
+                        + " (default rooms)")
     g.add_argument("--conditions", help="comma-separated revisit conditions (default: all of dpsym.simulate.routes.CONDITIONS)")
     g.add_argument("--timing-places", type=whole(1), help="the large synthetic map (default 10000)")
     g.add_argument("-j", "--jobs", type=whole(1), help="worker processes rendering places (default 2)")

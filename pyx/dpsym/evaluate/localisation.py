@@ -40,10 +40,11 @@ from ..angles import angle_difference
 from ..intensity import grey
 from ..localisation import describe_panorama, pipeline_for_width, sequence_matches
 from ..sequence import SequenceMatcher
-from ..simulate.routes import CONDITIONS, Route
+from ..simulate.routes import CONDITIONS, ROUTES, Route
 
 __all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "RotationalImageDifference",
-           "rotational_image_difference", "evaluate", "time_queries", "report"]
+           "rotational_image_difference", "evaluate", "time_queries", "report", "best_configuration",
+           "LIGHTING_EXCLUDED"]
 
 # (name, parameters): the descriptors run side by side
 EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
@@ -68,6 +69,10 @@ PERFECT_MEMORY = "rotational image difference (perfect memory)"
 SEQUENCE_RUNS: list[tuple[str, Literal["seqslam", "viterbi"]]] = [
     ("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"), ("column means, 4 bands", "seqslam"),
     ("multi (S + grey), 4 bands", "seqslam"), ("multi (axes + grey), 4 bands", "seqslam")]
+
+
+# the revisit conditions that are not lighting changes (the targets' "every lighting change")
+LIGHTING_EXCLUDED = ("same", "people", "offpath")
 
 
 def sequence_name(descriptor: str, method: str) -> str:
@@ -155,16 +160,21 @@ def _scored(per_place: list, c_i: int, match: Callable) -> dict:
 
 def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]] = None, jobs: int = 2,
              width: int = 720, progress: Optional[Callable[[int], None]] = None, height: int = 128,
-             pipeline: Optional[PipelineParams] = None) -> dict:
-    """The route experiment: a map of ``places`` places, every revisit
+             pipeline: Optional[PipelineParams] = None, route: str = "rooms") -> dict:
+    """The route experiment: a map of ``places`` places of a route of kind
+    ``route`` (a key of :data:`dpsym.simulate.routes.ROUTES`), every revisit
     condition located against it with every descriptor of
     :data:`EVAL_DESCRIPTORS`, on panoramas ``width`` x ``height`` described
     by ``pipeline`` (default :func:`dpsym.localisation.pipeline_for_width`
     of the width: the defaults at 720 columns). Returns the metrics per
-    condition and descriptor."""
+    condition and descriptor, and ``render_s_per_place`` (rendering and
+    describing one place in every run, wall time over the workers)."""
+    if route not in ROUTES:
+        raise ValueError(f"unknown route {route!r}; choose one of {', '.join(ROUTES)}")
     conds = list(conditions) if conditions is not None else list(CONDITIONS)
     pipeline = pipeline_for_width(width) if pipeline is None else pipeline
-    route = Route.generate(places=places, seed=seed)
+    kind = route
+    route = Route.generate(places=places, seed=seed, corridors=kind == "corridors")
     runs = [("map", 0)] + [(c, seed + 1 + k) for k, c in enumerate(conds)]
     tasks = [(route, i, runs, width, height, pipeline) for i in range(len(route.places))]
     t0 = time.perf_counter()
@@ -184,8 +194,9 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
                 progress(1)
     render_s = time.perf_counter() - t0
     results: dict = {"places": len(route.places), "areas": len({p.area for p in route.places}), "seed": seed,
-                     "conditions": conds, "render_s": render_s, "width": width, "height": height,
-                     "max_radius": pipeline.symmetry.max_radius,
+                     "route": kind, "conditions": conds, "render_s": render_s,
+                     "render_s_per_place": render_s / len(route.places), "jobs": jobs, "width": width,
+                     "height": height, "max_radius": pipeline.symmetry.max_radius,
                      "hysteresis": (pipeline.hysteresis.low, pipeline.hysteresis.high), "metrics": {}}
     for j, (name, kw) in enumerate(EVAL_DESCRIPTORS):
         m = PlaceMap(LocalisationParams(**kw))
@@ -263,44 +274,73 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
     return out
 
 
-def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
-    """docs/LOCALISATION.md: the tables and what they say."""
+def _names() -> list[str]:
+    """The columns of the tables: every descriptor, the perfect memory, every sequence run."""
+    return [n for n, _ in EVAL_DESCRIPTORS] + [PERFECT_MEMORY] + [sequence_name(d, m) for d, m in SEQUENCE_RUNS]
+
+
+def _route_text(results: dict) -> str:
+    return (f"a simulated route (`dpsym.simulate.routes`, route `{results.get('route', 'rooms')}`, seed "
+            f"{results['seed']}) of {results['places']} places about 1 m apart through {results['areas']} rooms and "
+            f"corridors")
+
+
+def _tables(results: dict, level: str = "##") -> list[str]:
+    """The four tables of one evaluation (recall@1, @5, the heading errors)."""
+    conds, M, names = results["conditions"], results["metrics"], _names()
+    L: list[str] = []
+    for title, key, fmt in (("Recall@1", "recall1", "{:.0%}"), ("Recall@5", "recall5", "{:.0%}"),
+                            ("Median heading error (degrees)", "heading_median", "{:.2f}"),
+                            ("90th-percentile heading error (degrees)", "heading_p90", "{:.2f}")):
+        L += [f"{level} {title}", "", "| condition | " + " | ".join(names) + " |",
+              "|---|" + "---:|" * len(names)]
+        for c in conds:
+            vals = [M[(c, n)][key] for n in names]
+            L.append(f"| {c} | " + " | ".join("n/a" if v != v else fmt.format(v) for v in vals) + " |")
+        L.append("")
+    return L
+
+
+def report(results: dict, timing: dict, elapsed: float, machine: str, heldout: Optional[dict] = None) -> str:
+    """docs/LOCALISATION.md: the tables and what they say. ``heldout``: the
+    same evaluation at another seed (:func:`evaluate`), reported after the
+    tuning seed's tables with the issue's targets checked on it, for the
+    configurations chosen at the tuning seed (:func:`best_configuration`)."""
     conds = results["conditions"]
-    names = [n for n, _ in EVAL_DESCRIPTORS] + [PERFECT_MEMORY] + [sequence_name(d, m) for d, m in SEQUENCE_RUNS]
+    names = _names()
     W = results["width"]
     M = results["metrics"]
+    seeds = (f"seed {results['seed']}" if heldout is None else
+             f"the tuning seed {results['seed']} and the held-out seed {heldout['seed']}, each its own route and "
+             f"revisits")
     L = ["# Localisation evaluation", "",
          f"Written by `make evaluate-localisation` (`dpsym map evaluate`) in {elapsed:.0f} s on {machine}. "
-         f"A simulated route (`dpsym.simulate.routes`, seed {results['seed']}) of {results['places']} places about 1 m "
-         f"apart through {results['areas']} rooms and corridors; the map is the mapping run (heading 0, constant "
-         f"light); each revisit sees every place once more under one lighting condition and at a heading drawn "
-         f"uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per column)"
-         + (f", {results['height']} rows," if "height" in results else "") + f" from the "
+         f"At {seeds}: {_route_text(results)}; the map is the mapping run (heading 0, constant "
+         f"light); each revisit sees every place once more under one condition (`dpsym.simulate.routes.CONDITIONS`) "
+         f"and at a heading drawn uniformly in [-180, 180). Panoramas {W} columns wide ({360 / W:g} degrees per "
+         f"column)" + (f", {results['height']} rows," if "height" in results else "") + f" from the "
          f"simulator's calibrated front end; "
          + (f"pipeline max_radius {results['max_radius']}, hysteresis low {results['hysteresis'][0]:g}, high "
             f"{results['hysteresis'][1]:g} (at 720 columns the defaults; narrower, the defaults resolved for the "
             f"width unless given: docs/signatures.md, \"Low-resolution panoramas\"). "
             if "max_radius" in results else "default pipeline parameters. ")
-         + f"Recall@k: the true place among the "
-         f"k best (a neighbouring place 1 m away counts as a miss); heading error: |estimated - true| of the "
+         + f"Recall@k: the true place "
+         f"among the k best (a neighbouring place 1 m away counts as a miss: recall@1 is the share placed within "
+         f"0.5 m, the route's tolerance; an `offpath` revisit, 0.2 to 0.5 m from its place, counts when it is "
+         f"placed at that place); heading error: |estimated - true| of the "
          f"relative heading, degrees, over the recall@1 hits. See docs/localisation.md for the definitions. "
-         f"The last column is the field's standard baseline, the perfect-memory rotational image difference: "
+         f"The column 'rotational image difference (perfect memory)' is the field's standard baseline, the rotational image difference: "
          f"every mapping panorama kept whole ({W} x H grey levels a place), a query placed at the snapshot and "
          f"column rotation of least RMS difference. The columns '+ SeqSLAM' and '+ Viterbi' rank the places of each "
          f"frame by sequence matching over the revisit in route order (`dpsym.sequence.SequenceMatcher`, its "
          f"defaults: 10 frames, 0.5 to 2 places a frame), the rest one frame at a time.", ""]
-    for title, key, fmt in (("Recall@1", "recall1", "{:.0%}"), ("Recall@5", "recall5", "{:.0%}"),
-                            ("Median heading error (degrees)", "heading_median", "{:.2f}"),
-                            ("90th-percentile heading error (degrees)", "heading_p90", "{:.2f}")):
-        L += [f"## {title}", "", "| condition | " + " | ".join(names) + " |",
-              "|---|" + "---:|" * len(names)]
-        for c in conds:
-            cells = []
-            vals = [M[(c, n)][key] for n in names]
-            for v in vals:
-                cells.append("n/a" if v != v else fmt.format(v))
-            L.append(f"| {c} | " + " | ".join(cells) + " |")
-        L.append("")
+    if heldout is None:
+        L += _tables(results)
+    else:
+        L += [f"## Tuning seed {results['seed']}", ""] + _tables(results, "###")
+        L += [f"## Held-out seed {heldout['seed']}", "",
+              f"{_route_text(heldout)[0].upper()}{_route_text(heldout)[1:]}: nothing was chosen on it.", ""]
+        L += _tables(heldout, "###")
     L += ["## Query time", "",
           f"ms per query (`locate`, k = 5; median over the route's queries, and of 50 queries against maps of "
           f"synthetic descriptors of width {W}: 20 to 60 spikes per band like the axes signatures, the query a "
@@ -315,24 +355,111 @@ def report(results: dict, timing: dict, elapsed: float, machine: str) -> str:
         cells = [f"{timing[(n, s)]['ms']:.2f} ({timing[(n, s)]['found']:.0%})" if (n, s) in timing else "n/a"
                  for s in sorted({k[1] for k in timing})]
         L.append(f"| {n} | {route_ms:.2f} | " + " | ".join(cells) + " |")
-    L += ["", f"Rendering and describing the route ({results['places']} places x {len(conds) + 1} runs): "
-          f"{results['render_s']:.0f} s.", ""]
-    L += _targets(results, timing)
+    L.append("")
+    for r in [results] + ([heldout] if heldout is not None else []):
+        L.append(f"Rendering and describing the route of seed {r['seed']} ({r['places']} places x "
+                 f"{len(r['conditions']) + 1} runs, {r.get('jobs', 1)} worker processes): {r['render_s']:.0f} s, "
+                 f"{r['render_s'] / r['places']:.2f} s a place.")
+    L.append("")
+    L += _targets(results, timing, "" if heldout is None else f" (tuning seed {results['seed']})")
+    if heldout is not None:
+        L += _heldout_targets(results, heldout)
     return "\n".join(L)
 
 
-def _targets(results: dict, timing: dict) -> list[str]:
+def _peers() -> tuple[list[str], list[str], list[str]]:
+    """(dpsym one-frame configurations, one-frame peers, sequence peers); the
+    dpsym sequence configurations are the sequence runs not in the peers."""
+    sym = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] in ("axes", "symmetry", "multi")]
+    peers = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] not in ("axes", "symmetry", "multi")] + [PERFECT_MEMORY]
+    seq_peers = [sequence_name(d, m) for d, m in SEQUENCE_RUNS if d not in sym]
+    return sym, peers, seq_peers
+
+
+def best_configuration(results: dict, sequence: bool) -> str:
+    """The best dpsym configuration of an evaluation, with sequence matching
+    (the sequence runs of the axes, symmetry and multi-cue descriptors) or
+    without (those descriptors one frame at a time): the highest lowest
+    recall@1 over the conditions, then the highest mean, then the first."""
+    sym, _, _ = _peers()
+    pool = [sequence_name(d, m) for d, m in SEQUENCE_RUNS if d in sym] if sequence else sym
+    if not pool:
+        raise ValueError("no dpsym configuration with sequence matching in SEQUENCE_RUNS")
+    M, conds = results["metrics"], results["conditions"]
+    r1 = [[M[(c, n)]["recall1"] for c in conds] for n in pool]
+    return max(zip(pool, r1), key=lambda t: (min(t[1]), float(np.mean(t[1]))))[0]
+
+
+def _strongest(results: dict) -> list[str]:
+    """The strongest lighting changes of an evaluation: the two where grey-level column means of one band do worst."""
+    M = results["metrics"]
+    means1 = next(n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "column_means" and kw["bands"] == 1)
+    lighting = [c for c in results["conditions"] if c not in LIGHTING_EXCLUDED]
+    return sorted(lighting, key=lambda c: M[(c, means1)]["recall1"])[:2]
+
+
+def _heldout_targets(tuning: dict, heldout: dict) -> list[str]:
+    """The issue's targets at the held-out seed, for the configurations chosen at the tuning seed."""
+    M, conds = heldout["metrics"], heldout["conditions"]
+    sym, peers, seq_peers = _peers()
+    r1 = lambda c, n: M[(c, n)]["recall1"]
+    pct = lambda v: f"{v:.0%}"
+    seq = best_configuration(tuning, True)
+    one = best_configuration(tuning, False)
+    every = peers + seq_peers
+    strongest = _strongest(heldout)
+    best_peer = lambda c, pool: max(pool, key=lambda p: r1(c, p))
+    L = [f"## Targets at the held-out seed {heldout['seed']}", "",
+         f"The configurations are chosen at the tuning seed {tuning['seed']} (the highest lowest recall@1 over its "
+         f"conditions, then the highest mean): with sequence matching **{seq}**, without **{one}**. Peers: "
+         f"{', '.join(peers)} (one frame at a time) and {', '.join(seq_peers)}. The strongest lighting changes are "
+         f"the two where column means of one band do worst at this seed: {', '.join(strongest)} (marked *). "
+         f"'ahead': above every one-frame peer, or tied at 100 %.", "",
+         f"| condition | {seq} | >= 99 % | best peer | its recall@1 | points above | >= 10 points | {one} | "
+         f"best one-frame peer | its recall@1 | ahead |",
+         "|---|---:|:-:|---|---:|---:|:-:|---:|---|---:|:-:|"]
+    yes = lambda ok: "yes" if ok else "**no**"
+    miss99, miss10, behind = [], [], []
+    for c in conds:
+        bp = best_peer(c, every)
+        gap = r1(c, seq) - r1(c, bp)
+        bp1 = best_peer(c, peers)
+        ahead = r1(c, one) > r1(c, bp1) or r1(c, one) == r1(c, bp1) == 1.0
+        if r1(c, seq) < 0.99:
+            miss99.append(f"{c} {pct(r1(c, seq))}")
+        if c in strongest and gap < 0.1 - 1e-12:
+            miss10.append(f"{c} {pct(r1(c, seq))} vs {bp} {pct(r1(c, bp))}")
+        if not ahead:
+            behind.append(f"{c} {pct(r1(c, one))} vs {bp1} {pct(r1(c, bp1))}")
+        L.append(f"| {c}{' *' if c in strongest else ''} | {pct(r1(c, seq))} | {yes(r1(c, seq) >= 0.99)} | {bp} | "
+                 f"{pct(r1(c, bp))} | {100 * gap:+.0f} | {yes(gap >= 0.1 - 1e-12)} | {pct(r1(c, one))} | {bp1} | "
+                 f"{pct(r1(c, bp1))} | {yes(ahead)} |")
+    L += ["",
+          f"- {seq}: recall@1 >= 99 % under every condition: " + ("met" if not miss99 else
+                                                                 "not met (" + "; ".join(miss99) + ")") + ".",
+          f"- {seq}: at least 10 points above the best peer under the strongest lighting changes "
+          f"({', '.join(strongest)}): " + ("met" if not miss10 else "not met (" + "; ".join(miss10) + ")") + ".",
+          f"- {one} (no sequence matching) ahead of every peer under every condition: "
+          + ("met" if not behind else "not met (" + "; ".join(behind) + ")") + "."]
+    own_seq, own_one = best_configuration(heldout, True), best_configuration(heldout, False)
+    if (own_seq, own_one) != (seq, one):
+        L.append(f"- Chosen at this seed instead, the best would be {own_seq} and {own_one}.")
+    L.append("")
+    return L
+
+
+def _targets(results: dict, timing: dict, at: str = "") -> list[str]:
     """The issue's targets, checked against these numbers (the text follows them)."""
     M, conds, W = results["metrics"], results["conditions"], results["width"]
     column = 360.0 / W
-    lighting = [c for c in conds if c not in ("same", "people")]
+    lighting = [c for c in conds if c not in LIGHTING_EXCLUDED]
     sym = [n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] in ("axes", "symmetry", "multi")]
     means = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "column_means"}
     fourier = {kw["bands"]: n for n, kw in EVAL_DESCRIPTORS if kw["descriptor"] == "fourier"}
     bands = {n: kw["bands"] for n, kw in EVAL_DESCRIPTORS}
     r1 = lambda c, n: M[(c, n)]["recall1"]
     pct = lambda v: f"{v:.0%}"
-    L = ["## Targets", ""]
+    L = [f"## Targets{at}", ""]
     if lighting:
         # the strongest changes: those where column means of one band do worst
         strongest = sorted(lighting, key=lambda c: r1(c, means[1]))[:2]

@@ -272,12 +272,16 @@ class Room:
     """A rectangular room around the camera: ``depth`` (along bearing 0) and
     ``width`` (along bearing 90) in metres, the camera at ``offset`` (x, y)
     from the room's centre, ``ceiling`` height. ``Room.generate(seed)`` picks
-    them; the furniture is generated from the simulation's seed."""
+    them; the furniture is generated from the simulation's seed. ``variant``
+    (None: none) makes a look-alike copy: the same furnishing, with two or
+    three pictures drawn from ``variant`` hung over it (a route's look-alike
+    corridors, :data:`dpsym.simulate.routes.ROUTES`)."""
 
     depth: float = 9.0
     width: float = 8.0
     offset: tuple[float, float] = (0.0, 0.0)
     ceiling: float = 2.7
+    variant: int | None = None
 
     @classmethod
     def generate(cls, seed: int = 0) -> "Room":
@@ -328,7 +332,7 @@ def _furnish(room: Room, rng) -> _Furnishing:
     lengths = [Wy, Wx, Wy, Wx]                 # front, right, back, left (clockwise from above)
     Hc = room.ceiling
     paint = _colour(rng, rng.choice([(200, 205, 210), (180, 200, 215), (205, 200, 185), (190, 205, 195)]), 8)
-    walls, items = [], []
+    walls, items, canvases = [], [], []
     door_wall = int(rng.integers(4)); window_wall = (door_wall + int(rng.integers(1, 4))) % 4
     kinds = list(_ITEM_P); weights = np.array([_ITEM_P[k] for k in kinds], float); weights /= weights.sum()
     for k, L in enumerate(lengths):
@@ -358,6 +362,16 @@ def _furnish(room: Room, rng) -> _Furnishing:
             c.rect(sx, 0.28, sx + 0.08, 0.36, (238, 238, 238))
         c.img[:, :2] *= 0.75                                         # the corner
         walls.append(c.img)
+        canvases.append(c)
+    if room.variant is not None:                                     # a look-alike copy's own pictures
+        vrng = np.random.default_rng([int(room.variant), 11])
+        for _ in range(int(vrng.integers(2, 4))):
+            k = int(vrng.integers(4))
+            if lengths[k] < 1.4:
+                k = int(np.argmax(lengths))
+            x = float(vrng.uniform(0.3, lengths[k] - 1.0))
+            w = _picture(canvases[k], x, vrng, k)
+            items.append({"kind": "picture", "wall": k, "s": x, "width": w})
     strip = np.concatenate(walls, axis=1)
     strip = np.asarray(cv2.GaussianBlur(strip, (0, 0), 0.6), np.float32)
     starts = np.cumsum([0.0] + lengths[:-1])
@@ -522,7 +536,7 @@ def _furnishing(room: Room, seed: int) -> _Furnishing:
     """The furnishing of a room of this size built from ``seed`` (the last two
     are kept, some 30 MB each: every place of a route's area shares one)."""
     xb, xf, yl, yr = room.bounds()
-    key = (yr - yl, xf - xb, room.ceiling, seed)
+    key = (yr - yl, xf - xb, room.ceiling, seed, room.variant)
     f = _FURNISHED.get(key)
     if f is None:
         if len(_FURNISHED) > 1:
@@ -539,7 +553,7 @@ def _room_env(room: Room, cam_height: float, seed: int):
 
 def _room_entry(room: Room, cam_height: float, seed: int) -> list:
     """The cache entry of a room: [map, items, its padded uint8 map or None]."""
-    key = (room.depth, room.width, tuple(room.offset), room.ceiling, cam_height, seed)
+    key = (room.depth, room.width, tuple(room.offset), room.ceiling, room.variant, cam_height, seed)
     r = _ROOMS.get(key)
     if r is None:
         if len(_ROOMS) > 8:

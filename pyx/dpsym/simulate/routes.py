@@ -56,7 +56,7 @@ from .people import Person
 from .room import Room
 from .simulation import Simulation
 
-__all__ = ["CONDITIONS", "Place", "Visit", "Route", "POSE_COLUMNS"]
+__all__ = ["CONDITIONS", "ROUTES", "Place", "Visit", "Route", "POSE_COLUMNS"]
 
 CONDITIONS: dict[str, str] = {
     "same": "the mapping run's light (another heading, other sensor noise)",
@@ -67,7 +67,25 @@ CONDITIONS: dict[str, str] = {
     "shadows": "a moving shadow and a sun patch in random sectors",
     "people": "two people walking through at 1.2 to 2.5 m, constant light",
     "all": "dimmed to 0.6, a lamp, a shadow and two people at once",
+    "night": "the room light off (0.05 of it left), one or two lamps in random sectors (gain 0.6, 25 to 40 degrees "
+             "wide), dark elsewhere; auto-exposure at 2x and the sensor noise amplified with it (2x)",
+    "trees": "moving shadows of foliage: a sun patch through a window with 6 to 9 soft leaf shadows crossing it "
+             "at 2 to 6 degrees a second in one wind direction (they move between the frames of the visit)",
+    "offpath": "the mapping run's light, the camera 0.2 to 0.5 m from the mapped position in a random direction "
+               "(the truth stays the mapped place)",
 }
+
+# The kinds of route Route.generate lays (its ``corridors`` switch; ``dpsym map evaluate --route``).
+ROUTES: dict[str, str] = {
+    "rooms": "rooms and corridors alternately, every area furnished from its own seed",
+    "corridors": "the same, but every corridor is a look-alike copy of one corridor design (the same size, "
+                 "paint, doors and furniture), each copy told apart only by two or three pictures of its own",
+}
+
+# night: what is left of the room light, the exposure gain and the sensor noise factor
+_NIGHT_AMBIENT, _NIGHT_EXPOSURE = 0.05, 2.0
+# offpath: the camera's distance from the mapped position (metres)
+_OFFPATH = (0.2, 0.5)
 
 # The columns of a run's poses.csv (dpsym map build --poses, map locate --truth).
 POSE_COLUMNS = ["frame", "label", "x", "y", "heading", "condition"]
@@ -93,11 +111,34 @@ class Place:
 @dataclass(frozen=True)
 class Visit:
     """A place seen once: the robot's ``heading`` (degrees), the lighting
-    ``condition`` (a key of :data:`CONDITIONS`, ``map`` for the mapping run)."""
+    ``condition`` (a key of :data:`CONDITIONS`, ``map`` for the mapping run),
+    the camera's ``offset`` (dx, dy) in metres from the place's position
+    (world frame; ``offpath`` only, else (0, 0): the truth stays the place)
+    and the factor ``noise`` on the camera's sensor noise (``night`` only)."""
 
     place: Place
     heading: float
     condition: str
+    offset: tuple[float, float] = (0.0, 0.0)
+    noise: float = 1.0
+
+    @property
+    def x(self) -> float:
+        """Where the camera stood (world x, metres)."""
+        return self.place.x + self.offset[0]
+
+    @property
+    def y(self) -> float:
+        """Where the camera stood (world y, metres)."""
+        return self.place.y + self.offset[1]
+
+    @property
+    def room(self) -> Room:
+        """The place's room with the camera where it stood (the place's room when not displaced)."""
+        if self.offset == (0.0, 0.0):
+            return self.place.room
+        ox, oy = self.place.room.offset
+        return replace(self.place.room, offset=(ox + self.offset[0], oy + self.offset[1]))
 
 
 def _lighting(condition: str, rng) -> tuple[list, list]:
@@ -124,6 +165,20 @@ def _lighting(condition: str, rng) -> tuple[list, list]:
     if condition == "all":
         return [Dimming(gain=0.6, start=0.0), Lamp(bearing=b(), on=0.0, gain=0.9),
                 Patch(bearing=b(), speed=0.0, gain=-0.5, elevation=-5.0, size=(15.0, 25.0), start=0.0)], walkers(2)
+    if condition == "night":
+        lamps = [Lamp(bearing=b(), on=0.0, gain=0.6, spread=float(rng.uniform(25.0, 40.0)))
+                 for _ in range(int(rng.integers(1, 3)))]
+        return [Dimming(gain=_NIGHT_AMBIENT, start=0.0), ExposureJump(time=0.0, gain=_NIGHT_EXPOSURE)] + lamps, []
+    if condition == "trees":
+        sun = b()
+        wind = float(rng.choice([-1, 1]))
+        leaves = [Patch(bearing=sun + float(rng.uniform(-40.0, 40.0)), speed=wind * float(rng.uniform(2.0, 6.0)),
+                        gain=-float(rng.uniform(0.35, 0.6)), elevation=float(rng.uniform(-30.0, 10.0)),
+                        size=(float(rng.uniform(3.0, 8.0)), float(rng.uniform(3.0, 10.0))), start=0.0)
+                  for _ in range(int(rng.integers(6, 10)))]
+        return [Patch(bearing=sun, speed=0.0, gain=0.6, elevation=-15.0, size=(30.0, 18.0), start=0.0)] + leaves, []
+    if condition == "offpath":
+        return [], []
     raise ValueError(f"unknown condition {condition!r}; choose one of {', '.join(CONDITIONS)}")
 
 
@@ -143,12 +198,24 @@ class Route:
 
     @classmethod
     def generate(cls, places: int = 48, seed: int = 0, camera: Camera | None = None,
-                 spacing: float = 1.0) -> "Route":
+                 spacing: float = 1.0, corridors: bool = False) -> "Route":
         """About ``places`` stops, ``spacing`` metres apart, through rooms and
-        corridors alternately (room first), laid in a row along x."""
+        corridors alternately (room first), laid in a row along x.
+
+        ``corridors``: look-alike corridors (:data:`ROUTES` ``corridors``):
+        every corridor is a copy of one design (its size drawn once per
+        route, its furniture from the seed ``seed * 1000 + 999``), told apart
+        only by the two or three pictures its own area seed hangs on its
+        walls (``Room.variant``); the rooms (their sizes, furniture and
+        stops) are those of the default route, further along x or back as the
+        corridors are longer or shorter."""
         if int(places) < 1 or int(seed) < 0 or not spacing > 0:
             raise ValueError(f"places must be >= 1, seed >= 0 and spacing > 0, got {places}, {seed}, {spacing}")
         rng = np.random.default_rng([int(seed), 77])
+        design = None
+        if corridors:
+            drng = np.random.default_rng([int(seed), 78])
+            design = Room(depth=float(drng.uniform(8.0, 12.0)), width=float(drng.uniform(1.8, 2.4)), ceiling=2.5)
         out: list[Place] = []
         x0 = 0.0
         k = 0
@@ -163,6 +230,8 @@ class Route:
                 ys = [-spacing / 2, spacing / 2]
             area = f"{'corridor' if corridor else 'room'}{k}"
             area_seed = int(seed) * 1000 + k
+            if corridor and design is not None:
+                room, area_seed = replace(design, variant=area_seed), int(seed) * 1000 + 999
             xs = np.arange(-room.depth / 2 + 0.8, room.depth / 2 - 0.8 + 1e-9, spacing)
             # a serpentine through the area: along x, back along the next y
             n = 0
@@ -182,13 +251,18 @@ class Route:
         """The front end that unwarps the route's frames (heading 0 geometry)."""
         return self.camera.front_end(width, height)
 
+    def camera_of(self, visit: Visit) -> Camera:
+        """The simulator's camera of ``visit``: its heading, its sensor noise."""
+        cam = replace(self.camera, azimuth_offset=float(visit.heading))
+        return cam if visit.noise == 1.0 else replace(cam, noise=float(self.camera.noise) * visit.noise)
+
     def render(self, visit: Visit, frame: int = 0, people: Sequence[Person] = (),
                lighting: Sequence = ()) -> np.ndarray:
         """The raw frame (BGR uint8) of ``visit`` (frame ``frame`` < 64 of its
-        simulation: the sensor noise)."""
-        cam = replace(self.camera, azimuth_offset=float(visit.heading))
-        sim = Simulation(camera=cam, people=people, lighting=lighting, frames=_FRAMES, fps=_FPS,
-                         seed=visit.place.seed, room=visit.place.room)
+        simulation: the sensor noise, and the time of moving lights), seen
+        from where the camera stood (``visit.room``)."""
+        sim = Simulation(camera=self.camera_of(visit), people=people, lighting=lighting, frames=_FRAMES, fps=_FPS,
+                         seed=visit.place.seed, room=visit.room)
         return sim.render(frame).image
 
     def visits(self, condition: str = "map", seed: int = 0) -> list[tuple[Visit, list, list]]:
@@ -205,7 +279,13 @@ class Route:
         rng = np.random.default_rng([self.seed, int(seed), p.index, 5])
         heading = 0.0 if condition == "map" else round(float(rng.uniform(-180.0, 180.0)), 3)
         lighting, people = _lighting(condition, rng)
-        return Visit(p, heading, condition), lighting, people
+        offset, noise = (0.0, 0.0), 1.0
+        if condition == "offpath":
+            r, a = float(rng.uniform(*_OFFPATH)), float(rng.uniform(0.0, 2.0 * np.pi))
+            offset = (r * float(np.cos(a)), r * float(np.sin(a)))
+        elif condition == "night":
+            noise = _NIGHT_EXPOSURE
+        return Visit(p, heading, condition, offset, noise), lighting, people
 
     def run(self, condition: str = "map", seed: int = 0) -> Iterator[tuple[Visit, np.ndarray]]:
         """(visit, raw frame) of every place under ``condition``, in route order."""
