@@ -237,7 +237,7 @@ def test_heldout_targets_report_misses_as_misses():
                      seqV: {"night": 0.98}, "axes, 4 bands": {"night": 0.7}, seqA: {"night": 0.99, "lamps": 0.99}})
     text = "\n".join(L._heldout_targets(tuning, held))
     assert f"with sequence matching **{seqV}**, without **axes, 4 bands**" in text
-    assert "night, lamps (marked *)" in text
+    assert "night, lamps (marked *; the 10 points are required there only" in text
     assert f"- {seqV}: recall@1 >= 99 % under every condition: not met (night 98%)." in text
     assert (f"- {seqV}: at least 10 points above the best peer under the strongest lighting changes (night, lamps): "
             f"not met (lamps 100% vs {L.PERFECT_MEMORY} 95%).") in text

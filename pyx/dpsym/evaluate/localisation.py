@@ -13,8 +13,13 @@ map of every configuration of :data:`EVAL_DESCRIPTORS` from the mapping run
 condition each, a random heading): recall@1 and @5 (the true place among
 the best k) and the heading error over the recall@1 hits, per condition and
 descriptor. Places render in ``jobs`` worker processes; ``progress(1)``
-follows each place. :func:`time_queries` times ``locate`` against maps of
-synthetic descriptors; :func:`report` writes the Markdown with the targets.
+follows each place; ``route="corridors"`` takes the look-alike corridors
+route (:data:`dpsym.simulate.routes.ROUTES`). :func:`time_queries` times
+``locate`` against maps of synthetic descriptors; :func:`report` writes the
+Markdown with the targets, and given a second evaluation at a held-out seed
+(``report(res, timing, elapsed, machine, heldout=res2)``) its tables too and
+the targets checked there for the configurations chosen at the tuning seed
+(:func:`best_configuration`).
 
 Beside the descriptors runs the field's standard of insect-inspired route
 navigation, the perfect-memory rotational image difference
@@ -413,12 +418,14 @@ def _heldout_targets(tuning: dict, heldout: dict) -> list[str]:
          f"The configurations are chosen at the tuning seed {tuning['seed']} (the highest lowest recall@1 over its "
          f"conditions, then the highest mean): with sequence matching **{seq}**, without **{one}**. Peers: "
          f"{', '.join(peers)} (one frame at a time) and {', '.join(seq_peers)}. The strongest lighting changes are "
-         f"the two where column means of one band do worst at this seed: {', '.join(strongest)} (marked *). "
+         f"the two where column means of one band do worst at this seed: {', '.join(strongest)} (marked *; the "
+         f"10 points are required there only, a **no** is a miss). "
          f"'ahead': above every one-frame peer, or tied at 100 %.", "",
          f"| condition | {seq} | >= 99 % | best peer | its recall@1 | points above | >= 10 points | {one} | "
          f"best one-frame peer | its recall@1 | ahead |",
          "|---|---:|:-:|---|---:|---:|:-:|---:|---|---:|:-:|"]
     yes = lambda ok: "yes" if ok else "**no**"
+    plain = lambda ok: "yes" if ok else "no"          # not required: not a miss
     miss99, miss10, behind = [], [], []
     for c in conds:
         bp = best_peer(c, every)
@@ -432,7 +439,8 @@ def _heldout_targets(tuning: dict, heldout: dict) -> list[str]:
         if not ahead:
             behind.append(f"{c} {pct(r1(c, one))} vs {bp1} {pct(r1(c, bp1))}")
         L.append(f"| {c}{' *' if c in strongest else ''} | {pct(r1(c, seq))} | {yes(r1(c, seq) >= 0.99)} | {bp} | "
-                 f"{pct(r1(c, bp))} | {100 * gap:+.0f} | {yes(gap >= 0.1 - 1e-12)} | {pct(r1(c, one))} | {bp1} | "
+                 f"{pct(r1(c, bp))} | {100 * gap:+.0f} | {(yes if c in strongest else plain)(gap >= 0.1 - 1e-12)} | "
+                 f"{pct(r1(c, one))} | {bp1} | "
                  f"{pct(r1(c, bp1))} | {yes(ahead)} |")
     L += ["",
           f"- {seq}: recall@1 >= 99 % under every condition: " + ("met" if not miss99 else
@@ -501,9 +509,15 @@ def _targets(results: dict, timing: dict, at: str = "") -> list[str]:
                                  + ", ".join(f"{c} {pct(r1(c, n))} vs {max(every, key=lambda p: r1(c, p))} "
                                              f"{pct(max(r1(c, p) for p in every))}" for c in strongest) + ")"
                                  for n in seq_ours) + ".")
-    hm = lambda n: [M[(c, n)]["heading_median"] for c in conds if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
+    # offpath is left out of the heading target: a camera 0.2 to 0.5 m off its place sees the walls near it at other
+    # bearings (parallax of degrees), so no one rotation is the true one
+    hconds = [c for c in conds if c != "offpath"]
+    hm = lambda n: [M[(c, n)]["heading_median"] for c in hconds
+                    if M[(c, n)]["heading_median"] == M[(c, n)]["heading_median"]]
     worst_h = {n: max(hm(n), default=float("nan")) for n in sym}
-    L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition: "
+    L.append(f"- Median heading error at most one column ({column:g} degrees) under every condition"
+             + (" but offpath (its parallax: a camera 0.2 to 0.5 m off its place sees the near walls at other "
+                "bearings)" if "offpath" in conds else "") + ": "
              + "; ".join(f"{n} {'met' if v <= column else 'not met'} (largest {v:.2f})" if v == v
                          else f"{n} not met (no place found)" for n, v in worst_h.items())
              + ".")
@@ -525,8 +539,8 @@ def _targets(results: dict, timing: dict, at: str = "") -> list[str]:
     sh = [v for n in sym for v in hm(n)]
     if fh and sh:
         L += ["", f"It is cheaper to query (no correlation: K magnitudes per band). Its heading, from the phase of the "
-              f"first harmonic, has a median error of {min(fh):.2f} to {max(fh):.2f} degrees over the conditions, "
-              f"the symmetry descriptors' {min(sh):.2f} to {max(sh):.2f} degrees (circular correlation)."]
+              f"first harmonic, has a median error of {min(fh):.2f} to {max(fh):.2f} degrees over the conditions"
+              f"{' but offpath' if 'offpath' in conds else ''}, the symmetry descriptors' {min(sh):.2f} to {max(sh):.2f} degrees (circular correlation)."]
     L.append("")
     return L
 

@@ -5,8 +5,13 @@ A robot drives a route through a row of rooms and corridors (each a
 places about a metre apart; the mapping run sees every place at heading 0
 under constant light. Revisits see the same places under another lighting
 condition (:data:`CONDITIONS`: dimmed, lamps in other sectors, daylight
-drift, auto-exposure, shadows and sun patches, people walking through, and
-all of them at once) and at another heading. Frames are raw catadioptric
+drift, auto-exposure, shadows and sun patches, people walking through, all
+of them at once; and the harder ``night``, lamps only with the exposure and
+the sensor noise raised, ``trees``, foliage shadows moving over the visit,
+and ``offpath``, the camera 0.2 to 0.5 m off the mapped place, which stays
+the truth: :attr:`Visit.offset`) and at another heading. With
+``Route.generate(..., corridors=True)`` (:data:`ROUTES`) every corridor is a
+look-alike copy of one design, told apart only by a few pictures. Frames are raw catadioptric
 images rendered by :class:`dpsym.simulate.Simulation` with the simulator's
 camera, so :meth:`Route.front_end` unwarps them like any recording.
 
