@@ -81,7 +81,9 @@ evaluate: python
 
 # The localisation evaluation (dpsym map evaluate): a simulated route, every
 # place descriptor under every revisit condition, query times against maps
-# of 100 and 10,000 places; writes docs/LOCALISATION.md.
+# of 100 and 10,000 places; the tuning seed 0 and the held-out seed 1 (the
+# targets checked there); writes docs/LOCALISATION.md (about 2 minutes on 2
+# shared cores).
 .PHONY: evaluate-localisation
 evaluate-localisation: python
 	$(VENV)/bin/dpsym map evaluate --seed 0 --heldout-seed 1 --output docs/LOCALISATION.md

@@ -179,9 +179,9 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
     conds = list(conditions) if conditions is not None else list(CONDITIONS)
     pipeline = pipeline_for_width(width) if pipeline is None else pipeline
     kind = route
-    route = Route.generate(places=places, seed=seed, corridors=kind == "corridors")
+    rt = Route.generate(places=places, seed=seed, corridors=kind == "corridors")
     runs = [("map", 0)] + [(c, seed + 1 + k) for k, c in enumerate(conds)]
-    tasks = [(route, i, runs, width, height, pipeline) for i in range(len(route.places))]
+    tasks = [(rt, i, runs, width, height, pipeline) for i in range(len(rt.places))]
     t0 = time.perf_counter()
     if jobs > 1:
         ctx = multiprocessing.get_context("spawn")
@@ -198,15 +198,15 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
             if progress:
                 progress(1)
     render_s = time.perf_counter() - t0
-    results: dict = {"places": len(route.places), "areas": len({p.area for p in route.places}), "seed": seed,
+    results: dict = {"places": len(rt.places), "areas": len({p.area for p in rt.places}), "seed": seed,
                      "route": kind, "conditions": conds, "render_s": render_s,
-                     "render_s_per_place": render_s / len(route.places), "jobs": jobs, "width": width,
+                     "render_s_per_place": render_s / len(rt.places), "jobs": jobs, "width": width,
                      "height": height, "max_radius": pipeline.symmetry.max_radius,
                      "hysteresis": (pipeline.hysteresis.low, pipeline.hysteresis.high), "metrics": {}}
     for j, (name, kw) in enumerate(EVAL_DESCRIPTORS):
         m = PlaceMap(LocalisationParams(**kw))
         for i, visits in enumerate(per_place):
-            m.add(visits[0][2][j], route.places[i].label, (route.places[i].x, route.places[i].y, 0.0))
+            m.add(visits[0][2][j], rt.places[i].label, (rt.places[i].x, rt.places[i].y, 0.0))
 
         def by_descriptor(descs, pano, m=m, j=j):
             got = m.locate(descs[j], 5)
