@@ -5,8 +5,6 @@ locate reproduces them; a hysteresis threshold no panorama of the width can
 reach is an error naming the parameters and the size (docs/signatures.md,
 "Low-resolution panoramas")."""
 
-import subprocess
-import sys
 
 import cv2
 import numpy as np
@@ -17,17 +15,7 @@ from dpsym import localisation
 from dpsym.evaluate import localisation as loc_eval
 from dpsym.frontend import FrontEndSpec
 from dpsym.simulate import routes
-from cli_asserts import assert_usage
-
-
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "dpsym", *map(str, args)], capture_output=True, text=True,
-                          timeout=600)
-
-
-def ok(p):
-    assert p.returncode == 0, p.stderr
-    return p
+from cli_asserts import assert_usage, ok, run
 
 
 # --------------------------------------------------------------- the rule

@@ -8,8 +8,6 @@ the flags given, as before."""
 
 import pickle
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -19,7 +17,7 @@ import dpsym
 from dpsym.data import sample_path
 from dpsym.frontend import FrontEndSpec
 from dpsym.simulate import routes
-from cli_asserts import assert_usage
+from cli_asserts import assert_usage, ok, run
 
 FUZZ_CORPUS = Path(__file__).resolve().parents[2] / "fuzz" / "corpus" / "map"
 
@@ -28,16 +26,6 @@ HYPERBOLIC = ["--hyperbolic", "30,40,600", "--centre", "320,240", "--width", "36
               "--min-elevation", "-30", "--max-elevation", "15"]
 PIPELINE = ["--threshold", "60", "--band", "3", "--max-radius", "40", "--low", "4", "--high", "12"]
 DESCRIPTOR = ["--descriptor", "symmetry", "--bands", "2"]
-
-
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "dpsym", *map(str, args)], capture_output=True, text=True,
-                          timeout=600)
-
-
-def ok(p):
-    assert p.returncode == 0, p.stderr
-    return p
 
 
 @pytest.fixture(scope="module")
