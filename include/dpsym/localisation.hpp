@@ -64,11 +64,13 @@ inline constexpr std::pair<PlaceDescriptor, const char*> kPlaceDescriptorNames[]
 enum class MultiCue {
     Symmetry,  // column sums of S per band
     Axes,      // column sums of H per band (the paper's axes signature)
+    Both,      // both: the bands of H and of S, axes_share of the symmetry weight to H, the rest to S
 };
 
 namespace detail {
 inline constexpr std::pair<MultiCue, const char*> kMultiCueNames[] = {{MultiCue::Symmetry, "symmetry"},
-                                                                      {MultiCue::Axes, "axes"}};
+                                                                      {MultiCue::Axes, "axes"},
+                                                                      {MultiCue::Both, "both"}};
 }  // namespace detail
 
 struct LocalisationParams {
@@ -77,7 +79,8 @@ struct LocalisationParams {
     int fourierCoefficients = 16;  // K: DFT coefficients 0..K-1 per band (fourier)
     int candidates = 64;           // places verified by the full correlation; 0: every place
     double symmetryWeight = 0.5;   // multi: the symmetry cue's share w of the score (the grey cue's 1 - w)
-    MultiCue symmetryCue = MultiCue::Symmetry;  // multi: S or H beside the grey levels
+    MultiCue symmetryCue = MultiCue::Symmetry;  // multi: S, H or both beside the grey levels
+    double axesShare = 0.5;        // multi, cue both: H's share a of the symmetry weight (S's 1 - a)
 
     static constexpr const char* kTypeName = "LocalisationParams";
     static constexpr const char* kNodeName = "localisation";
@@ -100,7 +103,10 @@ struct LocalisationParams {
           "multi: the score is w times the mean band correlation of S plus 1 - w times that of the grey "
           "levels (each band of each cue normalised to energy w / bands, (1 - w) / bands)");
         v(s.symmetryCue, "symmetry_cue", detail::kMultiCueNames,
-          "multi: the symmetry cue, the band sums of S (symmetry) or of H (axes)");
+          "multi: the symmetry cue, the band sums of S (symmetry), of H (axes) or of both (both: 3 x bands rows)");
+        v(s.axesShare, "axes_share", accept::between(0, 1),
+          "multi with symmetry_cue both: the bands of H weigh a times the symmetry weight w, those of S (1 - a) "
+          "times it (each band of H normalised to energy w a / bands, of S w (1 - a) / bands)");
     }
     void validate() const { validateFields(*this); }
     void read(const cv::FileNode& fn) { readFields(*this, fn); }
@@ -248,9 +254,23 @@ inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, co
 inline void placeDescriptor(cv::InputArray symmetry, cv::InputArray grey, cv::OutputArray descriptor,
                             const LocalisationParams& params);
 
-// The rows of a descriptor: bands, or 2 x bands for multi.
+// The multi-cue descriptor of every symmetry cue (params.descriptor multi):
+// rows 0 .. B-1 the bands of H (symmetry_cue axes), of S (symmetry), or of
+// H then rows B .. 2B-1 those of S (both: H's rows at the norm sqrt(w a /
+// B), S's at sqrt(w (1 - a) / B), a = axes_share), then the B grey bands
+// at sqrt((1 - w) / B); each row less its mean. The score is then w (a
+// corr(H) + (1 - a) corr(S)) + (1 - w) corr(grey), each the mean over its
+// bands. `axes` (H) and `symmetry` (S) are the pipeline's images of the
+// panorama whose grey levels are `grey`, all three the same size; the one a
+// cue does not use may be empty.
+inline void placeDescriptor(cv::InputArray axes, cv::InputArray symmetry, cv::InputArray grey,
+                            cv::OutputArray descriptor, const LocalisationParams& params);
+
+// The rows of a descriptor: bands, 2 x bands for multi, 3 x bands for multi
+// with symmetry_cue both.
 inline int descriptorRows(const LocalisationParams& params) {
-    return params.descriptor == PlaceDescriptor::Multi ? 2 * params.bands : params.bands;
+    if (params.descriptor != PlaceDescriptor::Multi) return params.bands;
+    return (params.symmetryCue == MultiCue::Both ? 3 : 2) * params.bands;
 }
 
 // The place map. Not thread-safe: one object per thread (const calls may run

@@ -22,7 +22,7 @@ from ._convert import as_float, as_int
 cnp.import_array()
 
 __all__ = ["LocalisationParams", "MapFrontEndParams", "MapSettings", "PlacePose", "PlaceMatch", "PlaceMap",
-           "place_descriptor", "shift_heading", "SequenceParams", "SequenceMatcher"]
+           "place_descriptor", "descriptor_rows", "shift_heading", "SequenceParams", "SequenceMatcher"]
 
 cdef extern from "dpsym/localisation.hpp" namespace "dpsym" nogil:
     cdef cppclass CLocalisationParams "dpsym::LocalisationParams":
@@ -48,6 +48,8 @@ cdef extern from "glue/py_localisation.hpp" namespace "dpsym_py" nogil:
         except +raise_py_error
     void cppPlaceDescriptor2 "dpsym_py::placeDescriptor2"(const View&, const View&, const CLocalisationParams&,
                                                           View&) except +raise_py_error
+    void cppPlaceDescriptor3 "dpsym_py::placeDescriptor3"(const View&, const View&, const View&,
+                                                          const CLocalisationParams&, View&) except +raise_py_error
     int cppDescriptorRows "dpsym_py::descriptorRows"(const CLocalisationParams&)
     cdef cppclass SequenceHandle:
         void create(int, const CSequenceParams&) except +raise_py_error
@@ -83,6 +85,14 @@ def shift_heading(shift, width):
     return map_doubles(shift, as_int(width, "width"), cppShiftHeadings)
 
 
+def descriptor_rows(params=None, **keywords):
+    """The rows of a descriptor of ``params`` (a :class:`LocalisationParams`,
+    or its fields as keywords): ``bands``; 2 x bands for 'multi', 3 x bands
+    with ``symmetry_cue`` 'both'."""
+    cdef CLocalisationParams c = _params_of(params, keywords)
+    return cppDescriptorRows(c)
+
+
 class LocalisationParams(Params):
     """Parameters of a place map (node ``localisation``).
 
@@ -92,15 +102,16 @@ class LocalisationParams(Params):
     signature: DFT magnitudes of the grey-level column means) or 'multi' (S's
     bands and the grey bands together, :func:`place_descriptor`); default
     'axes'. ``bands`` (>= 1; default 1): the panorama's rows in this many
-    horizontal bands, one descriptor row each (two for 'multi').
+    horizontal bands, one descriptor row each (two for 'multi', three with 'both').
     ``fourier_coefficients`` K (>= 1, <= W/2+1; default 16): the DFT
     coefficients 0..K-1 per band that 'fourier' compares. ``candidates`` (>=
     0; default 64): the places of largest spectral bound verified by the full
     circular correlation; 0: every place. ``symmetry_weight`` w (in [0, 1];
     default 0.5): 'multi' scores w times the mean band correlation of S plus
-    1 - w times that of the grey levels. ``symmetry_cue`` ('symmetry' or
-    'axes'; default 'symmetry'): 'multi''s symmetry cue, the band sums of S or
-    of H.
+    1 - w times that of the grey levels. ``symmetry_cue`` ('symmetry', 'axes'
+    or 'both'; default 'symmetry'): 'multi''s symmetry cue, the band sums of
+    S, of H, or of both (3 x bands rows). ``axes_share`` a (in [0, 1];
+    default 0.5): with 'both', H's share of w (S's 1 - a).
     """
     _type = "LocalisationParams"
 
@@ -175,24 +186,41 @@ cdef CLocalisationParams _params_of(params, keywords):
     return c
 
 
-def place_descriptor(image, params=None, *, grey=None, **keywords):
-    """The descriptor of a panorama: float64 (bands, W), (2 * bands, W) for 'multi'.
+def place_descriptor(image, params=None, *, grey=None, axes=None, **keywords):
+    """The descriptor of a panorama: float64 (bands, W); 'multi': (2 * bands, W), (3 * bands, W) with
+    ``symmetry_cue`` 'both'.
 
     ``image``: 2-D uint8, uint16 or float32 with at least ``bands`` rows: H
-    for 'axes', S for 'symmetry', S or H (``symmetry_cue``) for 'multi', the grey panorama for
+    for 'axes', S for 'symmetry', S or H (``symmetry_cue``) for 'multi' (S for 'both'), the grey panorama for
     'column_means' and 'fourier'. Row b holds the column sums ('axes',
     'symmetry') or column means of the image's rows ``b*R//B`` to
     ``(b+1)*R//B - 1``. 'multi' also takes ``grey``, the grey panorama of the
     same size: rows 0 .. B-1 are the image's bands, rows B .. 2B-1 the grey bands,
     each less its mean and scaled to the norm ``sqrt(w / B)`` or ``sqrt((1 -
     w) / B)`` (w: ``symmetry_weight``; docs/localisation.md, "The multi-cue
-    descriptor"); the other descriptors take no ``grey``. ``params``: a
-    :class:`LocalisationParams`, or its fields as keywords.
+    descriptor"). With ``symmetry_cue`` 'both' it takes ``axes`` (H) too:
+    rows 0 .. B-1 the bands of H at ``sqrt(w a / B)``, B .. 2B-1 those of S
+    (``image``) at ``sqrt(w (1 - a) / B)`` (a: ``axes_share``), 2B .. 3B-1
+    the grey bands. The other descriptors take no ``grey`` and only 'both' an
+    ``axes``. ``params``: a :class:`LocalisationParams`, or its fields as
+    keywords.
     """
     cdef CLocalisationParams c = _params_of(params, keywords)
-    cdef View src, src2, dst
+    cdef View src, src2, src3, dst
     cdef int rows = cppDescriptorRows(c)
     arr = image_arg(image, "image", &src)
+    both = rows == 3 * c.bands  # 'multi' with symmetry_cue 'both'
+    if both and (axes is None or grey is None):
+        raise TypeError("place_descriptor: 'multi' with symmetry_cue 'both' takes image (S), axes (H) and grey")
+    if axes is not None:
+        if not both:
+            raise TypeError("place_descriptor: axes (H) is for 'multi' with symmetry_cue 'both' only")
+        arr2 = image_arg(grey, "grey", &src2)
+        arr3 = image_arg(axes, "axes", &src3)
+        out = new_array((rows, src.cols), np.float64, &dst)
+        with nogil:
+            cppPlaceDescriptor3(src3, src, src2, c, dst)
+        return out
     if grey is None:
         out = new_array((rows, src.cols), np.float64, &dst)
         with nogil:

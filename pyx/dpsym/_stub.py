@@ -222,7 +222,8 @@ TYPES: dict[str, typing.Any] = {
     "shift_heading": [{"shift": "float", "width": "int", "->": "float"},
                       {"shift": "_Vector", "width": "int", "->": "_F64"}],
     "place_descriptor": {"image": "_Image", "params": "LocalisationParams | None", "grey": "_Image | None",
-                         "**": "LocalisationParams", "->": "_F64"},
+                         "axes": "_Image | None", "**": "LocalisationParams", "->": "_F64"},
+    "descriptor_rows": {"params": "LocalisationParams | None", "**": "LocalisationParams", "->": "int"},
     "SequenceMatcher.__init__": {"sig": "(self, places: int, params: SequenceParams | None = ..., "
                                         "**SequenceParams)"},
     "SequenceMatcher.push": {"scores": "_Vector", "->": "_F64"},

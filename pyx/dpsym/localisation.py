@@ -65,7 +65,7 @@ from .sequence import SequenceMatcher
 from .frontend import FrontEndSpec
 from .jobs import run_tasks
 
-__all__ = ["descriptor_source", "describe_result", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
+__all__ = ["uses_axes", "descriptor_source", "describe_result", "describe_panorama", "RecordingSpec", "Described", "describe_recording",
            "run_recordings", "read_poses", "POSE_COLUMNS", "track_poses", "map_settings", "build_map", "locate_rows",
            "sequence_matches", "locate_recording", "LOCATE_COLUMNS", "TRUTH_COLUMNS", "REFERENCE_WIDTH",
            "default_max_radius", "pipeline_for_width", "WIDTH_FIELDS", "axes_reach"]
@@ -147,15 +147,18 @@ def _grey_panorama(result) -> np.ndarray:
     return cv2.cvtColor(pano, cv2.COLOR_BGR2GRAY) if pano.ndim == 3 else pano
 
 
-def _uses_h(params: LocalisationParams) -> bool:
-    return params.descriptor == "axes" or (params.descriptor == "multi" and params.symmetry_cue == "axes")
+def uses_axes(params: LocalisationParams) -> bool:
+    """Whether descriptors of ``params`` are made of H (the axes image):
+    'axes', and 'multi' with ``symmetry_cue`` 'axes' or 'both'."""
+    return params.descriptor == "axes" or (params.descriptor == "multi" and params.symmetry_cue != "symmetry")
 
 
 def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
     """The image a descriptor is built from: H (axes), S (symmetry) or the
     grey panorama (column_means, fourier) of a :class:`dpsym.PipelineResult`;
-    for multi the first of its two, S or H by ``symmetry_cue``."""
-    if _uses_h(params):
+    for multi the first of its images, S or H by ``symmetry_cue`` (S for 'both',
+    whose H :func:`describe_result` passes beside it)."""
+    if params.descriptor == "axes" or (params.descriptor == "multi" and params.symmetry_cue == "axes"):
         return result.hysteresis
     if params.descriptor in ("symmetry", "multi"):
         return result.symmetry
@@ -164,9 +167,12 @@ def descriptor_source(result, params: LocalisationParams) -> np.ndarray:
 
 def describe_result(result, params: LocalisationParams) -> np.ndarray:
     """The descriptor of a :class:`dpsym.PipelineResult`: of its
-    :func:`descriptor_source`, and for 'multi' also its grey panorama."""
-    grey = _grey_panorama(result) if params.descriptor == "multi" else None
-    return place_descriptor(descriptor_source(result, params), params, grey=grey)
+    :func:`descriptor_source`, and for 'multi' also its grey panorama (and
+    with ``symmetry_cue`` 'both' its H)."""
+    if params.descriptor != "multi":
+        return place_descriptor(descriptor_source(result, params), params)
+    axes = result.hysteresis if params.symmetry_cue == "both" else None
+    return place_descriptor(descriptor_source(result, params), params, grey=_grey_panorama(result), axes=axes)
 
 
 def describe_panorama(pipeline: SignaturePipeline, panorama: np.ndarray,
@@ -176,7 +182,7 @@ def describe_panorama(pipeline: SignaturePipeline, panorama: np.ndarray,
     above :func:`axes_reach` of the panorama, with a soft signature, which
     the pipeline itself allows) raises ValueError naming both."""
     pp = pipeline.params
-    if any(_uses_h(p) for p in params) and pp.signature.kind != "axes":
+    if any(uses_axes(p) for p in params) and pp.signature.kind != "axes":
         reach = axes_reach(pp, panorama.shape[1], panorama.shape[0])
         if pp.hysteresis.high > reach:
             raise ValueError(f"descriptor axes: hysteresis.high {pp.hysteresis.high:g} exceeds {reach}, the largest S "

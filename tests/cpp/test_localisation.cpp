@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <array>
 #include <complex>
 #include <cstdio>
 #include <string>
@@ -315,6 +316,153 @@ TEST(PlaceDescriptor, MultiErrorsNameWhatIsWrong) {
     // flat bands are zeros, not NaN
     dpsym::placeDescriptor(S, G, d, params(PlaceDescriptor::Multi, 2));
     EXPECT_EQ(cv::countNonZero(d != 0), 0);
+}
+
+// The three-cue descriptor (symmetry_cue both) by its definition: H band
+// sums, S band sums, grey band means, each row less its mean, at the norms
+// sqrt(w a / B), sqrt(w (1 - a) / B), sqrt((1 - w) / B).
+cv::Mat refMulti3(const cv::Mat& H, const cv::Mat& S, const cv::Mat& G, int B, double w, double a) {
+    cv::Mat out(3 * B, S.cols, CV_64F);
+    const cv::Mat* imgs[3] = {&H, &S, &G};
+    const double share[3] = {w * a, w * (1 - a), 1 - w};
+    for (int r = 0; r < 3 * B; ++r) {
+        const cv::Mat& img = *imgs[r / B];
+        const int b = r % B, r0 = b * img.rows / B, r1 = (b + 1) * img.rows / B;
+        std::vector<double> v(S.cols, 0.0);
+        for (int x = 0; x < S.cols; ++x) {
+            for (int y = r0; y < r1; ++y) v[x] += img.at<float>(y, x);
+            if (r >= 2 * B) v[x] /= (r1 - r0);
+        }
+        double mean = 0, ss = 0;
+        for (double x : v) mean += x / S.cols;
+        for (double& x : v) ss += (x - mean) * (x - mean);
+        for (int x = 0; x < S.cols; ++x)
+            out.at<double>(r, x) = ss > 0 ? (v[x] - mean) / std::sqrt(ss) * std::sqrt(share[r / B] / B) : 0.0;
+    }
+    return out;
+}
+
+TEST(PlaceDescriptor, BothCuesAreHThenSThenGreyAtTheirShares) {
+    cv::RNG rng(15);
+    for (double w : {0.0, 0.4, 0.9, 1.0}) {
+        for (double a : {0.0, 0.5, 0.9, 1.0}) {
+            for (int B : {1, 3, 4}) {
+                cv::Mat H(12, 30, CV_32F), S(12, 30, CV_32F), G(12, 30, CV_32F);
+                rng.fill(H, cv::RNG::UNIFORM, 0.0, 90.0);
+                rng.fill(S, cv::RNG::UNIFORM, 0.0, 50.0);
+                rng.fill(G, cv::RNG::UNIFORM, 0.0, 255.0);
+                LocalisationParams p = params(PlaceDescriptor::Multi, B);
+                p.symmetryCue = dpsym::MultiCue::Both;
+                p.symmetryWeight = w;
+                p.axesShare = a;
+                cv::Mat d;
+                dpsym::placeDescriptor(H, S, G, d, p);
+                ASSERT_EQ(d.size(), cv::Size(30, 3 * B));
+                EXPECT_EQ(dpsym::descriptorRows(p), 3 * B);
+                EXPECT_LT(cv::norm(d, refMulti3(H, S, G, B, w, a), cv::NORM_INF), 1e-13) << w << " " << a << " " << B;
+            }
+        }
+    }
+}
+
+TEST(PlaceDescriptor, TheFourImageOverloadGivesTheTwoCueDescriptorsToo) {
+    // symmetry_cue symmetry / axes through the general overload: what the two-image one gives, the unused image
+    // ignored (empty or not)
+    cv::RNG rng(16);
+    cv::Mat H(10, 24, CV_32F), S(10, 24, CV_32F), G(10, 24, CV_32F);
+    rng.fill(H, cv::RNG::UNIFORM, 0.0, 90.0);
+    rng.fill(S, cv::RNG::UNIFORM, 0.0, 50.0);
+    rng.fill(G, cv::RNG::UNIFORM, 0.0, 255.0);
+    LocalisationParams p = params(PlaceDescriptor::Multi, 2);
+    p.symmetryWeight = 0.3;
+    cv::Mat d4, d4empty, d2;
+    dpsym::placeDescriptor(H, S, G, d4, p);
+    dpsym::placeDescriptor(cv::noArray(), S, G, d4empty, p);
+    EXPECT_LT(cv::norm(d4, refMulti(S, G, 2, 0.3), cv::NORM_INF), 1e-13);
+    EXPECT_EQ(cv::norm(d4, d4empty, cv::NORM_INF), 0.0);
+    p.symmetryCue = dpsym::MultiCue::Axes;
+    dpsym::placeDescriptor(H, S, G, d4, p);
+    dpsym::placeDescriptor(H, G, d2, p);
+    EXPECT_LT(cv::norm(d4, refMulti(H, G, 2, 0.3), cv::NORM_INF), 1e-13);
+    EXPECT_EQ(cv::norm(d4, d2, cv::NORM_INF), 0.0);
+}
+
+TEST(PlaceMap, BothCuesScoreTheWeightedMeanOfTheirBandCorrelations) {
+    cv::RNG rng(17);
+    const int B = 2, W = 30;
+    const double w = 0.8, a = 0.7;
+    LocalisationParams p = params(PlaceDescriptor::Multi, B);
+    p.symmetryCue = dpsym::MultiCue::Both;
+    p.symmetryWeight = w;
+    p.axesShare = a;
+    auto map = PlaceMap::create(p);
+    std::vector<std::array<cv::Mat, 3>> places;
+    auto random3 = [&] {
+        std::array<cv::Mat, 3> m = {cv::Mat(6, W, CV_32F), cv::Mat(6, W, CV_32F), cv::Mat(6, W, CV_32F)};
+        rng.fill(m[0], cv::RNG::UNIFORM, 0.0, 90.0);
+        rng.fill(m[1], cv::RNG::UNIFORM, 0.0, 30.0);
+        rng.fill(m[2], cv::RNG::UNIFORM, 0.0, 255.0);
+        return m;
+    };
+    for (int i = 0; i < 3; ++i) {
+        places.push_back(random3());
+        cv::Mat d;
+        dpsym::placeDescriptor(places[i][0], places[i][1], places[i][2], d, p);
+        map->add(d, "p" + std::to_string(i));
+    }
+    const std::array<cv::Mat, 3> q = random3();
+    cv::Mat qd, score, shift;
+    dpsym::placeDescriptor(q[0], q[1], q[2], qd, p);
+    map->scores(qd, score, shift);
+    LocalisationParams sums = params(PlaceDescriptor::Symmetry, B), means = params(PlaceDescriptor::ColumnMeans, B);
+    const double share[3] = {w * a, w * (1 - a), 1 - w};
+    for (int i = 0; i < 3; ++i) {
+        cv::Mat qa[3], pa[3];
+        for (int c = 0; c < 3; ++c) {
+            dpsym::placeDescriptor(q[c], qa[c], c < 2 ? sums : means);
+            dpsym::placeDescriptor(places[i][c], pa[c], c < 2 ? sums : means);
+        }
+        double best = -2;
+        for (int s = 0; s < W; ++s) {
+            double c = 0;
+            for (int k = 0; k < 3; ++k)
+                for (int b = 0; b < B; ++b) c += share[k] / B * refRowCorrelation(qa[k].row(b), pa[k].row(b), s);
+            best = std::max(best, c);
+        }
+        EXPECT_NEAR(score.at<double>(i), best, 1e-12) << i;
+    }
+    // saved and loaded, the cue and the share come back
+    const std::string path = tempPath("dpsym_both_cues.yml");
+    map->save(path);
+    auto back = PlaceMap::load(path);
+    std::remove(path.c_str());
+    EXPECT_EQ(back->getParams().symmetryCue, dpsym::MultiCue::Both);
+    EXPECT_EQ(back->getParams().axesShare, a);
+    cv::Mat score2, shift2;
+    back->scores(qd, score2, shift2);
+    EXPECT_EQ(cv::norm(score, score2, cv::NORM_INF), 0.0);
+}
+
+TEST(PlaceDescriptor, BothCuesErrorsNameWhatIsWrong) {
+    cv::Mat H(8, 20, CV_32F, cv::Scalar(1)), S(8, 20, CV_32F, cv::Scalar(1)), G(8, 20, CV_32F, cv::Scalar(2)), d;
+    LocalisationParams p = params(PlaceDescriptor::Multi, 2);
+    p.symmetryCue = dpsym::MultiCue::Both;
+    expectCvError([&] { dpsym::placeDescriptor(S, G, d, p); }, cv::Error::StsBadArg,
+                  "symmetry_cue both takes H and S: placeDescriptor(axes, symmetry, grey");
+    expectCvError([&] { dpsym::placeDescriptor(cv::noArray(), S, G, d, p); }, {cv::Error::StsBadArg},
+                  {"axes"}, "empty");
+    expectCvError([&] { dpsym::placeDescriptor(H.colRange(0, 19), S, G, d, p); }, cv::Error::StsUnmatchedSizes,
+                  "axes is 19x8 and grey 20x8");
+    expectCvError([&] { dpsym::placeDescriptor(H, S.rowRange(0, 7), G, d, p); }, cv::Error::StsUnmatchedSizes,
+                  "symmetry is 20x7 and grey 20x8");
+    expectCvError([&] { dpsym::placeDescriptor(H, S, G, d, params(PlaceDescriptor::Axes, 2)); },
+                  cv::Error::StsBadArg, "placeDescriptor(axes, symmetry, grey, ...) makes the multi descriptor");
+    p.axesShare = -0.01;
+    expectCvError([&] { p.validate(); }, cv::Error::StsOutOfRange, "axes_share must be in [0, 1]");
+    p.axesShare = 0.5;
+    auto map = PlaceMap::create(p);
+    expectCvError([&] { map->add(cv::Mat(4, 20, CV_64F, cv::Scalar(0)), "x"); }, cv::Error::StsBadSize,
+                  "descriptor has 4 rows: this map's descriptors have 3 x bands (multi, both cues) = 6 rows");
 }
 
 // ---------------------------------------------------------------- scores

@@ -186,6 +186,9 @@ def test_the_route_evaluation_at_low_resolution():
 def test_map_evaluate_takes_the_size_of_the_simulated_panoramas(tmp_path):
     out = tmp_path / "r.md"
     ok(run("map", "evaluate", "--places", "2", "--conditions", "same", "--timing-places", "10", "-j", "1",
-           "--width", "60", "--height", "12", "-o", out, "-q"))
+           "--width", "60", "--height", "16", "-o", out, "-q"))
     assert "60 columns wide" in out.read_text() and "max_radius 5" in out.read_text()
+    # the 16-band descriptors need 16 rows
+    assert_usage(run("map", "evaluate", "--places", "2", "--conditions", "same", "--width", "60", "--height", "12",
+                     "-o", out, "-q"), "--height 12", "height >= 16")
     assert_usage(run("map", "evaluate", "--places", "2", "--polar", "-q"), "--polar", "simulated route")

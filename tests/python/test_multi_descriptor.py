@@ -14,10 +14,12 @@ from dpsym.localisation import describe_result
 from test_localisation_cli import read_csv, route_dir, run  # noqa: F401  (route_dir: a fixture)
 
 
-def reference(S, G, B, w):
-    R = S.shape[0]
+def reference_cues(cues, B):
+    """Each cue (image, share, whether its bands are means) as B rows: the
+    band sums (or means), less their mean, at the norm sqrt(share / B)."""
     rows = []
-    for img, share, mean in ((S, w, False), (G, 1 - w, True)):
+    for img, share, mean in cues:
+        R = img.shape[0]
         for b in range(B):
             band = img[b * R // B:(b + 1) * R // B].astype(np.float64)
             v = band.mean(axis=0) if mean else band.sum(axis=0)
@@ -25,6 +27,10 @@ def reference(S, G, B, w):
             n = np.sqrt((v * v).sum())
             rows.append(v / n * np.sqrt(share / B) if n > 0 else np.zeros_like(v))
     return np.array(rows)
+
+
+def reference(S, G, B, w):
+    return reference_cues(((S, w, False), (G, 1 - w, True)), B)
 
 
 def correlation(a, b, s):
@@ -126,3 +132,116 @@ def test_map_build_multi_locates_with_no_flags(route_dir, tmp_path):
     p = run("map", "locate", d / "map", "--map", m, "--front-end", d / "fe.yml", "-o", out)
     assert p.returncode == 0, p.stderr
     assert [int(x["place"]) for x in read_csv(out)] == list(range(len(r.places)))
+
+
+# ------------------------------------------------------------------ three cues (symmetry_cue 'both')
+
+def reference3(H, S, G, B, w, a):
+    """H's band sums, S's band sums, the grey band means at the shares w a, w (1 - a), 1 - w."""
+    return reference_cues(((H, w * a, False), (S, w * (1 - a), False), (G, 1 - w, True)), B)
+
+
+@pytest.mark.parametrize("w,a", [(0.9, 0.9), (0.5, 0.0), (1.0, 0.5), (0.0, 1.0), (0.3, 0.7)])
+@pytest.mark.parametrize("B", [1, 4])
+def test_both_cues_are_h_then_s_then_grey_at_their_shares(w, a, B):
+    rng = np.random.default_rng(int(w * 10) * 7 + int(a * 10) + B)
+    H = rng.uniform(0, 90, (16, 40)).astype(np.float32)
+    S = rng.uniform(0, 40, (16, 40)).astype(np.float32)
+    G = rng.integers(0, 256, (16, 40)).astype(np.uint8)
+    p = dpsym.LocalisationParams(descriptor="multi", bands=B, symmetry_cue="both", symmetry_weight=w, axes_share=a)
+    d = dpsym.place_descriptor(S, p, grey=G, axes=H)
+    assert d.shape == (3 * B, 40) and d.dtype == np.float64
+    np.testing.assert_allclose(d, reference3(H, S, G, B, w, a), rtol=0, atol=1e-13)
+
+
+def test_both_cues_score_the_weighted_mean_of_the_three_band_correlations():
+    rng = np.random.default_rng(8)
+    B, W, w, a = 2, 36, 0.9, 0.8
+    p = dpsym.LocalisationParams(descriptor="multi", bands=B, symmetry_cue="both", symmetry_weight=w, axes_share=a,
+                                 candidates=0)
+    m = dpsym.PlaceMap(p)
+
+    def three():
+        return (rng.uniform(0, 90, (8, W)).astype(np.float32), rng.uniform(0, 30, (8, W)).astype(np.float32),
+                rng.integers(0, 256, (8, W)).astype(np.uint8))
+    places = [three() for _ in range(3)]
+    for i, (H, S, G) in enumerate(places):
+        m.add(dpsym.place_descriptor(S, p, grey=G, axes=H), f"p{i}")
+    q = three()
+    score, _ = m.scores(dpsym.place_descriptor(q[1], p, grey=q[2], axes=q[0]))
+    shares = (w * a, w * (1 - a), 1 - w)
+    for i, place in enumerate(places):
+        def band(img, b, k):
+            x = img[b * 4:(b + 1) * 4].astype(np.float64)
+            return x.mean(0) if k == 2 else x.sum(0)
+        best = max(sum(shares[k] / B * correlation(band(q[k], b, k), band(place[k], b, k), s)
+                       for k in range(3) for b in range(B)) for s in range(W))
+        assert score[i] == pytest.approx(best, abs=1e-12)
+
+
+def test_both_cues_errors_name_what_is_missing():
+    S, G = np.ones((8, 20), np.float32), np.full((8, 20), 2, np.uint8)
+    p = dpsym.LocalisationParams(descriptor="multi", bands=2, symmetry_cue="both")
+    with pytest.raises(TypeError, match="symmetry_cue 'both' takes image \\(S\\), axes \\(H\\) and grey"):
+        dpsym.place_descriptor(S, p, grey=G)
+    with pytest.raises(TypeError, match="symmetry_cue 'both' takes"):
+        dpsym.place_descriptor(S, p, axes=S)
+    with pytest.raises(TypeError, match="axes \\(H\\) is for 'multi' with symmetry_cue 'both' only"):
+        dpsym.place_descriptor(S, dpsym.LocalisationParams(descriptor="multi", bands=2), grey=G, axes=S)
+    with pytest.raises(TypeError, match="axes is 19x8 and grey 20x8"):
+        dpsym.place_descriptor(S, p, grey=G, axes=S[:, :19])
+    with pytest.raises(ValueError, match=r"axes_share must be in \[0, 1\]"):
+        dpsym.LocalisationParams(descriptor="multi", symmetry_cue="both", axes_share=1.5)
+    m = dpsym.PlaceMap(p)
+    with pytest.raises(TypeError, match=r"3 x bands \(multi, both cues\) = 6 rows"):
+        m.add(np.zeros((4, 20)), "x")
+
+
+def test_describe_result_gives_both_cues_of_the_pipeline():
+    rng = np.random.default_rng(3)
+    pano = rng.integers(0, 256, (32, 90)).astype(np.uint8)
+    res = dpsym.SignaturePipeline().compute(pano)
+    p = dpsym.LocalisationParams(descriptor="multi", bands=2, symmetry_cue="both", symmetry_weight=0.9, axes_share=0.9)
+    np.testing.assert_allclose(describe_result(res, p),
+                               reference3(res.hysteresis, res.symmetry, res.panorama, 2, 0.9, 0.9), rtol=0, atol=1e-13)
+
+
+def test_map_build_with_both_cues_locates_with_no_flags_and_refuses_other_weights(route_dir, tmp_path):
+    d, r = route_dir
+    m = tmp_path / "m.yml"
+    p = run("map", "build", d / "map", "--poses", d / "map" / "poses.csv", "--front-end", d / "fe.yml",
+            "--descriptor", "multi", "--bands", 2, "--symmetry-cue", "both", "--symmetry-weight", 0.9,
+            "--axes-share", 0.75, "-o", m, "-q")
+    assert p.returncode == 0, p.stderr
+    loaded = dpsym.PlaceMap.load(str(m))
+    lp = loaded.params
+    assert (lp.descriptor, lp.symmetry_cue, lp.symmetry_weight, lp.axes_share) == ("multi", "both", 0.9, 0.75)
+    assert loaded.descriptor(0).shape[0] == 6
+    out = tmp_path / "l.csv"
+    p = run("map", "locate", d / "map", "--map", m, "--front-end", d / "fe.yml", "-o", out)
+    assert p.returncode == 0, p.stderr
+    assert [int(x["place"]) for x in read_csv(out)] == list(range(len(r.places)))
+    # a descriptor flag that contradicts the map is an error naming both values
+    p = run("map", "locate", d / "map", "--map", m, "--front-end", d / "fe.yml", "-o", out, "--axes-share", 0.5)
+    assert p.returncode == 2 and "--axes-share 0.5 contradicts" in p.stderr and "axes_share is 0.75" in p.stderr
+    p = run("map", "build", d / "map", "--front-end", d / "fe.yml", "--descriptor", "multi", "--symmetry-weight", 2,
+            "-o", tmp_path / "bad.yml", "-q")
+    assert p.returncode == 2 and "--symmetry-weight 2" in p.stderr and "[0, 1]" in p.stderr
+    assert not (tmp_path / "bad.yml").exists()
+
+
+def test_descriptor_rows_is_the_rows_place_descriptor_gives():
+    H = S = np.arange(16 * 30, dtype=np.float32).reshape(16, 30) % 7
+    G = (np.arange(16 * 30).reshape(16, 30) % 11).astype(np.uint8)
+    for kw, want in ((dict(bands=3), 3), (dict(descriptor="column_means", bands=2), 2),
+                     (dict(descriptor="multi", bands=4), 8), (dict(descriptor="multi", bands=4, symmetry_cue="axes"), 8),
+                     (dict(descriptor="multi", bands=5, symmetry_cue="both"), 15)):
+        p = dpsym.LocalisationParams(**kw)
+        assert dpsym.descriptor_rows(p) == dpsym.descriptor_rows(**kw) == want
+        if p.descriptor != "multi":
+            d = dpsym.place_descriptor(S, p)
+        elif p.symmetry_cue == "both":
+            d = dpsym.place_descriptor(S, p, grey=G, axes=H)
+        else:
+            d = dpsym.place_descriptor(S, p, grey=G)
+        assert d.shape[0] == want

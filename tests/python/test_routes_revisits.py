@@ -234,7 +234,10 @@ def test_heldout_targets_report_misses_as_misses():
     held = _fake(1, {"column means": {"night": 0.1, "lamps": 0.3}, "column means, 4 bands": {"night": 0.5, "lamps": 0.9},
                      "Fourier": {"night": 0.4, "lamps": 0.9}, "Fourier, 4 bands": {"night": 0.75, "lamps": 0.9},
                      L.PERFECT_MEMORY: {"night": 0.6, "lamps": 0.95}, seqC: {"night": 0.8, "lamps": 0.9},
-                     seqV: {"night": 0.98}, "axes, 4 bands": {"night": 0.7}, seqA: {"night": 0.99, "lamps": 0.99}})
+                     seqV: {"night": 0.98}, "axes, 4 bands": {"night": 0.7}, seqA: {"night": 0.99, "lamps": 0.99},
+                     # the 16-band peers below the others
+                     "column means, 16 bands": {"night": 0.5, "lamps": 0.9},
+                     L.sequence_name("column means, 16 bands", "seqslam"): {"night": 0.7, "lamps": 0.9}})
     text = "\n".join(L._heldout_targets(tuning, held))
     assert f"with sequence matching **{seqV}**, without **axes, 4 bands**" in text
     assert "night, lamps (marked *; the 10 points are required there only" in text

@@ -39,7 +39,8 @@ inline void checkDescriptor(const cv::Mat& d, int rows, int bands, int width, co
                    cv::typeToString(d.type()).c_str());
     if (d.dims != 2 || d.rows != rows)
         DPSYM_FAIL(cv::Error::StsBadSize, "%s has %d rows: this map's descriptors have %s = %d rows", name, d.rows,
-                   rows == bands ? "bands" : "2 x bands (multi)", rows);
+                   rows == bands ? "bands" : rows == 2 * bands ? "2 x bands (multi)" : "3 x bands (multi, both cues)",
+                   rows);
     if (width > 0 && d.cols != width)
         DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "%s has width %d: this map's places have width %d", name, d.cols,
                    width);
@@ -537,35 +538,67 @@ inline void placeDescriptor(cv::InputArray image, cv::OutputArray descriptor, co
     out.copyTo(descriptor);
 }
 
+inline void placeDescriptor(cv::InputArray axes, cv::InputArray symmetry, cv::InputArray grey,
+                            cv::OutputArray descriptor, const LocalisationParams& params) {
+    params.validate();
+    if (params.descriptor != PlaceDescriptor::Multi)
+        DPSYM_FAIL(cv::Error::StsBadArg, "placeDescriptor(axes, symmetry, grey, ...) makes the multi descriptor: "
+                   "the others take one image");
+    const MultiCue cue = params.symmetryCue;
+    const bool useH = cue != MultiCue::Symmetry, useS = cue != MultiCue::Axes;
+    const cv::Mat H = axes.getMat(), S = symmetry.getMat(), G = grey.getMat();
+    if (useH) detail::checkOneChannelImage(H, "axes");
+    if (useS) detail::checkOneChannelImage(S, "symmetry");
+    detail::checkOneChannelImage(G, "grey");
+    for (const auto& [m, name] : {std::pair<const cv::Mat*, const char*>{useH ? &H : nullptr, "axes"},
+                                  {useS ? &S : nullptr, "symmetry"}})
+        if (m && m->size() != G.size())
+            DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "%s is %dx%d and grey %dx%d: the same panorama's, the same size",
+                       name, m->cols, m->rows, G.cols, G.rows);
+    LocalisationParams one = params;
+    one.descriptor = PlaceDescriptor::Symmetry;  // column sums of the bands, of H as of S
+    std::vector<std::pair<cv::Mat, double>> cues;  // each cue's bands and its share of the score
+    const double w = params.symmetryWeight, a = params.axesShare;
+    if (useH) {
+        cues.emplace_back();
+        placeDescriptor(H, cues.back().first, one);
+        cues.back().second = cue == MultiCue::Both ? w * a : w;
+    }
+    if (useS) {
+        cues.emplace_back();
+        placeDescriptor(S, cues.back().first, one);
+        cues.back().second = cue == MultiCue::Both ? w * (1 - a) : w;
+    }
+    one.descriptor = PlaceDescriptor::ColumnMeans;
+    cues.emplace_back();
+    placeDescriptor(G, cues.back().first, one);
+    cues.back().second = 1 - w;
+    const int B = params.bands, W = G.cols;
+    cv::Mat out(descriptorRows(params), W, CV_64F);
+    int r = 0;
+    for (const auto& [bands, share] : cues) {
+        const double gain = std::sqrt(share / B);
+        for (int b = 0; b < B; ++b, ++r) {
+            const cv::Mat row = detail::normalisedDescriptor(bands.row(b));  // zero mean, norm 1
+            double* o = out.ptr<double>(r);
+            const double* q = row.ptr<double>();
+            for (int x = 0; x < W; ++x) o[x] = q[x] * gain;
+        }
+    }
+    out.copyTo(descriptor);
+}
+
 inline void placeDescriptor(cv::InputArray symmetry, cv::InputArray grey, cv::OutputArray descriptor,
                             const LocalisationParams& params) {
     params.validate();
     if (params.descriptor != PlaceDescriptor::Multi)
         DPSYM_FAIL(cv::Error::StsBadArg, "placeDescriptor(symmetry, grey, ...) makes the multi descriptor: the "
                    "others take one image");
-    const cv::Mat S = symmetry.getMat(), G = grey.getMat();
-    detail::checkOneChannelImage(S, "symmetry");
-    detail::checkOneChannelImage(G, "grey");
-    if (S.size() != G.size())
-        DPSYM_FAIL(cv::Error::StsUnmatchedSizes, "symmetry is %dx%d and grey %dx%d: the same panorama's, the same "
-                   "size", S.cols, S.rows, G.cols, G.rows);
-    LocalisationParams one = params;
-    cv::Mat sums, means;
-    one.descriptor = PlaceDescriptor::Symmetry;
-    placeDescriptor(S, sums, one);
-    one.descriptor = PlaceDescriptor::ColumnMeans;
-    placeDescriptor(G, means, one);
-    const int B = params.bands, W = S.cols;
-    cv::Mat out(2 * B, W, CV_64F);
-    const double w = params.symmetryWeight;
-    for (int r = 0; r < 2 * B; ++r) {
-        const cv::Mat row = detail::normalisedDescriptor(r < B ? sums.row(r) : means.row(r - B));  // zero mean, norm 1
-        const double gain = std::sqrt((r < B ? w : 1 - w) / B);
-        double* o = out.ptr<double>(r);
-        const double* q = row.ptr<double>();
-        for (int x = 0; x < W; ++x) o[x] = q[x] * gain;
-    }
-    out.copyTo(descriptor);
+    if (params.symmetryCue == MultiCue::Both)
+        DPSYM_FAIL(cv::Error::StsBadArg, "symmetry_cue both takes H and S: placeDescriptor(axes, symmetry, grey, "
+                   "descriptor, params)");
+    const bool h = params.symmetryCue == MultiCue::Axes;
+    placeDescriptor(h ? symmetry : cv::noArray(), h ? cv::noArray() : symmetry, grey, descriptor, params);
 }
 
 inline cv::Ptr<PlaceMap> PlaceMap::create(const LocalisationParams& params,

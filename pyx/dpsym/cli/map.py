@@ -33,23 +33,29 @@ from ..bags import BagSink
 from ..frames import CsvSink, close_all, write_text
 from ..frontend import FrontEndSpec
 from ..localisation import (LOCATE_COLUMNS, TRUTH_COLUMNS, RecordingSpec, build_map, locate_recording, read_poses,
-                            run_recordings, track_poses)
+                            run_recordings, track_poses, uses_axes)
 from ..sequence import METHODS as SEQUENCE_METHODS, SequenceMatcher
 from ..simulate.routes import CONDITIONS, ROUTES
 from . import options
 from .errors import Invocation, UsageError, one_line
-from .options import bag_options, bag_out_option, check_bag_out, common, culprit, front_end_options, front_end_spec, \
-    imwrite, integer, known_frames, need_file, open_input, output_file, params_options, pipeline_params, read_file, \
-    set_flag, whole, worker_front_end, workers, workers_options
+from .options import bag_options, bag_out_option, check_bag_out, common, culprit, finite, front_end_options, \
+    front_end_spec, imwrite, integer, known_frames, need_file, open_input, output_file, params_options, \
+    pipeline_params, read_file, set_flag, whole, worker_front_end, workers, workers_options
 
 NAME = "map"
 SUMMARY = "place maps: build from recordings, locate frames (place and heading), evaluate on simulated routes"
 
 
+#: (argparse dest, LocalisationParams field): the flags that say what a map's descriptors are; given to locate or
+#: evaluate --map, each must equal the map's
+DESCRIPTOR_FLAGS = (("descriptor", "descriptor"), ("bands", "bands"), ("symmetry_cue", "symmetry_cue"),
+                    ("symmetry_weight", "symmetry_weight"), ("axes_share", "axes_share"))
+
+
 def _localisation_params(a, base: Optional[LocalisationParams] = None) -> LocalisationParams:
     p = base.copy() if base is not None else LocalisationParams()
-    given = [(flag, name) for flag, name in (("descriptor", "descriptor"), ("bands", "bands"),
-                                             ("coefficients", "fourier_coefficients"), ("candidates", "candidates"))
+    given = [(flag, name) for flag, name in DESCRIPTOR_FLAGS + (("coefficients", "fourier_coefficients"),
+                                                                ("candidates", "candidates"))
              if set_flag(a, flag, p, name)]
     try:
         p.validate()
@@ -103,7 +109,7 @@ def build(a, inv: Invocation) -> int:
                 width = built_with.panorama_width(src.first_frame)
     # the width-dependent defaults (max_radius, hysteresis) for the panoramas' width, stored in the settings
     assert width is not None  # a map has an input, and every input its first frame
-    pp = options.pipeline_for_width(a, pp, width, axes=lp.descriptor == "axes" or pp.signature.kind == "axes")
+    pp = options.pipeline_for_width(a, pp, width, axes=uses_axes(lp) or pp.signature.kind == "axes")
     flag = "--poses" if a.poses else "--labels"
     csvs = a.poses or a.labels or []
     annotations = [read_file(read_poses, p, flag, frames=n) for p, n in zip(csvs, counts)]
@@ -144,10 +150,10 @@ def _open_map(a) -> PlaceMap:
         raise UsageError(f"--map {a.map}: {' '.join(str(e).split())}")
     lp = m.params
     asked = _localisation_params(a, lp)
-    for flag, name in (("descriptor", "descriptor"), ("bands", "bands")):
+    for flag, name in DESCRIPTOR_FLAGS:
         if getattr(asked, name) != getattr(lp, name):
-            raise UsageError(f"--{flag} {getattr(asked, name)} contradicts --map {a.map}, which holds "
-                             f"'{lp.descriptor}' descriptors of {lp.bands} band(s) (its localisation.{name} is "
+            raise UsageError(f"--{flag.replace('_', '-')} {getattr(asked, name)} contradicts --map {a.map}, which "
+                             f"holds '{lp.descriptor}' descriptors of {lp.bands} band(s) (its localisation.{name} is "
                              f"{getattr(lp, name)}): build the map with the descriptor to locate with")
     if len(m) == 0:
         raise UsageError(f"--map {a.map} has no places")
@@ -481,9 +487,10 @@ def evaluate(a, inv: Invocation) -> int:
                          f"(only --width and --height choose its panoramas' size); front-end flags go with --map")
     width = 720 if a.width is None else a.width
     height = 128 if a.height is None else a.height
-    if width < 8 or height < 1:
+    rows = max(kw["bands"] for _, kw in loc_eval.EVAL_DESCRIPTORS)
+    if width < 8 or height < rows:
         raise UsageError(f"--width {width}, --height {height}: the simulated route's panoramas need a width >= 8 "
-                         f"and a height >= 1")
+                         f"and a height >= {rows} (the most bands of the evaluated descriptors)")
     pp, _ = pipeline_params(a)
     pp = options.pipeline_for_width(a, pp, width)
     t0 = time.perf_counter()
@@ -534,8 +541,16 @@ def add_parser(sub) -> None:
         g = q.add_argument_group("descriptor" + ("" if defaults else " (as the map's; given, they must match it)"))
         g.add_argument("--descriptor", choices=["axes", "symmetry", "column_means", "fourier", "multi"],
                        help="axes: column sums of H (default); symmetry: of S; column_means, fourier: the baselines; "
-                            "multi: the bands of S and the grey bands together, equally weighted")
+                            "multi: the bands of S (or H, or both: --symmetry-cue) and the grey bands together")
         g.add_argument("--bands", type=integer, help="horizontal bands of the panorama (default 1)")
+        g.add_argument("--symmetry-cue", choices=["symmetry", "axes", "both"],
+                       help="multi: the symmetry cue beside the grey bands, the bands of S (default), of H, or both")
+        g.add_argument("--symmetry-weight", type=finite, metavar="W",
+                       help="multi: the symmetry cue's share of the score, in [0, 1] (default 0.5; the grey bands' "
+                            "is 1 - W)")
+        g.add_argument("--axes-share", type=finite, metavar="A",
+                       help="multi with --symmetry-cue both: H's share of the symmetry weight, in [0, 1] (default "
+                            "0.5; S's is 1 - A)")
         if defaults:
             g.add_argument("--coefficients", type=integer, help="fourier: DFT coefficients per band (default 16)")
             g.add_argument("--candidates", type=integer, help="places verified by the full correlation (default 64; "

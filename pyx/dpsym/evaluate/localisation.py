@@ -40,16 +40,19 @@ from typing import Callable, Literal, Optional, Sequence
 
 import numpy as np
 
-from .. import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, shift_heading
+from .. import LocalisationParams, PipelineParams, PlaceMap, SignaturePipeline, descriptor_rows, shift_heading
 from ..angles import angle_difference
 from ..intensity import grey
 from ..localisation import describe_panorama, pipeline_for_width, sequence_matches
 from ..sequence import SequenceMatcher
 from ..simulate.routes import CONDITIONS, ROUTES, Route
 
-__all__ = ["EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "RotationalImageDifference",
+__all__ = ["MULTI3", "EVAL_DESCRIPTORS", "PERFECT_MEMORY", "SEQUENCE_RUNS", "sequence_name", "RotationalImageDifference",
            "rotational_image_difference", "evaluate", "time_queries", "report", "best_configuration",
            "LIGHTING_EXCLUDED"]
+
+#: the three-cue descriptor of the evaluation (axes, S and grey bands, 16 of each)
+MULTI3 = "multi (axes + S + grey), 16 bands"
 
 # (name, parameters): the descriptors run side by side
 EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
@@ -63,6 +66,10 @@ EVAL_DESCRIPTORS: list[tuple[str, dict]] = [
     ("Fourier, 4 bands", dict(descriptor="fourier", bands=4)),
     ("multi (S + grey), 4 bands", dict(descriptor="multi", bands=4)),
     ("multi (axes + grey), 4 bands", dict(descriptor="multi", bands=4, symmetry_cue="axes")),
+    ("column means, 16 bands", dict(descriptor="column_means", bands=16)),
+    # the three cues at the weights chosen at the tuning seed 0 on a 100-place route (docs/localisation.md, "Three
+    # cues"): H 0.9 x 0.9 = 0.81 of the score, S 0.09, the grey bands 0.1
+    (MULTI3, dict(descriptor="multi", bands=16, symmetry_cue="both", symmetry_weight=0.9, axes_share=0.9)),
 ]
 
 
@@ -73,7 +80,8 @@ PERFECT_MEMORY = "rotational image difference (perfect memory)"
 # with SequenceMatcher's defaults (not tuned on the route)
 SEQUENCE_RUNS: list[tuple[str, Literal["seqslam", "viterbi"]]] = [
     ("axes, 4 bands", "seqslam"), ("axes, 4 bands", "viterbi"), ("column means, 4 bands", "seqslam"),
-    ("multi (S + grey), 4 bands", "seqslam"), ("multi (axes + grey), 4 bands", "seqslam")]
+    ("multi (S + grey), 4 bands", "seqslam"), ("multi (axes + grey), 4 bands", "seqslam"),
+    ("column means, 16 bands", "seqslam"), (MULTI3, "seqslam")]
 
 
 # the revisit conditions that are not lighting changes (the targets' "every lighting change")
@@ -176,6 +184,10 @@ def evaluate(places: int = 40, seed: int = 0, conditions: Optional[Sequence[str]
     describing one place in every run, wall time over the workers)."""
     if route not in ROUTES:
         raise ValueError(f"unknown route {route!r}; choose one of {', '.join(ROUTES)}")
+    rows = max(kw["bands"] for _, kw in EVAL_DESCRIPTORS)
+    if height < rows:
+        raise ValueError(f"height {height}: the evaluated descriptors need panoramas of at least {rows} rows (their "
+                         f"most bands)")
     conds = list(conditions) if conditions is not None else list(CONDITIONS)
     pipeline = pipeline_for_width(width) if pipeline is None else pipeline
     kind = route
@@ -255,10 +267,10 @@ def time_queries(sizes: Sequence[int] = (100, 10000), width: int = 720, queries:
     ranking found the rolled place."""
     rng = np.random.default_rng(seed)
     out: dict = {}
-    pool: dict = {}  # descriptors of r rows (multi: 2 x bands)
+    pool: dict = {}  # descriptors of r rows (dpsym.descriptor_rows)
     for name, kw in EVAL_DESCRIPTORS:
         p = LocalisationParams(**kw)
-        r = p.bands * (2 if p.descriptor == "multi" else 1)
+        r = descriptor_rows(p)
         if r not in pool:
             pool[r] = _synthetic(rng, max(sizes), r, width)
         for n in sizes:

@@ -28,6 +28,14 @@ inline void placeDescriptor2(const View& symmetry, const View& grey, const dpsym
     checkNotMoved(d, out, "descriptor");
 }
 
+// multi of every symmetry cue: of H, S (either may be an empty view when the cue does not use it) and the grey panorama
+inline void placeDescriptor3(const View& axes, const View& symmetry, const View& grey, const dpsym::LocalisationParams& p,
+                             View& out) {
+    cv::Mat d = out.mat();
+    dpsym::placeDescriptor(axes.mat(), symmetry.mat(), grey.mat(), d, p);
+    checkNotMoved(d, out, "descriptor");
+}
+
 inline int descriptorRows(const dpsym::LocalisationParams& p) { return dpsym::descriptorRows(p); }
 
 inline void shiftHeadings(const double* shift, long long n, int width, double* out) {
