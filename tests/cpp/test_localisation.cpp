@@ -651,6 +651,67 @@ TEST(PlaceMap, CoarseRankingKeepsTheTrueMatchAndIsABound) {
     EXPECT_EQ(few->locate(places[0], 5).size(), 2u);
 }
 
+TEST(PlaceMap, ThePhaseBoundLiesBetweenTheCorrelationAndTheMagnitudeBound) {
+    cv::RNG rng(23);
+    for (int W : {17, 50, 64, 300}) {
+        for (int B : {1, 3, 8}) {
+            for (int t = 0; t < 10; ++t) {
+                cv::Mat a = randomDescriptor(rng, B, W), b = randomDescriptor(rng, B, W);
+                if (t % 2) b = rolledWhole(a, 1 + t) + 0.1 * b;  // near matches too
+                const std::vector<double> c = refCorrelation(a, b);
+                const double best = *std::max_element(c.begin(), c.end());
+                cv::Mat fa, fb;
+                cv::dft(dpsym::detail::normalisedDescriptor(a), fa, cv::DFT_ROWS);
+                cv::dft(dpsym::detail::normalisedDescriptor(b), fb, cv::DFT_ROWS);
+                const int L = dpsym::detail::coarseLength(W);
+                std::vector<float> ra(B * L), rb(B * L);
+                for (int r = 0; r < B; ++r) {
+                    dpsym::detail::coarseRow(fa.ptr<double>(r), W, ra.data() + r * L);
+                    dpsym::detail::coarseRow(fb.ptr<double>(r), W, rb.data() + r * L);
+                }
+                double magnitude = 0;
+                for (int j = 0; j < B * L; ++j) magnitude += double(ra[j]) * rb[j];
+                const double phase = dpsym::detail::phaseBound(fa.ptr<double>(), fa.step1(), fb.ptr<double>(),
+                                                               fb.step1(), B, W, ra.data(), rb.data());
+                EXPECT_GE(phase / W + 1e-5, best) << W << " " << B << " " << t;
+                EXPECT_LE(phase, magnitude * (1 + 1e-6) + 1e-9) << W << " " << B << " " << t;
+                if (B == 1) {
+                    EXPECT_NEAR(phase, magnitude, 1e-5 * magnitude + 1e-9);
+                }
+            }
+        }
+    }
+}
+
+TEST(PlaceMap, TheCandidatesOfSeveralRowsAreRankedByTheirCommonShift) {
+    // decoys: every row of the true place rolled by its own amount, so each row's magnitudes, and the
+    // magnitude bound, are the true place's; only the phases (one shift for every row) tell them apart
+    cv::RNG rng(29);
+    const int B = 6, W = 96;
+    const cv::Mat truth = randomDescriptor(rng, B, W);
+    auto exact = PlaceMap::create(params(PlaceDescriptor::Symmetry, B, 0));
+    auto fast = PlaceMap::create(params(PlaceDescriptor::Symmetry, B, 2));  // a shortlist of 8 by magnitude
+    for (int i = 0; i < 6; ++i) {
+        cv::Mat decoy(B, W, CV_64F);
+        for (int r = 0; r < B; ++r) rolledWhole(truth.row(r), rng.uniform(0, W)).copyTo(decoy.row(r));
+        exact->add(decoy, "decoy");
+        fast->add(decoy, "decoy");
+    }
+    exact->add(truth, "truth");  // index 6: after the decoys, which the magnitude bound ties with it
+    fast->add(truth, "truth");
+    for (int i = 0; i < 5; ++i) {
+        const cv::Mat other = randomDescriptor(rng, B, W, 3);
+        exact->add(other, "other");
+        fast->add(other, "other");
+    }
+    const cv::Mat q = rolledWhole(truth, 40);
+    const auto a = exact->locate(q, 1), b = fast->locate(q, 1);
+    EXPECT_EQ(a[0].index, 6);
+    EXPECT_EQ(b[0].index, 6);
+    EXPECT_EQ(a[0].score, b[0].score);
+    EXPECT_EQ(a[0].shift, b[0].shift);
+}
+
 // ---------------------------------------------------------------- files
 
 TEST(PlaceMap, SaveLoadRoundTrip) {

@@ -172,6 +172,9 @@ inline cv::Mat normalisedDescriptor(const cv::Mat& d) {
 // The coarse ranking compares the magnitudes of the coefficients 0..F
 // (F = min(W/2, kCoarseCoefficients)) and bounds the rest by their norms.
 constexpr int kCoarseCoefficients = 32;
+// Descriptors of several rows: the coarse ranking keeps this many times
+// `candidates` places, ranked again by phaseBound.
+constexpr int kPhaseShortlist = 4;
 
 inline int coarseCoefficients(int W) { return std::min(W / 2, kCoarseCoefficients); }
 inline int coarseLength(int W) { return coarseCoefficients(W) + 2; }  // per band: F+1 magnitudes, 1 tail norm
@@ -202,6 +205,39 @@ inline void coarseRow(const double* ccs, int W, float* out) {
         }
     }
     out[F + 1] = static_cast<float>(std::sqrt(tail));
+}
+
+// The phase-aware bound of W times the correlation at every shift, of a
+// query and a place of B rows (CCS-packed spectra of their normalised rows,
+// the coarse rows of coarseRow beside them): for k = 0..F, w_k^2 |sum over
+// the rows of Q_k conj(P_k)| (the shift is common to the rows, so their
+// products add before the magnitude), plus the rows' products of the tail
+// norms. At most the magnitude bound (the dot product of the coarse rows:
+// |sum_r| <= sum_r | |), equal to it for one row; up to float rounding of
+// the tails, at least W times the best correlation.
+inline double phaseBound(const double* q, size_t qstep, const double* p, size_t pstep, int B, int W, const float* qc,
+                         const float* pc) {
+    const int half = W / 2, F = coarseCoefficients(W), L = coarseLength(W);
+    double out = 0;
+    for (int k = 0; k <= F && k <= half; ++k) {
+        if (k == 0 || 2 * k == W) {
+            const int at = k == 0 ? 0 : W - 1;
+            double re = 0;
+            for (int r = 0; r < B; ++r) re += rounded(q[r * qstep + at] * p[r * pstep + at]);
+            out += std::abs(re);
+        } else {
+            double re = 0, im = 0;
+            for (int r = 0; r < B; ++r) {
+                const double* a = q + r * qstep + 2 * k - 1;
+                const double* b = p + r * pstep + 2 * k - 1;
+                re += rounded(a[0] * b[0]) + rounded(a[1] * b[1]);
+                im += rounded(a[1] * b[0]) - rounded(a[0] * b[1]);
+            }
+            out += 2 * std::hypot(re, im);
+        }
+    }
+    for (int r = 0; r < B; ++r) out += double(qc[r * L + F + 1]) * double(pc[r * L + F + 1]);
+    return out;
 }
 
 // Validates a map's settings read from a file, each node's message prefixed
@@ -324,10 +360,27 @@ public:
                 for (int b = 0; b < rows_; ++b) coarseRow(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * L);
                 cv::gemm(coarse_, qm, 1.0, cv::noArray(), 0.0, bound, cv::GEMM_2_T);
                 const float* pb = bound.ptr<float>();
-                std::partial_sort(cand.begin(), cand.begin() + p_.candidates, cand.end(), [&](int a, int b) {
+                // several rows: the best kPhaseShortlist x candidates by that bound, then the candidates of
+                // largest phase-aware bound among them (phaseBound: tighter where the rows' phases disagree)
+                const int shortlist = rows_ > 1 ? static_cast<int>(std::min<long long>(
+                                                      N, static_cast<long long>(kPhaseShortlist) * p_.candidates))
+                                                : p_.candidates;
+                std::partial_sort(cand.begin(), cand.begin() + shortlist, cand.end(), [&](int a, int b) {
                     return pb[a] > pb[b] || (pb[a] == pb[b] && a < b);
                 });
-                cand.resize(p_.candidates);
+                cand.resize(shortlist);
+                if (shortlist > p_.candidates) {
+                    std::vector<double> pbound(static_cast<size_t>(N));
+                    for (int i : cand)
+                        pbound[static_cast<size_t>(i)] =
+                            phaseBound(qspec.ptr<double>(), qspec.step1(), spectra_.ptr<double>(i * rows_),
+                                       spectra_.step1(), rows_, W_, qm.ptr<float>(), coarse_.ptr<float>(i));
+                    std::partial_sort(cand.begin(), cand.begin() + p_.candidates, cand.end(), [&](int a, int b) {
+                        const double x = pbound[static_cast<size_t>(a)], y = pbound[static_cast<size_t>(b)];
+                        return x > y || (x == y && a < b);
+                    });
+                    cand.resize(p_.candidates);
+                }
             }
             ranked = correlate(qspec, cand);
         }

@@ -362,8 +362,9 @@ def report(results: dict, timing: dict, elapsed: float, machine: str, heldout: O
           f"ms per query (`locate`, k = 5; median over the route's queries, and of 50 queries against maps of "
           f"synthetic descriptors of width {W}: 20 to 60 spikes per band like the axes signatures, the query a "
           f"rolled copy with noise). "
-          f"Correlation descriptors: the spectral bound ranks every place, the best `candidates` = 64 get the "
-          f"full circular correlation. 'found': the rolled place ranked first.", "",
+          f"Correlation descriptors: the spectral bound ranks every place (of several bands: the best 4 x 64 "
+          f"again by the phase-aware bound), the best `candidates` = 64 get the full circular correlation. "
+          f"'found': the rolled place ranked first.", "",
           "| descriptor | route map (" + str(results["places"]) + " places) | " +
           " | ".join(f"{n} places (found)" for n in sorted({k[1] for k in timing})) + " |",
           "|---|---:|" + "---:|" * len({k[1] for k in timing})]
