@@ -234,6 +234,78 @@ INSTANTIATE_TEST_SUITE_P(AllKinds, LockstepVsScalar,
                                             ::testing::Values(Orientation::Vertical, Orientation::Horizontal)),
                          kernelCaseName);
 
+// The band kernel (lockstepBandBlock: the band mask, band 1..kBandKernelMax,
+// the 16-bit mode) against the scalar kernel, bit for bit, on every width:
+// bands 0 to past the limit, radii below the band, 0 and 1, rows narrower
+// than the lanes, both borders, 1 and 3 channels, absolute, log and census
+// costs (census reads a mirrored right plane), equal and unequal weights,
+// thresholds at and around the 16-bit bound, per-pixel radii
+// (end_at_saturation), random, constant and mirror-symmetric rows.
+cv::Mat bandTestImage(cv::RNG& rng, int kind, int rows, int cols, int cn, double hi) {
+    cv::Mat img(rows, cols, CV_MAKETYPE(CV_8U, cn));
+    switch (kind) {
+        case 0: img.setTo(cv::Scalar::all(rng.uniform(0, 256))); break;  // constant: every path runs to n
+        case 1:  // each row a palindrome about a random centre, plus a little noise
+            rng.fill(img, cv::RNG::UNIFORM, 0, hi);
+            for (int y = 0; y < rows; ++y) {
+                const int c = rng.uniform(0, cols);
+                for (int i = 1; c - i >= 0 && c + i < cols; ++i) img.row(y).col(c - i).copyTo(img.row(y).col(c + i));
+            }
+            break;
+        default: img = randomImage(rng, rows, cols, img.type(), hi); break;
+    }
+    return img;
+}
+
+TEST(Kernels, BandKernelIsBitExact) {
+    ASSERT_EQ(dpsym::detail::kBandKernelMax, 4);
+    cv::RNG rng(0xba4d);
+    const double weights[][3] = {{1, 1, 1}, {2, 2, 2}, {0, 0, 0}, {2, 1, 3}, {0, 1, 1}, {1, 3, 0}};
+    int banded = 0;  // runs on the 16-bit band kernel
+    for (int band = 0; band <= 6; ++band)
+        for (int run = 0; run < 48; ++run) {
+            SymmetryParams p;
+            p.mask = MaskType::Band;
+            p.band = band;
+            const int cn = run % 4 == 3 ? 3 : 1;
+            p.cost = run % 6 == 5 ? dpsym::MatchingCost::Census : run % 6 == 4 ? dpsym::MatchingCost::Log
+                                                                               : dpsym::MatchingCost::Absolute;
+            const double* w = weights[run % 6 < 3 ? rng.uniform(0, 3) : rng.uniform(0, 6)];
+            p.w1 = w[0];
+            p.w2 = w[1];
+            p.w3 = w[2];
+            // radii: below the band, 0, 1, the band, just past it, long
+            const int radii[] = {std::max(band - 1, 0), 0, 1, band, band + 1, rng.uniform(0, 50)};
+            p.maxRadius = radii[run % 6];
+            p.border = run % 2 ? Border::Wrap : Border::Clip;
+            p.orientation = run % 5 == 4 ? Orientation::Horizontal : Orientation::Vertical;
+            p.endAtSaturation = run % 7 == 6;
+            p.saturationLevel = rng.uniform(100, 256);
+            const int cols = run % 3 == 0 ? rng.uniform(1, 12) : rng.uniform(1, 140);  // narrower than the lanes too
+            const double hi = run % 3 == 1 ? 256 : run % 3 == 2 ? 12 : 4;
+            const cv::Mat img = bandTestImage(rng, run % 8 == 0 ? 0 : run % 8 < 3 ? 1 : 2, rng.uniform(1, 5), cols, cn, hi);
+            // the 16-bit bound: T + max(w) t_max < 32767 (the 16-bit mode, the band kernel) or = (the double
+            // mode); else a random threshold, or 0
+            const double wmax = std::max({p.w1, p.w2, p.w3});
+            const int costCn = dpsym::detail::costChannels(p, cn);
+            const double tmax = (p.cost == dpsym::MatchingCost::Census ? 1.0 : 255.0) * costCn;
+            const int tKind = run % 5;
+            p.threshold = tKind == 0 ? dpsym::detail::kCost16Limit - wmax * tmax - 1
+                          : tKind == 1 ? dpsym::detail::kCost16Limit - wmax * tmax
+                          : tKind == 2 ? 0
+                                       : std::floor(rng.uniform(0.0, hi * cn * 3));
+            SCOPED_TRACE(describe(img, p) + cv::format(" cost=%d cn=%d run=%d", static_cast<int>(p.cost), cn, run));
+            const Result ref = compute(img, p, "scalar");
+            for (const std::string& k : dpsym::availableKernels()) {
+                SCOPED_TRACE("kernel " + k);
+                EXPECT_EQ(differences(ref, compute(img, p, k.c_str())), 0);
+            }
+            KernelEnv env("simd128");
+            if (band >= 1 && band <= 4 && dpsym::detail::chooseKernel(p, CV_8U, cn) == Kernel::Lockstep16) ++banded;
+        }
+    EXPECT_GT(banded, 4 * 30) << "most runs of bands 1..4 should take the band kernel";
+}
+
 // Around the bound of the 16-bit path: costs near its limit, thresholds just
 // inside it (the 16-bit kernel runs) and just outside (the double one runs).
 TEST(Kernels, SaturationBoundIsExact) {

@@ -45,6 +45,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -308,6 +310,182 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
         // stop: nothing reachable, Pe > T (the failing step's cell stands), or k = n
         active = take & Lanes::le(best, T) & Lanes::lt(kv, nv);
         std::swap(P, N);
+    }
+
+    Elem c[L], a[L], b[L];
+    Lanes::store(c, resCost);
+    Lanes::store(a, resPL);
+    Lanes::store(b, resPR);
+    for (int j = 0; j < L; ++j) {
+        plOut[j] = static_cast<ushort>(a[j]);
+        prOut[j] = static_cast<ushort>(b[j]);
+        costOut[j] = static_cast<float>(c[j]);
+    }
+}
+
+// The band kernel: the band mask |l - r| <= B for a small B (1..kBandKernelMax),
+// no custom mask. From step B on the border is exactly the 2B+1 cells d = -B..B
+// (lockstepBlock's Dl = Dr = min(B, k)), so P and N are fixed-size local arrays,
+// every index a constant of the fully unrolled code, which the compiler keeps
+// in registers instead of storing and reloading each cell through memory. The
+// steps k < B (the border still growing, D_k = k) are the same code with the
+// cells |d| > k set to +inf, as lockstepBlock leaves them. The arithmetic is
+// lockstepBlock's, operation for operation, so the results are the same bit
+// for bit; a term that lockstepBlock adds as +inf (the cell past the band of a
+// border, never written there) is left out: min(x, +inf) = x and +inf + w t =
+// +inf in both modes (saturating at kCost16Limit, or IEEE).
+// OneChannel: the pattern values kept in a sliding window of registers (step
+// k needs L_k .. L_{k-B} and R_k .. R_{k-B}, two of them new); otherwise
+// loaded per cell, every channel.
+// Every live lane takes its step: under the band mask the diagonal successor
+// of the best cell of step k-1 (cost <= T) is valid, so the step-k minimum is
+// <= T + max(w) t_max, below kCost16Limit in the 16-bit mode (chooseKernel)
+// and finite in the double one: lockstepBlock's `take` is `active` here.
+constexpr int kBandKernelMax = 4;
+
+template <int... I, class F>
+inline void unrolledImpl(std::integer_sequence<int, I...>, F&& f) {
+    (f(std::integral_constant<int, I>{}), ...);
+}
+// f(0), f(1), .., f(N-1), each index a compile-time constant.
+template <int N, class F>
+inline void unrolled(F&& f) {
+    unrolledImpl(std::make_integer_sequence<int, N>{}, f);
+}
+
+template <class Lanes, int B, bool EqualWeights, bool OneChannel>
+void lockstepBandBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const int* n, int x0,
+                       LockstepWork<Lanes>& work, ushort* plOut, ushort* prOut, float* costOut) {
+    static_assert(B >= 1 && B <= kBandKernelMax, "a small band");
+    using Vec = typename Lanes::Vec;
+    using Mask = typename Lanes::Mask;
+    using Elem = typename Lanes::Elem;
+    constexpr int L = Lanes::kLanes;
+    const int cn = row.cn;
+
+    int kmax = 0;
+    Elem nLane[L];
+    for (int j = 0; j < L; ++j) {
+        kmax = std::max(kmax, n[j]);
+        nLane[j] = static_cast<Elem>(n[j]);
+    }
+    const Vec inf = Lanes::inf(), zero = Lanes::all(0), one = Lanes::all(1);
+    const Vec w1 = Lanes::all(p.w1), w2 = Lanes::all(p.w2), w3 = Lanes::all(p.w3);
+    const Vec T = Lanes::all(p.threshold);
+    const Vec nv = Lanes::load(nLane);
+    Vec J[B + 1];  // J[j]: j in every lane
+    unrolled<B + 1>([&](auto j) { J[j] = Lanes::all(j); });
+
+    const Elem* left0 = row.plane(0) + x0;
+    const Elem* right0 = row.rightPlane(0) + x0;
+    work.lefts.resize(static_cast<size_t>(cn));
+    work.rights.resize(static_cast<size_t>(cn));
+    for (int c = 1; c < cn; ++c) {
+        work.lefts[static_cast<size_t>(c)] = row.plane(c) + x0;
+        work.rights[static_cast<size_t>(c)] = row.rightPlane(c) + x0;
+    }
+    const Elem* const* lefts = work.lefts.data();
+    const Elem* const* rights = work.rights.data();
+    auto transition = [&](int l, int r) {
+        Vec t = Lanes::absdiff(Lanes::load(left0 - l), Lanes::load(right0 + r));
+        for (int c = 1; c < cn; ++c)
+            t = Lanes::add(t, Lanes::absdiff(Lanes::load(lefts[c] - l), Lanes::load(rights[c] + r)));
+        return t;
+    };
+    auto cell = [&](const Vec& a, const Vec& b, const Vec& c, const Vec& t) {  // lockstepBlock's
+        if constexpr (EqualWeights)
+            return Lanes::add(Lanes::min(Lanes::min(a, b), c), Lanes::mul(w1, t));
+        else
+            return Lanes::min(Lanes::min(Lanes::add(a, Lanes::mul(w1, t)), Lanes::add(b, Lanes::mul(w2, t))),
+                              Lanes::add(c, Lanes::mul(w3, t)));
+    };
+    // the cells at the band's edge, whose neighbour of the same border is past it (+inf)
+    auto edgeL = [&](const Vec& a, const Vec& c, const Vec& t) {  // (k, k-B): from (k-1, k-B), (k-1, k-B-1)
+        if constexpr (EqualWeights) return Lanes::add(Lanes::min(a, c), Lanes::mul(w1, t));
+        else return Lanes::min(Lanes::add(a, Lanes::mul(w1, t)), Lanes::add(c, Lanes::mul(w3, t)));
+    };
+    auto edgeR = [&](const Vec& b, const Vec& c, const Vec& t) {  // (k-B, k): from (k-B, k-1), (k-B-1, k-1)
+        if constexpr (EqualWeights) return Lanes::add(Lanes::min(b, c), Lanes::mul(w1, t));
+        else return Lanes::min(Lanes::add(b, Lanes::mul(w2, t)), Lanes::add(c, Lanes::mul(w3, t)));
+    };
+
+    // P[B + d]: the previous border's cell d = l - r, N the current one
+    Vec P[2 * B + 1], N[2 * B + 1];
+    unrolled<2 * B + 1>([&](auto i) { P[i] = N[i] = inf; });
+    P[B] = Lanes::mul(w3, transition(0, 0));
+    Vec resCost = P[B], resPL = zero, resPR = zero;
+    Mask active = Lanes::lt(zero, nv) & Lanes::le(P[B], T);
+    Vec kv = zero;
+    // OneChannel: Lw[i] = L_{k-i}, Rw[i] = R_{k-i} at step k (before step B some
+    // are the pixels past the pattern's start, read only for cells that are +inf)
+    Vec Lw[B + 1], Rw[B + 1];
+    if constexpr (OneChannel)
+        unrolled<B + 1>([&](auto i) {
+            Lw[i] = Lanes::load(left0 + static_cast<int>(i));
+            Rw[i] = Lanes::load(right0 - static_cast<int>(i));
+        });
+
+    // One step; Growing: k < B, the cells |d| > k are +inf.
+    auto step = [&](int k, auto growing) {
+        constexpr bool Growing = decltype(growing)::value;
+        kv = Lanes::add(kv, one);
+        if constexpr (OneChannel) {
+            unrolled<B>([&](auto i) {  // i = 0..B-1: slot B-i from B-i-1
+                Lw[B - i] = Lw[B - i - 1];
+                Rw[B - i] = Rw[B - i - 1];
+            });
+            Lw[0] = Lanes::load(left0 - k);
+            Rw[0] = Lanes::load(right0 + k);
+        }
+        auto t = [&](auto a, auto b) {  // t(k - a, k - b)
+            if constexpr (OneChannel) return Lanes::absdiff(Lw[a], Rw[b]);
+            else return transition(k - a, k - b);
+        };
+        // (k, k-j) from the edge in: j = B .. 1
+        unrolled<B>([&](auto i) {
+            constexpr int j = B - i;
+            if (Growing && j > k) return;  // stays +inf
+            constexpr std::integral_constant<int, 0> z{};
+            if constexpr (j == B) N[B + j] = edgeL(P[B + j - 1], P[B + j], t(z, std::integral_constant<int, j>{}));
+            else N[B + j] = cell(P[B + j - 1], N[B + j + 1], P[B + j], t(z, std::integral_constant<int, j>{}));
+        });
+        // (k-j, k) from the edge in
+        unrolled<B>([&](auto i) {
+            constexpr int j = B - i;
+            if (Growing && j > k) return;
+            constexpr std::integral_constant<int, 0> z{};
+            if constexpr (j == B) N[B - j] = edgeR(P[B + 1 - j], P[B - j], t(std::integral_constant<int, j>{}, z));
+            else N[B - j] = cell(N[B - j - 1], P[B + 1 - j], P[B - j], t(std::integral_constant<int, j>{}, z));
+        });
+        constexpr std::integral_constant<int, 0> z{};
+        N[B] = cell(N[B - 1], N[B + 1], P[B], t(z, z));
+
+        // the cheapest border cell; ties to the first of (k,k), (k,k-1), (k-1,k), (k,k-2), ...
+        Vec best = N[B], bpl = kv, bpr = kv;
+        unrolled<B>([&](auto i) {
+            constexpr int j = i + 1;
+            const Vec kj = Lanes::sub(kv, J[j]);
+            const Mask a = Lanes::lt(N[B + j], best);
+            best = Lanes::select(a, N[B + j], best);
+            bpl = Lanes::select(a, kv, bpl);
+            bpr = Lanes::select(a, kj, bpr);
+            const Mask b = Lanes::lt(N[B - j], best);
+            best = Lanes::select(b, N[B - j], best);
+            bpl = Lanes::select(b, kj, bpl);
+            bpr = Lanes::select(b, kv, bpr);
+        });
+        resCost = Lanes::select(active, best, resCost);
+        resPL = Lanes::select(active, bpl, resPL);
+        resPR = Lanes::select(active, bpr, resPR);
+        active = active & Lanes::le(best, T) & Lanes::lt(kv, nv);
+        unrolled<2 * B + 1>([&](auto i) { P[i] = N[i]; });
+    };
+
+    int k = 1;
+    for (; k < B && k <= kmax && Lanes::any(active); ++k) step(k, std::true_type{});
+    for (; k <= kmax && Lanes::any(active); ++k) {
+        if ((k & 63) == 0 && stopRequested(p.stop)) break;
+        step(k, std::false_type{});
     }
 
     Elem c[L], a[L], b[L];

@@ -272,8 +272,12 @@ struct LockstepJob {
     cv::Mat &PL, &PR, &cost;
 };
 
-// Rows y0 .. y1-1 on lanes of one kind.
-template <class Lanes>
+// Rows y0 .. y1-1 on lanes of one kind, with one block kernel: Band = 0,
+// lockstepBlock<Lanes, Equal, Custom>; Band = B >= 1, the band kernel
+// lockstepBandBlock<Lanes, B, Equal, OneChannel>. Each combination is its own
+// function (the wide ones flattened on their own: one kernel per function
+// keeps each compiled, and register-allocated, as the only thing there).
+template <class Lanes, int Band, bool Equal, bool Custom, bool OneChannel>
 void lockstepRange(const LockstepJob& job, int y0, int y1) {
     constexpr int L = Lanes::kLanes;
     const int W = job.src.cols, cn = job.src.channels();
@@ -286,8 +290,6 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
     row.planes.resize(static_cast<size_t>(row.stride) * cn);
     row.right = job.cr.right;
     LockstepWork<Lanes> work;
-    const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
-    const bool custom = !job.lp.custom.empty();
     const bool perRow = !job.cr.radius.empty();  // saturation cuts the radii pixel by pixel
     ushort pl[L], pr[L];
     float c[L];
@@ -297,13 +299,8 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
         for (int b = 0; b < blocks && !stopRequested(job.lp.stop); ++b) {
             const int x0 = b * L;
             for (int j = 0; j < L; ++j) n[j] = x0 + j < W ? (perRow ? job.cr.n(job.p, y, x0 + j) : job.n[x0 + j]) : 0;
-            if (custom) {
-                if (equal) lockstepBlock<Lanes, true, true>(row, job.lp, n, x0, work, pl, pr, c);
-                else lockstepBlock<Lanes, false, true>(row, job.lp, n, x0, work, pl, pr, c);
-            } else {
-                if (equal) lockstepBlock<Lanes, true, false>(row, job.lp, n, x0, work, pl, pr, c);
-                else lockstepBlock<Lanes, false, false>(row, job.lp, n, x0, work, pl, pr, c);
-            }
+            if constexpr (Band == 0) lockstepBlock<Lanes, Equal, Custom>(row, job.lp, n, x0, work, pl, pr, c);
+            else lockstepBandBlock<Lanes, Band, Equal, OneChannel>(row, job.lp, n, x0, work, pl, pr, c);
             const int m = std::min(L, W - x0);
             std::copy_n(pl, m, job.PL.ptr<ushort>(y) + x0);
             std::copy_n(pr, m, job.PR.ptr<ushort>(y) + x0);
@@ -312,35 +309,86 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
     }
 }
 
+// The lockstepRange functions of one lane type: run<Band, Equal, Custom, OneChannel>.
+struct Range128I16 {
+    template <int B, bool E, bool C, bool O>
+    static void run(const LockstepJob& j, int a, int b) {
+        lockstepRange<Twice<LanesI16>, B, E, C, O>(j, a, b);
+    }
+};
+struct Range128F64 {
+    template <int B, bool E, bool C, bool O>
+    static void run(const LockstepJob& j, int a, int b) {
+        lockstepRange<Twice<LanesF64>, B, E, C, O>(j, a, b);
+    }
+};
 #if DPSYM_HAVE_WIDE_LANES
 // The same compiled for AVX2 / AVX-512BW: flatten inlines the whole kernel
 // here, so only these functions use those instructions (dps_lanes_wide.hpp).
-__attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2I16(const LockstepJob& j, int a, int b) {
-    lockstepRange<Twice<WideI16<32>>>(j, a, b);
-}
-__attribute__((target("avx2"), flatten)) inline void lockstepRangeAvx2F64(const LockstepJob& j, int a, int b) {
-    lockstepRange<Twice<WideF64<32>>>(j, a, b);
-}
-__attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512I16(const LockstepJob& j, int a,
-                                                                                       int b) {
-    lockstepRange<Twice<WideI16<64>>>(j, a, b);
-}
-__attribute__((target("avx512f,avx512bw"), flatten)) inline void lockstepRangeAvx512F64(const LockstepJob& j, int a,
-                                                                                       int b) {
-    lockstepRange<Twice<WideF64<64>>>(j, a, b);
-}
+struct RangeAvx2I16 {
+    template <int B, bool E, bool C, bool O>
+    __attribute__((target("avx2"), flatten)) static void run(const LockstepJob& j, int a, int b) {
+        lockstepRange<Twice<WideI16<32>>, B, E, C, O>(j, a, b);
+    }
+};
+struct RangeAvx2F64 {
+    template <int B, bool E, bool C, bool O>
+    __attribute__((target("avx2"), flatten)) static void run(const LockstepJob& j, int a, int b) {
+        lockstepRange<Twice<WideF64<32>>, B, E, C, O>(j, a, b);
+    }
+};
+struct RangeAvx512I16 {
+    template <int B, bool E, bool C, bool O>
+    __attribute__((target("avx512f,avx512bw"), flatten)) static void run(const LockstepJob& j, int a, int b) {
+        lockstepRange<Twice<WideI16<64>>, B, E, C, O>(j, a, b);
+    }
+};
+struct RangeAvx512F64 {
+    template <int B, bool E, bool C, bool O>
+    __attribute__((target("avx512f,avx512bw"), flatten)) static void run(const LockstepJob& j, int a, int b) {
+        lockstepRange<Twice<WideF64<64>>, B, E, C, O>(j, a, b);
+    }
+};
 #endif
 
 using LockstepRangeFn = void (*)(const LockstepJob&, int, int);
 
-inline LockstepRangeFn lockstepFunction(Kernel k, Simd s) {
+// The general kernel of R's lanes.
+template <class R>
+LockstepRangeFn generalRange(bool equal, bool custom) {
+    if (custom) return equal ? R::template run<0, true, true, false> : R::template run<0, false, true, false>;
+    return equal ? R::template run<0, true, false, false> : R::template run<0, false, false, false>;
+}
+
+// The band kernel of R's lanes for band B.. kBandKernelMax (band is one of them).
+template <class R, int B = 1>
+LockstepRangeFn bandRange(int band, bool equal, bool oneChannel) {
+    if constexpr (B < kBandKernelMax)
+        if (band != B) return bandRange<R, B + 1>(band, equal, oneChannel);
+    if (equal) return oneChannel ? R::template run<B, true, false, true> : R::template run<B, true, false, false>;
+    return oneChannel ? R::template run<B, false, false, true> : R::template run<B, false, false, false>;
+}
+
+// The band kernel (16-bit mode only) where the band mask's band is 1..kBandKernelMax, else the general one.
+template <class R, bool I16>
+LockstepRangeFn rangeOf(const LockstepJob& job) {
+    const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
+    const bool custom = !job.lp.custom.empty();
+    if constexpr (I16) {
+        if (job.p.mask == MaskType::Band && !custom && job.p.band >= 1 && job.p.band <= kBandKernelMax)
+            return bandRange<R>(job.p.band, equal, job.src.channels() == 1);
+    }
+    return generalRange<R>(equal, custom);
+}
+
+inline LockstepRangeFn lockstepFunction(Kernel k, Simd s, const LockstepJob& job) {
     const bool i16 = k == Kernel::Lockstep16;
 #if DPSYM_HAVE_WIDE_LANES
-    if (s == Simd::Avx512) return i16 ? lockstepRangeAvx512I16 : lockstepRangeAvx512F64;
-    if (s == Simd::Avx2) return i16 ? lockstepRangeAvx2I16 : lockstepRangeAvx2F64;
+    if (s == Simd::Avx512) return i16 ? rangeOf<RangeAvx512I16, true>(job) : rangeOf<RangeAvx512F64, false>(job);
+    if (s == Simd::Avx2) return i16 ? rangeOf<RangeAvx2I16, true>(job) : rangeOf<RangeAvx2F64, false>(job);
 #endif
     (void)s;
-    return i16 ? lockstepRange<Twice<LanesI16>> : lockstepRange<Twice<LanesF64>>;
+    return i16 ? rangeOf<Range128I16, true>(job) : rangeOf<Range128F64, false>(job);
 }
 
 inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, Simd simd,
@@ -354,7 +402,7 @@ inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, 
     std::vector<int> n(static_cast<size_t>(src.cols));  // the radii of a row, unless saturation cuts them per pixel
     for (int x = 0; x < src.cols; ++x) n[x] = effectiveRadius(p, x, src.cols);
     LockstepJob job{cr, src, p, std::move(lp), nmax, std::move(n), PL, PR, cost};
-    const LockstepRangeFn run = lockstepFunction(k, simd);
+    const LockstepRangeFn run = lockstepFunction(k, simd, job);
     cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& rows) { run(job, rows.start, rows.end); });
 }
 #endif
