@@ -327,9 +327,13 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
 // no custom mask. From step B on the border is exactly the 2B+1 cells d = -B..B
 // (lockstepBlock's Dl = Dr = min(B, k)), so P and N are fixed-size local arrays,
 // every index a constant of the fully unrolled code, which the compiler keeps
-// in registers instead of storing and reloading each cell through memory. The
-// steps k < B (the border still growing, D_k = k) are the same code with the
-// cells |d| > k set to +inf, as lockstepBlock leaves them. The arithmetic is
+// in registers instead of storing and reloading each cell through memory (as
+// far as they go: AVX2's 16, for two vectors side by side, hold part of them,
+// the rest is spilled; docs/choices.md "Small bands"). The
+// steps k < B (the border still growing, D_k = k) run the same code: a cell
+// |d| > k there has all three predecessors past the previous border's
+// envelope, +inf, so it is +inf itself (saturating: kCost16Limit + w t =
+// kCost16Limit), as lockstepBlock leaves it. The arithmetic is
 // lockstepBlock's, operation for operation, so the results are the same bit
 // for bit; a term that lockstepBlock adds as +inf (the cell past the band of a
 // border, never written there) is left out: min(x, +inf) = x and +inf + w t =
@@ -341,6 +345,8 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
 // of the best cell of step k-1 (cost <= T) is valid, so the step-k minimum is
 // <= T + max(w) t_max, below kCost16Limit in the 16-bit mode (chooseKernel)
 // and finite in the double one: lockstepBlock's `take` is `active` here.
+// symmetry_impl.hpp (rangeOf) runs it in the 16-bit mode only, on equal and
+// unequal weights; the double mode keeps lockstepBlock for every mask.
 constexpr int kBandKernelMax = 4;
 
 template <int... I, class F>
@@ -425,9 +431,8 @@ void lockstepBandBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, c
             Rw[i] = Lanes::load(right0 - static_cast<int>(i));
         });
 
-    // One step; Growing: k < B, the cells |d| > k are +inf.
-    auto step = [&](int k, auto growing) {
-        constexpr bool Growing = decltype(growing)::value;
+    for (int k = 1; k <= kmax && Lanes::any(active); ++k) {
+        if ((k & 63) == 0 && stopRequested(p.stop)) break;
         kv = Lanes::add(kv, one);
         if constexpr (OneChannel) {
             unrolled<B>([&](auto i) {  // i = 0..B-1: slot B-i from B-i-1
@@ -444,7 +449,6 @@ void lockstepBandBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, c
         // (k, k-j) from the edge in: j = B .. 1
         unrolled<B>([&](auto i) {
             constexpr int j = B - i;
-            if (Growing && j > k) return;  // stays +inf
             constexpr std::integral_constant<int, 0> z{};
             if constexpr (j == B) N[B + j] = edgeL(P[B + j - 1], P[B + j], t(z, std::integral_constant<int, j>{}));
             else N[B + j] = cell(P[B + j - 1], N[B + j + 1], P[B + j], t(z, std::integral_constant<int, j>{}));
@@ -452,7 +456,6 @@ void lockstepBandBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, c
         // (k-j, k) from the edge in
         unrolled<B>([&](auto i) {
             constexpr int j = B - i;
-            if (Growing && j > k) return;
             constexpr std::integral_constant<int, 0> z{};
             if constexpr (j == B) N[B - j] = edgeR(P[B + 1 - j], P[B - j], t(std::integral_constant<int, j>{}, z));
             else N[B - j] = cell(N[B - j - 1], P[B + 1 - j], P[B - j], t(std::integral_constant<int, j>{}, z));
@@ -479,13 +482,6 @@ void lockstepBandBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, c
         resPR = Lanes::select(active, bpr, resPR);
         active = active & Lanes::le(best, T) & Lanes::lt(kv, nv);
         unrolled<2 * B + 1>([&](auto i) { P[i] = N[i]; });
-    };
-
-    int k = 1;
-    for (; k < B && k <= kmax && Lanes::any(active); ++k) step(k, std::true_type{});
-    for (; k <= kmax && Lanes::any(active); ++k) {
-        if ((k & 63) == 0 && stopRequested(p.stop)) break;
-        step(k, std::false_type{});
     }
 
     Elem c[L], a[L], b[L];

@@ -311,12 +311,14 @@ void lockstepRange(const LockstepJob& job, int y0, int y1) {
 
 // The lockstepRange functions of one lane type: run<Band, Equal, Custom, OneChannel>.
 struct Range128I16 {
+    static constexpr bool kBand = true;  // the band kernel runs on these lanes
     template <int B, bool E, bool C, bool O>
     static void run(const LockstepJob& j, int a, int b) {
         lockstepRange<Twice<LanesI16>, B, E, C, O>(j, a, b);
     }
 };
 struct Range128F64 {
+    static constexpr bool kBand = false;  // the band kernel is for the 16-bit mode
     template <int B, bool E, bool C, bool O>
     static void run(const LockstepJob& j, int a, int b) {
         lockstepRange<Twice<LanesF64>, B, E, C, O>(j, a, b);
@@ -326,24 +328,30 @@ struct Range128F64 {
 // The same compiled for AVX2 / AVX-512BW: flatten inlines the whole kernel
 // here, so only these functions use those instructions (dps_lanes_wide.hpp).
 struct RangeAvx2I16 {
+    static constexpr bool kBand = true;  // the band kernel runs on these lanes
     template <int B, bool E, bool C, bool O>
     __attribute__((target("avx2"), flatten)) static void run(const LockstepJob& j, int a, int b) {
         lockstepRange<Twice<WideI16<32>>, B, E, C, O>(j, a, b);
     }
 };
 struct RangeAvx2F64 {
+    static constexpr bool kBand = false;  // the band kernel is for the 16-bit mode
     template <int B, bool E, bool C, bool O>
     __attribute__((target("avx2"), flatten)) static void run(const LockstepJob& j, int a, int b) {
         lockstepRange<Twice<WideF64<32>>, B, E, C, O>(j, a, b);
     }
 };
 struct RangeAvx512I16 {
+    // not the band kernel: GCC 12 compiles it for these lanes into code 3x slower than
+    // lockstepBlock's (docs/choices.md "Small bands")
+    static constexpr bool kBand = false;
     template <int B, bool E, bool C, bool O>
     __attribute__((target("avx512f,avx512bw"), flatten)) static void run(const LockstepJob& j, int a, int b) {
         lockstepRange<Twice<WideI16<64>>, B, E, C, O>(j, a, b);
     }
 };
 struct RangeAvx512F64 {
+    static constexpr bool kBand = false;  // the band kernel is for the 16-bit mode
     template <int B, bool E, bool C, bool O>
     __attribute__((target("avx512f,avx512bw"), flatten)) static void run(const LockstepJob& j, int a, int b) {
         lockstepRange<Twice<WideF64<64>>, B, E, C, O>(j, a, b);
@@ -369,12 +377,13 @@ LockstepRangeFn bandRange(int band, bool equal, bool oneChannel) {
     return oneChannel ? R::template run<B, false, false, true> : R::template run<B, false, false, false>;
 }
 
-// The band kernel (16-bit mode only) where the band mask's band is 1..kBandKernelMax, else the general one.
-template <class R, bool I16>
+// The band kernel (16-bit lanes, R::kBand) where the band mask's band is 1..kBandKernelMax, else the
+// general one.
+template <class R>
 LockstepRangeFn rangeOf(const LockstepJob& job) {
     const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
     const bool custom = !job.lp.custom.empty();
-    if constexpr (I16) {
+    if constexpr (R::kBand) {
         if (job.p.mask == MaskType::Band && !custom && job.p.band >= 1 && job.p.band <= kBandKernelMax)
             return bandRange<R>(job.p.band, equal, job.src.channels() == 1);
     }
@@ -384,11 +393,11 @@ LockstepRangeFn rangeOf(const LockstepJob& job) {
 inline LockstepRangeFn lockstepFunction(Kernel k, Simd s, const LockstepJob& job) {
     const bool i16 = k == Kernel::Lockstep16;
 #if DPSYM_HAVE_WIDE_LANES
-    if (s == Simd::Avx512) return i16 ? rangeOf<RangeAvx512I16, true>(job) : rangeOf<RangeAvx512F64, false>(job);
-    if (s == Simd::Avx2) return i16 ? rangeOf<RangeAvx2I16, true>(job) : rangeOf<RangeAvx2F64, false>(job);
+    if (s == Simd::Avx512) return i16 ? rangeOf<RangeAvx512I16>(job) : rangeOf<RangeAvx512F64>(job);
+    if (s == Simd::Avx2) return i16 ? rangeOf<RangeAvx2I16>(job) : rangeOf<RangeAvx2F64>(job);
 #endif
     (void)s;
-    return i16 ? rangeOf<Range128I16, true>(job) : rangeOf<Range128F64, false>(job);
+    return i16 ? rangeOf<Range128I16>(job) : rangeOf<Range128F64>(job);
 }
 
 inline void lockstepRows(const CostRows& cr, const SymmetryParams& p, Kernel k, Simd simd,
