@@ -235,7 +235,7 @@ INSTANTIATE_TEST_SUITE_P(AllKinds, LockstepVsScalar,
                          kernelCaseName);
 
 // The band kernel (lockstepBandBlock: the band mask, band 1..kBandKernelMax,
-// the 16-bit mode) against the scalar kernel, bit for bit, on every width:
+// the 16-bit mode, equal weights, one channel) against the scalar kernel, bit for bit, on every width:
 // bands 0 to past the limit, radii below the band, 0 and 1, rows narrower
 // than the lanes, both borders, 1 and 3 channels, absolute, log and census
 // costs (census reads a mirrored right plane), equal and unequal weights,
@@ -258,7 +258,7 @@ cv::Mat bandTestImage(cv::RNG& rng, int kind, int rows, int cols, int cn, double
 }
 
 TEST(Kernels, BandKernelIsBitExact) {
-    ASSERT_EQ(dpsym::detail::kBandKernelMax, 4);
+    ASSERT_EQ(dpsym::detail::kBandKernelMax, 2);
     cv::RNG rng(0xba4d);
     const double weights[][3] = {{1, 1, 1}, {2, 2, 2}, {0, 0, 0}, {2, 1, 3}, {0, 1, 1}, {1, 3, 0}};
     int banded = 0;  // runs on the 16-bit band kernel
@@ -301,9 +301,11 @@ TEST(Kernels, BandKernelIsBitExact) {
                 EXPECT_EQ(differences(ref, compute(img, p, k.c_str())), 0);
             }
             KernelEnv env("simd128");
-            if (band >= 1 && band <= 4 && dpsym::detail::chooseKernel(p, CV_8U, cn) == Kernel::Lockstep16) ++banded;
+            if (band >= 1 && band <= dpsym::detail::kBandKernelMax && cn == 1 && p.w1 == p.w2 && p.w2 == p.w3 &&
+                dpsym::detail::chooseKernel(p, CV_8U, cn) == Kernel::Lockstep16)
+                ++banded;
         }
-    EXPECT_GT(banded, 4 * 30) << "most runs of bands 1..4 should take the band kernel";
+    EXPECT_GT(banded, 30) << "runs of bands 1..2 (one channel, equal weights) should take the band kernel";
 }
 
 // Around the bound of the 16-bit path: costs near its limit, thresholds just

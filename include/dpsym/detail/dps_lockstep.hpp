@@ -345,9 +345,13 @@ void lockstepBlock(const LockstepRow<Lanes>& row, const LockstepParams& p, const
 // of the best cell of step k-1 (cost <= T) is valid, so the step-k minimum is
 // <= T + max(w) t_max, below kCost16Limit in the 16-bit mode (chooseKernel)
 // and finite in the double one: lockstepBlock's `take` is `active` here.
-// symmetry_impl.hpp (rangeOf) runs it in the 16-bit mode only, on equal and
-// unequal weights; the double mode keeps lockstepBlock for every mask.
-constexpr int kBandKernelMax = 4;
+// symmetry_impl.hpp (rangeOf) runs it in the 16-bit mode only, for bands 1 and
+// 2 (the default), equal weights and one channel (each instantiation is a
+// large flattened function, and a sanitizer build's compile time grew with
+// them: 7 minutes a file for bands 1..4 with both weight and channel kinds);
+// the template takes unequal weights and several channels too, not
+// instantiated. Every other case keeps lockstepBlock.
+constexpr int kBandKernelMax = 2;
 
 template <int... I, class F>
 inline void unrolledImpl(std::integer_sequence<int, I...>, F&& f) {

@@ -368,13 +368,14 @@ LockstepRangeFn generalRange(bool equal, bool custom) {
     return equal ? R::template run<0, true, false, false> : R::template run<0, false, false, false>;
 }
 
-// The band kernel of R's lanes for band B.. kBandKernelMax (band is one of them).
+// The band kernel of R's lanes for band B.. kBandKernelMax (band is one of them), equal weights, one
+// channel (each instantiation is a large flattened function: a sanitizer build took 7 minutes a file with
+// the 16 of bands 1..4, both weight kinds and both channel kinds per lane type)
 template <class R, int B = 1>
-LockstepRangeFn bandRange(int band, bool equal, bool oneChannel) {
+LockstepRangeFn bandRange(int band) {
     if constexpr (B < kBandKernelMax)
-        if (band != B) return bandRange<R, B + 1>(band, equal, oneChannel);
-    if (equal) return oneChannel ? R::template run<B, true, false, true> : R::template run<B, true, false, false>;
-    return oneChannel ? R::template run<B, false, false, true> : R::template run<B, false, false, false>;
+        if (band != B) return bandRange<R, B + 1>(band);
+    return R::template run<B, true, false, true>;
 }
 
 // The band kernel (16-bit lanes, R::kBand) where the band mask's band is 1..kBandKernelMax, else the
@@ -384,8 +385,9 @@ LockstepRangeFn rangeOf(const LockstepJob& job) {
     const bool equal = job.lp.w1 == job.lp.w2 && job.lp.w2 == job.lp.w3;
     const bool custom = !job.lp.custom.empty();
     if constexpr (R::kBand) {
-        if (job.p.mask == MaskType::Band && !custom && job.p.band >= 1 && job.p.band <= kBandKernelMax)
-            return bandRange<R>(job.p.band, equal, job.src.channels() == 1);
+        if (job.p.mask == MaskType::Band && !custom && equal && job.src.channels() == 1 && job.p.band >= 1 &&
+            job.p.band <= kBandKernelMax)
+            return bandRange<R>(job.p.band);
     }
     return generalRange<R>(equal, custom);
 }
