@@ -8,6 +8,8 @@ project('dpsym', 'cpp',
 # The library is header-only over OpenCV core, imgproc and video (the tracker:
 # cv::KalmanFilter), Debian libopencv-dev.
 opencv = dependency('opencv4', version: '>= 4.5')
+# std::async: the fused detector makes its intensity image beside the DPS
+threads = dependency('threads')
 
 ver = meson.project_version().split('.')
 version_conf = configuration_data({'VERSION': meson.project_version(),
@@ -20,7 +22,7 @@ subdir('include')
 # detail/dps_lanes_wide.hpp). Installed consumers get the 128-bit kernel
 # unless they define DPSYM_WIDE_KERNELS themselves.
 dpsym_build_args = ['-DDPSYM_WIDE_KERNELS'] + meson.get_compiler('cpp').get_supported_arguments('-Wno-psabi')
-dpsym_dep = declare_dependency(include_directories: dpsym_inc, dependencies: opencv,
+dpsym_dep = declare_dependency(include_directories: dpsym_inc, dependencies: [opencv, threads],
                                sources: version_hpp, compile_args: dpsym_build_args)
 meson.override_dependency('dpsym', dpsym_dep)
 
@@ -29,7 +31,8 @@ meson.override_dependency('dpsym', dpsym_dep)
 pkg = import('pkgconfig')
 pkg.generate(name: 'dpsym', filebase: 'dpsym',
   description: 'Quantitative bilateral symmetry (DPS) and symmetry signatures over OpenCV',
-  requires: ['opencv4'], install_dir: get_option('datadir') / 'pkgconfig')
+  requires: ['opencv4'], extra_cflags: ['-pthread'], libraries: ['-pthread'],
+  install_dir: get_option('datadir') / 'pkgconfig')
 
 cmake = import('cmake')
 cmake_dir = get_option('datadir') / 'cmake' / 'dpsym'

@@ -129,7 +129,10 @@ inline double predictionBound(int n, double falseAlarmRate) {
 }
 
 // The intensity and structure evidences of docs/decision.md, frame by frame;
-// one object per stream, not thread-safe.
+// one object per stream, not thread-safe. apply() makes the intensity image
+// on a thread of its own while the calling thread runs the pipeline, when
+// OpenCV has more than one thread (with cv::setNumThreads(1) one after the
+// other); the results are the same either way.
 class FusedMotionDetector : public cv::Algorithm {
 public:
     static cv::Ptr<FusedMotionDetector> create(const PipelineParams& pipeline = PipelineParams(),

@@ -168,11 +168,28 @@ inline void smoothError(cv::InputArray error, cv::OutputArray smoothed, int radi
     const double* v = e.ptr<double>();
     cv::Mat mean(1, W, CV_64F);
     double* m = mean.ptr<double>();
+    // The window slides: the exact sum drops the column that leaves and adds
+    // the one that enters, so each sum is still the exactly rounded sum of
+    // its 2 radius + 1 terms (bit for bit the sum of a fresh window). A slid
+    // sum that is not finite (an intermediate of 2 radius terms can overflow
+    // where the window does not) is taken again from a fresh window.
     detail::ExactSum window;
-    for (int x = 0; x < W; ++x) {
+    const auto fresh = [&](int x) {
         window.clear();
         for (int d = -radius; d <= radius; ++d) window.add(v[(x + d + W) % W]);
-        m[x] = window.sum() / (2 * radius + 1);
+        return window.sum();
+    };
+    for (int x = 0; x < W; ++x) {
+        double s;
+        if (x == 0) {
+            s = fresh(0);
+        } else {
+            window.add(-v[(x - radius - 1 + W) % W]);
+            window.add(v[(x + radius) % W]);
+            s = window.sum();
+            if (!std::isfinite(s)) s = fresh(x);
+        }
+        m[x] = s / (2 * radius + 1);
     }
     detail::checkNoOverflow(mean, "the window sum of error (smoothing)");
     mean.copyTo(smoothed);

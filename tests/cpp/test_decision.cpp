@@ -13,10 +13,16 @@
 #include "decision_scene.hpp"
 #include "test_util.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <deque>
 #include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -366,6 +372,25 @@ void expectSameRoi(const dpsym::MotionRoi& a, const dpsym::MotionRoi& b) {
     EXPECT_EQ(std::memcmp(&a.error, &b.error, sizeof(double)), 0);
 }
 
+// a and b the same bit for bit; true when both are compared frames (with a
+// decision), false for reference frames or when they disagree on that.
+bool expectSameResult(const MotionResult& a, const MotionResult& b) {
+    EXPECT_EQ(a.isReference, b.isReference);
+    if (a.isReference != b.isReference) return false;
+    expectSameRow(a.signature, b.signature, "signature");
+    expectSameRow(a.error, b.error, "error");
+    expectSameRow(a.score, b.score, "score");
+    if (a.isReference) return false;
+    expectSameRoi(a.roi, b.roi);
+    EXPECT_EQ(a.rois.size(), b.rois.size());
+    for (size_t k = 0; k < std::min(a.rois.size(), b.rois.size()); ++k) expectSameRoi(a.rois[k], b.rois[k]);
+    EXPECT_TRUE(a.detected.has_value() && b.detected.has_value());
+    if (!a.detected.has_value() || !b.detected.has_value()) return false;
+    EXPECT_EQ(*a.detected, *b.detected);
+    EXPECT_EQ(std::memcmp(&a.level, &b.level, sizeof(double)), 0) << a.level << " vs " << b.level;
+    return true;
+}
+
 TEST(FusedMotionDetector, AStreamGivesBitForBitTheResultsOfThePlainCvCalls) {
     // movers entering, crossing and leaving, a lamp, the plain panorama not the equalised one; lag 1, 2 and 3;
     // then a reset and a stream of another size through the same detector (its kept buffers change size)
@@ -395,18 +420,7 @@ TEST(FusedMotionDetector, AStreamGivesBitForBitTheResultsOfThePlainCvCalls) {
                 cv::Mat Q;
                 P.convertTo(Q, CV_8U, 0.8, 12.0);  // another image than P: the evidences read Q, DPS reads P
                 const MotionResult a = det->apply(P, Q), b = ref.apply(P, Q);
-                ASSERT_EQ(a.isReference, b.isReference);
-                expectSameRow(a.signature, b.signature, "signature");
-                expectSameRow(a.error, b.error, "error");
-                expectSameRow(a.score, b.score, "score");
-                if (a.isReference) continue;
-                expectSameRoi(a.roi, b.roi);
-                ASSERT_EQ(a.rois.size(), b.rois.size());
-                for (size_t k = 0; k < a.rois.size(); ++k) expectSameRoi(a.rois[k], b.rois[k]);
-                ASSERT_TRUE(a.detected.has_value());
-                ASSERT_TRUE(b.detected.has_value());
-                EXPECT_EQ(*a.detected, *b.detected);
-                EXPECT_EQ(std::memcmp(&a.level, &b.level, sizeof(double)), 0) << a.level << " vs " << b.level;
+                if (!expectSameResult(a, b)) continue;
                 detected += *a.detected;
                 adaptedOrQuiet += !*a.detected;
             }
@@ -415,6 +429,69 @@ TEST(FusedMotionDetector, AStreamGivesBitForBitTheResultsOfThePlainCvCalls) {
         EXPECT_GT(detected, 10);  // the stream exercises both outcomes
         EXPECT_GT(adaptedOrQuiet, 10);
     }
+}
+
+// The fused detector makes L on a thread of its own beside the pipeline when
+// OpenCV has more than one thread (detail::besides): one thread and two give
+// the same results bit for bit.
+TEST(FusedMotionDetector, OneThreadAndTwoThreadsGiveTheSameResults) {
+    const int threads = cv::getNumThreads();
+    FusedMotionParams fp = smallParams();
+    fp.lag = 3;
+    auto one = FusedMotionDetector::create(pipelineFor(), fp), two = FusedMotionDetector::create(pipelineFor(), fp);
+    cv::RNG rng(77);
+    const cv::Mat base = room(3);
+    int detected = 0;
+    for (int i = 0; i < 50; ++i) {
+        SCOPED_TRACE(i);
+        cv::Mat f = base.clone();
+        if (i >= 15 && i < 40) drawPerson(f, 50 + 6 * (i - 15));
+        const cv::Mat P = frameOf(f, rng);
+        cv::Mat Q;
+        P.convertTo(Q, CV_8U, 0.9, 5.0);
+        cv::setNumThreads(1);
+        const MotionResult a = one->apply(P, Q);
+        cv::setNumThreads(2);
+        const MotionResult b = two->apply(P, Q);
+        cv::setNumThreads(threads);
+        if (!expectSameResult(a, b)) continue;
+        detected += *a.detected;
+    }
+    EXPECT_GT(detected, 5);
+}
+
+TEST(Besides, RunsTheSideOnItsOwnThreadAndWaitsForItWhateverFails) {
+    const int threads = cv::getNumThreads();
+    const std::thread::id caller = std::this_thread::get_id();
+    for (int n : {1, 2}) {
+        SCOPED_TRACE(n);
+        cv::setNumThreads(n);
+        std::thread::id sideThread;
+        int mainRan = 0, sideRan = 0;
+        dpsym::detail::besides([&] { ++mainRan; }, [&] { ++sideRan; sideThread = std::this_thread::get_id(); });
+        EXPECT_EQ(mainRan, 1);
+        EXPECT_EQ(sideRan, 1);
+        EXPECT_EQ(sideThread == caller, n == 1);  // one thread: one after the other on the caller's
+        // main fails: besides throws only once the side is not running (one thread: it has not run)
+        std::atomic<bool> sideDone(false);
+        EXPECT_THROW(dpsym::detail::besides([] { throw std::runtime_error("main"); },
+                                            [&] {
+                                                std::this_thread::sleep_for(std::chrono::milliseconds(30));
+                                                sideDone = true;
+                                            }),
+                     std::runtime_error);
+        EXPECT_EQ(sideDone.load(), n > 1);
+        // the side fails: its error reaches the caller, main has run
+        mainRan = 0;
+        try {
+            dpsym::detail::besides([&] { ++mainRan; }, [] { CV_Error(cv::Error::StsBadArg, "side failed"); });
+            ADD_FAILURE() << "no exception";
+        } catch (const cv::Exception& e) {
+            EXPECT_NE(std::string(e.what()).find("side failed"), std::string::npos) << e.what();
+        }
+        EXPECT_EQ(mainRan, 1);
+    }
+    cv::setNumThreads(threads);
 }
 
 TEST(FusedMotionDetector, BadInputIsAnErrorThatChangesNothing) {

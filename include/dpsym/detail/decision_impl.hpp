@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <future>
 #include <limits>
 #include <numeric>
+#include <system_error>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -140,7 +142,13 @@ public:
         double ss = 0.0;
         for (double x : null_) ss += (x - mu) * (x - mu);
         sigma = std::max(std::sqrt(ss / (n - 1)), sigmaFloor);
-        k = predictionBound(n, falseAlarmRate);
+        // the bound of the last call is kept (a t quantile every frame was 1.5 % of a fused frame's CPU)
+        if (n != boundN_ || falseAlarmRate != boundRate_) {
+            bound_ = predictionBound(n, falseAlarmRate);
+            boundN_ = n;
+            boundRate_ = falseAlarmRate;
+        }
+        k = bound_;
     }
     void adapt(const cv::Mat& e, double x, double rate, double noiseFloor, int window) {
         cv::Mat blended;
@@ -157,6 +165,8 @@ private:
     }
     cv::Mat noise_;
     std::deque<double> null_;
+    mutable int boundN_ = -1;  // stats(): the sample size and rate of bound_
+    mutable double boundRate_ = 0.0, bound_ = 0.0;
 };
 
 // The evidence of the intensity methods: the frame-to-frame change of an
@@ -192,6 +202,36 @@ inline cv::Mat illuminationNormalised(const cv::Mat& Q, double logOffset, double
     cv::Mat out;
     illuminationNormalised(Q, logOffset, blurSigma, depth, work, out);
     return out;
+}
+
+// Runs `main` on the calling thread and `side` on a thread of its own at the
+// same time, and returns when both are done (one after the other when
+// OpenCV has one thread, cv::setNumThreads(1), or no thread can be
+// started). An exception of `main` is rethrown once `side` is not running
+// (on one thread `side` has not run; on two, its own error is dropped); else
+// one of `side` is rethrown. `side` must not
+// call cv::parallel_for_: OpenCV runs a parallel_for_ that opens while
+// another is open on any thread serially, so `main`'s DPS would lose its
+// threads. (The normalisation's medianBlur, convertTo, log, GaussianBlur and
+// subtract open none on panoramas in OpenCV 4.6: checked by a parallel_for_
+// beside each of them in a loop, 20000 of 20000 split.)
+template <class Main, class Side>
+void besides(Main&& main, Side&& side) {
+    if (cv::getNumThreads() < 2) {
+        main();
+        side();
+        return;
+    }
+    std::future<void> done;
+    try {
+        done = std::async(std::launch::async, [&side] { side(); });
+    } catch (const std::system_error&) {
+        main();
+        side();
+        return;
+    }
+    main();  // when it throws, done's destructor waits for side
+    done.get();
 }
 
 // The column sums of the fused detector's intensity evidences in one pass
@@ -376,13 +416,14 @@ public:
 
         MotionResult r;
         // S and L go into the spare buffers (the images the oldest frame held); they join pastS_ and pastL_
-        // once nothing can fail
+        // once nothing can fail; L is made beside S (the normalisation is single-threaded OpenCV calls: they
+        // fill the cores the pipeline leaves idle)
         cv::Mat& S = spareS_;
-        pipeline_->compute(P, r.signature, S);
+        cv::Mat& L = spareL_;
+        besides([&] { pipeline_->compute(P, r.signature, S); },
+                [&] { illuminationNormalised(Q, p_.logOffset, p_.blurSigma, CV_32F, normalise_, L); });
         r.noise = pipeline_->getLastStats().noise;
         r.threshold = pipeline_->getLastStats().threshold;
-        cv::Mat& L = spareL_;
-        illuminationNormalised(Q, p_.logOffset, p_.blurSigma, CV_32F, normalise_, L);
         // each rule compares with the frame its lag earlier, or the stream's first while there are fewer
         const bool first = pastL_.empty();
         const int kept = static_cast<int>(pastL_.size());

@@ -370,16 +370,20 @@ public:
                 });
                 cand.resize(shortlist);
                 if (shortlist > p_.candidates) {
-                    std::vector<double> pbound(static_cast<size_t>(N));
-                    for (int i : cand)
-                        pbound[static_cast<size_t>(i)] =
+                    std::vector<std::pair<double, int>> pbound;  // (phase-aware bound, place) of the shortlist
+                    pbound.reserve(cand.size());
+                    for (int i : cand) {
+                        const double b =
                             phaseBound(qspec.ptr<double>(), qspec.step1(), spectra_.ptr<double>(i * rows_),
                                        spectra_.step1(), rows_, W_, qm.ptr<float>(), coarse_.ptr<float>(i));
-                    std::partial_sort(cand.begin(), cand.begin() + p_.candidates, cand.end(), [&](int a, int b) {
-                        const double x = pbound[static_cast<size_t>(a)], y = pbound[static_cast<size_t>(b)];
-                        return x > y || (x == y && a < b);
-                    });
+                        pbound.emplace_back(b, i);
+                    }
+                    std::partial_sort(pbound.begin(), pbound.begin() + p_.candidates, pbound.end(),
+                                      [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+                                          return a.first > b.first || (a.first == b.first && a.second < b.second);
+                                      });
                     cand.resize(p_.candidates);
+                    for (int j = 0; j < p_.candidates; ++j) cand[static_cast<size_t>(j)] = pbound[j].second;
                 }
             }
             ranked = correlate(qspec, cand);
