@@ -76,7 +76,9 @@ public:
 
     // frame: imageSize, CV_8UC1 or CV_8UC3 (BGR); panorama: CV_8UC1 (grayscale
     // on) or the frame's channel count, panorama.width x panorama.height.
-    // Safe to call from several threads at once.
+    // Safe to call from several threads at once (the front end keeps its
+    // pre-processing images between frames for one call at a time; a call
+    // beside it makes its own).
     using FrontEnd::apply;
     // apply(frame, panorama) and, from the same pre-processing, `plain`: the
     // panorama of this front end with preprocess.equalize off (what a front

@@ -191,27 +191,27 @@ struct PipelineStats {
     double threshold = 0.0;
 };
 
-// One-shot: the signature of a panorama, and optionally the symmetry image S
-// (CV_16U), the axes image N (CV_16U) and the hysteresis output H (CV_16U, or
-// CV_8U 255 when binary). The panorama is what computeSymmetry accepts
-// (normally CV_8UC1 or CV_8UC3). The signature is params.signature's kind; N
-// and H are computed for the soft kinds only when asked for. `stats` (when
-// given) receives the noise estimate and the threshold used.
-inline void panoramaSignature(cv::InputArray panorama, cv::OutputArray signature, const PipelineParams& params,
-                              cv::OutputArray symmetry = cv::noArray(), cv::OutputArray axes = cv::noArray(),
-                              cv::OutputArray hysteresisImage = cv::noArray(), PipelineStats* stats = nullptr) {
+namespace detail {
+// The images the pipeline makes on its way. A SignaturePipeline keeps them
+// between frames, so a frame of the last one's size is written into the
+// same memory: about 1.8 MB a 720x180 panorama, which new every frame cost
+// page faults whenever the allocator had handed it back to the system
+// (dpsym-track at 640x480: 10-20 % of a frame).
+struct PipelineWork {
+    cv::Mat S, N, H, PL, PR, cost;
+};
+
+inline void panoramaSignatureWith(const cv::Mat& pano, cv::OutputArray signature, const PipelineParams& params,
+                                  PipelineWork& work, cv::OutputArray symmetry, cv::OutputArray axes,
+                                  cv::OutputArray hysteresisImage, PipelineStats* stats) {
     params.validate();
     PipelineStats st;
-    const cv::Mat pano = panorama.getMat();
     st.threshold = pipelineThreshold(pano, params, &st.noise);
-    cv::Mat S, N, H;
-    if (params.noiseThreshold.factor > 0) {
-        SymmetryParams sp = params.symmetry;
-        sp.threshold = st.threshold;
-        computeSymmetry(pano, S, sp);
-    } else {
-        computeSymmetry(pano, S, params.symmetry);
-    }
+    cv::Mat &S = work.S, &N = work.N, &H = work.H;
+    SymmetryParams sp = params.symmetry;
+    if (params.noiseThreshold.factor > 0) sp.threshold = st.threshold;
+    // the kernel writes PL, PR and the cost into the kept images (the orientation is vertical: validate)
+    computeSymmetry(pano, S, sp, work.PL, work.PR, work.cost);
     if (params.signature.kind == SignatureKind::Axes) checkAxesReach(params, pano.cols, pano.rows);  // pano checked
     const bool axesSignature = params.signature.kind == SignatureKind::Axes;
     if (axesSignature || axes.needed() || hysteresisImage.needed()) {
@@ -229,10 +229,26 @@ inline void panoramaSignature(cv::InputArray panorama, cv::OutputArray signature
     if (hysteresisImage.needed()) H.copyTo(hysteresisImage);
     if (stats) *stats = st;
 }
+}  // namespace detail
+
+// One-shot: the signature of a panorama, and optionally the symmetry image S
+// (CV_16U), the axes image N (CV_16U) and the hysteresis output H (CV_16U, or
+// CV_8U 255 when binary). The panorama is what computeSymmetry accepts
+// (normally CV_8UC1 or CV_8UC3). The signature is params.signature's kind; N
+// and H are computed for the soft kinds only when asked for. `stats` (when
+// given) receives the noise estimate and the threshold used.
+inline void panoramaSignature(cv::InputArray panorama, cv::OutputArray signature, const PipelineParams& params,
+                              cv::OutputArray symmetry = cv::noArray(), cv::OutputArray axes = cv::noArray(),
+                              cv::OutputArray hysteresisImage = cv::noArray(), PipelineStats* stats = nullptr) {
+    detail::PipelineWork work;
+    detail::panoramaSignatureWith(panorama.getMat(), signature, params, work, symmetry, axes, hysteresisImage,
+                                  stats);
+}
 
 // The pipeline as a cv::Algorithm, configured once. With a front end, frames
 // are raw camera images turned into panoramas by frontEnd->apply() first;
-// without one, frames are panoramas. Not thread-safe: one object per thread.
+// without one, frames are panoramas. Not thread-safe: one object per thread
+// (it keeps the images of the last frame and writes the next one into them).
 // Stateless between frames: each compute() takes a frame of any size and
 // type on its own (a MotionDetector, which compares frames, keeps to one).
 class SignaturePipeline : public cv::Algorithm {

@@ -24,15 +24,20 @@ using dpsym_test::makeRegion;
 using dpsym::MirrorRegion;
 using dpsym::PreprocessParams;
 
-dpsym::OmniFrontEndParams frontEndParams() {
-  dpsym::OmniFrontEndParams p;
-  p.imageSize = cv::Size(320, 240);
+// The test's mirror, its image centre at `centre`.
+dpsym::HyperbolicMirror mirrorAt(cv::Point2d centre) {
   dpsym::HyperbolicMirror h;
   h.a = 30;
   h.b = 40;
   h.f = 320;
-  h.centre = cv::Point2d(161, 118);
-  p.model = h;
+  h.centre = centre;
+  return h;
+}
+
+dpsym::OmniFrontEndParams frontEndParams() {
+  dpsym::OmniFrontEndParams p;
+  p.imageSize = cv::Size(320, 240);
+  p.model = mirrorAt(cv::Point2d(161, 118));
   p.region = makeRegion(161, 118, 20, 105);
   p.preprocess = makeParams(true, true, true, 3, true);
   p.panorama.width = 360;
@@ -170,6 +175,51 @@ TEST(OmniFrontEnd, ApplyWithPlainGivesThePanoramaAndTheUnequalisedOneOfTheSamePr
   cv::Mat small(100, 100, CV_8UC1, cv::Scalar(7)), pano, plain;
   expectCvError([&] { fe->applyWithPlain(small, pano, plain); }, cv::Error::StsUnmatchedSizes,
                 "frame is 100x100 but the front end was built for 320x240");
+}
+
+// The front end keeps its pre-processing images between calls (detail::
+// PreprocessWork): a stream of calls, apply and applyWithPlain mixed, grey
+// and colour frames, and a new region by setParams (the inverse mask is
+// made again) give what a fresh front end gives for each call.
+TEST(OmniFrontEnd, KeptImagesGiveWhatAFreshFrontEndGives) {
+  cv::RNG rng(70);
+  dpsym::OmniFrontEndParams p = frontEndParams();
+  auto kept = dpsym::OmniFrontEnd::create(p);
+  for (int i = 0; i < 12; ++i) {
+    SCOPED_TRACE(i);
+    if (i == 6) {  // another mirror, region and median: the kept images (the inverse mask) are the old one's
+      p.model = mirrorAt(cv::Point2d(140, 125));
+      p.region = makeRegion(140, 125, 20, 105);
+      p.preprocess.medianKsize = 5;
+      kept->setParams(p);
+    }
+    if (i == 9) {  // every step off: the remap reads the frame itself
+      p.preprocess = makeParams(false, false, false, 3, false);
+      kept->setParams(p);
+    }
+    cv::Mat frame(240, 320, i % 3 == 2 ? CV_8UC1 : CV_8UC3);
+    rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(frame, frame, cv::Size(5, 5), 1.5);
+    auto fresh = dpsym::OmniFrontEnd::create(p);
+    cv::Mat a, b, aPlain, bPlain;
+    if (i % 2) {
+      kept->applyWithPlain(frame, a, aPlain);
+      fresh->applyWithPlain(frame, b, bPlain);
+      ASSERT_EQ(aPlain.size(), bPlain.size());
+      EXPECT_EQ(cv::norm(aPlain, bPlain, cv::NORM_INF), 0.0);
+    } else {
+      kept->apply(frame, a);
+      fresh->apply(frame, b);
+    }
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_EQ(a.type(), b.type());
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+    // and the one-shot reference of the steps
+    cv::Mat pre, want;
+    dpsym::preprocessFrame(frame, pre, p.preprocess, fresh->getRegion());
+    dpsym::PanoramaRemapper::create(p.model, p.imageSize, p.panorama, p.region)->remap(pre, want);
+    EXPECT_EQ(cv::norm(a, want, cv::NORM_INF), 0.0);
+  }
 }
 
 TEST(OmniFrontEnd, BadInputIsAClearError) {

@@ -351,6 +351,39 @@ TEST(SignaturePipeline, MatchesTheChainOfReferences) {
   EXPECT_GE(nonzero, run / 2) << "the random panoramas should give non-trivial signatures";
 }
 
+// One pipeline keeps its images between frames (detail::PipelineWork): a
+// stream of frames of changing sizes, channels and parameters (borders,
+// binary hysteresis, the axes' own border, by setParams) through one object gives
+// the chain of references for every frame, and the outputs it returned
+// before stay as they were (they are copies, not the kept images).
+TEST(SignaturePipeline, OneObjectOverFramesOfChangingSizesGivesTheReferences) {
+  cv::RNG rng(43);
+  auto pipe = SignaturePipeline::create(smallParams(Border::Clip));
+  std::vector<cv::Mat> earlierS;
+  std::vector<Grid> earlierRef;
+  for (int i = 0; i < 16; ++i) {
+    SCOPED_TRACE(i);
+    PipelineParams p = smallParams(i % 4 < 2 ? Border::Clip : Border::Wrap);
+    p.hysteresis.binary = i % 3 == 0;
+    if (i >= 10) p.axes.border = i % 4 < 2 ? StageBorder::Wrap : StageBorder::Clip;
+    pipe->setParams(p);
+    // sizes repeat now and then (the kept images are reused) and change (they are made again)
+    const int rows = i % 5 == 4 ? 4 : rng.uniform(2, 7), cols = i % 5 == 4 ? 20 : rng.uniform(8, 36);
+    const cv::Mat pano = randomPanorama(rng, rows, cols, i % 2 ? CV_8UC3 : CV_8UC1, 4);
+    const RefChain ref = refPipeline(pano, p);
+    cv::Mat s, S, N, H;
+    pipe->compute(pano, s, S, N, H);
+    EXPECT_EQ(dpsym_test::compareGrid(S, CV_16UC1, ref.S, "S"), 0);
+    EXPECT_EQ(dpsym_test::compareGrid(N, CV_16UC1, ref.N, "N"), 0);
+    EXPECT_EQ(dpsym_test::compareGrid(H, p.hysteresis.binary ? CV_8UC1 : CV_16UC1, ref.H, "H"), 0);
+    EXPECT_EQ(toVec(s), ref.signature);
+    earlierS.push_back(S);
+    earlierRef.push_back(ref.S);
+  }
+  for (size_t i = 0; i < earlierS.size(); ++i)
+    EXPECT_EQ(dpsym_test::compareGrid(earlierS[i], CV_16UC1, earlierRef[i], "S"), 0) << i;
+}
+
 TEST(SignaturePipeline, FrontEndIsAppliedFirst) {
   cv::RNG rng(42);
   const cv::Mat frame = randomPanorama(rng, 6, 30, CV_8UC1, 4);

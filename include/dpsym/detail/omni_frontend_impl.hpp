@@ -4,6 +4,7 @@
 #ifndef DPSYM_DETAIL_OMNI_FRONTEND_IMPL_HPP
 #define DPSYM_DETAIL_OMNI_FRONTEND_IMPL_HPP
 
+#include <mutex>
 #include <optional>
 
 #include <opencv2/core.hpp>
@@ -22,21 +23,19 @@ public:
     void apply(cv::InputArray frame, cv::OutputArray panorama) override {
         const cv::Mat f = frame.getMat();
         checkFrame(f);
-        cv::Mat pre;
-        preprocessMasked(f, pre, params_.preprocess, mask_);
-        remapper_->remap(pre, panorama);
+        Work w(*this);
+        remapper_->remap(preprocessSteps(f, params_.preprocess, mask_, w.work), panorama);
     }
     void applyWithPlain(cv::InputArray frame, cv::OutputArray panorama, cv::OutputArray plain) override {
         const cv::Mat f = frame.getMat();
         checkFrame(f);
         PreprocessParams unequalised = params_.preprocess;
         unequalised.equalize = false;
-        cv::Mat pre;
-        preprocessMasked(f, pre, unequalised, mask_);  // the steps before equalisation, once
+        Work w(*this);
+        const cv::Mat pre = preprocessSteps(f, unequalised, mask_, w.work);  // the steps before equalisation, once
         if (params_.preprocess.equalize) {
-            cv::Mat eq;
-            equalizeStep(pre, eq, params_.preprocess, mask_);
-            remapper_->remap(eq, panorama);
+            equalizeStep(pre, w.work.equalised, params_.preprocess, mask_, &w.work);
+            remapper_->remap(w.work.equalised, panorama);
         } else {
             remapper_->remap(pre, panorama);
         }
@@ -62,6 +61,10 @@ public:
         MirrorRegion region = remapRegion ? *remapRegion : r->footprint();
         region.validate(p.imageSize);
         mask_ = p.preprocess.needsRegion() ? region.mask(p.imageSize) : cv::Mat();
+        {
+            std::lock_guard<std::mutex> lock(workMutex_);
+            work_ = PreprocessWork();  // its notMask is the old mask's
+        }
         region_ = region;
         remapper_ = r;
         params_ = p;
@@ -84,10 +87,28 @@ private:
         checkFrameSize(f, params_.imageSize, "the front end");
     }
 
+    // The pre-processing images of a call: the front end's own (kept between
+    // frames) when no other thread's call holds them, else new ones (calls
+    // from several threads at once stay safe).
+    struct Work {
+        explicit Work(OmniFrontEndImpl& fe) : lock(fe.workMutex_, std::try_to_lock) {
+            if (lock.owns_lock()) work = std::move(fe.work_);
+            owner = &fe;
+        }
+        ~Work() {
+            if (lock.owns_lock()) owner->work_ = std::move(work);
+        }
+        std::unique_lock<std::mutex> lock;
+        PreprocessWork work;
+        OmniFrontEndImpl* owner;
+    };
+
     OmniFrontEndParams params_;
     MirrorRegion region_;
     cv::Mat mask_;  // region_.mask(), computed once
     cv::Ptr<PanoramaRemapper> remapper_;
+    std::mutex workMutex_;
+    PreprocessWork work_;  // the last call's images (Work)
 };
 
 }  // namespace detail

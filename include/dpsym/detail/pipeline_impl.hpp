@@ -36,7 +36,7 @@ public:
             pano = frame.getMat();
             detail::checkImage(pano, "frame");
         }
-        panoramaSignature(pano, signature, params_, symmetry, axes, hysteresis, &stats_);
+        panoramaSignatureWith(pano, signature, params_, work_, symmetry, axes, hysteresis, &stats_);
         if (panorama.needed()) pano.copyTo(panorama);
     }
     PipelineStats getLastStats() const override { return stats_; }
@@ -64,6 +64,7 @@ private:
     PipelineParams params_;
     cv::Ptr<FrontEnd> frontEnd_;
     PipelineStats stats_;
+    PipelineWork work_;  // the images of the last frame, written over by the next
 };
 
 }  // namespace detail

@@ -54,42 +54,75 @@ inline cv::Mat equalizationLut(const cv::Mat& gray, const cv::Mat& mask) {
     return lut;
 }
 
+// The images preprocessMasked writes on its way. A front end keeps them
+// between frames, so a frame of the last one's size is written into the same
+// memory (new every frame, a 640x480 frame's steps cost page faults whenever
+// the allocator had handed their memory back to the system); notMask is
+// ~mask, made at the first use (its owner clears it with the mask).
+struct PreprocessWork {
+    cv::Mat grey, extracted, median, equalised, table, notMask;
+};
+
+// Equalisation of a single-channel `img` over `mask` (not empty) into `out`
+// (not sharing memory with img): img outside the mask, the LUT of
+// equalizationLut inside; `table` holds LUT(img).
+inline void equalizeMaskedInto(const cv::Mat& img, const cv::Mat& mask, cv::Mat& out, cv::Mat& table) {
+    cv::LUT(img, equalizationLut(img, mask), table);
+    img.copyTo(out);
+    table.copyTo(out, mask);
+}
+
 // The equalisation step of preprocessMasked (params.equalization), on its
-// input `cur` (the frame after grey, extraction and median).
-inline void equalizeStep(const cv::Mat& cur, cv::Mat& out, const PreprocessParams& params, const cv::Mat& mask) {
+// input `cur` (the frame after grey, extraction and median), into out.
+inline void equalizeStep(const cv::Mat& cur, cv::Mat& out, const PreprocessParams& params, const cv::Mat& mask,
+                         PreprocessWork* work = nullptr) {
     if (params.equalization == Equalization::Clahe)
         claheMasked(cur, mask, out, params.claheClip, params.claheTiles);
+    else if (work && cur.channels() == 1 && !mask.empty() && out.data != cur.data)
+        equalizeMaskedInto(cur, mask, out, work->table);
     else
         equalizeHistMasked(cur, mask, out);
 }
 
-// preprocessFrame with the region's mask given (CV_8UC1, src's size; may be
-// empty when neither extraction nor equalisation is on); params validated.
-inline void preprocessMasked(const cv::Mat& img, cv::OutputArray dst, const PreprocessParams& params,
-                             const cv::Mat& mask) {
+// The pre-processing steps of `img` with the region's mask given (CV_8UC1,
+// img's size; may be empty when neither extraction nor equalisation is on),
+// params validated, each step written into its image of `work`: the result
+// is one of them, or img itself when every step is off.
+inline cv::Mat preprocessSteps(const cv::Mat& img, const PreprocessParams& params, const cv::Mat& mask,
+                               PreprocessWork& w) {
     cv::Mat cur;
-    if (params.grayscale && img.channels() == 3)
-        cv::cvtColor(img, cur, cv::COLOR_BGR2GRAY);
-    else
+    if (params.grayscale && img.channels() == 3) {
+        cv::cvtColor(img, w.grey, cv::COLOR_BGR2GRAY);
+        cur = w.grey;
+    } else {
         cur = img;
+    }
     if (params.extractRegion) {
-        cv::Mat out(cur.size(), cur.type(), cv::Scalar::all(0));
-        cur.copyTo(out, mask);
-        cur = out;
+        w.extracted.create(cur.size(), cur.type());
+        w.extracted.setTo(cv::Scalar::all(0));
+        cur.copyTo(w.extracted, mask);
+        cur = w.extracted;
     }
     if (params.median) {
-        cv::Mat out;
-        cv::medianBlur(cur, out, params.medianKsize);
-        if (params.extractRegion) out.setTo(cv::Scalar::all(0), ~mask);  // the median spreads into the outside
-        cur = out;
+        cv::medianBlur(cur, w.median, params.medianKsize);
+        if (params.extractRegion) {  // the median spreads into the outside
+            if (w.notMask.empty()) cv::bitwise_not(mask, w.notMask);
+            w.median.setTo(cv::Scalar::all(0), w.notMask);
+        }
+        cur = w.median;
     }
     if (params.equalize) {
-        cv::Mat out;
-        equalizeStep(cur, out, params, mask);
-        cur = out;
+        equalizeStep(cur, w.equalised, params, mask, &w);
+        cur = w.equalised;
     }
-    if (cur.data == img.data) cur = cur.clone();  // every step off: still a copy
-    cur.copyTo(dst);
+    return cur;
+}
+
+// preprocessFrame with the region's mask given (see preprocessSteps).
+inline void preprocessMasked(const cv::Mat& img, cv::OutputArray dst, const PreprocessParams& params,
+                             const cv::Mat& mask) {
+    PreprocessWork work;
+    preprocessSteps(img, params, mask, work).copyTo(dst);  // every step off: a copy (into img itself: left)
 }
 
 
