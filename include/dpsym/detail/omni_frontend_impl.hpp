@@ -91,16 +91,15 @@ private:
     // frames) when no other thread's call holds them, else new ones (calls
     // from several threads at once stay safe).
     struct Work {
-        explicit Work(OmniFrontEndImpl& fe) : lock(fe.workMutex_, std::try_to_lock) {
+        explicit Work(OmniFrontEndImpl& fe) : owner(fe), lock(fe.workMutex_, std::try_to_lock) {
             if (lock.owns_lock()) work = std::move(fe.work_);
-            owner = &fe;
         }
         ~Work() {
-            if (lock.owns_lock()) owner->work_ = std::move(work);
+            if (lock.owns_lock()) owner.work_ = std::move(work);
         }
+        OmniFrontEndImpl& owner;
         std::unique_lock<std::mutex> lock;
         PreprocessWork work;
-        OmniFrontEndImpl* owner;
     };
 
     OmniFrontEndParams params_;

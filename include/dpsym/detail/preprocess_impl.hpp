@@ -208,15 +208,11 @@ inline void equalizeHistMasked(cv::InputArray src, cv::InputArray mask, cv::Outp
     detail::checkOptionalMask(m, img);
     if (img.channels() == 3)
         return detail::onLuma(img, m, dst, [&](cv::Mat& y) { equalizeHistMasked(y, m, y); });
-    const cv::Mat lut = detail::equalizationLut(img, m);
-    cv::Mat eq;
-    cv::LUT(img, lut, eq);
-    if (m.empty()) {
-        eq.copyTo(dst);
-        return;
-    }
-    cv::Mat out = img.clone();
-    eq.copyTo(out, m);
+    cv::Mat out, table;
+    if (m.empty())
+        cv::LUT(img, detail::equalizationLut(img, m), out);
+    else
+        detail::equalizeMaskedInto(img, m, out, table);
     out.copyTo(dst);
 }
 
