@@ -683,6 +683,30 @@ TEST(PlaceMap, ThePhaseBoundLiesBetweenTheCorrelationAndTheMagnitudeBound) {
     }
 }
 
+TEST(PlaceMap, TheCoarseBoundsAreTheDotProductsOnAnyNumberOfThreads) {
+    // the coarse rows of a map above the size that splits across threads, rows of lengths that leave every
+    // remainder of 16; against dot products in long double, and the same bits on one thread and on all
+    cv::RNG rng(31);
+    const int threads = cv::getNumThreads();
+    for (int n : {1, 15, 16, 17, 34 * 3, 34 * 48}) {
+        const int N = static_cast<int>(2 * dpsym::detail::kCoarseParallelValues) / n + 1;  // split across threads
+        cv::Mat coarse(N, n, CV_32F), q(1, n, CV_32F);
+        rng.fill(coarse, cv::RNG::UNIFORM, 0.0, 2.0);
+        rng.fill(q, cv::RNG::UNIFORM, 0.0, 2.0);
+        std::vector<float> all(N), one(N);
+        dpsym::detail::coarseBounds(coarse, q.ptr<float>(), all.data());
+        cv::setNumThreads(1);
+        dpsym::detail::coarseBounds(coarse, q.ptr<float>(), one.data());
+        cv::setNumThreads(threads);
+        for (int i = 0; i < N; ++i) {
+            long double ref = 0;
+            for (int j = 0; j < n; ++j) ref += static_cast<long double>(coarse.at<float>(i, j)) * q.at<float>(j);
+            ASSERT_NEAR(all[i], static_cast<double>(ref), 1e-5 * static_cast<double>(ref)) << n << " " << i;
+            ASSERT_EQ(all[i], one[i]) << n << " " << i;
+        }
+    }
+}
+
 TEST(PlaceMap, TheCandidatesOfSeveralRowsAreRankedByTheirCommonShift) {
     // decoys: every row of the true place rolled by its own amount, so each row's magnitudes, and the
     // magnitude bound, are the true place's; only the phases (one shift for every row) tell them apart

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 
 #include "errors.hpp"
 #include "fp.hpp"
@@ -207,6 +208,46 @@ inline void coarseRow(const double* ccs, int W, float* out) {
     out[F + 1] = static_cast<float>(std::sqrt(tail));
 }
 
+// The dot product of two float rows of n values: 16 partial sums (lane j of
+// accumulator a takes the terms i = 16 m + 4 a + j, in order of m), added as
+// (s0 + s1) + (s2 + s3) and then across the lanes, then the last n mod 16
+// terms in order. Every product is rounded before its addition
+// (roundedInPlace): the same bits whatever the compiler fuses.
+inline float coarseDot(const float* a, const float* b, int n) {
+    int i = 0;
+    cv::v_float32x4 s[4] = {cv::v_setzero_f32(), cv::v_setzero_f32(), cv::v_setzero_f32(), cv::v_setzero_f32()};
+    for (; i + 16 <= n; i += 16)
+        for (int j = 0; j < 4; ++j) {
+            cv::v_float32x4 p = cv::v_load(a + i + 4 * j) * cv::v_load(b + i + 4 * j);
+            roundedInPlace(p.val);
+            s[j] = s[j] + p;
+        }
+    float lanes[4];
+    cv::v_store(lanes, (s[0] + s[1]) + (s[2] + s[3]));
+    float out = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for (; i < n; ++i) {
+        float p = a[i] * b[i];
+        roundedInPlace(p);
+        out += p;
+    }
+    return out;
+}
+
+// The coarse bound of every place: out[i] = coarseDot(row i of `coarse`, q),
+// on OpenCV's threads when the rows are large enough to pay for them (a map
+// of 10000 places of 48 rows holds 65 MB of coarse rows; reading them is the
+// query's time). Each place's value does not depend on the split.
+constexpr double kCoarseParallelValues = 1 << 20;  // 4 MB of coarse rows and more: across threads
+inline void coarseBounds(const cv::Mat& coarse, const float* q, float* out) {
+    const int n = coarse.cols, N = coarse.rows;
+    auto run = [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) out[i] = coarseDot(coarse.ptr<float>(i), q, n);
+    };
+    const double values = static_cast<double>(n) * N;
+    if (values < kCoarseParallelValues) run(cv::Range(0, N));
+    else cv::parallel_for_(cv::Range(0, N), run, std::max(1.0, values / (1 << 16)));
+}
+
 // The phase-aware bound of W times the correlation at every shift, of a
 // query and a place of B rows (CCS-packed spectra of their normalised rows,
 // the coarse rows of coarseRow beside them): for k = 0..F, w_k^2 |sum over
@@ -356,10 +397,11 @@ public:
             if (p_.candidates > 0 && p_.candidates < N) {
                 // coarse: a bound of W times the correlation at every shift (coarseRow)
                 const int L = coarseLength(W_);
-                cv::Mat qm(1, rows_ * L, CV_32F), bound;
+                cv::Mat qm(1, rows_ * L, CV_32F);
                 for (int b = 0; b < rows_; ++b) coarseRow(qspec.ptr<double>(b), W_, qm.ptr<float>() + b * L);
-                cv::gemm(coarse_, qm, 1.0, cv::noArray(), 0.0, bound, cv::GEMM_2_T);
-                const float* pb = bound.ptr<float>();
+                std::vector<float> bound(static_cast<size_t>(N));
+                coarseBounds(coarse_, qm.ptr<float>(), bound.data());
+                const float* pb = bound.data();
                 // several rows: the best kPhaseShortlist x candidates by that bound, then the candidates of
                 // largest phase-aware bound among them (phaseBound: tighter where the rows' phases disagree)
                 const int shortlist = rows_ > 1 ? static_cast<int>(std::min<long long>(
@@ -493,19 +535,26 @@ private:
         std::vector<RankedPlace> out;
         out.reserve(cand.size());
         const int block = 256;
-        cv::Mat prod, sums, corr;
+        cv::Mat sums, corr;
         for (size_t c0 = 0; c0 < cand.size(); c0 += block) {
             const int n = static_cast<int>(std::min<size_t>(block, cand.size() - c0));
             sums.create(n, W, CV_64F);
-            for (int j = 0; j < n; ++j) {
-                const int i = cand[c0 + j];
-                cv::mulSpectrums(qspec, spectra_.rowRange(i * B, (i + 1) * B), prod, cv::DFT_ROWS, true);
-                if (B == 1) {
-                    prod.copyTo(sums.row(j));
-                } else {
-                    cv::reduce(prod, sums.row(j), 0, cv::REDUCE_SUM, CV_64F);
+            // the candidates' products summed over the rows, each row of `sums` on its own (several rows: on
+            // OpenCV's threads, a 48-row place being 0.55 MB of spectra to read)
+            auto products = [&](const cv::Range& r) {
+                cv::Mat prod;
+                for (int j = r.start; j < r.end; ++j) {
+                    const int i = cand[c0 + j];
+                    cv::mulSpectrums(qspec, spectra_.rowRange(i * B, (i + 1) * B), prod, cv::DFT_ROWS, true);
+                    if (B == 1) {
+                        prod.copyTo(sums.row(j));
+                    } else {
+                        cv::reduce(prod, sums.row(j), 0, cv::REDUCE_SUM, CV_64F);
+                    }
                 }
-            }
+            };
+            if (static_cast<double>(n) * B * W < (1 << 16)) products(cv::Range(0, n));
+            else cv::parallel_for_(cv::Range(0, n), products);
             cv::dft(sums, corr, cv::DFT_INVERSE | cv::DFT_ROWS | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
             for (int j = 0; j < n; ++j) {
                 const double* r = corr.ptr<double>(j);
