@@ -707,6 +707,34 @@ TEST(PlaceMap, TheCoarseBoundsAreTheDotProductsOnAnyNumberOfThreads) {
     }
 }
 
+TEST(PlaceMap, ScoresOfCandidatesOnOneThreadAndOnAllAreTheReference) {
+    // 40 places of 8 rows of 300 columns: every candidate's products in one block of 96,000 values, split
+    // across threads; the scores against the reference correlation, and the same bits on one thread
+    cv::RNG rng(37);
+    const int B = 8, W = 300, threads = cv::getNumThreads();
+    ASSERT_GE(40.0 * B * W, dpsym::detail::kCorrelateParallelValues);
+    auto map = PlaceMap::create(params(PlaceDescriptor::Symmetry, B, 0));
+    std::vector<cv::Mat> places;
+    for (int i = 0; i < 40; ++i) {
+        places.push_back(randomDescriptor(rng, B, W));
+        map->add(places.back(), "p");
+    }
+    const cv::Mat q = rolledWhole(places[17], 71) + 0.05 * randomDescriptor(rng, B, W);
+    cv::Mat all, allShift, one, oneShift;
+    map->scores(q, all, allShift);
+    cv::setNumThreads(1);
+    map->scores(q, one, oneShift);
+    cv::setNumThreads(threads);
+    for (int i = 0; i < 40; ++i) {
+        const RefResult ref = refCorrelate(q, places[i]);
+        EXPECT_NEAR(all.at<double>(i), ref.score, 1e-9) << i;
+        EXPECT_NEAR(allShift.at<double>(i), ref.shift, 1e-6) << i;
+        EXPECT_EQ(all.at<double>(i), one.at<double>(i)) << i;
+        EXPECT_EQ(allShift.at<double>(i), oneShift.at<double>(i)) << i;
+    }
+    EXPECT_EQ(map->locate(q, 1)[0].index, 17);
+}
+
 TEST(PlaceMap, TheCandidatesOfSeveralRowsAreRankedByTheirCommonShift) {
     // decoys: every row of the true place rolled by its own amount, so each row's magnitudes, and the
     // magnitude bound, are the true place's; only the phases (one shift for every row) tell them apart

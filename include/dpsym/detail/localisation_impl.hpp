@@ -238,6 +238,7 @@ inline float coarseDot(const float* a, const float* b, int n) {
 // of 10000 places of 48 rows holds 65 MB of coarse rows; reading them is the
 // query's time). Each place's value does not depend on the split.
 constexpr double kCoarseParallelValues = 1 << 20;  // 4 MB of coarse rows and more: across threads
+constexpr double kCorrelateParallelValues = 1 << 16;  // candidates' spectra: 0.5 MB and more across threads
 inline void coarseBounds(const cv::Mat& coarse, const float* q, float* out) {
     const int n = coarse.cols, N = coarse.rows;
     auto run = [&](const cv::Range& r) {
@@ -553,7 +554,7 @@ private:
                     }
                 }
             };
-            if (static_cast<double>(n) * B * W < (1 << 16)) products(cv::Range(0, n));
+            if (static_cast<double>(n) * B * W < kCorrelateParallelValues) products(cv::Range(0, n));
             else cv::parallel_for_(cv::Range(0, n), products);
             cv::dft(sums, corr, cv::DFT_INVERSE | cv::DFT_ROWS | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
             for (int j = 0; j < n; ++j) {
